@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.20)
+project(hevsim VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HEVSIM_BUILD_TESTS "Build the tests" ON)
+option(HEVSIM_BUILD_BENCH "Build the benchmarks" ON)
+option(HEVSIM_SANITIZE "Build with ASan + UBSan" OFF)
+
+# Why: plugins find the framework at $ORIGIN/../.., so the library folder must be plain lib/.
+set(CMAKE_INSTALL_LIBDIR lib CACHE STRING "" FORCE)
+include(GNUInstallDirs)
+# The build tree mirrors the install layout: bin/, lib/, lib/hevsim/plugins/, share/hevsim/.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(HEVSIM_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/hevsim/plugins)
+set(HEVSIM_PLUGIN_INSTALL_DIR lib/hevsim/plugins)
+
+if(HEVSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Boost 1.74 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(HevsimPlugin)
+
+add_subdirectory(framework)
+add_subdirectory(plugins)
+add_subdirectory(tools)
+
+# Data, scenarios and schemas where the executable expects them (share/hevsim/...).
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/hevsim)
+foreach(d data scenarios schemas)
+  if(NOT EXISTS ${CMAKE_BINARY_DIR}/share/hevsim/${d})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${d} ${CMAKE_BINARY_DIR}/share/hevsim/${d} SYMBOLIC)
+  endif()
+endforeach()
+install(DIRECTORY data/ DESTINATION share/hevsim/data)
+install(DIRECTORY scenarios/ DESTINATION share/hevsim/scenarios)
+install(DIRECTORY schemas/ DESTINATION share/hevsim/schemas)
+
+if(HEVSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HEVSIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,21 @@
+add_library(hevsim_framework SHARED
+  src/diagnostics.cpp src/value.cpp src/params.cpp src/json.cpp src/roles.cpp src/table.cpp
+  src/logging.cpp src/yaml_io.cpp src/paths.cpp src/registry.cpp src/scenario.cpp src/schema.cpp
+  src/runner.cpp src/output.cpp)
+add_library(hevsim::framework ALIAS hevsim_framework)
+target_include_directories(hevsim_framework
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Why PUBLIC: kernel and plugins must agree on Boost.DLL's filesystem choice.
+target_compile_definitions(hevsim_framework PUBLIC BOOST_DLL_USE_STD_FS)
+target_link_libraries(hevsim_framework PUBLIC Boost::headers PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
+set_target_properties(hevsim_framework PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
+  EXPORT_NAME framework)
+install(TARGETS hevsim_framework EXPORT hevsimTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/hevsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Kernel-private headers for the CLI and the tests (never for plugins).
+add_library(hevsim_kernel_headers INTERFACE)
+target_include_directories(hevsim_kernel_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -1,0 +1,68 @@
+#pragma once
+/// Source locations, configuration diagnostics and the kernel's error types.
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hevsim {
+
+/// A place in a configuration source: file, 1-based line and column (0 = unknown).
+struct Mark {
+  std::string file;
+  int line = 0;
+  int col = 0;
+  /// "file:line:col", or just the file when line is unknown.
+  std::string str() const;
+};
+
+/// One configuration problem, printed as `file:line:col: error: key.path: message`.
+struct Diagnostic {
+  Mark mark;
+  std::string path;     ///< dotted key path, e.g. "battery.capacity_kwh"
+  std::string message;  ///< what is wrong, ending with "(got X)" where a value was given
+  std::string str() const;
+};
+
+/// Thrown for configuration errors (exit code 2); carries every problem found.
+class ConfigError : public std::runtime_error {
+public:
+  explicit ConfigError(std::vector<Diagnostic> diags);
+  ConfigError(Mark mark, std::string path, std::string message);
+  const std::vector<Diagnostic>& diagnostics() const { return diags_; }
+
+private:
+  std::vector<Diagnostic> diags_;
+};
+
+/// Thrown when a plugin library cannot be loaded or used (exit code 3).
+class PluginError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Thrown when a run fails after configuration succeeded (exit code 1).
+class RuntimeError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Collects diagnostics so that all problems are reported before anything runs.
+class Diagnostics {
+public:
+  void error(const Mark& mark, const std::string& path, const std::string& message);
+  void add(const Diagnostic& d) { list_.push_back(d); }
+  void merge(const ConfigError& e);
+  bool empty() const { return list_.empty(); }
+  std::size_t size() const { return list_.size(); }
+  const std::vector<Diagnostic>& list() const { return list_; }
+  /// Throws ConfigError with everything collected, if anything was.
+  void throw_if_any() const;
+
+private:
+  std::vector<Diagnostic> list_;
+};
+
+/// Closest candidate by edit distance, or "" when none is reasonably close.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace hevsim

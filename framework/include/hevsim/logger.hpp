@@ -1,0 +1,23 @@
+#pragma once
+/// The logging facade the kernel hands to each plugin (backed by a named spdlog logger).
+#include <string>
+
+namespace hevsim {
+
+enum class LogLevel { trace, debug, info, warn, error };
+
+class Logger {
+public:
+  virtual ~Logger();
+  virtual void log(LogLevel level, const std::string& message) = 0;
+  virtual bool enabled(LogLevel level) const = 0;
+  void debug(const std::string& m) { if (enabled(LogLevel::debug)) log(LogLevel::debug, m); }
+  void info(const std::string& m) { log(LogLevel::info, m); }
+  void warn(const std::string& m) { log(LogLevel::warn, m); }
+  void error(const std::string& m) { log(LogLevel::error, m); }
+};
+
+/// A logger for code outside a run (tests, tools): named `name`, same sinks as the kernel's.
+Logger& named_logger(const std::string& name);
+
+}  // namespace hevsim

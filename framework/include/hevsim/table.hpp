@@ -1,0 +1,49 @@
+#pragma once
+/// Numeric CSV tables and 2-D grids for plugins, with errors that point into the CSV file.
+#include <hevsim/diagnostics.hpp>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace hevsim {
+
+/// A numeric CSV file with one header row: columns by name.
+struct CsvTable {
+  std::string file;
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> columns;  ///< columns[c][r]
+  std::vector<int> lines;                    ///< 1-based file line of each data row
+  std::size_t rows() const { return lines.size(); }
+  /// Index of a column, or -1.
+  int index(const std::string& name) const;
+};
+
+/// Reads `file` (already resolved). A missing or unreadable file is reported at `named_at`
+/// (the scenario key that names it); bad content is reported at its own line and column.
+/// Rejects empty files, ragged rows, cells that are not finite decimal numbers.
+CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std::string& key_path);
+
+/// A matrix CSV in the `row_axis\column_axis` layout: first header cell names both axes, the
+/// rest of the header holds column-axis values, each row starts with its row-axis value.
+struct Grid2D {
+  std::string file;
+  std::string row_axis, col_axis;  ///< e.g. "speed_rpm", "torque_Nm"
+  std::vector<double> rows, cols;
+  std::vector<double> values;  ///< row-major, rows.size() x cols.size()
+  double at(std::size_t r, std::size_t c) const { return values[r * cols.size() + c]; }
+};
+
+/// Reads a matrix CSV; axes must be strictly increasing, values finite.
+Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::string& key_path);
+
+/// Index i with x[i] <= xq < x[i+1] (clamped to [0, n-2]); x strictly increasing, n >= 2.
+std::size_t find_interval(const std::vector<double>& x, double xq);
+
+/// Piecewise-linear interpolation, held constant outside [x.front(), x.back()].
+double interp1(const std::vector<double>& x, const std::vector<double>& y, double xq);
+
+/// True when v is strictly increasing.
+bool strictly_increasing(const std::vector<double>& v);
+
+}  // namespace hevsim

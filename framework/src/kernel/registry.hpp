@@ -1,0 +1,52 @@
+#pragma once
+// Kernel-private: loads plugin libraries with Boost.DLL, checks their manifest, keeps a type table.
+#include <hevsim/plugin.hpp>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hevsim::kernel {
+
+struct TypeInfo {
+  // Why first: members are destroyed in reverse order, and the spec's binders are code in the
+  // library, so the library handle must be released last.
+  std::shared_ptr<const void> library_handle;
+  std::string role, type, help, library;
+  ParamSpec spec;
+  std::unique_ptr<PluginBase> (*create)(const Value&, Context&) = nullptr;
+  void (*check)(const Value&, SpecChecker&) = nullptr;
+};
+
+class Registry {
+public:
+  Registry();
+  ~Registry();
+  Registry(const Registry&) = delete;
+  Registry& operator=(const Registry&) = delete;
+
+  /// Loads every plugin library (lib*.so) in `dir`; a missing folder is skipped when !required.
+  /// Throws PluginError for a library that cannot be used.
+  void load_dir(const std::string& dir, bool required, const std::string& origin);
+  /// Loads one library file.
+  void load_library(const std::string& file);
+  /// Built-in folder (relative to the executable) then HEVSIM_PLUGIN_PATH.
+  void load_default();
+
+  const TypeInfo* find(const std::string& type) const;
+  /// Sorted type names, of one role or all.
+  std::vector<std::string> types(const std::string& role = "") const;
+  const std::vector<std::string>& searched_dirs() const { return dirs_; }
+  const std::map<std::string, TypeInfo>& all() const { return types_; }
+
+private:
+  std::map<std::string, TypeInfo> types_;
+  std::vector<std::string> dirs_;
+  std::vector<std::string> loaded_files_;
+};
+
+/// Known roles, in loop order.
+const std::vector<std::string>& known_roles();
+
+}  // namespace hevsim::kernel

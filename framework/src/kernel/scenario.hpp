@@ -1,0 +1,58 @@
+#pragma once
+// Kernel-private: scenario files (extends, --set) and their validation against plugin specs.
+#include "kernel/registry.hpp"
+
+#include <hevsim/value.hpp>
+
+#include <string>
+#include <vector>
+
+namespace hevsim::kernel {
+
+constexpr int kFormatVersion = 1;
+
+/// Reads `file`, follows `extends:` (deep merge, cycle detection), applies `--set` overrides.
+/// Throws ConfigError.
+Value load_scenario(const std::string& file, const std::vector<std::string>& sets);
+
+/// Applies one "key.path=value" override.
+void apply_set(Value& root, const std::string& assignment, Diagnostics& diags);
+
+/// Deep merge: maps merge key by key, anything else is replaced; a map whose `type` differs from
+/// the base's replaces the base map entirely (parameters of another type do not carry over).
+void deep_merge(Value& base, const Value& over);
+
+/// Folders named by `plugin_paths:` (resolved), to load before validation.
+std::vector<std::string> scenario_plugin_paths(const Value& root);
+
+/// Validates the whole scenario and returns it fully resolved: every default filled in, every
+/// path absolute, `extends` gone. All problems go to `diags`.
+Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags);
+
+/// Validates one plugin section `{type: role.name, ...}` and returns it resolved.
+Value resolve_section(const Value& section, const std::string& role, const std::string& path,
+                      const Registry& reg, Diagnostics& diags);
+
+/// Validates a plain map against a spec (no `type` key).
+Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& path, const Registry& reg,
+                  Diagnostics& diags, bool allow_type_key);
+
+/// The kernel's own top-level settings (`simulation:`).
+struct SimulationParams {
+  double time_step_s = 1.0;
+  double accessory_load_kw = 0.0;
+  double max_regen_current_a = 0;  // 0 = no limit beyond the battery's own
+};
+const Spec<SimulationParams>& simulation_spec();
+
+/// Top-level keys and which role each section holds ("" for non-plugin keys).
+struct TopKey {
+  std::string key;
+  std::string role;  // section role, or "" for kernel keys
+  bool list = false;
+  bool required = false;
+  std::string help;
+};
+const std::vector<TopKey>& top_level_keys();
+
+}  // namespace hevsim::kernel

@@ -1,0 +1,24 @@
+#pragma once
+// Kernel-private: JSON Schema, `plugins describe` text and the parameter reference, all from specs.
+#include "kernel/registry.hpp"
+
+#include <hevsim/json.hpp>
+
+#include <map>
+#include <string>
+
+namespace hevsim::kernel {
+
+/// JSON Schema of one plugin type's section.
+Json plugin_schema(const TypeInfo& t);
+/// JSON Schema of the scenario format (plugin sections by $ref into plugins/<type>.schema.json).
+Json scenario_schema(const Registry& reg);
+/// file name (relative to the schema folder) -> content
+std::map<std::string, std::string> all_schemas(const Registry& reg);
+/// Human-readable description of a type (`hevsim plugins describe TYPE`).
+std::string describe_text(const TypeInfo& t);
+Json describe_json(const TypeInfo& t);
+/// Markdown parameter reference for every loaded type.
+std::string reference_markdown(const Registry& reg);
+
+}  // namespace hevsim::kernel

@@ -1,0 +1,17 @@
+#pragma once
+// Kernel-private: YAML text <-> hevsim::Value (the only place yaml-cpp is used).
+#include <hevsim/value.hpp>
+
+#include <string>
+
+namespace hevsim::kernel {
+
+/// Loads a YAML file into a value tree with 1-based marks; rejects duplicate keys, anchors'
+/// merge keys and unreadable files (ConfigError).
+Value load_yaml_file(const std::string& path);
+/// Parses YAML text; `origin` names it in marks (e.g. "<--set>").
+Value parse_yaml_text(const std::string& text, const std::string& origin, int line = 1, int col_offset = 0);
+/// Block-style YAML for a value tree (strings quoted where needed so they read back the same).
+std::string emit_yaml(const Value& v, const std::string& header_comment = "");
+
+}  // namespace hevsim::kernel

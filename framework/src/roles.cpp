@@ -1,0 +1,37 @@
+#include <hevsim/logger.hpp>
+#include <hevsim/plugin.hpp>
+#include <hevsim/roles.hpp>
+
+namespace hevsim {
+
+// Key functions: defined here so vtables and type info live in the framework library.
+PluginBase::~PluginBase() = default;
+Context::~Context() = default;
+Logger::~Logger() = default;
+
+const char* to_string(GensetState s) {
+  switch (s) {
+    case GensetState::off: return "off";
+    case GensetState::warmup: return "warmup";
+    case GensetState::generating: return "generating";
+  }
+  return "?";
+}
+
+std::size_t TimeSeries::add_column(const std::string& name) {
+  names_.push_back(name);
+  cols_.emplace_back();
+  return cols_.size() - 1;
+}
+
+const std::vector<double>* TimeSeries::column(const std::string& name) const {
+  for (std::size_t i = 0; i < names_.size(); ++i)
+    if (names_[i] == name) return &cols_[i];
+  return nullptr;
+}
+
+void TimeSeries::reserve(std::size_t n) {
+  for (auto& c : cols_) c.reserve(n);
+}
+
+}  // namespace hevsim

@@ -1,0 +1,491 @@
+#include "kernel/runner.hpp"
+
+#include "kernel/paths.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+namespace hevsim::kernel {
+namespace {
+
+class KernelContext final : public Context {
+public:
+  KernelContext(const Registry& reg, std::string name, double dt) : reg_(reg), name_(std::move(name)), dt_(dt) {}
+  Logger& log() override { return named_logger(name_); }
+  std::string data_dir() const override { return kernel::data_dir(); }
+  double time_step_s() const override { return dt_; }
+  Owned<PluginBase> create_any(const std::string& role, const Value& section) override {
+    const Value* t = section.find("type");
+    if (!t) throw ConfigError(section.mark(), role, "missing 'type'");
+    const TypeInfo* ti = reg_.find(t->text());
+    if (!ti || ti->role != role)
+      throw ConfigError(t->mark(), role, "unknown " + role + " type '" + t->text() + "'");
+    KernelContext child(reg_, ti->type, dt_);
+    std::unique_ptr<PluginBase> made;
+    try {
+      made = ti->create(section, child);
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const PluginError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw PluginError("plugin '" + ti->type + "' (" + ti->library + ") failed in its constructor: " + e.what());
+    } catch (...) {
+      throw PluginError("plugin '" + ti->type + "' (" + ti->library + ") failed in its constructor with a non-standard exception");
+    }
+    if (!made) throw PluginError("plugin '" + ti->type + "' returned no object");
+    return Owned<PluginBase>(made.release(), PluginDeleter{ti->library_handle});
+  }
+
+private:
+  const Registry& reg_;
+  std::string name_;
+  double dt_;
+};
+
+template <class Role>
+void make(const Value& resolved, const char* key, const Registry& reg, double dt, Owned<Role>& out,
+          std::string& type, Diagnostics& diags) {
+  const Value* sec = resolved.find(key);
+  if (!sec) return;
+  type = sec->find("type")->text();
+  try {
+    KernelContext ctx(reg, "kernel", dt);
+    out = ctx.create<Role>(*sec);
+  } catch (const ConfigError& e) {
+    diags.merge(e);
+  }
+}
+
+[[noreturn]] void fault(const std::string& plugin, std::size_t k, double t, const std::string& what, double value) {
+  throw RuntimeError("plugin '" + plugin + "' at step " + std::to_string(k) + " (t = " + std::to_string(t) + " s): " +
+                     what + " (got " + std::to_string(value) + ")");
+}
+
+inline void finite(double v, const std::string& plugin, std::size_t k, double t, const char* what) {
+  if (!std::isfinite(v)) fault(plugin, k, t, std::string(what) + " is not finite", v);
+}
+
+}  // namespace
+
+Plant build_plant(const Value& resolved, const Registry& reg) {
+  Plant p;
+  p.sim = simulation_spec().bind(*resolved.find("simulation"));
+  Diagnostics diags;
+  const double dt = p.sim.time_step_s;
+  make(resolved, "cycle", reg, dt, p.cycle, p.cycle_type, diags);
+  make(resolved, "vehicle", reg, dt, p.vehicle, p.vehicle_type, diags);
+  make(resolved, "motor", reg, dt, p.motor, p.motor_type, diags);
+  make(resolved, "genset", reg, dt, p.genset, p.genset_type, diags);
+  make(resolved, "battery", reg, dt, p.battery, p.battery_type, diags);
+  make(resolved, "strategy", reg, dt, p.strategy, p.strategy_type, diags);
+  if (resolved.find("obd")) make(resolved, "obd", reg, dt, p.obd, p.obd_type, diags);
+  if (const Value* reps = resolved.find("reports")) {
+    for (const auto& r : reps->items()) {
+      try {
+        KernelContext ctx(reg, "kernel", dt);
+        p.reports.push_back(ctx.create<Report>(r));
+        p.report_types.push_back(r.find("type")->text());
+      } catch (const ConfigError& e) {
+        diags.merge(e);
+      }
+    }
+  }
+  if (p.vehicle && p.battery && !p.motor && p.vehicle->load_point() == LoadPoint::wheel)
+    diags.error(resolved.mark(), "motor", "vehicle '" + p.vehicle_type + "' gives the load at the wheels, so a powertrain run needs a 'motor' section");
+  if (p.obd && !p.battery) diags.error(resolved.find("obd")->mark(), "obd", "an OBD scheduler needs a powertrain (battery, gen-set)");
+  diags.throw_if_any();
+  if (!p.obd && p.genset) {
+    if (const TypeInfo* none = reg.find("obd.none")) {
+      KernelContext ctx(reg, "kernel", dt);
+      Value sec = Value::map({});
+      sec.set("type", Value::scalar("obd.none", {}));
+      p.obd = ctx.create<ObdScheduler>(sec);
+      p.obd_type = none->type;
+    }
+  }
+  return p;
+}
+
+CycleTrace resample(const CycleTrace& in, double dt) {
+  CycleTrace out;
+  out.name = in.name;
+  if (in.size() < 2) throw RuntimeError("cycle '" + in.name + "' has fewer than two samples");
+  const double t0 = in.time_s.front(), t1 = in.time_s.back();
+  const std::size_t n = static_cast<std::size_t>(std::floor((t1 - t0) / dt + 1e-9)) + 1;
+  out.time_s.resize(n);
+  out.speed_mps.resize(n);
+  out.grade_rad.resize(n);
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = t0 + static_cast<double>(k) * dt;
+    while (j + 2 < in.size() && in.time_s[j + 1] <= t) ++j;
+    const double a = in.time_s[j], b = in.time_s[j + 1];
+    const double w = std::clamp((t - a) / (b - a), 0.0, 1.0);
+    out.time_s[k] = t - t0;
+    out.speed_mps[k] = in.speed_mps[j] + w * (in.speed_mps[j + 1] - in.speed_mps[j]);
+    const double ga = in.grade_rad.empty() ? 0.0 : in.grade_rad[j];
+    const double gb = in.grade_rad.empty() ? 0.0 : in.grade_rad[j + 1];
+    out.grade_rad[k] = ga + w * (gb - ga);
+  }
+  for (const auto& part : in.parts) {
+    const double t = in.time_s[std::min(part.first_sample, in.size() - 1)] - t0;
+    const auto idx = static_cast<std::size_t>(std::llround(t / dt));
+    out.parts.push_back({part.label, std::min(idx, n - 1)});
+  }
+  return out;
+}
+
+Json cycle_analysis(const CycleTrace& trace, const Demand& d, double dt) {
+  Json j = Json::object();
+  const std::size_t n = trace.size();
+  double dist_m = 0, idle_s = 0, pos_j = 0, neg_j = 0, peak_w = -std::numeric_limits<double>::infinity(), vmax = 0;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    dist_m += 0.5 * (trace.speed_mps[k] + trace.speed_mps[k + 1]) * dt;
+    if (trace.speed_mps[k] == 0.0 && trace.speed_mps[k + 1] == 0.0) idle_s += dt;
+  }
+  for (double v : trace.speed_mps) vmax = std::max(vmax, v);
+  const bool have_wheel = d.wheel_power_kw.size() + 1 == n;
+  if (have_wheel)
+    for (double p : d.wheel_power_kw) {
+      const double w = p * 1000.0;
+      if (w > 0) pos_j += w * dt;
+      else neg_j += w * dt;
+      peak_w = std::max(peak_w, w);
+    }
+  const double duration = n ? trace.time_s.back() - trace.time_s.front() : 0.0;
+  const double km = dist_m / 1000.0;
+  j["distance_km"] = km;
+  j["duration_s"] = duration;
+  j["max_speed_kmh"] = vmax * 3.6;
+  j["idle_time_pct"] = duration > 0 ? 100.0 * idle_s / duration : 0.0;
+  if (have_wheel) {
+    j["positive_propulsion_energy_wh_per_km"] = km > 0 ? pos_j / 3600.0 / km : 0.0;
+    j["peak_power_kw"] = peak_w / 1000.0;
+    j["average_positive_power_kw"] = duration > 0 ? pos_j / duration / 1000.0 : 0.0;
+    j["negative_energy_wh_per_km"] = km > 0 ? neg_j / 3600.0 / km : 0.0;
+    j["positive_propulsion_energy_kwh"] = pos_j / 3.6e6;
+    j["negative_energy_kwh"] = neg_j / 3.6e6;
+  }
+  if (!trace.parts.empty()) {
+    Json parts = Json::array();
+    for (std::size_t i = 0; i < trace.parts.size(); ++i) {
+      const std::size_t a = trace.parts[i].first_sample;
+      const std::size_t b = i + 1 < trace.parts.size() ? trace.parts[i + 1].first_sample : n - 1;
+      double m = 0;
+      for (std::size_t k = a; k < b; ++k) m += 0.5 * (trace.speed_mps[k] + trace.speed_mps[k + 1]) * dt;
+      Json pj = Json::object();
+      pj["label"] = trace.parts[i].label;
+      pj["start_s"] = trace.time_s[a];
+      pj["distance_km"] = m / 1000.0;
+      parts.push_back(pj);
+    }
+    j["parts"] = parts;
+  }
+  return j;
+}
+
+namespace {
+
+// Column indices of the powertrain time series.
+enum Col {
+  c_time, c_speed, c_accel, c_grade, c_wheel_req, c_wheel, c_motor_elec, c_motor_loss, c_gear_loss, c_motor_rpm,
+  c_motor_nm, c_shortfall, c_friction, c_accessory, c_bus_load, c_mode, c_gen_state, c_gen_cmd, c_gen_elec, c_fuel,
+  c_eng_rpm, c_eng_nm, c_eng_loss, c_gen_loss, c_obd, c_batt, c_batt_i, c_voc, c_vbatt, c_batt_loss, c_unmet, c_soc,
+  c_count
+};
+const char* kColNames[c_count] = {
+    "time_s", "speed_mps", "accel_mps2", "grade_pct", "wheel_power_kw", "wheel_delivered_kw", "motor_elec_kw",
+    "motor_loss_kw", "gear_loss_kw", "motor_speed_rpm", "motor_torque_nm", "trace_miss_kw", "friction_brake_kw",
+    "accessory_kw", "bus_load_kw", "mode_cs", "genset_state", "genset_cmd_kw", "genset_elec_kw", "fuel_kw",
+    "engine_speed_rpm", "engine_torque_nm", "engine_loss_kw", "generator_loss_kw", "obd_kw", "battery_kw",
+    "battery_current_a", "battery_voc_v", "battery_voltage_v", "battery_loss_kw", "battery_unmet_kw", "soc_pct"};
+
+}  // namespace
+
+RunResult run_plant(Plant& p, const std::string& scenario_name) {
+  RunResult r;
+  const double dt = p.sim.time_step_s;
+  r.trace = resample(p.cycle->trace(), dt);
+  r.demand = p.vehicle->demand(r.trace, dt);
+  const std::size_t n = r.trace.size() - 1;  // intervals
+  const bool wheel_based = r.demand.at == LoadPoint::wheel;
+  if (wheel_based && r.demand.wheel_power_kw.size() != n)
+    throw RuntimeError("plugin '" + p.vehicle_type + "': demand has " + std::to_string(r.demand.wheel_power_kw.size()) +
+                       " intervals, the trace has " + std::to_string(n));
+  if (!wheel_based && r.demand.power_kw.size() != n)
+    throw RuntimeError("plugin '" + p.vehicle_type + "': measured load has " + std::to_string(r.demand.power_kw.size()) +
+                       " intervals, the trace has " + std::to_string(n));
+  for (std::size_t k = 0; k < n && wheel_based; ++k) finite(r.demand.wheel_power_kw[k], p.vehicle_type, k, r.trace.time_s[k], "wheel power");
+
+  Json& s = r.summary;
+  s = Json::object();
+  Json meta = Json::object();
+  meta["name"] = scenario_name;
+  meta["time_step_s"] = dt;
+  meta["intervals"] = n;
+  meta["cycle_type"] = p.cycle_type;
+  meta["vehicle_type"] = p.vehicle_type;
+  meta["vehicle_mass_kg"] = p.vehicle->mass_kg();
+  s["scenario"] = meta;
+  s["cycle"] = cycle_analysis(r.trace, r.demand, dt);
+
+  TimeSeries& ts = r.series;
+  if (!p.powertrain()) {
+    const std::size_t ct = ts.add_column("time_s"), cv = ts.add_column("speed_mps"), ca = ts.add_column("accel_mps2"),
+                      cg = ts.add_column("grade_pct"), cf = ts.add_column("wheel_force_n"), cp = ts.add_column("wheel_power_kw");
+    ts.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      ts.data(ct).push_back(r.trace.time_s[k]);
+      ts.data(cv).push_back(r.demand.speed_mps.size() == n ? r.demand.speed_mps[k] : 0.5 * (r.trace.speed_mps[k] + r.trace.speed_mps[k + 1]));
+      ts.data(ca).push_back(r.demand.accel_mps2.size() == n ? r.demand.accel_mps2[k] : 0.0);
+      ts.data(cg).push_back(100.0 * std::tan(0.5 * (r.trace.grade_rad[k] + r.trace.grade_rad[k + 1])));
+      ts.data(cf).push_back(r.demand.wheel_force_n.size() == n ? r.demand.wheel_force_n[k] : 0.0);
+      ts.data(cp).push_back(wheel_based ? r.demand.wheel_power_kw[k] : r.demand.power_kw[k]);
+    }
+  } else {
+    for (int c = 0; c < c_count; ++c) ts.add_column(kColNames[c]);
+    std::vector<double*> col(c_count);
+    for (int c = 0; c < c_count; ++c) {
+      ts.data(static_cast<std::size_t>(c)).resize(n);
+      col[static_cast<std::size_t>(c)] = ts.data(static_cast<std::size_t>(c)).data();
+    }
+    Battery& batt = *p.battery;
+    batt.reset();
+    if (p.genset) p.genset->reset();
+    if (p.obd) p.obd->reset();
+    const double soc0 = batt.soc_pct();
+    const double acc = r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw;
+
+    if (p.strategy) {
+      Plan plan;
+      plan.dt_s = dt;
+      plan.time_s.assign(r.trace.time_s.begin(), r.trace.time_s.end() - 1);
+      plan.speed_mps = r.demand.speed_mps;
+      plan.bus_load_kw.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        if (wheel_based) {
+          const MotorStep m = p.motor->step(r.demand.wheel_power_kw[k], r.demand.speed_mps[k], batt.max_charge_kw() + acc);
+          plan.bus_load_kw[k] = m.elec_kw + acc;
+        } else {
+          plan.bus_load_kw[k] = r.demand.power_kw[k] + acc;
+        }
+      }
+      plan.genset = p.genset.get();
+      plan.battery = &batt;
+      plan.obd = p.obd.get();
+      p.strategy->prepare(plan);
+    }
+
+    double gen_elec_prev = 0, voc_prev = 0, soc_min = soc0, soc_max = soc0;
+    double e_fuel = 0, e_chem = 0, e_wheel = 0, e_wheel_pos = 0, e_regen_wheel = 0, e_mloss = 0, e_gloss = 0, e_eloss = 0,
+           e_genloss = 0, e_bloss = 0, e_acc = 0, e_obd = 0, e_unmet = 0, e_friction = 0, e_short = 0, e_batt_out = 0,
+           e_batt_in = 0, e_gen = 0, e_regen_elec = 0, e_traction = 0, throughput = 0;
+    std::size_t cs_switches = 0, unmet_steps = 0;
+    int mode_prev = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = r.trace.time_s[k];
+      MotorStep m;
+      double traction = 0;
+      if (wheel_based) {
+        double regen_cap = batt.max_charge_kw();
+        if (p.sim.max_regen_current_a > 0 && voc_prev > 0) regen_cap = std::min(regen_cap, p.sim.max_regen_current_a * voc_prev / 1000.0);
+        regen_cap = std::max(0.0, regen_cap + acc - std::max(0.0, gen_elec_prev));
+        m = p.motor->step(r.demand.wheel_power_kw[k], r.demand.speed_mps[k], regen_cap);
+        finite(m.elec_kw, p.motor_type, k, t, "electrical power");
+        traction = m.elec_kw;
+      } else {
+        traction = r.demand.power_kw[k];
+      }
+      const double bus_load = traction + acc;
+      StrategyOutput so;
+      GensetStep g;
+      if (p.strategy) {
+        StrategyInput in;
+        in.step = k;
+        in.time_s = t;
+        in.dt_s = dt;
+        in.soc_pct = batt.soc_pct();
+        in.speed_mps = wheel_based || r.demand.speed_mps.size() == n ? r.demand.speed_mps[k] : 0.0;
+        in.bus_load_kw = bus_load;
+        in.genset_state = p.genset->state();
+        so = p.strategy->decide(in);
+        finite(so.genset.elec_kw, p.strategy_type, k, t, "gen-set command");
+        g = p.genset->step(so.genset, dt);
+        finite(g.elec_kw, p.genset_type, k, t, "electrical power");
+        finite(g.fuel_kw, p.genset_type, k, t, "fuel power");
+        if (g.fuel_kw < 0) fault(p.genset_type, k, t, "negative fuel power", g.fuel_kw);
+      }
+      const double obd_kw = p.obd ? p.obd->step(t, dt, g.state == GensetState::generating) : 0.0;
+      finite(obd_kw, p.obd_type, k, t, "OBD power");
+      const double req = bus_load + obd_kw - g.elec_kw;
+      const BatteryStep b = batt.step(req, dt);
+      finite(b.power_kw, p.battery_type, k, t, "battery power");
+      finite(b.soc_pct, p.battery_type, k, t, "SOC");
+      if (b.soc_pct < 0 || b.soc_pct > 100) fault(p.battery_type, k, t, "SOC outside 0-100 %", b.soc_pct);
+      gen_elec_prev = g.elec_kw;
+      voc_prev = b.voc_v;
+      if (so.mode != mode_prev) ++cs_switches;
+      mode_prev = so.mode;
+
+      col[c_time][k] = t;
+      col[c_speed][k] = r.demand.speed_mps.size() == n ? r.demand.speed_mps[k] : 0.0;
+      col[c_accel][k] = r.demand.accel_mps2.size() == n ? r.demand.accel_mps2[k] : 0.0;
+      col[c_grade][k] = 100.0 * std::tan(0.5 * (r.trace.grade_rad[k] + r.trace.grade_rad[k + 1]));
+      col[c_wheel_req][k] = wheel_based ? r.demand.wheel_power_kw[k] : 0.0;
+      col[c_wheel][k] = m.wheel_kw;
+      col[c_motor_elec][k] = traction;
+      col[c_motor_loss][k] = m.loss_kw;
+      col[c_gear_loss][k] = m.gear_loss_kw;
+      col[c_motor_rpm][k] = m.speed_rpm;
+      col[c_motor_nm][k] = m.torque_nm;
+      col[c_shortfall][k] = m.shortfall_kw;
+      col[c_friction][k] = m.friction_brake_kw;
+      col[c_accessory][k] = acc;
+      col[c_bus_load][k] = bus_load;
+      col[c_mode][k] = so.mode;
+      col[c_gen_state][k] = static_cast<double>(static_cast<int>(g.state));
+      col[c_gen_cmd][k] = so.genset.on ? so.genset.elec_kw : 0.0;
+      col[c_gen_elec][k] = g.elec_kw;
+      col[c_fuel][k] = g.fuel_kw;
+      col[c_eng_rpm][k] = g.engine_speed_rpm;
+      col[c_eng_nm][k] = g.engine_torque_nm;
+      col[c_eng_loss][k] = g.engine_loss_kw;
+      col[c_gen_loss][k] = g.generator_loss_kw;
+      col[c_obd][k] = obd_kw;
+      col[c_batt][k] = b.power_kw;
+      col[c_batt_i][k] = b.current_a;
+      col[c_voc][k] = b.voc_v;
+      col[c_vbatt][k] = b.voltage_v;
+      col[c_batt_loss][k] = b.loss_kw;
+      col[c_unmet][k] = b.unmet_kw;
+      col[c_soc][k] = b.soc_pct;
+
+      const double h = dt / 3600.0;  // kW -> kWh
+      e_fuel += g.fuel_kw * h;
+      e_chem += (b.power_kw + b.loss_kw) * h;
+      e_wheel += m.wheel_kw * h;
+      if (m.wheel_kw > 0) e_wheel_pos += m.wheel_kw * h;
+      else e_regen_wheel -= m.wheel_kw * h;
+      if (traction < 0) e_regen_elec -= traction * h;
+      else e_traction += traction * h;
+      e_mloss += m.loss_kw * h;
+      e_gloss += m.gear_loss_kw * h;
+      e_eloss += g.engine_loss_kw * h;
+      e_genloss += g.generator_loss_kw * h;
+      e_bloss += b.loss_kw * h;
+      e_acc += acc * h;
+      e_obd += obd_kw * h;
+      e_friction += m.friction_brake_kw * h;
+      e_short += m.shortfall_kw * h;
+      e_gen += g.elec_kw * h;
+      if (b.power_kw > 0) e_batt_out += b.power_kw * h;
+      else e_batt_in -= b.power_kw * h;
+      // Why sign: unmet > 0 is load the battery could not serve; the loads got that much less.
+      e_unmet += b.unmet_kw * h;
+      if (b.unmet_kw > 1e-9) ++unmet_steps;
+      throughput += (g.fuel_kw + std::fabs(b.power_kw + b.loss_kw) + std::fabs(m.wheel_kw)) * h;
+      soc_min = std::min(soc_min, b.soc_pct);
+      soc_max = std::max(soc_max, b.soc_pct);
+    }
+    Json e = Json::object();
+    e["fuel_kwh"] = e_fuel;
+    e["battery_chemical_net_kwh"] = e_chem;
+    e["battery_out_kwh"] = e_batt_out;
+    e["battery_in_kwh"] = e_batt_in;
+    e["wheel_net_kwh"] = e_wheel;
+    e["wheel_propulsion_kwh"] = e_wheel_pos;
+    e["regen_wheel_kwh"] = e_regen_wheel;
+    e["regen_electrical_kwh"] = e_regen_elec;
+    e["traction_electrical_kwh"] = e_traction;
+    e["friction_brake_kwh"] = e_friction;
+    e["trace_miss_kwh"] = e_short;
+    e["genset_electrical_kwh"] = e_gen;
+    Json losses = Json::object();
+    losses["motor_kwh"] = e_mloss;
+    losses["gear_kwh"] = e_gloss;
+    losses["engine_kwh"] = e_eloss;
+    losses["generator_kwh"] = e_genloss;
+    losses["battery_kwh"] = e_bloss;
+    e["losses"] = losses;
+    e["accessory_kwh"] = e_acc;
+    e["obd_kwh"] = e_obd;
+    e["battery_unmet_kwh"] = e_unmet;
+    e["battery_unmet_steps"] = unmet_steps;
+    const double residual = (e_fuel + e_chem) - (e_wheel + e_mloss + e_gloss + e_eloss + e_genloss + e_bloss + e_acc + e_obd - e_unmet);
+    e["balance_residual_kwh"] = residual;
+    e["throughput_kwh"] = throughput;
+    s["energy"] = e;
+    Json soc = Json::object();
+    soc["initial_pct"] = soc0;
+    soc["final_pct"] = batt.soc_pct();
+    soc["min_pct"] = soc_min;
+    soc["max_pct"] = soc_max;
+    soc["capacity_kwh"] = batt.capacity_kwh();
+    s["soc"] = soc;
+    if (p.genset) {
+      Json gj = p.genset->counters();
+      s["genset"] = gj;
+    }
+    if (p.strategy) {
+      Json sj = p.strategy->summary();
+      sj["type"] = p.strategy_type;
+      sj["mode_switches"] = cs_switches;
+      s["strategy"] = sj;
+    }
+    if (p.obd) {
+      Json oj = Json::object();
+      oj["type"] = p.obd_type;
+      oj["events"] = p.obd->events();
+      oj["energy_kwh"] = p.obd->energy_kwh();
+      s["obd"] = oj;
+    }
+  }
+
+  RunRecord rec;
+  rec.trace = &r.trace;
+  rec.demand = &r.demand;
+  rec.series = &r.series;
+  rec.dt_s = dt;
+  rec.summary = &r.summary;
+  rec.battery = p.battery.get();
+  for (std::size_t i = 0; i < p.reports.size(); ++i) {
+    try {
+      Json rj = p.reports[i]->compute(rec);
+      s[p.reports[i]->key()] = rj;
+    } catch (const RuntimeError&) {
+      throw;
+    } catch (const std::exception& ex) {
+      throw RuntimeError("plugin '" + p.report_types[i] + "' failed: " + ex.what());
+    }
+  }
+  return r;
+}
+
+std::string timeseries_csv(const TimeSeries& ts) {
+  std::string out;
+  const auto& names = ts.names();
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    if (c) out += ',';
+    out += names[c];
+  }
+  out += '\n';
+  const std::size_t rows = ts.rows();
+  out.reserve(out.size() + rows * names.size() * 10);
+  char buf[40];
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      if (c) out += ',';
+      double v = ts.data(c)[r];
+      if (v == 0.0) v = 0.0;  // no "-0"
+      auto res = std::to_chars(buf, buf + sizeof buf, v);
+      out.append(buf, res.ptr);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace hevsim::kernel

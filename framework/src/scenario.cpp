@@ -1,0 +1,508 @@
+#include "kernel/scenario.hpp"
+
+#include "kernel/paths.hpp"
+#include "kernel/yaml_io.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace hevsim::kernel {
+
+const std::vector<TopKey>& top_level_keys() {
+  static const std::vector<TopKey> keys = {
+      {"hevsim", "", false, true, "Scenario format version; must be 1."},
+      {"name", "", false, false, "Scenario name (reports and plots)."},
+      {"description", "", false, false, "Free text."},
+      {"extends", "", false, false, "Scenario file(s) this one deep-merges over (relative to this file)."},
+      {"plugin_paths", "", false, false, "Extra plugin folders (relative to this file), searched after HEVSIM_PLUGIN_PATH."},
+      {"simulation", "", false, false, "Kernel settings: time step and accessory load."},
+      {"cycle", "cycle", false, true, "Drive cycle."},
+      {"vehicle", "vehicle", false, true, "Vehicle load model."},
+      {"motor", "motor", false, false, "Traction motor (needed for a powertrain run)."},
+      {"genset", "genset", false, false, "Engine + generator."},
+      {"battery", "battery", false, false, "HV battery (needed for a powertrain run)."},
+      {"strategy", "strategy", false, false, "Energy-management strategy (needed with a gen-set)."},
+      {"obd", "obd", false, false, "OBD scheduler (default obd.none)."},
+      {"reports", "report", true, false, "Report plugins that add metrics to summary.json."},
+  };
+  return keys;
+}
+
+const Spec<SimulationParams>& simulation_spec() {
+  static const Spec<SimulationParams> spec = [] {
+    Spec<SimulationParams> s;
+    s.number("time_step_s", &SimulationParams::time_step_s, "s", "Simulation step; the cycle is resampled to it.")
+        .def(1.0).gt(0).le(60);
+    s.number("accessory_load_kw", &SimulationParams::accessory_load_kw, "kW",
+             "Constant accessory (12 V DC/DC, HVAC) load on the HV bus.")
+        .def(0.0).ge(0).le(50)
+        .reason("Not given by the paper; 0 unless a scenario states a value.");
+    s.number("max_regen_current_a", &SimulationParams::max_regen_current_a, "A",
+             "Battery charge-current limit for regenerative braking plus gen-set charging (0: battery limit only).")
+        .def(0.0).ge(0)
+        .reason("The paper limits regen current while the gen-set charges but gives no number.");
+    return s;
+  }();
+  return spec;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Loading, extends, --set
+
+void deep_merge(Value& base, const Value& over) {
+  if (!base.is_map() || !over.is_map()) {
+    base = over;
+    return;
+  }
+  const Value* bt = base.find("type");
+  const Value* ot = over.find("type");
+  if (bt && ot && bt->is_scalar() && ot->is_scalar() && bt->text() != ot->text()) {
+    base = over;
+    return;
+  }
+  for (const auto& e : over.entries()) {
+    Value* b = base.find(e.key);
+    if (b && b->is_map() && e.value.is_map()) {
+      deep_merge(*b, e.value);
+    } else {
+      base.set(e.key, e.value, e.key_mark);
+    }
+  }
+}
+
+namespace {
+
+Value load_recursive(const std::string& file, std::vector<std::string>& stack, const Mark& from) {
+  const std::string abs = absolute(file);
+  if (std::find(stack.begin(), stack.end(), abs) != stack.end()) {
+    std::string chain;
+    for (const auto& s : stack) chain += s + " -> ";
+    throw ConfigError(from, "extends", "extends cycle: " + chain + abs);
+  }
+  Value root;
+  try {
+    root = load_yaml_file(abs);
+  } catch (const ConfigError& e) {
+    // A missing base file is reported where it is named.
+    if (!stack.empty() && e.diagnostics().size() == 1 && e.diagnostics()[0].mark.line == 0)
+      throw ConfigError(from, "extends", "cannot read '" + abs + "': " + e.diagnostics()[0].message);
+    throw;
+  }
+  if (!root.is_map()) throw ConfigError(root.mark(), "", "a scenario must be a YAML map (got " + root.describe() + ")");
+  const Value* ext = root.find("extends");
+  if (!ext) return root;
+  stack.push_back(abs);
+  std::vector<const Value*> bases;
+  if (ext->is_scalar()) bases.push_back(ext);
+  else if (ext->is_sequence())
+    for (const auto& it : ext->items()) bases.push_back(&it);
+  else
+    throw ConfigError(ext->mark(), "extends", "expected a file name or a list of file names (got " + ext->describe() + ")");
+  Value merged = Value::map(root.mark());
+  for (const Value* b : bases) {
+    if (!b->is_scalar()) throw ConfigError(b->mark(), "extends", "expected a file name (got " + b->describe() + ")");
+    Value base = load_recursive(resolve_path(b->text(), parent_dir(abs)), stack, b->mark());
+    deep_merge(merged, base);
+  }
+  stack.pop_back();
+  Value own = root;
+  own.erase("extends");
+  deep_merge(merged, own);
+  merged.set_mark(root.mark());
+  return merged;
+}
+
+}  // namespace
+
+void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
+  const Mark origin{"<--set " + assignment + ">", 1, 1};
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    diags.error(origin, "", "expected key.path=value");
+    return;
+  }
+  const std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  Value v;
+  try {
+    v = parse_yaml_text(text, "<--set " + assignment + ">", 1, static_cast<int>(eq + 1));
+  } catch (const ConfigError& e) {
+    diags.merge(e);
+    return;
+  }
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  Value* cur = &root;
+  std::string walked;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    if (p.empty()) {
+      diags.error(origin, path, "empty key in path");
+      return;
+    }
+    walked = join_path(walked, p);
+    const bool last = i + 1 == parts.size();
+    if (cur->is_sequence()) {
+      std::int64_t idx = -1;
+      Value iv = Value::scalar(p, {});
+      if (!iv.parse_int(idx) || idx < 0 || static_cast<std::size_t>(idx) >= cur->items().size()) {
+        diags.error(origin, walked, "list index out of range (got " + p + ", list has " +
+                                        std::to_string(cur->items().size()) + " items)");
+        return;
+      }
+      if (last) {
+        cur->items()[static_cast<std::size_t>(idx)] = v;
+        return;
+      }
+      cur = &cur->items()[static_cast<std::size_t>(idx)];
+      continue;
+    }
+    if (!cur->is_map()) *cur = Value::map(origin);
+    if (last) {
+      if (p == "type") {
+        const Value* old = cur->find("type");
+        if (old && (!v.is_scalar() || old->text() != v.text())) {
+          // Changing a section's type drops the parameters of the old type.
+          Value fresh = Value::map(origin);
+          fresh.set("type", v, origin);
+          *cur = fresh;
+          return;
+        }
+      }
+      cur->set(p, v, origin);
+      return;
+    }
+    Value* next = cur->find(p);
+    if (!next) {
+      cur->set(p, Value::map(origin), origin);
+      next = cur->find(p);
+    }
+    cur = next;
+  }
+}
+
+Value load_scenario(const std::string& file, const std::vector<std::string>& sets) {
+  std::vector<std::string> stack;
+  Value root = load_recursive(file, stack, Mark{file, 0, 0});
+  Diagnostics diags;
+  for (const auto& s : sets) apply_set(root, s, diags);
+  diags.throw_if_any();
+  return root;
+}
+
+std::vector<std::string> scenario_plugin_paths(const Value& root) {
+  std::vector<std::string> out;
+  const Value* pp = root.find("plugin_paths");
+  if (!pp || !pp->is_sequence()) return out;
+  for (const auto& it : pp->items())
+    if (it.is_scalar()) out.push_back(resolve_path(it.text(), parent_dir(it.mark().file.empty() ? "." : it.mark().file)));
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation
+
+namespace {
+
+std::string fmt_num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+void check_range(const ParamInfo& p, double d, const Value& v, const std::string& path, Diagnostics& diags) {
+  if (p.min) {
+    const bool bad = p.min_exclusive ? !(d > *p.min) : !(d >= *p.min);
+    if (bad) {
+      diags.error(v.mark(), path, std::string("must be ") + (p.min_exclusive ? "> " : ">= ") + fmt_num(*p.min) + " (got " + v.text() + ")");
+      return;
+    }
+  }
+  if (p.max) {
+    const bool bad = p.max_exclusive ? !(d < *p.max) : !(d <= *p.max);
+    if (bad) diags.error(v.mark(), path, std::string("must be ") + (p.max_exclusive ? "< " : "<= ") + fmt_num(*p.max) + " (got " + v.text() + ")");
+  }
+}
+
+std::string base_dir_of(const Value& v) {
+  const std::string& f = v.mark().file;
+  if (f.empty() || f[0] == '<') return absolute(".");
+  return parent_dir(f);
+}
+
+struct Checker : SpecChecker {
+  const Value* section;
+  std::string path;
+  Diagnostics* diags;
+  void error(const std::string& key, const std::string& message) override {
+    const Value::Entry* e = section->find_entry(key);
+    const Mark m = e ? e->value.mark() : section->mark();
+    diags->error(m, join_path(path, key), message);
+  }
+};
+
+Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path, const Registry& reg, Diagnostics& diags) {
+  switch (p.kind) {
+    case ParamKind::number: {
+      double d = 0;
+      if (!v.parse_double(d)) {
+        diags.error(v.mark(), path, "expected a number" + (p.unit.empty() ? std::string() : " in " + p.unit) + " (got " + v.describe() + ")");
+        return v;
+      }
+      check_range(p, d, v, path, diags);
+      return v;
+    }
+    case ParamKind::integer: {
+      std::int64_t i = 0;
+      if (!v.parse_int(i)) {
+        diags.error(v.mark(), path, "expected an integer (got " + v.describe() + ")");
+        return v;
+      }
+      check_range(p, static_cast<double>(i), v, path, diags);
+      return v;
+    }
+    case ParamKind::boolean: {
+      bool b = false;
+      if (!v.parse_bool(b)) diags.error(v.mark(), path, "expected true or false (got " + v.describe() + ")");
+      return v;
+    }
+    case ParamKind::string:
+      if (!v.is_scalar()) diags.error(v.mark(), path, "expected a string (got " + v.describe() + ")");
+      return v;
+    case ParamKind::choice: {
+      if (!v.is_scalar()) {
+        diags.error(v.mark(), path, "expected one of: " + joined(p.choices) + " (got " + v.describe() + ")");
+        return v;
+      }
+      if (std::find(p.choices.begin(), p.choices.end(), v.text()) == p.choices.end()) {
+        const std::string dym = did_you_mean(v.text(), p.choices);
+        diags.error(v.mark(), path, "unknown value '" + v.text() + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
+                                        "; expected one of: " + joined(p.choices));
+      }
+      return v;
+    }
+    case ParamKind::path: {
+      if (!v.is_scalar() || v.text().empty()) {
+        diags.error(v.mark(), path, "expected a file path (got " + v.describe() + ")");
+        return v;
+      }
+      Value r = Value::scalar(resolve_path(v.text(), base_dir_of(v)), v.mark(), true);
+      return r;
+    }
+    case ParamKind::number_list:
+    case ParamKind::string_list: {
+      if (!v.is_sequence()) {
+        diags.error(v.mark(), path, std::string("expected a list of ") + (p.kind == ParamKind::number_list ? "numbers" : "strings") + " (got " + v.describe() + ")");
+        return v;
+      }
+      if (v.items().size() < p.min_items)
+        diags.error(v.mark(), path, "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
+      for (std::size_t i = 0; i < v.items().size(); ++i) {
+        const Value& it = v.items()[i];
+        const std::string ip = path + "[" + std::to_string(i) + "]";
+        if (p.kind == ParamKind::number_list) {
+          double d = 0;
+          if (!it.parse_double(d)) diags.error(it.mark(), ip, "expected a number (got " + it.describe() + ")");
+          else check_range(p, d, it, ip, diags);
+        } else if (!it.is_scalar()) {
+          diags.error(it.mark(), ip, "expected a string (got " + it.describe() + ")");
+        }
+      }
+      return v;
+    }
+    case ParamKind::section:
+      if (v.is_null()) return v;
+      return resolve_section(v, p.role, path, reg, diags);
+    case ParamKind::section_list: {
+      if (!v.is_sequence()) {
+        diags.error(v.mark(), path, "expected a list of " + p.role + " sections (got " + v.describe() + ")");
+        return v;
+      }
+      if (v.items().size() < p.min_items)
+        diags.error(v.mark(), path, "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
+      Value out = Value::sequence(v.mark());
+      for (std::size_t i = 0; i < v.items().size(); ++i)
+        out.push_back(resolve_section(v.items()[i], p.role, path + "[" + std::to_string(i) + "]", reg, diags));
+      return out;
+    }
+  }
+  return v;
+}
+
+}  // namespace
+
+Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& path, const Registry& reg,
+                  Diagnostics& diags, bool allow_type_key) {
+  Value out = Value::map(in.mark());
+  if (!in.is_map() && !in.is_null()) {
+    diags.error(in.mark(), path, "expected a map (got " + in.describe() + ")");
+    return out;
+  }
+  std::vector<std::string> known;
+  for (const auto& p : spec.params()) known.push_back(p.key);
+  for (const auto& e : in.entries()) {
+    if (allow_type_key && e.key == "type") continue;
+    if (!spec.find(e.key)) {
+      const std::string dym = did_you_mean(e.key, known);
+      std::string msg = "unknown key '" + e.key + "'";
+      if (!dym.empty()) msg += " (did you mean '" + dym + "'?)";
+      else if (!known.empty()) msg += "; known keys: " + joined(known);
+      else msg += "; this section takes no parameters";
+      diags.error(e.key_mark, join_path(path, e.key), msg);
+    }
+  }
+  for (const auto& p : spec.params()) {
+    const std::string ppath = join_path(path, p.key);
+    const Value::Entry* e = in.is_map() ? in.find_entry(p.key) : nullptr;
+    if (!e || (e->value.is_null() && p.kind != ParamKind::section)) {
+      if (!p.has_default) {
+        diags.error(e ? e->value.mark() : in.mark(), ppath,
+                    "missing required key '" + p.key + "'" + (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
+        continue;
+      }
+      Value d = p.default_value;
+      d.set_mark(in.mark());
+      if (p.kind == ParamKind::path) d = resolve_value(p, d, ppath, reg, diags);
+      if (p.kind == ParamKind::section && !d.is_null()) d = resolve_section(d, p.role, ppath, reg, diags);
+      out.set(p.key, d, in.mark());
+      continue;
+    }
+    out.set(p.key, resolve_value(p, e->value, ppath, reg, diags), e->key_mark);
+  }
+  return out;
+}
+
+Value resolve_section(const Value& section, const std::string& role, const std::string& path,
+                      const Registry& reg, Diagnostics& diags) {
+  const std::vector<std::string> known = reg.types(role);
+  if (!section.is_map()) {
+    diags.error(section.mark(), path, "expected a " + role + " section {type: " + role + ".<name>, ...} (got " + section.describe() + ")");
+    return section;
+  }
+  const Value* t = section.find("type");
+  if (!t || !t->is_scalar()) {
+    diags.error(t ? t->mark() : section.mark(), join_path(path, "type"),
+                "missing 'type' for the " + role + " section; known: " + (known.empty() ? "(none loaded)" : joined(known)));
+    return section;
+  }
+  const TypeInfo* ti = reg.find(t->text());
+  if (!ti || ti->role != role) {
+    const std::string dym = did_you_mean(t->text(), known);
+    std::string msg = "unknown " + role + " type '" + t->text() + "'";
+    if (ti) msg += " (it is a " + ti->role + " type)";
+    if (!dym.empty()) msg += " (did you mean '" + dym + "'?)";
+    msg += "; known: " + (known.empty() ? std::string("(none loaded)") : joined(known));
+    diags.error(t->mark(), join_path(path, "type"), msg);
+    return section;
+  }
+  const std::size_t before = diags.size();
+  Value body = resolve_map(ti->spec, section, path, reg, diags, true);
+  Value out = Value::map(section.mark());
+  out.set("type", *t, section.find_entry("type")->key_mark);
+  for (const auto& e : body.entries()) out.entries().push_back(e);
+  if (diags.size() == before && ti->check) {
+    Checker c;
+    c.section = &out;
+    c.path = path;
+    c.diags = &diags;
+    try {
+      ti->check(out, c);
+    } catch (const std::exception& ex) {
+      diags.error(section.mark(), path, std::string("checking parameters failed: ") + ex.what());
+    }
+  }
+  return out;
+}
+
+Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags) {
+  Value out = Value::map(root.mark());
+  if (!root.is_map()) {
+    diags.error(root.mark(), "", "a scenario must be a YAML map (got " + root.describe() + ")");
+    return out;
+  }
+  std::vector<std::string> known;
+  for (const auto& k : top_level_keys()) known.push_back(k.key);
+  for (const auto& e : root.entries()) {
+    if (std::find(known.begin(), known.end(), e.key) == known.end()) {
+      const std::string dym = did_you_mean(e.key, known);
+      diags.error(e.key_mark, e.key, "unknown top-level key '" + e.key + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
+                                         "; known: " + joined(known));
+    }
+  }
+  for (const auto& k : top_level_keys()) {
+    const Value::Entry* e = root.find_entry(k.key);
+    if (k.key == "extends") continue;
+    if (!e) {
+      if (k.required) {
+        std::string extra = k.role.empty() ? "" : " {type: " + k.role + ".<name>, ...}; known: " + joined(reg.types(k.role));
+        diags.error(root.mark(), k.key, "missing required section '" + k.key + "'" + extra);
+      }
+      continue;
+    }
+    const Value& v = e->value;
+    if (k.key == "hevsim") {
+      std::int64_t ver = 0;
+      if (!v.parse_int(ver) || ver != kFormatVersion)
+        diags.error(v.mark(), "hevsim", "unsupported scenario format version (got " + v.describe() + "); this hevsim reads version 1");
+      out.set("hevsim", Value::scalar("1", v.mark()), e->key_mark);
+    } else if (k.key == "name" || k.key == "description") {
+      if (!v.is_scalar()) diags.error(v.mark(), k.key, "expected a string (got " + v.describe() + ")");
+      out.set(k.key, Value::scalar(v.text(), v.mark(), true), e->key_mark);
+    } else if (k.key == "plugin_paths") {
+      if (!v.is_sequence()) {
+        diags.error(v.mark(), k.key, "expected a list of folders (got " + v.describe() + ")");
+        continue;
+      }
+      Value seq = Value::sequence(v.mark());
+      for (const auto& it : v.items()) {
+        if (!it.is_scalar()) {
+          diags.error(it.mark(), k.key, "expected a folder name (got " + it.describe() + ")");
+          continue;
+        }
+        seq.push_back(Value::scalar(resolve_path(it.text(), base_dir_of(it)), it.mark(), true));
+      }
+      out.set(k.key, seq, e->key_mark);
+    } else if (k.key == "simulation") {
+      out.set(k.key, resolve_map(simulation_spec(), v, "simulation", reg, diags, false), e->key_mark);
+    } else if (k.list) {
+      if (!v.is_sequence()) {
+        diags.error(v.mark(), k.key, "expected a list of " + k.role + " sections (got " + v.describe() + ")");
+        continue;
+      }
+      Value seq = Value::sequence(v.mark());
+      for (std::size_t i = 0; i < v.items().size(); ++i)
+        seq.push_back(resolve_section(v.items()[i], k.role, k.key + "[" + std::to_string(i) + "]", reg, diags));
+      out.set(k.key, seq, e->key_mark);
+    } else {
+      out.set(k.key, resolve_section(v, k.role, k.key, reg, diags), e->key_mark);
+    }
+  }
+  if (!out.find("simulation")) out.set("simulation", resolve_map(simulation_spec(), Value::null(root.mark()), "simulation", reg, diags, false));
+  // Powertrain consistency: which optional sections need which.
+  const bool has_motor = out.find("motor") != nullptr, has_batt = out.find("battery") != nullptr,
+             has_gen = out.find("genset") != nullptr, has_strat = out.find("strategy") != nullptr;
+  if ((has_motor || has_gen || has_strat) && !has_batt)
+    diags.error(root.mark(), "battery", "a powertrain run (motor, genset or strategy given) needs a 'battery' section");
+  if (has_gen && !has_strat) diags.error(root.mark(), "strategy", "a gen-set needs a 'strategy' section to command it");
+  if (has_strat && !has_gen) diags.error(root.mark(), "genset", "a strategy needs a 'genset' section to command");
+  // Canonical order: as in top_level_keys().
+  Value ordered = Value::map(out.mark());
+  for (const auto& k : top_level_keys())
+    if (const Value::Entry* e = out.find_entry(k.key)) ordered.entries().push_back(*e);
+  return ordered;
+}
+
+}  // namespace hevsim::kernel

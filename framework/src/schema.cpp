@@ -1,0 +1,332 @@
+#include "kernel/schema.hpp"
+
+#include "kernel/scenario.hpp"
+
+#include <sstream>
+
+namespace hevsim::kernel {
+namespace {
+
+Json default_json(const ParamInfo& p) {
+  const Value& v = p.default_value;
+  if (v.is_null()) return Json();
+  if (v.is_sequence()) {
+    Json a = Json::array();
+    for (const auto& it : v.items()) {
+      double d = 0;
+      if (it.parse_double(d)) a.push_back(Json(d));
+      else a.push_back(Json(it.text()));
+    }
+    return a;
+  }
+  double d = 0;
+  bool b = false;
+  if ((p.kind == ParamKind::number || p.kind == ParamKind::integer) && v.parse_double(d)) return Json(d);
+  if (p.kind == ParamKind::boolean && v.parse_bool(b)) return Json(b);
+  return Json(v.text());
+}
+
+std::string range_text(const ParamInfo& p) {
+  std::string s;
+  if (p.min) {
+    std::ostringstream os;
+    os << (p.min_exclusive ? "> " : ">= ") << *p.min;
+    s += os.str();
+  }
+  if (p.max) {
+    std::ostringstream os;
+    os << (p.max_exclusive ? "< " : "<= ") << *p.max;
+    s += (s.empty() ? "" : ", ") + os.str();
+  }
+  return s;
+}
+
+void add_range(Json& j, const ParamInfo& p) {
+  if (p.min) j[p.min_exclusive ? "exclusiveMinimum" : "minimum"] = *p.min;
+  if (p.max) j[p.max_exclusive ? "exclusiveMaximum" : "maximum"] = *p.max;
+}
+
+Json section_ref(const std::string& role) {
+  Json j = Json::object();
+  j["$ref"] = "#/$defs/" + role;
+  return j;
+}
+
+Json param_schema(const ParamInfo& p, bool in_plugin_file) {
+  Json j = Json::object();
+  std::string desc = p.help;
+  if (!p.unit.empty()) desc = "[" + p.unit + "] " + desc;
+  if (!p.reason.empty()) desc += " (Default chosen because: " + p.reason + ")";
+  j["description"] = desc;
+  switch (p.kind) {
+    case ParamKind::number: j["type"] = "number"; add_range(j, p); break;
+    case ParamKind::integer: j["type"] = "integer"; add_range(j, p); break;
+    case ParamKind::boolean: j["type"] = "boolean"; break;
+    case ParamKind::string:
+    case ParamKind::path: j["type"] = "string"; break;
+    case ParamKind::choice: {
+      j["type"] = "string";
+      Json e = Json::array();
+      for (const auto& c : p.choices) e.push_back(Json(c));
+      j["enum"] = e;
+      break;
+    }
+    case ParamKind::number_list:
+    case ParamKind::string_list: {
+      j["type"] = "array";
+      Json items = Json::object();
+      items["type"] = p.kind == ParamKind::number_list ? "number" : "string";
+      if (p.kind == ParamKind::number_list) add_range(items, p);
+      j["items"] = items;
+      if (p.min_items) j["minItems"] = p.min_items;
+      break;
+    }
+    case ParamKind::section: {
+      // Nested sections: any type of that role (checked fully by hevsim itself).
+      Json any = Json::object();
+      any["type"] = "object";
+      Json props = Json::object();
+      Json tp = Json::object();
+      tp["type"] = "string";
+      tp["pattern"] = "^" + p.role + "\\.";
+      props["type"] = tp;
+      any["properties"] = props;
+      Json req = Json::array();
+      req.push_back(Json("type"));
+      any["required"] = req;
+      (void)in_plugin_file;
+      Json one = Json::array();
+      one.push_back(any);
+      Json nul = Json::object();
+      nul["type"] = "null";
+      one.push_back(nul);
+      j["anyOf"] = one;
+      break;
+    }
+    case ParamKind::section_list: {
+      j["type"] = "array";
+      Json items = Json::object();
+      items["type"] = "object";
+      Json props = Json::object();
+      Json tp = Json::object();
+      tp["type"] = "string";
+      tp["pattern"] = "^" + p.role + "\\.";
+      props["type"] = tp;
+      items["properties"] = props;
+      Json req = Json::array();
+      req.push_back(Json("type"));
+      items["required"] = req;
+      j["items"] = items;
+      if (p.min_items) j["minItems"] = p.min_items;
+      break;
+    }
+  }
+  if (p.has_default && p.kind != ParamKind::section) j["default"] = default_json(p);
+  return j;
+}
+
+Json map_schema(const ParamSpec& spec, const std::string& type_const) {
+  Json j = Json::object();
+  j["type"] = "object";
+  Json props = Json::object();
+  Json req = Json::array();
+  if (!type_const.empty()) {
+    Json t = Json::object();
+    t["const"] = type_const;
+    props["type"] = t;
+    req.push_back(Json("type"));
+  }
+  for (const auto& p : spec.params()) {
+    props[p.key] = param_schema(p, true);
+    if (!p.has_default) req.push_back(Json(p.key));
+  }
+  j["properties"] = props;
+  if (!req.elements().empty()) j["required"] = req;
+  j["additionalProperties"] = false;
+  return j;
+}
+
+}  // namespace
+
+Json plugin_schema(const TypeInfo& t) {
+  Json j = map_schema(t.spec, t.type);
+  Json out = Json::object();
+  out["$schema"] = "https://json-schema.org/draft/2020-12/schema";
+  out["$id"] = "plugins/" + t.type + ".schema.json";
+  out["title"] = t.type;
+  out["description"] = t.help;
+  for (const auto& m : j.members()) out[m.first] = m.second;
+  return out;
+}
+
+Json scenario_schema(const Registry& reg) {
+  Json s = Json::object();
+  s["$schema"] = "https://json-schema.org/draft/2020-12/schema";
+  s["$id"] = "scenario.schema.json";
+  s["title"] = "hevsim scenario (format 1)";
+  s["type"] = "object";
+  Json defs = Json::object();
+  for (const auto& role : known_roles()) {
+    Json any = Json::array();
+    for (const auto& type : reg.types(role)) {
+      Json ref = Json::object();
+      ref["$ref"] = "plugins/" + type + ".schema.json";
+      any.push_back(ref);
+    }
+    Json d = Json::object();
+    d["description"] = "A " + role + " section: {type: " + role + ".<name>, ...}";
+    if (!any.elements().empty()) d["anyOf"] = any;
+    else d["type"] = "object";
+    defs[role] = d;
+  }
+  Json props = Json::object();
+  for (const auto& k : top_level_keys()) {
+    Json p;
+    if (k.key == "hevsim") {
+      p = Json::object();
+      p["const"] = 1;
+    } else if (k.key == "name" || k.key == "description") {
+      p = Json::object();
+      p["type"] = "string";
+    } else if (k.key == "extends") {
+      p = Json::object();
+      Json any = Json::array();
+      Json a = Json::object();
+      a["type"] = "string";
+      any.push_back(a);
+      Json b = Json::object();
+      b["type"] = "array";
+      Json items = Json::object();
+      items["type"] = "string";
+      b["items"] = items;
+      any.push_back(b);
+      p["anyOf"] = any;
+    } else if (k.key == "plugin_paths") {
+      p = Json::object();
+      p["type"] = "array";
+      Json items = Json::object();
+      items["type"] = "string";
+      p["items"] = items;
+    } else if (k.key == "simulation") {
+      p = map_schema(simulation_spec(), "");
+    } else if (k.list) {
+      p = Json::object();
+      p["type"] = "array";
+      p["items"] = section_ref(k.role);
+    } else {
+      p = section_ref(k.role);
+    }
+    p["description"] = k.help;
+    props[k.key] = p;
+  }
+  s["properties"] = props;
+  s["additionalProperties"] = false;
+  s["$defs"] = defs;
+  return s;
+}
+
+std::map<std::string, std::string> all_schemas(const Registry& reg) {
+  std::map<std::string, std::string> out;
+  out["scenario.schema.json"] = scenario_schema(reg).dump(2);
+  for (const auto& kv : reg.all()) out["plugins/" + kv.first + ".schema.json"] = plugin_schema(kv.second).dump(2);
+  return out;
+}
+
+static std::string default_text(const ParamInfo& p) {
+  if (!p.has_default) return "(required)";
+  const Json d = default_json(p);
+  if (d.kind() == Json::Kind::null) return "(none)";
+  std::string s = d.dump(0);
+  if (!s.empty() && s.back() == '\n') s.pop_back();
+  return s;
+}
+
+std::string describe_text(const TypeInfo& t) {
+  std::ostringstream os;
+  os << t.type << " (" << t.role << "): " << t.help << "\n";
+  os << "  library: " << t.library << "\n";
+  if (t.spec.params().empty()) os << "  (no parameters)\n";
+  for (const auto& p : t.spec.params()) {
+    os << "  " << p.key << "  " << to_string(p.kind);
+    if (!p.unit.empty()) os << " [" << p.unit << "]";
+    os << "  default " << default_text(p);
+    const std::string r = range_text(p);
+    if (!r.empty()) os << "  range " << r;
+    if (!p.choices.empty()) {
+      os << "  one of:";
+      for (const auto& c : p.choices) os << " " << c;
+    }
+    if (!p.role.empty()) os << "  role " << p.role;
+    os << "\n      " << p.help << "\n";
+    if (!p.reason.empty()) os << "      why this default: " << p.reason << "\n";
+  }
+  return os.str();
+}
+
+Json describe_json(const TypeInfo& t) {
+  Json j = Json::object();
+  j["type"] = t.type;
+  j["role"] = t.role;
+  j["help"] = t.help;
+  j["library"] = t.library;
+  Json params = Json::array();
+  for (const auto& p : t.spec.params()) {
+    Json pj = Json::object();
+    pj["key"] = p.key;
+    pj["kind"] = to_string(p.kind);
+    pj["unit"] = p.unit;
+    pj["required"] = !p.has_default;
+    if (p.has_default) pj["default"] = default_json(p);
+    if (p.min) pj[p.min_exclusive ? "exclusive_min" : "min"] = *p.min;
+    if (p.max) pj[p.max_exclusive ? "exclusive_max" : "max"] = *p.max;
+    if (!p.choices.empty()) {
+      Json c = Json::array();
+      for (const auto& x : p.choices) c.push_back(Json(x));
+      pj["choices"] = c;
+    }
+    if (!p.role.empty()) pj["role"] = p.role;
+    pj["help"] = p.help;
+    if (!p.reason.empty()) pj["reason"] = p.reason;
+    params.push_back(pj);
+  }
+  j["params"] = params;
+  return j;
+}
+
+std::string reference_markdown(const Registry& reg) {
+  std::ostringstream os;
+  os << "# Parameter reference\n\n"
+     << "Generated by `hevsim plugins reference` from the plugin specs; `tests` fail when this file drifts.\n\n";
+  os << "## simulation (kernel)\n\n| key | kind | unit | default | range | help |\n|---|---|---|---|---|---|\n";
+  for (const auto& p : simulation_spec().params())
+    os << "| `" << p.key << "` | " << to_string(p.kind) << " | " << p.unit << " | " << default_text(p) << " | " << range_text(p)
+       << " | " << p.help << (p.reason.empty() ? "" : " Why: " + p.reason) << " |\n";
+  for (const auto& role : known_roles()) {
+    const auto types = reg.types(role);
+    if (types.empty()) continue;
+    os << "\n## Role `" << role << "`\n";
+    for (const auto& type : types) {
+      const TypeInfo& t = *reg.find(type);
+      os << "\n### `" << t.type << "`\n\n" << t.help << "\n\n";
+      if (t.spec.params().empty()) {
+        os << "No parameters.\n";
+        continue;
+      }
+      os << "| key | kind | unit | default | range | help |\n|---|---|---|---|---|---|\n";
+      for (const auto& p : t.spec.params()) {
+        std::string kind = to_string(p.kind);
+        if (!p.choices.empty()) {
+          kind += ":";
+          for (const auto& c : p.choices) kind += " `" + c + "`";
+        }
+        if (!p.role.empty()) kind += " (" + p.role + ")";
+        std::string d = default_text(p);
+        os << "| `" << p.key << "` | " << kind << " | " << p.unit << " | " << d << " | " << range_text(p) << " | " << p.help
+           << (p.reason.empty() ? "" : " Why: " + p.reason) << " |\n";
+      }
+    }
+  }
+  return os.str();
+}
+
+}  // namespace hevsim::kernel

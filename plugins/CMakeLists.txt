@@ -1,0 +1,2 @@
+add_subdirectory(cycles)
+add_subdirectory(road_load)

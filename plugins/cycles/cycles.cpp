@@ -1,0 +1,208 @@
+// Drive-cycle plugins: cycle.csv (a speed trace file), cycle.standard (the EPA traces shipped in
+// data/cycles, see data/cycles/PROVENANCE.md) and cycle.composite (segments, laps, pauses).
+#include <hevsim/plugin.hpp>
+#include <hevsim/table.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+namespace {
+
+using hevsim::ConfigError;
+using hevsim::CycleTrace;
+using hevsim::Mark;
+
+/// Appends `seg` to `out`. Where the joining speeds are equal the two samples merge into one;
+/// otherwise `seg` starts one of its own sample intervals later (a linear ramp joins them).
+/// `pause_s` of standstill is inserted first when > 0.
+void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::string& label) {
+  if (seg.size() == 0) return;
+  double offset = 0;
+  std::size_t first = 0;
+  if (!out.time_s.empty()) {
+    const double t_end = out.time_s.back();
+    if (pause_s > 0) {
+      if (out.speed_mps.back() != 0.0) {
+        out.time_s.push_back(t_end + 1.0);
+        out.speed_mps.push_back(0.0);
+        out.grade_rad.push_back(out.grade_rad.back());
+      }
+      out.time_s.push_back(out.time_s.back() + pause_s);
+      out.speed_mps.push_back(0.0);
+      out.grade_rad.push_back(out.grade_rad.back());
+    }
+    const double te = out.time_s.back();
+    if (seg.speed_mps.front() == out.speed_mps.back()) {
+      offset = te - seg.time_s.front();
+      first = 1;
+    } else {
+      const double step = seg.size() > 1 ? seg.time_s[1] - seg.time_s[0] : 1.0;
+      offset = te + step - seg.time_s.front();
+    }
+  } else {
+    offset = -seg.time_s.front();
+  }
+  out.parts.push_back({label, out.time_s.empty() ? 0 : out.time_s.size() - (first ? 1 : 0)});
+  for (std::size_t k = first; k < seg.size(); ++k) {
+    out.time_s.push_back(seg.time_s[k] + offset);
+    out.speed_mps.push_back(seg.speed_mps[k]);
+    out.grade_rad.push_back(seg.grade_rad.empty() ? 0.0 : seg.grade_rad[k]);
+  }
+}
+
+/// Reads a speed trace; every problem is reported at its line in the CSV file.
+CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::string& key, const std::string& time_col,
+                      const std::string& speed_col, const std::string& unit, const std::string& grade_col,
+                      const std::string& grade_unit) {
+  const hevsim::CsvTable t = hevsim::read_csv_table(file, named_at, key);
+  auto need = [&](const std::string& c) {
+    const int i = t.index(c);
+    if (i < 0) {
+      std::string have;
+      for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
+      throw ConfigError(Mark{file, 1, 1}, key, "no column '" + c + "' in the header (columns: " + have + ")");
+    }
+    return static_cast<std::size_t>(i);
+  };
+  const std::size_t ti = need(time_col), vi = need(speed_col);
+  const double scale = unit == "kmh" ? 1.0 / 3.6 : unit == "mph" ? 0.44704 : 1.0;
+  CycleTrace tr;
+  tr.name = std::filesystem::path(file).stem().string();
+  tr.time_s = t.columns[ti];
+  tr.speed_mps.reserve(t.rows());
+  hevsim::Diagnostics d;
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    const double v = t.columns[vi][r];
+    if (v < 0) d.error(Mark{file, t.lines[r], 1}, key, "negative speed (got " + std::to_string(v) + ")");
+    tr.speed_mps.push_back(v * scale);
+    if (r > 0 && !(tr.time_s[r] > tr.time_s[r - 1]))
+      d.error(Mark{file, t.lines[r], 1}, key,
+              std::string(tr.time_s[r] == tr.time_s[r - 1] ? "duplicated" : "non-monotonic") + " time: " +
+                  std::to_string(tr.time_s[r]) + " s after " + std::to_string(tr.time_s[r - 1]) + " s");
+    if (d.size() >= 20) break;
+  }
+  if (t.rows() < 2) d.error(Mark{file, t.lines.empty() ? 1 : t.lines[0], 1}, key, "a cycle needs at least two samples");
+  if (!grade_col.empty()) {
+    const std::size_t gi = need(grade_col);
+    for (double g : t.columns[gi]) {
+      const double rad = grade_unit == "pct" ? std::atan(g / 100.0) : grade_unit == "deg" ? g * M_PI / 180.0 : g;
+      tr.grade_rad.push_back(rad);
+    }
+  } else {
+    tr.grade_rad.assign(tr.time_s.size(), 0.0);
+  }
+  d.throw_if_any();
+  return tr;
+}
+
+class CsvCycle final : public hevsim::Cycle {
+public:
+  struct Params {
+    std::string file, time_column, speed_column, speed_unit, grade_column, grade_unit;
+  };
+  static hevsim::Spec<Params> spec() {
+    hevsim::Spec<Params> s;
+    s.path("file", &Params::file, "CSV speed trace (relative to the scenario file).");
+    s.string("time_column", &Params::time_column, "Name of the time column [s].").def("time_s");
+    s.string("speed_column", &Params::speed_column, "Name of the speed column.").def("speed_mps");
+    s.choice("speed_unit", &Params::speed_unit, {"mps", "kmh", "mph"}, "Unit of the speed column.").def("mps");
+    s.string("grade_column", &Params::grade_column, "Optional road-grade column (\"\" for flat road).").def("");
+    s.choice("grade_unit", &Params::grade_unit, {"pct", "deg", "rad"}, "Unit of the grade column (pct = 100 tan(alpha)).").def("pct");
+    return s;
+  }
+  CsvCycle(const Params& p, hevsim::Context&) {
+    trace_ = read_trace(p.file, Mark{p.file, 0, 0}, "cycle.file", p.time_column, p.speed_column, p.speed_unit, p.grade_column,
+                        p.grade_unit);
+  }
+  CycleTrace trace() const override { return trace_; }
+
+private:
+  CycleTrace trace_;
+};
+
+const std::vector<std::string>& standard_names() {
+  static const std::vector<std::string> n = {"udds", "ftp75", "hwfet", "us06", "us06_city", "us06_highway", "505", "eec"};
+  return n;
+}
+
+CycleTrace standard_trace(const std::string& name, const std::string& data_dir) {
+  const std::string dir = data_dir + "/cycles/";
+  auto load = [&](const std::string& stem) {
+    const std::string f = dir + stem + ".csv";
+    CycleTrace t = read_trace(f, Mark{f, 0, 0}, "cycle.name", "time_s", "speed_mps", "mps", "", "pct");
+    t.name = stem == "udds505" ? "505" : stem;
+    return t;
+  };
+  if (name == "eec") {
+    // Why: the E&EC trace is not published; this composite of its four named parts is an
+    // approximation (35.17 km, where the paper states 22.55 km). See docs/cycles.md.
+    CycleTrace out;
+    out.name = "eec";
+    for (const char* s : {"udds505", "hwfet", "us06_city", "us06_highway"}) {
+      CycleTrace seg = load(s);
+      append(out, seg, 0.0, seg.name);
+    }
+    return out;
+  }
+  CycleTrace t = load(name == "505" ? "udds505" : name);
+  t.parts.push_back({t.name, 0});
+  return t;
+}
+
+class StandardCycle final : public hevsim::Cycle {
+public:
+  struct Params {
+    std::string name;
+  };
+  static hevsim::Spec<Params> spec() {
+    hevsim::Spec<Params> s;
+    s.choice("name", &Params::name, standard_names(),
+             "EPA trace shipped with hevsim; eec = 505 + HWFET + US06 City + US06 Highway (an approximation of the "
+             "unpublished E&EC trace: 35.17 km, not 22.55 km).");
+    return s;
+  }
+  StandardCycle(const Params& p, hevsim::Context& ctx) : trace_(standard_trace(p.name, ctx.data_dir())) {}
+  CycleTrace trace() const override { return trace_; }
+
+private:
+  CycleTrace trace_;
+};
+
+class CompositeCycle final : public hevsim::Cycle {
+public:
+  struct Params {
+    std::vector<hevsim::Value> segments;
+    int laps = 1;
+    double pause_s = 0;
+  };
+  static hevsim::Spec<Params> spec() {
+    hevsim::Spec<Params> s;
+    s.sections("segments", &Params::segments, "cycle", "Cycle sections driven one after another.").min_items(1);
+    s.integer("laps", &Params::laps, "", "How many times the segment list is repeated.").def(1).ge(1).le(1000);
+    s.number("pause_s", &Params::pause_s, "s", "Standstill inserted between segments and laps.").def(0.0).ge(0);
+    return s;
+  }
+  CompositeCycle(const Params& p, hevsim::Context& ctx) {
+    std::vector<CycleTrace> segs;
+    for (const auto& sec : p.segments) segs.push_back(ctx.create<hevsim::Cycle>(sec)->trace());
+    trace_.name = "composite";
+    for (int lap = 0; lap < p.laps; ++lap)
+      for (const auto& seg : segs) {
+        const std::size_t first_part = trace_.parts.size();
+        append(trace_, seg, trace_.time_s.empty() ? 0.0 : p.pause_s,
+               (p.laps > 1 ? "lap" + std::to_string(lap + 1) + "/" : std::string()) + seg.name);
+        (void)first_part;
+      }
+    if (segs.size() == 1) trace_.name = segs.front().name + (p.laps > 1 ? "x" + std::to_string(p.laps) : "");
+  }
+  CycleTrace trace() const override { return trace_; }
+
+private:
+  CycleTrace trace_;
+};
+
+}  // namespace
+
+HEVSIM_PLUGIN(hevsim::Cycle, CsvCycle, "cycle.csv", "Speed trace from a CSV file (time, speed, optional grade)")
+HEVSIM_PLUGIN(hevsim::Cycle, StandardCycle, "cycle.standard", "EPA drive cycles shipped with hevsim (UDDS, FTP-75, HWFET, US06, ...)")
+HEVSIM_PLUGIN(hevsim::Cycle, CompositeCycle, "cycle.composite", "Cycle segments in sequence, repeated for laps, with optional pauses")

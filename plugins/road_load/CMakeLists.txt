@@ -1,0 +1,1 @@
+hevsim_add_plugin(hevsim_road_load SOURCES road_load.cpp)
