@@ -4,7 +4,10 @@
 #include "kernel/yaml_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <sstream>
 
 namespace hevsim::kernel {
@@ -300,6 +303,9 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
         return v;
       }
       Value r = Value::scalar(resolve_path(v.text(), base_dir_of(v)), v.mark(), true);
+      // Why here: a missing file is reported where the scenario names it, before anything runs.
+      std::ifstream probe(r.text());
+      if (!probe) diags.error(v.mark(), path, "cannot open file '" + r.text() + "' (" + std::strerror(errno) + ")");
       return r;
     }
     case ParamKind::number_list:
@@ -427,7 +433,7 @@ Value resolve_section(const Value& section, const std::string& role, const std::
   return out;
 }
 
-Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags) {
+Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment) {
   Value out = Value::map(root.mark());
   if (!root.is_map()) {
     diags.error(root.mark(), "", "a scenario must be a YAML map (got " + root.describe() + ")");
@@ -446,7 +452,7 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
     const Value::Entry* e = root.find_entry(k.key);
     if (k.key == "extends") continue;
     if (!e) {
-      if (k.required) {
+      if (k.required && !fragment) {
         std::string extra = k.role.empty() ? "" : " {type: " + k.role + ".<name>, ...}; known: " + joined(reg.types(k.role));
         diags.error(root.mark(), k.key, "missing required section '" + k.key + "'" + extra);
       }
@@ -494,6 +500,12 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
   // Powertrain consistency: which optional sections need which.
   const bool has_motor = out.find("motor") != nullptr, has_batt = out.find("battery") != nullptr,
              has_gen = out.find("genset") != nullptr, has_strat = out.find("strategy") != nullptr;
+  if (fragment) {
+    Value ordered = Value::map(out.mark());
+    for (const auto& k : top_level_keys())
+      if (const Value::Entry* e = out.find_entry(k.key)) ordered.entries().push_back(*e);
+    return ordered;
+  }
   if ((has_motor || has_gen || has_strat) && !has_batt)
     diags.error(root.mark(), "battery", "a powertrain run (motor, genset or strategy given) needs a 'battery' section");
   if (has_gen && !has_strat) diags.error(root.mark(), "strategy", "a gen-set needs a 'strategy' section to command it");

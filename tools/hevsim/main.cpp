@@ -31,7 +31,9 @@ const char* kUsage =
     "usage: hevsim <command> [options]\n"
     "  run SCENARIO --out DIR [--set key.path=value]... [--force] [--plot]\n"
     "                                 simulate; writes DIR/summary.json, timeseries.csv, scenario.resolved.yaml\n"
-    "  validate SCENARIO [--set ...]  check a scenario (and load its data files) without running it\n"
+    "  validate SCENARIO [--set ...] [--fragment]\n"
+    "                                 check a scenario (and load its data files) without running it;\n"
+    "                                 --fragment checks a component file that scenarios extend\n"
     "  plugins [list|describe TYPE|reference] [--json]\n"
     "                                 the loaded plugin types and their parameters\n"
     "  schema [--out DIR]             write JSON Schemas (scenario + one per plugin type)\n"
@@ -44,7 +46,7 @@ struct Args {
   std::vector<std::string> positional;
   std::vector<std::string> sets;
   std::string out;
-  bool force = false, json = false, plot = false;
+  bool force = false, json = false, plot = false, fragment = false;
   int verbosity = 0;
 };
 
@@ -64,11 +66,11 @@ std::string scenario_name(const Value& resolved, const std::string& file) {
 }
 
 /// Loads, extends, applies --set, loads plugin_paths, validates. Returns the resolved scenario.
-Value prepare(Registry& reg, const std::string& file, const std::vector<std::string>& sets) {
+Value prepare(Registry& reg, const std::string& file, const std::vector<std::string>& sets, bool fragment = false) {
   Value root = load_scenario(file, sets);
   for (const auto& dir : scenario_plugin_paths(root)) reg.load_dir(dir, true, file + ": plugin_paths");
   Diagnostics diags;
-  Value resolved = resolve_scenario(root, reg, diags);
+  Value resolved = resolve_scenario(root, reg, diags, fragment);
   diags.throw_if_any();
   return resolved;
 }
@@ -80,6 +82,12 @@ int cmd_run(const Args& a, bool validate_only) {
   const auto t0 = std::chrono::steady_clock::now();
   Registry reg;
   reg.load_default();
+  if (validate_only && a.fragment) {
+    // A component fragment: its sections are checked against their specs; it does not run alone.
+    prepare(reg, file, a.sets, true);
+    std::cout << file << ": ok (fragment)\n";
+    return kOk;
+  }
   Value resolved = prepare(reg, file, a.sets);
   if (!validate_only) {
     const std::string err = check_output_dir(a.out, a.force);
@@ -198,6 +206,7 @@ int main(int argc, char** argv) {
       else if (s == "--force") a.force = true;
       else if (s == "--json") a.json = true;
       else if (s == "--plot") a.plot = true;
+      else if (s == "--fragment") a.fragment = true;
       else if (s == "-v") a.verbosity = std::max(a.verbosity, 1);
       else if (s == "-vv") a.verbosity = 2;
       else if (s == "-q") a.verbosity = -1;

@@ -27,7 +27,8 @@ std::vector<std::string> scenario_plugin_paths(const Value& root);
 
 /// Validates the whole scenario and returns it fully resolved: every default filled in, every
 /// path absolute, `extends` gone. All problems go to `diags`.
-Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags);
+/// A `fragment` (a component file that scenarios extend) skips the required-section checks.
+Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment = false);
 
 /// Validates one plugin section `{type: role.name, ...}` and returns it resolved.
 Value resolve_section(const Value& section, const std::string& role, const std::string& path,
