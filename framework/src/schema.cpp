@@ -173,10 +173,20 @@ Json scenario_schema(const Registry& reg) {
       ref["$ref"] = "plugins/" + type + ".schema.json";
       any.push_back(ref);
     }
+    // Why the last alternative: a scenario that `extends` another may override parameters of a
+    // section without repeating its type.
+    Json partial = Json::object();
+    partial["type"] = "object";
+    Json req = Json::object();
+    Json rl = Json::array();
+    rl.push_back(Json("type"));
+    req["required"] = rl;
+    partial["not"] = req;
+    partial["description"] = "An override of an extended section (no type: parameters merge into the base's).";
+    any.push_back(partial);
     Json d = Json::object();
     d["description"] = "A " + role + " section: {type: " + role + ".<name>, ...}";
-    if (!any.elements().empty()) d["anyOf"] = any;
-    else d["type"] = "object";
+    d["anyOf"] = any;
     defs[role] = d;
   }
   Json props = Json::object();
