@@ -5,6 +5,7 @@ include(Catch)
 file(GLOB HEVSIM_UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(hevsim_unit_tests ${HEVSIM_UNIT_SOURCES})
 target_link_libraries(hevsim_unit_tests PRIVATE hevsim_framework hevsim_kernel_headers Catch2::Catch2WithMain)
+target_include_directories(hevsim_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_unit_tests PRIVATE
   HEVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HEVSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
 catch_discover_tests(hevsim_unit_tests)
