@@ -1,2 +1,6 @@
 add_subdirectory(cycles)
 add_subdirectory(road_load)
+add_subdirectory(battery)
+add_subdirectory(rule_based)
+add_subdirectory(obd)
+add_subdirectory(reports)

@@ -1,0 +1,311 @@
+// battery.rint and battery.thevenin: equivalent-circuit battery packs for the reference study's
+// eq. (7)-(8).
+//
+// Sign convention. hevsim counts battery power and current + for DISCHARGE. The paper's eq. (7)
+// P_batt = (R_in I^2 + V_oc I) / 1000 and eq. (8) SOC = int(V_oc I) / (3.6e6 C_batt) * 100 %
+// count + for CHARGE. With I = -I_paper and P = -P_paper they read, in hevsim terms,
+//   P [kW] = (V_oc I - R I^2) / 1000                       (7')
+//   dSOC [%] = -V_oc I dt / (3.6e6 C_batt[kWh]) * 100       (8')
+// Eq. (8') is integrated by explicit Euler from the state at the start of the step.
+// Pack scaling (battery_pack_config_options.yaml): V_oc = Ns ocv(SOC), R = Ns/Np R_cell(SOC, T).
+//
+// Current from terminal power: the root of R I^2 - V_oc I + 1000 P = 0 nearest zero,
+//   I = (V_oc - sqrt(V_oc^2 - 4 R P')) / (2 R) = 2 P' / (V_oc + sqrt(V_oc^2 - 4 R P')),  P' = 1000 P;
+// the second form is used (no cancellation; R = 0 gives I = P'/V_oc). It also covers charging
+// (P < 0 gives I < 0). The discharge resistance table is used for P >= 0, the charge table else.
+//
+// battery.thevenin adds one RC pair (R1, C1 per cell; tau = R1 C1): the terminal voltage is
+// V = V_oc - V1 - R0 I. The step solves (7') with V_oc - V1 (V1 at the step start) in place of
+// V_oc, then advances V1 exactly for constant I: V1' = V1 e^{-dt/tau} + R1 I (1 - e^{-dt/tau}).
+// R1 = 0 keeps V1 = 0, so it reduces to battery.rint exactly.
+#include <hevsim/plugin.hpp>
+#include <hevsim/table.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace {
+
+using hevsim::ConfigError;
+using hevsim::Mark;
+
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+// Cell OCV(SOC) and R(SOC) at a fixed temperature, from the CSV files.
+struct CellTables {
+  std::vector<double> soc, ocv;            // SOC fraction, V
+  std::vector<double> r_soc, r_chg, r_dis;  // SOC fraction, ohm (already at temperature)
+};
+
+std::vector<double> column_at_temperature(const hevsim::Grid2D& g, double temp_c, const std::string& key) {
+  if (g.cols.size() < 1 || g.rows.size() < 2)
+    throw ConfigError(Mark{g.file, 1, 1}, key, "a resistance table needs at least two SOC rows and one temperature column (got " +
+                                                   std::to_string(g.rows.size()) + " x " + std::to_string(g.cols.size()) + ")");
+  if (temp_c < g.cols.front() || temp_c > g.cols.back())
+    throw ConfigError(Mark{g.file, 1, 1}, key, "temperature_c lies outside the table's " + num(g.cols.front()) + " .. " +
+                                                   num(g.cols.back()) + " degC (got " + num(temp_c) + ")");
+  std::vector<double> out(g.rows.size());
+  for (std::size_t r = 0; r < g.rows.size(); ++r) {
+    if (g.cols.size() == 1) {
+      out[r] = g.at(r, 0);
+    } else {
+      const std::size_t c = hevsim::find_interval(g.cols, temp_c);
+      const double w = (temp_c - g.cols[c]) / (g.cols[c + 1] - g.cols[c]);
+      out[r] = g.at(r, c) + w * (g.at(r, c + 1) - g.at(r, c));
+    }
+    if (!(out[r] > 0))
+      throw ConfigError(Mark{g.file, static_cast<int>(r) + 2, 1}, key, "cell resistance must be > 0 ohm (got " + num(out[r]) + ")");
+  }
+  for (double s : g.rows)
+    if (s < 0 || s > 1) throw ConfigError(Mark{g.file, 2, 1}, key, "SOC axis must lie in 0..1 (fraction) (got " + num(s) + ")");
+  return out;
+}
+
+CellTables load_tables(const std::string& ocv_file, const std::string& chg_file, const std::string& dis_file, double temp_c,
+                       const std::string& section) {
+  CellTables t;
+  const std::string ocv_key = section + ".ocv_file";
+  const hevsim::CsvTable o = hevsim::read_csv_table(ocv_file, Mark{ocv_file, 0, 0}, ocv_key);
+  if (o.header.size() < 2 || o.rows() < 2)
+    throw ConfigError(Mark{ocv_file, 1, 1}, ocv_key, "an OCV table needs two columns (SOC fraction, volts) and at least two rows (got " +
+                                                        std::to_string(o.header.size()) + " columns, " + std::to_string(o.rows()) + " rows)");
+  t.soc = o.columns[0];
+  t.ocv = o.columns[1];
+  for (std::size_t r = 0; r < o.rows(); ++r) {
+    if (t.soc[r] < 0 || t.soc[r] > 1)
+      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be a fraction in 0..1 (got " + num(t.soc[r]) + ")");
+    if (r > 0 && !(t.soc[r] > t.soc[r - 1]))
+      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be strictly increasing (got " + num(t.soc[r]) + ")");
+    if (!(t.ocv[r] > 0)) throw ConfigError(Mark{ocv_file, o.lines[r], 2}, ocv_key, "OCV must be > 0 V (got " + num(t.ocv[r]) + ")");
+  }
+  const hevsim::Grid2D gc = hevsim::read_grid_csv(chg_file, Mark{chg_file, 0, 0}, section + ".rint_charge_file");
+  const hevsim::Grid2D gd = hevsim::read_grid_csv(dis_file, Mark{dis_file, 0, 0}, section + ".rint_discharge_file");
+  t.r_chg = column_at_temperature(gc, temp_c, section + ".rint_charge_file");
+  t.r_dis = column_at_temperature(gd, temp_c, section + ".rint_discharge_file");
+  if (gc.rows != gd.rows)
+    throw ConfigError(Mark{chg_file, 1, 1}, section + ".rint_charge_file",
+                      "charge and discharge tables must share the SOC axis (got " + std::to_string(gc.rows.size()) + " and " +
+                          std::to_string(gd.rows.size()) + " rows)");
+  t.r_soc = gc.rows;
+  return t;
+}
+
+// Common pack parameters of both variants.
+struct PackParams {
+  std::string ocv_file, rint_charge_file, rint_discharge_file;
+  double temperature_c = 25;
+  int cells_series = 0, cells_parallel = 0;
+  double cell_capacity_ah = 0, cell_nominal_v = 0, capacity_kwh = 0, initial_soc_pct = 0;
+  double max_discharge_current_a = 0, max_charge_current_a = 0;
+  double cell_v_min = 0, cell_v_max = 0, soc_min_pct = 0, soc_max_pct = 0;
+};
+
+template <class P>
+void declare_pack(hevsim::Spec<P>& s) {
+  s.path("ocv_file", &P::ocv_file, "Cell OCV table: CSV soc_fraction,ocv_V (e.g. data/components/battery_lfp_sony_us26650_ocv.csv).");
+  s.path("rint_charge_file", &P::rint_charge_file, "Cell charge resistance grid CSV, soc_fraction\\temperature_degC, ohm.");
+  s.path("rint_discharge_file", &P::rint_discharge_file, "Cell discharge resistance grid CSV, soc_fraction\\temperature_degC, ohm.");
+  s.number("temperature_c", &P::temperature_c, "degC", "Cell temperature: picks the resistance column (linear interpolation between columns).")
+      .def(25.0).ge(-40).le(80)
+      .reason("The paper gives no temperature and the model has no thermal state; 25 degC is the tables' reference column.");
+  s.integer("cells_series", static_cast<int P::*>(&P::cells_series), "", "Cells in series Ns (pack OCV = Ns ocv).").ge(1).le(1000);
+  s.integer("cells_parallel", static_cast<int P::*>(&P::cells_parallel), "", "Cells in parallel Np (pack R = Ns/Np R_cell).").ge(1).le(1000);
+  s.number("cell_capacity_ah", &P::cell_capacity_ah, "Ah", "Cell capacity (used only to derive capacity_kwh when that is 0).").gt(0).le(10000);
+  s.number("cell_nominal_v", &P::cell_nominal_v, "V", "Cell nominal voltage (used only to derive capacity_kwh when that is 0).")
+      .def(3.2).gt(0).le(10)
+      .reason("Sony US26650FTC1 nominal 3.2 V (data/components/PROVENANCE.md section 4).");
+  s.number("capacity_kwh", &P::capacity_kwh, "kWh", "Pack capacity C_batt of eq. (8); 0 = Ns Np Q_cell V_nom / 1000.")
+      .def(0.0).ge(0).le(10000)
+      .reason("0 derives the nominal energy from the cell layout; a scenario may set the paper's 18.9 kWh instead.");
+  s.number("initial_soc_pct", &P::initial_soc_pct, "%", "SOC at the start of the run (and after reset()).").ge(0).le(100);
+  s.number("max_discharge_current_a", &P::max_discharge_current_a, "A", "Pack discharge current limit (> 0).").gt(0).le(1e5);
+  s.number("max_charge_current_a", &P::max_charge_current_a, "A", "Pack charge current limit (magnitude, > 0).").gt(0).le(1e5);
+  s.number("cell_v_min", &P::cell_v_min, "V", "Lowest cell terminal voltage while discharging.")
+      .def(2.0).gt(0).le(10)
+      .reason("Sony US26650FTC1 range 2.0-3.6 V (data/components/PROVENANCE.md section 4).");
+  s.number("cell_v_max", &P::cell_v_max, "V", "Highest cell terminal voltage while charging.")
+      .def(3.6).gt(0).le(10)
+      .reason("Sony US26650FTC1 range 2.0-3.6 V (data/components/PROVENANCE.md section 4).");
+  s.number("soc_min_pct", &P::soc_min_pct, "%", "Physical SOC floor: no discharge below it.")
+      .def(0.0).ge(0).le(100)
+      .reason("The tables span 0-100 %; the strategy's window (12-17 %) is kept by the strategy, not here.");
+  s.number("soc_max_pct", &P::soc_max_pct, "%", "Physical SOC ceiling: no charge above it.")
+      .def(100.0).ge(0).le(100)
+      .reason("The tables span 0-100 %.");
+  s.rule([](const P& p, hevsim::SpecChecker& out) {
+    if (!(p.cell_v_min < p.cell_v_max))
+      out.error("cell_v_min", "must be below cell_v_max = " + num(p.cell_v_max) + " (got " + num(p.cell_v_min) + ")");
+    if (!(p.soc_min_pct < p.soc_max_pct))
+      out.error("soc_min_pct", "must be below soc_max_pct = " + num(p.soc_max_pct) + " (got " + num(p.soc_min_pct) + ")");
+    else if (p.initial_soc_pct < p.soc_min_pct || p.initial_soc_pct > p.soc_max_pct)
+      out.error("initial_soc_pct", "must lie within soc_min_pct .. soc_max_pct = " + num(p.soc_min_pct) + " .. " +
+                                       num(p.soc_max_pct) + " (got " + num(p.initial_soc_pct) + ")");
+  });
+}
+
+// What one step (or prediction) does from a given state.
+struct Solved {
+  double current_a = 0, power_kw = 0, unmet_kw = 0, voc_v = 0, voltage_v = 0, loss_kw = 0, soc_next = 0, v1_next = 0, r_ohm = 0;
+};
+
+class EquivalentCircuit : public hevsim::Battery {
+public:
+  EquivalentCircuit(const PackParams& p, double r1_cell, double tau_s, double dt, const std::string& section)
+      : p_(p), dt_(dt), tau_(tau_s) {
+    t_ = load_tables(p.ocv_file, p.rint_charge_file, p.rint_discharge_file, p.temperature_c, section);
+    ns_ = p.cells_series;
+    scale_r_ = static_cast<double>(p.cells_series) / static_cast<double>(p.cells_parallel);
+    r1_ = r1_cell * scale_r_;
+    cap_kwh_ = p.capacity_kwh > 0 ? p.capacity_kwh
+                                  : p.cells_series * p.cells_parallel * p.cell_capacity_ah * p.cell_nominal_v / 1000.0;
+    if (!(cap_kwh_ > 0))
+      throw ConfigError(Mark{}, section + ".capacity_kwh", "pack capacity must be > 0 kWh (got " + num(cap_kwh_) + ")");
+    const double voc_lo = ocv_cell(t_.soc.front()), voc_hi = ocv_cell(t_.soc.back());
+    if (p.cell_v_max <= voc_lo || p.cell_v_min >= voc_hi)
+      throw ConfigError(Mark{p.ocv_file, 0, 0}, section + ".cell_v_min",
+                        "cell voltage limits leave no usable OCV range (table " + num(voc_lo) + " .. " + num(voc_hi) + " V, got " +
+                            num(p.cell_v_min) + " .. " + num(p.cell_v_max) + ")");
+    reset();
+  }
+
+  void reset() override {
+    soc_ = p_.initial_soc_pct;
+    v1_ = 0;
+  }
+  double soc_pct() const override { return soc_; }
+  double capacity_kwh() const override { return cap_kwh_; }
+  double max_discharge_kw() const override {
+    const Solved s = solve(soc_, v1_, std::numeric_limits<double>::max() / 1e6, dt_);
+    return std::max(0.0, s.power_kw);
+  }
+  double max_charge_kw() const override {
+    const Solved s = solve(soc_, v1_, -std::numeric_limits<double>::max() / 1e6, dt_);
+    return std::max(0.0, -s.power_kw);
+  }
+  hevsim::BatteryStep step(double power_kw, double dt_s) override {
+    const Solved s = solve(soc_, v1_, power_kw, dt_s);
+    soc_ = s.soc_next;
+    v1_ = s.v1_next;
+    hevsim::BatteryStep b;
+    b.power_kw = s.power_kw;
+    b.current_a = s.current_a;
+    b.voc_v = s.voc_v;
+    b.voltage_v = s.voltage_v;
+    b.loss_kw = s.loss_kw;
+    b.soc_pct = soc_;
+    b.unmet_kw = s.unmet_kw;
+    return b;
+  }
+  bool predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const override {
+    // Why v1 = 0: a prediction is stateless; it sees the battery at rest at soc_pct.
+    const Solved s = solve(soc_pct, 0.0, power_kw, dt_s);
+    soc_next = s.soc_next;
+    return std::fabs(s.unmet_kw) <= 1e-9 * std::max(1.0, std::fabs(power_kw));
+  }
+
+  /// The whole step from (soc, v1): current, limits, SOC per (8'), V1 update.
+  Solved solve(double soc, double v1, double power_kw, double dt) const {
+    Solved s;
+    if (!std::isfinite(power_kw)) power_kw = 0;  // Why: never propagate NaN into the state.
+    const double frac = std::clamp(soc / 100.0, 0.0, 1.0);
+    const double voc = ns_ * ocv_cell(frac);
+    const bool discharge = power_kw >= 0;
+    const double r = scale_r_ * hevsim::interp1(t_.r_soc, discharge ? t_.r_dis : t_.r_chg, frac);
+    const double e = voc - v1;  // effective source voltage for this step
+    const double pw = power_kw * 1000.0;
+    double i = 0;
+    const double disc = e * e - 4.0 * r * pw;
+    if (disc >= 0 && e + std::sqrt(disc) > 0) i = 2.0 * pw / (e + std::sqrt(disc));
+    else i = e > 0 ? e / (2.0 * r) : 0.0;  // beyond the peak-power point: the current of peak power
+    // Limits: current, terminal voltage, SOC window over this step.
+    const double as_per_pct = 3.6e6 * cap_kwh_ / 100.0;  // J per % SOC
+    if (discharge) {
+      double imax = p_.max_discharge_current_a;
+      imax = std::min(imax, std::max(0.0, (e - ns_ * p_.cell_v_min) / r));
+      imax = std::min(imax, e > 0 ? e / (2.0 * r) : 0.0);
+      const double room = std::max(0.0, soc - p_.soc_min_pct) * as_per_pct;  // J
+      if (voc > 0 && dt > 0) imax = std::min(imax, room / (voc * dt));
+      i = std::min(i, imax);
+    } else {
+      double imax = p_.max_charge_current_a;
+      imax = std::min(imax, std::max(0.0, (ns_ * p_.cell_v_max - e) / r));
+      const double room = std::max(0.0, p_.soc_max_pct - soc) * as_per_pct;
+      if (voc > 0 && dt > 0) imax = std::min(imax, room / (voc * dt));
+      i = std::max(i, -imax);
+    }
+    s.current_a = i;
+    s.voc_v = voc;
+    s.r_ohm = r;
+    s.voltage_v = e - r * i;
+    s.power_kw = (e * i - r * i * i) / 1000.0;
+    s.unmet_kw = power_kw - s.power_kw;
+    if (std::fabs(s.unmet_kw) < 1e-12 * std::max(1.0, std::fabs(power_kw))) s.unmet_kw = 0;
+    // Why Voc I - P: the chemical power leaving the cells minus what reaches the terminals
+    // (R0 I^2 for rint; for thevenin it includes the RC pair's V1 I).
+    s.loss_kw = (voc * i) / 1000.0 - s.power_kw;
+    s.soc_next = soc - voc * i * dt / as_per_pct;
+    s.soc_next = std::clamp(s.soc_next, std::min(soc, p_.soc_min_pct), std::max(soc, p_.soc_max_pct));
+    if (r1_ > 0 && tau_ > 0) {
+      const double a = std::exp(-dt / tau_);
+      s.v1_next = v1 * a + r1_ * i * (1.0 - a);
+    } else {
+      s.v1_next = 0;
+    }
+    return s;
+  }
+
+private:
+  double ocv_cell(double frac) const { return hevsim::interp1(t_.soc, t_.ocv, frac); }
+  PackParams p_;
+  CellTables t_;
+  double dt_, tau_, r1_ = 0, ns_ = 1, scale_r_ = 1, cap_kwh_ = 0;
+  double soc_ = 0, v1_ = 0;
+};
+
+class RintBattery final : public EquivalentCircuit {
+public:
+  struct Params : PackParams {};
+  static hevsim::Spec<Params> spec() {
+    hevsim::Spec<Params> s;
+    declare_pack(s);
+    return s;
+  }
+  RintBattery(const Params& p, hevsim::Context& ctx) : EquivalentCircuit(p, 0.0, 0.0, ctx.time_step_s(), "battery") {}
+};
+
+class TheveninBattery final : public EquivalentCircuit {
+public:
+  struct Params : PackParams {
+    double r1_ohm = 0, c1_f = 0, tau_s = 0;
+  };
+  static hevsim::Spec<Params> spec() {
+    hevsim::Spec<Params> s;
+    declare_pack(s);
+    s.number("r1_ohm", &Params::r1_ohm, "ohm", "Cell RC-pair resistance R1 (pack: Ns/Np R1); 0 reduces to battery.rint.").ge(0).le(10);
+    s.number("c1_f", &Params::c1_f, "F", "Cell RC-pair capacitance C1 (pack: Np/Ns C1); give c1_f or tau_s.")
+        .def(0.0).ge(0).le(1e7)
+        .reason("0 = not given: tau_s is used instead.");
+    s.number("tau_s", &Params::tau_s, "s", "RC time constant R1 C1 (the same for cell and pack); give c1_f or tau_s.")
+        .def(0.0).ge(0).le(1e6)
+        .reason("0 = not given: c1_f is used instead.");
+    s.rule([](const Params& p, hevsim::SpecChecker& out) {
+      if (p.r1_ohm > 0 && (p.c1_f > 0) == (p.tau_s > 0))
+        out.error("tau_s", "give exactly one of c1_f and tau_s (> 0) when r1_ohm > 0 (got c1_f " + num(p.c1_f) + ", tau_s " +
+                               num(p.tau_s) + ")");
+    });
+    return s;
+  }
+  TheveninBattery(const Params& p, hevsim::Context& ctx)
+      : EquivalentCircuit(p, p.r1_ohm, p.tau_s > 0 ? p.tau_s : p.r1_ohm * p.c1_f, ctx.time_step_s(), "battery") {}
+};
+
+}  // namespace
+
+HEVSIM_PLUGIN(hevsim::Battery, RintBattery, "battery.rint", "Internal-resistance pack, eq. (7)-(8): OCV(SOC) + R(SOC, T), current/voltage/SOC limits")
+HEVSIM_PLUGIN(hevsim::Battery, TheveninBattery, "battery.thevenin", "Thevenin pack: eq. (7)-(8) with one RC pair (R1, C1 or tau)")

@@ -1,0 +1,123 @@
+// strategy.rule_based: the reference study's rule-based CD/CS strategy (section 2.4).
+//  - CD: gen-set off until SOC < cs_threshold_pct; then CS for the rest of the run.
+//  - CS: gen-set commanded on (at one fixed operating point) while SOC is below the threshold,
+//    kept on until SOC >= soc_high_pct, then off until SOC falls below the threshold again.
+//  - min_on_time_s / min_off_time_s (paper: 10 s "ramp down"): no state-change command within
+//    that time of the last state-change command.
+//  - soc_low_pct is the window's floor: not enforced (the timing rule is absolute) but every
+//    crossing below it is counted and the first one timed in summary().
+// The gen-set plugin handles crank and warm-up; this strategy only commands on/off and power.
+#include <hevsim/plugin.hpp>
+
+#include <limits>
+#include <sstream>
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+class RuleBased final : public hevsim::Strategy {
+public:
+  struct Params {
+    double cs_threshold_pct, soc_high_pct, soc_low_pct, min_on_time_s, min_off_time_s, operating_point_kw;
+  };
+  static hevsim::Spec<Params> spec() {
+    hevsim::Spec<Params> s;
+    s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "CS starts when SOC falls below this; in CS the gen-set starts below it.")
+        .def(14.0).gt(0).lt(100).reason("Paper section 3: CS kicked in once SOC fell below 14.00 %.");
+    s.number("soc_high_pct", &Params::soc_high_pct, "%", "SOC_high: the gen-set is commanded off at or above it.")
+        .def(17.0).gt(0).le(100).reason("Paper section 3: SOC_high = 17 %.");
+    s.number("soc_low_pct", &Params::soc_low_pct, "%", "SOC_low: floor of the CS window; crossings are reported.")
+        .def(12.0).ge(0).lt(100).reason("Paper section 3: SOC_low = 12 %.");
+    s.number("min_on_time_s", &Params::min_on_time_s, "s", "No off command within this time of the last on command.")
+        .def(10.0).ge(0).le(3600).reason("Paper section 2.4: the gen-set is not turned off within 10 s of turning on.");
+    s.number("min_off_time_s", &Params::min_off_time_s, "s", "No on command within this time of the last off command.")
+        .def(10.0).ge(0).le(3600).reason("Paper section 2.4: '... and vice versa' (10 s).");
+    s.number("operating_point_kw", &Params::operating_point_kw, "kW", "Electrical power requested from the gen-set while on.")
+        .def(20.0).gt(0).le(1000)
+        .reason("The paper only says the point was chosen conservatively; 20 kW is the lowest point of its DP set "
+                "(0.294 % per 10 s of 18.9 kWh), which it keeps at the rule-based gen-set speed.");
+    s.rule([](const Params& p, hevsim::SpecChecker& out) {
+      if (!(p.soc_low_pct < p.cs_threshold_pct))
+        out.error("soc_low_pct", "must be below cs_threshold_pct = " + num(p.cs_threshold_pct) + " (got " + num(p.soc_low_pct) + ")");
+      if (!(p.cs_threshold_pct < p.soc_high_pct))
+        out.error("cs_threshold_pct", "must be below soc_high_pct = " + num(p.soc_high_pct) + " (got " + num(p.cs_threshold_pct) + ")");
+    });
+    return s;
+  }
+  RuleBased(const Params& p, hevsim::Context&) : p_(p) { reset(); }
+
+  void prepare(const hevsim::Plan&) override { reset(); }
+
+  hevsim::StrategyOutput decide(const hevsim::StrategyInput& in) override {
+    const double t = in.time_s, soc = in.soc_pct;
+    // Floor crossings: SOC going from >= soc_low to < soc_low (or starting below it).
+    const bool below = soc < p_.soc_low_pct;
+    if (below && !below_floor_) {
+      ++floor_crossings_;
+      if (floor_crossings_ == 1) first_floor_time_ = t;
+    }
+    below_floor_ = below;
+    if (soc < min_soc_) min_soc_ = soc;
+
+    if (!cs_ && soc < p_.cs_threshold_pct) {
+      cs_ = true;
+      cs_entry_time_ = t;
+      cs_entry_soc_ = soc;
+    }
+    if (cs_) {
+      const double since = t - last_change_t_;
+      if (!on_ && soc < p_.cs_threshold_pct && since >= p_.min_off_time_s) {
+        on_ = true;
+        last_change_t_ = t;
+        ++starts_;
+      } else if (on_ && soc >= p_.soc_high_pct && since >= p_.min_on_time_s) {
+        on_ = false;
+        last_change_t_ = t;
+        ++stops_;
+      }
+    }
+    hevsim::StrategyOutput o;
+    o.mode = cs_ ? 1 : 0;
+    o.genset.on = on_;
+    o.genset.elec_kw = on_ ? p_.operating_point_kw : 0.0;
+    return o;
+  }
+
+  hevsim::Json summary() const override {
+    hevsim::Json j = hevsim::Json::object();
+    j["cs_entered"] = cs_;
+    j["cs_entry_time_s"] = cs_ ? hevsim::Json(cs_entry_time_) : hevsim::Json();
+    j["cs_entry_soc_pct"] = cs_ ? hevsim::Json(cs_entry_soc_) : hevsim::Json();
+    j["genset_starts_commanded"] = starts_;
+    j["genset_stops_commanded"] = stops_;
+    j["soc_floor_pct"] = p_.soc_low_pct;
+    j["soc_floor_crossings"] = floor_crossings_;
+    j["first_floor_crossing_time_s"] = floor_crossings_ ? hevsim::Json(first_floor_time_) : hevsim::Json();
+    j["min_soc_seen_pct"] = min_soc_;
+    j["operating_point_kw"] = p_.operating_point_kw;
+    return j;
+  }
+
+private:
+  void reset() {
+    cs_ = on_ = below_floor_ = false;
+    // Why -inf: no state change happened yet, so neither timer blocks the first command.
+    last_change_t_ = -std::numeric_limits<double>::infinity();
+    cs_entry_time_ = cs_entry_soc_ = first_floor_time_ = 0;
+    min_soc_ = std::numeric_limits<double>::infinity();
+    starts_ = stops_ = floor_crossings_ = 0;
+  }
+  Params p_;
+  bool cs_ = false, on_ = false, below_floor_ = false;
+  double last_change_t_ = 0, cs_entry_time_ = 0, cs_entry_soc_ = 0, first_floor_time_ = 0, min_soc_ = 0;
+  long starts_ = 0, stops_ = 0, floor_crossings_ = 0;
+};
+
+}  // namespace
+
+HEVSIM_PLUGIN(hevsim::Strategy, RuleBased, "strategy.rule_based", "Rule-based CD/CS (paper section 2.4): SOC window, 10 s min on/off, one operating point")
