@@ -1,0 +1,397 @@
+// Tests of battery.rint / battery.thevenin, strategy.rule_based, obd.*, report.sae_j1711.
+#include "plugin_fixture.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+using namespace hevsim;
+
+namespace {
+
+const std::string kSony =
+    "ocv_file: data/components/battery_lfp_sony_us26650_ocv.csv, "
+    "rint_charge_file: data/components/battery_lfp_sony_us26650_rint_charge_ohm.csv, "
+    "rint_discharge_file: data/components/battery_lfp_sony_us26650_rint_discharge_ohm.csv, "
+    "cells_series: 98, cells_parallel: 20, cell_capacity_ah: 3.0, "
+    "max_discharge_current_a: 400, max_charge_current_a: 200";
+
+// Flat 3.3 V OCV, R_chg 0.05, R_dis 0.06 ohm per cell; 100s10p: Voc 330 V, R_dis 0.6, R_chg 0.5 ohm.
+const std::string kFlat =
+    "ocv_file: tests/plugins/data/flat_ocv.csv, "
+    "rint_charge_file: tests/plugins/data/flat_rint_charge_ohm.csv, "
+    "rint_discharge_file: tests/plugins/data/flat_rint_discharge_ohm.csv, "
+    "cells_series: 100, cells_parallel: 10, cell_capacity_ah: 3.0, capacity_kwh: 10";
+
+Owned<Battery> battery(const std::string& type, const std::string& extra) {
+  return test::make<Battery>("{type: " + type + ", " + extra + "}");
+}
+
+}  // namespace
+
+TEST_CASE("battery.rint: current from power matches the hand-solved quadratic", "[battery]") {
+  SECTION("Sony tables at SOC 50 %, 25 degC") {
+    auto b = battery("battery.rint", kSony + ", initial_soc_pct: 50");
+    const double voc = 98 * 3.29947505072677;     // ocv.csv row soc 0.5
+    const double r = 98.0 / 20.0 * 0.047827935;   // rint_discharge row 0.5, 25 degC column
+    const double p = 40000.0;                     // W
+    const double i = (voc - std::sqrt(voc * voc - 4 * r * p)) / (2 * r);
+    const BatteryStep s = b->step(40.0, 1.0);
+    CHECK(s.voc_v == Approx(voc).epsilon(1e-12));
+    CHECK(s.current_a == Approx(i).epsilon(1e-10));
+    CHECK(s.power_kw == Approx(40.0).epsilon(1e-12));
+    CHECK(s.unmet_kw == 0.0);
+    CHECK(s.voltage_v == Approx(voc - r * i).epsilon(1e-12));
+    CHECK(s.loss_kw == Approx(r * i * i / 1000).epsilon(1e-9));
+  }
+  SECTION("charging uses the charge table; current negative") {
+    auto b = battery("battery.rint", kSony + ", initial_soc_pct: 50");
+    const double voc = 98 * 3.29947505072677;
+    const double r = 98.0 / 20.0 * 0.044767041;  // rint_charge row 0.5, 25 degC
+    const double p = -20000.0;
+    const double i = (voc - std::sqrt(voc * voc - 4 * r * p)) / (2 * r);
+    const BatteryStep s = b->step(-20.0, 1.0);
+    CHECK(i < 0);
+    CHECK(s.current_a == Approx(i).epsilon(1e-10));
+    CHECK(s.power_kw == Approx(-20.0).epsilon(1e-12));
+  }
+  SECTION("temperature interpolates between the table's columns") {
+    auto b = battery("battery.rint", kSony + ", initial_soc_pct: 50, temperature_c: 17.5");
+    const double voc = 98 * 3.29947505072677;
+    const double r = 98.0 / 20.0 * 0.5 * (0.069390124 + 0.047827935);
+    const BatteryStep s = b->step(10.0, 1.0);
+    CHECK(s.current_a == Approx((voc - std::sqrt(voc * voc - 4 * r * 10000.0)) / (2 * r)).epsilon(1e-10));
+  }
+  SECTION("flat tables: 30 kW from 330 V, 0.6 ohm") {
+    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400");
+    const BatteryStep s = b->step(30.0, 1.0);
+    CHECK(s.current_a == Approx((330.0 - std::sqrt(330.0 * 330.0 - 4 * 0.6 * 30000.0)) / 1.2).epsilon(1e-12));  // 114.92 A
+    CHECK(b->capacity_kwh() == 10.0);
+  }
+}
+
+TEST_CASE("battery.rint: current, voltage, power and SOC limits with unmet power reported", "[battery]") {
+  SECTION("current limits") {
+    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 100, max_charge_current_a: 50");
+    // Discharge at 100 A: 330*100 - 0.6*100^2 = 27 kW.
+    CHECK(b->max_discharge_kw() == Approx(27.0).epsilon(1e-12));
+    // Charge at 50 A: 330*50 + 0.5*50^2 = 17.75 kW.
+    CHECK(b->max_charge_kw() == Approx(17.75).epsilon(1e-12));
+    BatteryStep s = b->step(40.0, 1.0);
+    CHECK(s.current_a == Approx(100.0));
+    CHECK(s.power_kw == Approx(27.0).epsilon(1e-12));
+    CHECK(s.unmet_kw == Approx(13.0).epsilon(1e-12));
+    s = b->step(-40.0, 1.0);
+    CHECK(s.current_a == Approx(-50.0));
+    CHECK(s.power_kw == Approx(-17.75).epsilon(1e-12));
+    CHECK(s.unmet_kw == Approx(-22.25).epsilon(1e-12));
+    double next = 0;
+    CHECK_FALSE(b->predict(50, 40.0, 1.0, next));
+    CHECK(b->predict(50, 20.0, 1.0, next));
+  }
+  SECTION("beyond the peak-power point Voc^2 / 4R") {
+    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 1000, max_charge_current_a: 400, cell_v_min: 0.1");
+    const BatteryStep s = b->step(60.0, 1.0);  // peak 330^2 / 2.4 = 45.375 kW
+    CHECK(s.power_kw == Approx(45.375).epsilon(1e-12));
+    CHECK(s.unmet_kw == Approx(60.0 - 45.375).epsilon(1e-12));
+  }
+  SECTION("cell voltage limits") {
+    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400, cell_v_min: 3.0, cell_v_max: 3.4");
+    // Discharge: (330 - 300) / 0.6 = 50 A -> 15 kW. Charge: (340 - 330) / 0.5 = 20 A -> 6.8 kW.
+    CHECK(b->max_discharge_kw() == Approx(15.0).epsilon(1e-12));
+    CHECK(b->max_charge_kw() == Approx(6.8).epsilon(1e-12));
+    const BatteryStep s = b->step(20.0, 1.0);
+    CHECK(s.voltage_v == Approx(300.0).epsilon(1e-12));
+    CHECK(s.unmet_kw == Approx(5.0).epsilon(1e-12));
+  }
+  SECTION("SOC floor and ceiling") {
+    // 10 kWh, 330 V: 1 % SOC = 360000 J; at SOC 10.01 % only 3600 J above the 10 % floor.
+    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 10.01, soc_min_pct: 10, max_discharge_current_a: 400, max_charge_current_a: 400");
+    const BatteryStep s = b->step(10.0, 1.0);
+    CHECK(s.current_a == Approx(3600.0 / 330.0).epsilon(1e-9));
+    CHECK(s.soc_pct == Approx(10.0).epsilon(1e-12));
+    CHECK(s.unmet_kw > 0);
+    CHECK(b->max_discharge_kw() == Approx(0.0).margin(1e-9));
+    auto c = battery("battery.rint", kFlat + ", initial_soc_pct: 100, max_discharge_current_a: 400, max_charge_current_a: 400");
+    CHECK(c->max_charge_kw() == 0.0);
+    CHECK(c->step(-5.0, 1.0).unmet_kw == Approx(-5.0));
+  }
+}
+
+TEST_CASE("battery.rint: SOC follows eq. (8) from Voc and I over a sequence", "[battery]") {
+  auto b = battery("battery.rint", kSony + ", initial_soc_pct: 80");
+  const double cap = 98 * 20 * 3.0 * 3.2 / 1000.0;  // derived C_batt
+  CHECK(b->capacity_kwh() == Approx(cap).epsilon(1e-15));
+  const std::vector<double> p = {30, 60, -25, 0, 80, -40, 10, 95, -5, 20};
+  double soc = 80;
+  for (int rep = 0; rep < 50; ++rep)
+    for (double pk : p) {
+      double pred = 0;
+      b->predict(soc, pk, 1.0, pred);  // stateless: from the same SOC it must agree with step()
+      const BatteryStep s = b->step(pk, 1.0);
+      soc -= s.voc_v * s.current_a * 1.0 / (3.6e6 * cap) * 100.0;
+      REQUIRE(s.soc_pct == Approx(soc).epsilon(1e-13));
+      REQUIRE(pred == Approx(s.soc_pct).epsilon(1e-13));
+      REQUIRE(s.loss_kw >= 0);
+    }
+  CHECK(soc < 80);
+  b->reset();
+  CHECK(b->soc_pct() == 80.0);
+}
+
+TEST_CASE("battery.thevenin reduces to battery.rint when R1 = 0", "[battery]") {
+  auto r = battery("battery.rint", kSony + ", initial_soc_pct: 60");
+  auto t = battery("battery.thevenin", kSony + ", initial_soc_pct: 60, r1_ohm: 0");
+  auto t1 = battery("battery.thevenin", kSony + ", initial_soc_pct: 60, r1_ohm: 0.01, tau_s: 20");
+  const std::vector<double> p = {30, 60, -25, 0, 80, -40, 10};
+  bool differs = false;
+  for (int rep = 0; rep < 20; ++rep)
+    for (double pk : p) {
+      const BatteryStep a = r->step(pk, 1.0), c = t->step(pk, 1.0), d = t1->step(pk, 1.0);
+      REQUIRE(a.current_a == c.current_a);
+      REQUIRE(a.voltage_v == c.voltage_v);
+      REQUIRE(a.soc_pct == c.soc_pct);
+      REQUIRE(a.loss_kw == c.loss_kw);
+      if (std::fabs(d.current_a - a.current_a) > 1e-6) differs = true;
+    }
+  CHECK(differs);  // the RC pair does change the current
+  CHECK(r->max_discharge_kw() == t->max_discharge_kw());
+}
+
+TEST_CASE("battery.thevenin: RC voltage follows the exact exponential update", "[battery]") {
+  // Flat tables, 100s10p: R0 = 0.6 ohm, R1 = 10 * 0.01 = 0.1 ohm; tau = R1 C1 = 0.01 * 1000 = 10 s.
+  auto t = battery("battery.thevenin", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400, r1_ohm: 0.01, c1_f: 1000");
+  double v1 = 0;
+  for (int k = 0; k < 30; ++k) {
+    const BatteryStep s = t->step(20.0, 1.0);
+    const double e = 330.0 - v1;
+    const double i = (e - std::sqrt(e * e - 4 * 0.6 * 20000.0)) / 1.2;
+    REQUIRE(s.current_a == Approx(i).epsilon(1e-10));
+    REQUIRE(s.voltage_v == Approx(330.0 - v1 - 0.6 * i).epsilon(1e-12));
+    v1 = v1 * std::exp(-0.1) + 0.1 * i * (1 - std::exp(-0.1));
+  }
+}
+
+TEST_CASE("strategy.rule_based: timing, CS entry once, stays in CS", "[strategy]") {
+  auto st = test::make<Strategy>("{type: strategy.rule_based, operating_point_kw: 20, min_off_time_s: 20}");
+  st->prepare(Plan{});
+  // Small 1 kWh battery so the SOC crosses the 14-17 % window within seconds and the timers
+  // bind (10 s on, 20 s off here); 10 kW load, the gen-set (no warm-up here) delivers 20 kW.
+  const double cap = 1.0, dt = 1.0, load = 10.0;
+  double soc = 30.0, last_change = -1e9;
+  bool on = false;
+  int mode_prev = 0, switches = 0, starts = 0, changes = 0;
+  bool was_cs = false;
+  for (int k = 0; k < 2000; ++k) {
+    StrategyInput in;
+    in.step = static_cast<std::size_t>(k);
+    in.time_s = k * dt;
+    in.dt_s = dt;
+    in.soc_pct = soc;
+    in.bus_load_kw = load;
+    in.genset_state = on ? GensetState::generating : GensetState::off;
+    const StrategyOutput o = st->decide(in);
+    if (o.mode != mode_prev) ++switches;
+    if (was_cs) REQUIRE(o.mode == 1);
+    was_cs = was_cs || o.mode == 1;
+    mode_prev = o.mode;
+    if (o.genset.on != on) {
+      REQUIRE(in.time_s - last_change >= (o.genset.on ? 20.0 : 10.0));
+      if (o.genset.on) {
+        REQUIRE(soc < 14.0);
+        ++starts;
+      } else {
+        REQUIRE(soc >= 17.0);
+      }
+      last_change = in.time_s;
+      on = o.genset.on;
+      ++changes;
+    }
+    if (o.mode == 0) REQUIRE_FALSE(o.genset.on);
+    if (o.genset.on) REQUIRE(o.genset.elec_kw == 20.0);
+    const double gen = o.genset.on ? o.genset.elec_kw : 0.0;
+    soc -= (load - gen) * dt / (3600.0 * cap) * 100.0;
+  }
+  CHECK(switches == 1);
+  CHECK(starts > 10);
+  const Json s = st->summary();
+  CHECK(s.find("cs_entered")->boolean());
+  // SOC falls 0.2778 %/s from 30 %: first below 14 % at k = 58 (30 - 58 * 0.27778 = 13.89).
+  CHECK(s.find("cs_entry_time_s")->number() == 58.0);
+  CHECK(s.find("cs_entry_soc_pct")->number() == Approx(30.0 - 58 * 1000.0 / 3600.0));
+  CHECK(s.find("genset_starts_commanded")->number() == starts);
+  // With 20 s off time at -0.278 %/s the SOC swings from 17 % below 12 %: crossings are counted.
+  CHECK(s.find("soc_floor_crossings")->number() > 0);
+  CHECK(s.find("first_floor_crossing_time_s")->kind() == Json::Kind::number);
+  (void)changes;
+}
+
+TEST_CASE("strategy.rule_based: invalid window gives ConfigError", "[strategy][config]") {
+  CHECK_THROWS_AS(test::make<Strategy>("{type: strategy.rule_based, soc_low_pct: 18}"), ConfigError);
+  CHECK_THROWS_AS(test::make<Strategy>("{type: strategy.rule_based, soc_low_pct: 15, soc_high_pct: 14}"), ConfigError);
+  CHECK_THROWS_AS(test::make<Strategy>("{type: strategy.rule_based, cs_threshold_pct: 17}"), ConfigError);
+  CHECK_THROWS_AS(test::make<Strategy>("{type: strategy.rule_based, operating_point_kw: -5}"), ConfigError);
+  CHECK_NOTHROW(test::make<Strategy>("{type: strategy.rule_based}"));
+}
+
+TEST_CASE("obd.periodic_spin: events x event_energy, none in intervals with generation", "[obd]") {
+  auto o = test::make<ObdScheduler>("{type: obd.periodic_spin}");
+  o->reset();
+  double drawn = 0;
+  for (int k = 0; k < 100; ++k) {
+    const double t = k;
+    const bool gen = t >= 23 && t <= 37;  // intervals 20-30 and 30-40 see generation
+    const double p = o->step(t, 1.0, gen);
+    drawn += p * 1.0 / 3600.0;
+    if (t >= 20 && t < 40) REQUIRE(p == 0.0);
+    if (k % 10 != 9) REQUIRE(p == 0.0);  // decided and drawn at the interval's last step
+  }
+  CHECK(o->events() == 8);
+  CHECK(o->energy_kwh() == static_cast<double>(o->events()) * 0.00497);
+  CHECK(drawn == Approx(o->energy_kwh()).epsilon(1e-12));
+  CHECK(o->planned_energy_kwh(10.0) == Approx(0.00497));
+  o->reset();
+  CHECK(o->events() == 0);
+  CHECK(o->energy_kwh() == 0.0);
+
+  auto n = test::make<ObdScheduler>("{type: obd.none}");
+  for (int k = 0; k < 50; ++k) REQUIRE(n->step(k, 1.0, false) == 0.0);
+  CHECK(n->events() == 0);
+  CHECK(n->energy_kwh() == 0.0);
+  CHECK_THROWS_AS(test::make<ObdScheduler>("{type: obd.periodic_spin, interval_s: 0}"), ConfigError);
+}
+
+namespace {
+
+struct Trip {
+  TimeSeries ts;
+  Json summary = Json::object();
+  RunRecord rec;
+  Trip(const std::vector<double>& mode, const std::vector<double>& v, const std::vector<double>& pb,
+       const std::vector<double>& pf, const std::vector<double>& pg, const std::vector<double>& soc) {
+    const std::vector<std::pair<const char*, const std::vector<double>*>> cols = {
+        {"mode_cs", &mode}, {"speed_mps", &v}, {"battery_kw", &pb}, {"fuel_kw", &pf}, {"genset_elec_kw", &pg}, {"soc_pct", &soc}};
+    for (const auto& c : cols) ts.data(ts.add_column(c.first)) = *c.second;
+    rec.series = &ts;
+    rec.dt_s = 1.0;
+    rec.summary = &summary;
+  }
+};
+
+double num(const Json& j, const char* key) {
+  const Json* v = j.find(key);
+  REQUIRE(v != nullptr);
+  REQUIRE(v->kind() == Json::Kind::number);
+  return v->number();
+}
+
+}  // namespace
+
+TEST_CASE("report.sae_j1711: utility factor against the J2841 check values", "[ec]") {
+  // data/components/sae_j2841_uf.yaml check_values_computed_here.
+  const double miles[] = {10, 20, 40, 60};
+  const double fuf[] = {0.2279, 0.3972, 0.6179, 0.7440};
+  const double mdiuf[] = {0.2709, 0.4561, 0.6767, 0.7912};
+  auto rf = test::make<Report>("{type: report.sae_j1711, uf_curve: fuf}");
+  auto rm = test::make<Report>("{type: report.sae_j1711, uf_curve: mdiuf}");
+  CHECK(rf->key() == "ec");
+  for (int i = 0; i < 4; ++i) {
+    // One CD interval covering the whole distance (dt = 1 s), one CS interval.
+    Trip trip({0, 1}, {miles[i] * 1609.344, 10}, {1, 0}, {0, 1}, {0, 0.3}, {50, 50});
+    const Json a = rf->compute(trip.rec), b = rm->compute(trip.rec);
+    CHECK(num(a, "cd_range_km") == Approx(miles[i] * 1.609344));
+    CHECK(num(a, "utility_factor") == Approx(fuf[i]).margin(1e-4));
+    CHECK(num(b, "utility_factor") == Approx(mdiuf[i]).margin(1e-4));
+    CHECK(num(a, "uf_nd_mi") == 399);
+    CHECK(num(b, "uf_nd_mi") == 400);
+  }
+}
+
+TEST_CASE("report.sae_j1711: formulas against a hand-computed synthetic trip", "[ec]") {
+  // dt = 1 s. CD: 3 intervals, 10+20+30 = 60 m, battery 10+20-5 = 25 kJ... (kW s). CS: 2 intervals,
+  // 20 m, battery 5-15 = -10 kW s, fuel 60 kW s, gen-set 20 kW s (efficiency 1/3).
+  Trip trip({0, 0, 0, 1, 1}, {10, 20, 30, 10, 10}, {10, 20, -5, 5, -15}, {0, 0, 0, 0, 60}, {0, 0, 0, 0, 20},
+            {50, 49, 48.5, 48.4, 48.6});
+  trip.summary["soc"]["initial_pct"] = 51.0;
+  auto r = test::make<Report>("{type: report.sae_j1711}");
+  const Json j = r->compute(trip.rec);
+  const double cd_wh = 25.0 / 3.6, cs_batt_wh = -10.0 / 3.6, cs_fuel_wh = 60.0 / 3.6;
+  CHECK(num(j, "cd_range_km") == Approx(0.06));
+  CHECK(num(j, "cs_distance_km") == Approx(0.02));
+  CHECK(num(j, "cd_dc_wh_per_km") == Approx(cd_wh / 0.06));              // 115.741
+  CHECK(num(j, "cd_ac_wh_per_km") == Approx(cd_wh / 0.83 / 0.06));       // 139.447
+  CHECK(num(j, "cs_fuel_wh_per_km") == Approx(cs_fuel_wh / 0.02));        // 833.333
+  CHECK(num(j, "genset_average_efficiency") == Approx(1.0 / 3.0));
+  const double corr = (cs_fuel_wh + cs_batt_wh * 3.0) / 0.02;             // 416.667
+  CHECK(num(j, "cs_fuel_corrected_wh_per_km") == Approx(corr));
+  CHECK(num(j, "cs_entry_soc_pct") == 48.5);
+  CHECK(num(j, "cs_final_soc_pct") == 48.6);
+  // FUF at 0.06 km, evaluated here independently from the yaml coefficients.
+  const double c[] = {10.52, -7.282, -26.37, 79.08, -77.36, 26.07};
+  const double x = 0.06 / 1.609344 / 399.0;
+  double s = 0;
+  for (int i = 0; i < 6; ++i) s += c[i] * std::pow(x, i + 1);
+  const double uf = 1 - std::exp(-s);
+  CHECK(num(j, "utility_factor") == Approx(uf).epsilon(1e-12));
+  CHECK(num(j, "uf_weighted_fuel_wh_per_km") == Approx(corr * (1 - uf)));
+  CHECK(num(j, "uf_weighted_ac_wh_per_km") == Approx(cd_wh / 0.83 / 0.06 * uf));
+  CHECK(num(j, "uf_weighted_total_wh_per_km") == Approx(corr * (1 - uf) + cd_wh / 0.83 / 0.06 * uf));
+
+  SECTION("CS from the first interval takes the run's initial SOC") {
+    Trip cs({1, 1}, {10, 10}, {1, 1}, {3, 3}, {1, 1}, {40, 39.9});
+    cs.summary["soc"]["initial_pct"] = 40.05;
+    const Json k = r->compute(cs.rec);
+    CHECK(num(k, "cs_entry_soc_pct") == 40.05);
+    CHECK(num(k, "utility_factor") == 0.0);
+    CHECK(num(k, "cd_range_km") == 0.0);
+  }
+  SECTION("no CS: the weighted values are null") {
+    Trip cd({0, 0}, {10, 10}, {1, 1}, {0, 0}, {0, 0}, {40, 39.9});
+    const Json k = r->compute(cd.rec);
+    CHECK(k.find("uf_weighted_total_wh_per_km")->kind() == Json::Kind::null);
+    CHECK(k.find("cs_entry_soc_pct")->kind() == Json::Kind::null);
+  }
+  SECTION("a series without the powertrain columns is a RuntimeError, not a crash") {
+    TimeSeries ts;
+    ts.data(ts.add_column("speed_mps")) = {1.0};
+    RunRecord rec;
+    rec.series = &ts;
+    CHECK_THROWS_AS(r->compute(rec), RuntimeError);
+  }
+}
+
+TEST_CASE("battery: invalid parameters give ConfigError", "[battery][config]") {
+  CHECK_THROWS_AS(battery("battery.rint", kSony + ", initial_soc_pct: 50, capacity_kwh: -1"), ConfigError);
+  CHECK_THROWS_AS(battery("battery.rint", kSony + ", initial_soc_pct: 50, cells_series: 0"), ConfigError);
+  CHECK_THROWS_AS(battery("battery.rint", kSony + ", initial_soc_pct: 50, soc_min_pct: 60"), ConfigError);
+  CHECK_THROWS_AS(battery("battery.rint", kSony + ", initial_soc_pct: 50, cell_v_min: 3.7"), ConfigError);
+  CHECK_THROWS_AS(battery("battery.rint", kSony + ", initial_soc_pct: 50, temperature_c: 70"), ConfigError);
+  CHECK_THROWS_AS(battery("battery.rint", kSony), ConfigError);  // initial_soc_pct is required
+  CHECK_THROWS_AS(battery("battery.thevenin", kSony + ", initial_soc_pct: 50, r1_ohm: 0.01"), ConfigError);
+  CHECK_THROWS_AS(battery("battery.rint",
+                          "ocv_file: data/components/nope.csv, rint_charge_file: data/components/nope.csv, "
+                          "rint_discharge_file: data/components/nope.csv, cells_series: 98, cells_parallel: 20, "
+                          "cell_capacity_ah: 3, max_discharge_current_a: 1, max_charge_current_a: 1, initial_soc_pct: 50"),
+                  ConfigError);
+  try {
+    battery("battery.rint", kSony + ", initial_soc_pct: 50, temperature_c: 70");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).find("(got 70)") != std::string::npos);
+  }
+}
+
+TEST_CASE("scenario fragment battery_lfp_18p9kwh.yaml builds an 18.9 kWh pack", "[battery][scenario]") {
+  Value root = kernel::load_scenario(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/components/battery_lfp_18p9kwh.yaml", {});
+  Diagnostics d;
+  Value sec = kernel::resolve_section(*root.find("battery"), "battery", "battery", test::registry(), d);
+  d.throw_if_any();
+  test::detail::TestContext ctx;
+  auto b = ctx.create<Battery>(sec);
+  CHECK(b->capacity_kwh() == 18.9);
+  CHECK(b->soc_pct() == 100.0);
+  CHECK(b->max_discharge_kw() > 100.0);
+  const BatteryStep s = b->step(50.0, 1.0);
+  CHECK(s.voc_v > 300.0);
+  CHECK(s.voc_v < 98 * 3.6);
+}
