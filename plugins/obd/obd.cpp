@@ -1,4 +1,4 @@
-// OBD schedulers: diagnostic gen-set spins drawn from the HV bus (paper section 2.5).
+// OBD schedulers: diagnostic gen-set spins drawn from the HV bus (paper section 2.4).
 //
 // obd.none: no events.
 // obd.periodic_spin: time is cut into intervals [j T, (j+1) T), T = interval_s, aligned to t = 0.
@@ -39,10 +39,10 @@ public:
     hevsim::Spec<Params> s;
     s.number("event_energy_kwh", &Params::event_energy_kwh, "kWh", "HV bus energy of one OBD event (spinning the engine).")
         .def(0.00497).ge(0).le(10)
-        .reason("Paper section 2.5: 0.00497 kWh per event, the energy of spinning the engine for 10 s.");
+        .reason("Paper section 2.4: 0.00497 kWh per event, the energy of spinning the engine for 10 s.");
     s.number("interval_s", &Params::interval_s, "s", "Length of the intervals (aligned to t = 0); one event per interval without generation.")
         .def(10.0).gt(0).le(86400)
-        .reason("Paper section 2.5: an event in every 10 s interval in which the gen-set does not generate.");
+        .reason("Paper section 2.4: an event in every 10 s interval in which the gen-set does not generate.");
     return s;
   }
   PeriodicSpin(const Params& p, hevsim::Context& ctx) : p_(p) {
@@ -94,4 +94,4 @@ private:
 }  // namespace
 
 HEVSIM_PLUGIN(hevsim::ObdScheduler, NoObd, "obd.none", "No OBD events")
-HEVSIM_PLUGIN(hevsim::ObdScheduler, PeriodicSpin, "obd.periodic_spin", "One gen-set spin event per interval without generation (paper section 2.5)")
+HEVSIM_PLUGIN(hevsim::ObdScheduler, PeriodicSpin, "obd.periodic_spin", "One gen-set spin event per interval without generation (paper section 2.4)")

@@ -54,7 +54,7 @@ public:
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.number("charger_efficiency", &Params::charger_efficiency, "", "AC-to-DC charging efficiency for AC electric consumption.")
-        .def(0.83).gt(0).le(1).reason("Paper section 2.6: a charging efficiency of 83 % was used.");
+        .def(0.83).gt(0).le(1).reason("Paper section 2.5: a charging efficiency of 83 % was used.");
     s.choice("uf_curve", &Params::uf_curve, {"fuf", "mdiuf"}, "SAE J2841 curve: fleet UF (ND 399 mi) or multi-day individual UF (ND 400 mi).")
         .def("fuf")
         .reason("The paper cites J2841 without naming the curve; the fleet UF is J2841's curve for fleet-average consumption.");

@@ -28,11 +28,11 @@ public:
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "CS starts when SOC falls below this; in CS the gen-set starts below it.")
-        .def(14.0).gt(0).lt(100).reason("Paper section 3: CS kicked in once SOC fell below 14.00 %.");
+        .def(14.0).gt(0).lt(100).reason("Paper section 3.2: CS kicked in once SOC fell below 14.00 %.");
     s.number("soc_high_pct", &Params::soc_high_pct, "%", "SOC_high: the gen-set is commanded off at or above it.")
-        .def(17.0).gt(0).le(100).reason("Paper section 3: SOC_high = 17 %.");
+        .def(17.0).gt(0).le(100).reason("Paper section 3.2: SOC_high = 17 %.");
     s.number("soc_low_pct", &Params::soc_low_pct, "%", "SOC_low: floor of the CS window; crossings are reported.")
-        .def(12.0).ge(0).lt(100).reason("Paper section 3: SOC_low = 12 %.");
+        .def(12.0).ge(0).lt(100).reason("Paper section 3.2: SOC_low = 12 %.");
     s.number("min_on_time_s", &Params::min_on_time_s, "s", "No off command within this time of the last on command.")
         .def(10.0).ge(0).le(3600).reason("Paper section 2.4: the gen-set is not turned off within 10 s of turning on.");
     s.number("min_off_time_s", &Params::min_off_time_s, "s", "No on command within this time of the last off command.")
