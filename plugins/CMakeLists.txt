@@ -1,2 +1,5 @@
 add_subdirectory(cycles)
 add_subdirectory(road_load)
+add_subdirectory(maps)
+add_subdirectory(motor_map)
+add_subdirectory(genset_map)

@@ -1,0 +1,1 @@
+hevsim_add_plugin(hevsim_genset_map SOURCES genset_map.cpp)
