@@ -6,6 +6,7 @@
 //   P_elec = P_gen_in * eta_gen(n_gen, T_gen),  P_fuel = P_eng / eta_eng
 // Balance, by construction each step: fuel = elec + engine_loss + generator_loss.
 #include <hevsim/plugin.hpp>
+#include <hevsim/table.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -28,6 +29,8 @@ public:
   struct Params {
     hevsim::Value engine_map, generator_map;
     double fuel_lhv_mj_per_kg, belt_ratio, belt_efficiency, engine_speed_rpm, engine_max_torque_nm, max_elec_kw;
+    std::string full_load_file, full_load_column;
+    double full_load_speed_scale, full_load_torque_scale;
     std::vector<double> point_powers_kw;
     double warmup_s, warmup_fuel_kw, warmup_spin_kw;
   };
@@ -46,13 +49,23 @@ public:
         .reason("The paper gives none and its Fig. 7 merges the two maps directly; 1.0 ignores belt losses.");
     s.number("engine_speed_rpm", &Params::engine_speed_rpm, "rpm",
              "The one engine speed the operating points are chosen at (the paper selects points at one gen-set speed).")
-        .def(3500).gt(0).le(20000)
-        .reason("The paper does not publish its speed; 3500 rpm lies on the merged map's best-efficiency line "
-                "near its upper power end and still yields 25 kW (see docs/components.md).");
+        .def(4000).gt(0).le(20000)
+        .reason("The paper does not publish its speed; 4000 rpm is the lowest engine-map speed whose full torque "
+                "gives more than 25 kW electrical (the paper's 20 and 23.5 kW DP points fit), at 0.28 gen-set "
+                "efficiency against the merged map's best 0.294 near 3000 rpm (see docs/components.md).");
     s.number("engine_max_torque_nm", &Params::engine_max_torque_nm, "N m",
              "Largest engine torque used (0 = the top of the engine map's torque axis).")
         .def(0.0).ge(0).le(10000)
-        .reason("The BSFC map's top column lies below the full-load curve, so the map itself bounds the torque.");
+        .reason("No extra limit by default: the BSFC map's top column and full_load_file bound the torque.");
+    // Why required: an optional path parameter (empty default) is not supported by the kernel.
+    s.path("full_load_file", &Params::full_load_file, "Engine full-load (maximum torque) curve CSV: speed_rpm + full_load_column.");
+    s.string("full_load_column", &Params::full_load_column, "Torque column of full_load_file [N m].").def("max_torque_Nm");
+    s.number("full_load_speed_scale", &Params::full_load_speed_scale, "", "Speed scale of the full-load curve (= engine_map x_scale).")
+        .def(1.0).gt(0).le(100)
+        .reason("Must equal the engine map's x_scale so that curve and map describe the same scaled engine.");
+    s.number("full_load_torque_scale", &Params::full_load_torque_scale, "", "Torque scale of the full-load curve (= engine_map y_scale).")
+        .def(1.0).gt(0).le(100)
+        .reason("Must equal the engine map's y_scale so that curve and map describe the same scaled engine.");
     s.number("max_elec_kw", &Params::max_elec_kw, "kW",
              "Largest electrical output offered (0 = what the maps give at engine_speed_rpm and full torque).")
         .def(0.0).ge(0).le(10000)
@@ -62,7 +75,7 @@ public:
         .def(std::vector<double>{10, 15, 20, 25})
         .min_items(1)
         .reason("The paper's DP points (about 20-38.6 kW) exceed what a 33 kW engine can deliver electrically; "
-                "these span the feasible range at 3500 rpm. Scenarios set their own.");
+                "these span the feasible range at 4000 rpm. Scenarios set their own.");
     s.number("warmup_s", &Params::warmup_s, "s", "After a start the engine runs without torque this long before generating.")
         .def(10.0).ge(0).le(3600)
         .reason("The paper gives no warm-up time; 10 s matches its 10 s minimum on-time and its 10 s OBD spin.");
@@ -100,6 +113,22 @@ public:
                         "outside the engine map's speed axis [" + num(ex.min) + ", " + num(ex.max) + "] rpm (got " +
                             num(p.engine_speed_rpm) + ")");
     tmax_ = p.engine_max_torque_nm > 0 ? std::min(p.engine_max_torque_nm, ey.max) : ey.max;
+    {
+      const hevsim::CsvTable t = hevsim::read_csv_table(p.full_load_file, hevsim::Mark{p.full_load_file, 0, 0}, "full_load_file");
+      const int si = t.index("speed_rpm"), ti = t.index(p.full_load_column);
+      if (si < 0 || ti < 0)
+        throw ConfigError(hevsim::Mark{p.full_load_file, 1, 1}, "full_load_column",
+                          "needs columns speed_rpm and " + p.full_load_column + " (got " + t.header.front() + ", ...)");
+      std::vector<double> n = t.columns[si], tq = t.columns[ti];
+      for (std::size_t r = 1; r < n.size(); ++r)
+        if (!(n[r] > n[r - 1]))
+          throw ConfigError(hevsim::Mark{p.full_load_file, t.lines[r], 1}, "full_load_file",
+                            "speeds must be strictly increasing (got " + num(n[r]) + " after " + num(n[r - 1]) + ")");
+      for (double& x : n) x *= p.full_load_speed_scale;
+      for (double& x : tq) x *= p.full_load_torque_scale;
+      full_n_ = n;
+      full_t_ = tq;
+    }
     try {
       setup(p);
     } catch (const hevsim::RuntimeError& e) {
@@ -112,10 +141,10 @@ public:
   }
 
   void setup(const Params& p) {
-    const double full = elec_at(p.engine_speed_rpm, tmax_);
+    const double full = elec_at(p.engine_speed_rpm, tmax(p.engine_speed_rpm));
     if (p.max_elec_kw > full)
       throw ConfigError(p.engine_map.mark(), "max_elec_kw",
-                        "more than the maps give at " + num(p.engine_speed_rpm) + " rpm and " + num(tmax_) +
+                        "more than the maps give at " + num(p.engine_speed_rpm) + " rpm and " + num(tmax(p.engine_speed_rpm)) +
                             " N m: " + num(full) + " kW (got " + num(p.max_elec_kw) + ")");
     max_elec_ = p.max_elec_kw > 0 ? p.max_elec_kw : full;
     for (double pk : p.point_powers_kw) {
@@ -128,6 +157,11 @@ public:
   }
 
   // --- the merged map -------------------------------------------------------------------
+  /// Largest engine torque at speed n: the map's top column, the full-load curve, engine_max_torque_nm.
+  double tmax(double n) const {
+    if (full_n_.empty()) return tmax_;
+    return std::min(tmax_, hevsim::interp1(full_n_, full_t_, n));
+  }
   double mech_kw(double n, double t) const { return t * n * M_PI / 30.0 / 1000.0; }
   double elec_at(double n, double t) const {
     const double pin = mech_kw(n, t) * p_.belt_efficiency;
@@ -139,7 +173,7 @@ public:
   }
   /// Torque at engine_speed_rpm giving `elec` kW (bisection on the rising output curve).
   double torque_for(double elec) const {
-    double lo = 0, hi = tmax_;
+    double lo = 0, hi = tmax(p_.engine_speed_rpm);
     for (int it = 0; it < 80; ++it) {
       const double mid = 0.5 * (lo + hi);
       (elec_at(p_.engine_speed_rpm, mid) < elec ? lo : hi) = mid;
@@ -169,6 +203,12 @@ public:
       double best_eta = -1, best_t = 0;
       for (int j = 0; j < nt; ++j) {
         const double t = ey.min + (tmax_ - ey.min) * j / (nt - 1);
+        if (t > tmax(n) * (1 + 1e-12)) {  // beyond full load: no point (null in the JSON)
+          re.push_back(hevsim::Json());
+          rp.push_back(hevsim::Json());
+          rf.push_back(hevsim::Json());
+          continue;
+        }
         const double e = elec_at(n, t), f = fuel_at(n, t);
         re.push_back(e / f);
         rp.push_back(e);
@@ -246,7 +286,8 @@ public:
       eng_loss += fg * (g.fuel_kw - mech);
       s.engine_torque_nm = g.engine_torque_nm;
     }
-    s.state = state_;
+    // The state of this interval: generating if any of it generated, else warming up.
+    s.state = tg > 0 ? GensetState::generating : (tw > 0 ? GensetState::warmup : state_);
     s.elec_kw = elec;
     s.engine_loss_kw = eng_loss;
     s.generator_loss_kw = gen_loss;
@@ -300,6 +341,7 @@ private:
   Params p_;
   hevsim::Owned<hevsim::Map> eng_, gen_;
   double tmax_ = 0, max_elec_ = 0;
+  std::vector<double> full_n_, full_t_;
   std::vector<hevsim::GensetPoint> points_;
   hevsim::Json merged_, best_;
   GensetState state_ = GensetState::off;

@@ -89,9 +89,9 @@ public:
       if (r > 0 && !(lim_n_[r] > lim_n_[r - 1]))
         throw ConfigError(Mark{p.torque_limits_file, t.lines[r], 1}, "speed_column",
                           "speeds must be strictly increasing (got " + num(lim_n_[r]) + " after " + num(lim_n_[r - 1]) + ")");
-      lim_n_[r] *= p.speed_scale;
-      lim_t_[r] *= p.torque_scale;
     }
+    for (double& n : lim_n_) n *= p.speed_scale;
+    for (double& t : lim_t_) t *= p.torque_scale;
     if (lim_n_.size() < 2)
       throw ConfigError(Mark{p.torque_limits_file, 1, 1}, "torque_limits_file", "needs at least two rows (got " +
                         std::to_string(lim_n_.size()) + ")");
