@@ -220,7 +220,7 @@ TEST_CASE("motor.map misses the trace above the peak torque curve", "[motor]") {
   CHECK(p.torque_nm * p.speed_rpm * M_PI / 30 / 1000 == Approx(100.0).epsilon(1e-3));
 }
 
-TEST_CASE("motor.map regen: electrical = mech * eff, capped, the rest friction; zero speed zero power", "[motor]") {
+TEST_CASE("motor.map regen: electrical = mech * eff, capped, the rest friction, zero speed zero power", "[motor]") {
   auto m = from_component<Motor>("scenarios/components/motor_uqm100_scaled.yaml", "motor");
   const MotorStep free = m->step(-20.0, 15.0, 1000.0);
   CHECK(free.friction_brake_kw == Approx(0).margin(1e-12));
@@ -292,7 +292,7 @@ TEST_CASE("genset.map balances fuel = elec + engine loss + generator loss every 
   CHECK(c.find_path("genset.best_efficiency_line") != nullptr);
 }
 
-TEST_CASE("genset.map warm-up: runs without torque for warmup_s, then generates; counts", "[genset]") {
+TEST_CASE("genset.map warm-up: runs without torque for warmup_s, then generates, and counts", "[genset]") {
   auto g = test::make<Genset>(genset_yaml(", warmup_s: 10, warmup_fuel_kw: 4, engine_speed_rpm: 3000, point_powers_kw: [12]",
                                           "data/components/generator_mannesmann_gc_pm63_eff.csv",
                                           ", x_scale: 2.45455, y_scale: 0.2379"));
