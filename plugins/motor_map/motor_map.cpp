@@ -92,6 +92,11 @@ public:
     }
     for (double& n : lim_n_) n *= p.speed_scale;
     for (double& t : lim_t_) t *= p.torque_scale;
+    // Why a warning only: the map and the curve may come from files with different speed ranges.
+    const double map_top = map_->x_axis().max;
+    if (std::fabs(map_top - lim_n_.back()) > 1e-6 * std::max(1.0, lim_n_.back()))
+      ctx.log().warn("efficiency map speed axis ends at " + num(map_top) + " rpm but the scaled torque curve at " +
+                     num(lim_n_.back()) + " rpm: check that the map's x_scale equals speed_scale");
     if (lim_n_.size() < 2)
       throw ConfigError(Mark{p.torque_limits_file, 1, 1}, "torque_limits_file", "needs at least two rows (got " +
                         std::to_string(lim_n_.size()) + ")");
