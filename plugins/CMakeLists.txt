@@ -1,5 +1,8 @@
 add_subdirectory(cycles)
 add_subdirectory(road_load)
+add_subdirectory(maps)
+add_subdirectory(motor_map)
+add_subdirectory(genset_map)
 add_subdirectory(battery)
 add_subdirectory(rule_based)
 add_subdirectory(obd)
