@@ -1,0 +1,33 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
+# Paper Fig. 9 / Table 3 "Rule-Based": three E&EC laps, charge depleting then charge sustaining in
+# the 12-17 % SOC window with one gen-set operating point (paper section 2.4 and 3.2).
+# Stand-in components: scenarios/components/*.yaml (each value not in the paper has its reason there).
+hevsim: 1
+name: eec_3lap_rule_based
+extends:
+  - ../components/vehicle_malibu_test_mass.yaml
+  - ../components/motor_uqm100_scaled.yaml
+  - ../components/genset_ci37_pm63.yaml
+  - ../components/battery_lfp_18p9kwh.yaml
+simulation:
+  time_step_s: 1.0
+  accessory_load_kw: 0.0     # not in the paper; no accessory data, so none is assumed
+cycle:
+  type: cycle.composite
+  laps: 3                    # paper: three E&EC laps
+  segments:
+    - {type: cycle.standard, name: eec}   # approximation of the unpublished E&EC trace (docs/cycles.md)
+battery:
+  initial_soc_pct: 100       # not in the paper; a full charge before the test (see README on the CD distance)
+strategy:
+  type: strategy.rule_based
+  cs_threshold_pct: 14       # paper
+  soc_low_pct: 12            # paper
+  soc_high_pct: 17           # paper
+  min_on_time_s: 10          # paper
+  min_off_time_s: 10         # paper
+  operating_point_kw: 20     # not in the paper ("conservative"); lowest point of the paper's DP set
+obd:
+  type: obd.none
+reports:
+  - {type: report.sae_j1711, charger_efficiency: 0.83, uf_curve: fuf}

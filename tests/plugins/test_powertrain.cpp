@@ -1,0 +1,117 @@
+// Whole-vehicle runs of the shipped paper scenarios: energy balance, eq. (8), rule-based timing.
+#include "plugin_fixture.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+using namespace hevsim;
+
+namespace {
+std::vector<std::string> powertrain_scenarios() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper")) {
+    if (e.path().extension() != ".yaml") continue;
+    const std::string rel = std::filesystem::relative(e.path(), HEVSIM_SOURCE_DIR).string();
+    Value root = kernel::load_scenario(e.path().string(), {});
+    if (root.find("battery")) out.push_back(rel);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+const std::vector<double>& col(const kernel::RunResult& r, const char* name) {
+  const std::vector<double>* c = r.series.column(name);
+  REQUIRE(c != nullptr);
+  return *c;
+}
+}  // namespace
+
+TEST_CASE("energy balance closes on every shipped powertrain scenario", "[powertrain][balance]") {
+  const auto files = powertrain_scenarios();
+  REQUIRE(!files.empty());
+  for (const auto& f : files) {
+    INFO(f);
+    const auto r = test::run_scenario(f);
+    const double residual = r.summary.find_path("energy.balance_residual_kwh")->number();
+    const double throughput = r.summary.find_path("energy.throughput_kwh")->number();
+    CHECK(throughput > 1.0);
+    CHECK(std::fabs(residual) < 1e-9 * throughput);
+    // Independent re-summation from the time series: fuel + chemical = wheel + losses + acc + obd - unmet.
+    const double dt = r.summary.find_path("scenario.time_step_s")->number();
+    const auto& fuel = col(r, "fuel_kw");
+    double lhs = 0, rhs = 0;
+    for (std::size_t k = 0; k < fuel.size(); ++k) {
+      lhs += (fuel[k] + col(r, "battery_kw")[k] + col(r, "battery_loss_kw")[k]) * dt;
+      rhs += (col(r, "wheel_delivered_kw")[k] + col(r, "motor_loss_kw")[k] + col(r, "gear_loss_kw")[k] + col(r, "engine_loss_kw")[k] +
+              col(r, "generator_loss_kw")[k] + col(r, "battery_loss_kw")[k] + col(r, "accessory_kw")[k] + col(r, "obd_kw")[k] -
+              col(r, "battery_unmet_kw")[k]) * dt;
+    }
+    CHECK(std::fabs(lhs - rhs) < 1e-9 * throughput * 3600);
+  }
+}
+
+TEST_CASE("SOC follows eq. (8) from the logged Voc and current", "[powertrain][soc]") {
+  const auto r = test::run_scenario("scenarios/paper/eec_3lap_rule_based.yaml");
+  const double cap = r.summary.find_path("soc.capacity_kwh")->number();
+  double soc = r.summary.find_path("soc.initial_pct")->number();
+  const auto& voc = col(r, "battery_voc_v");
+  const auto& cur = col(r, "battery_current_a");
+  const auto& logged = col(r, "soc_pct");
+  double worst = 0;
+  for (std::size_t k = 0; k < voc.size(); ++k) {
+    soc -= voc[k] * cur[k] * 1.0 / (3.6e6 * cap) * 100.0;  // hevsim: + current = discharge
+    worst = std::max(worst, std::fabs(soc - logged[k]));
+  }
+  CHECK(worst < 1e-9);
+  CHECK(r.summary.find_path("soc.final_pct")->number() == Approx(logged.back()));
+}
+
+TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes, window kept where the gen-set can", "[powertrain][rule_based]") {
+  const auto r = test::run_scenario("scenarios/paper/eec_3lap_rule_based.yaml");
+  const auto& mode = col(r, "mode_cs");
+  const auto& cmd = col(r, "genset_cmd_kw");
+  const auto& soc = col(r, "soc_pct");
+  const auto& load = col(r, "bus_load_kw");
+  const auto& gen = col(r, "genset_elec_kw");
+  int switches = 0;
+  for (std::size_t k = 1; k < mode.size(); ++k) {
+    if (mode[k] != mode[k - 1]) ++switches;
+    CHECK(mode[k] >= mode[k - 1]);  // never back to CD
+  }
+  CHECK(switches == 1);
+  // Gen-set commands: no change within 10 s of the previous change.
+  double last_change = -1e9;
+  for (std::size_t k = 1; k < cmd.size(); ++k)
+    if ((cmd[k] > 0) != (cmd[k - 1] > 0)) {
+      CHECK(static_cast<double>(k) - last_change >= 10.0);
+      last_change = static_cast<double>(k);
+    }
+  // In CS the SOC only rises above SOC_high while the gen-set is held on by its 10 s minimum
+  // on-time or the motor regenerates, and it only falls below SOC_low while the gen-set already
+  // delivers its point and the load exceeds it (the stand-in gen-set's 26.5 kW cannot carry the
+  // US06 Highway loads; see README).
+  const double high = 17.0, low = 12.0;
+  bool in_cs = false;
+  std::size_t below = 0;
+  for (std::size_t k = 0; k < soc.size(); ++k) {
+    if (mode[k] < 0.5) continue;
+    if (!in_cs) {
+      in_cs = true;
+      continue;
+    }
+    if (soc[k] > high && soc[k] > soc[k - 1]) {
+      bool recent_on = false;
+      for (std::size_t j = k >= 11 ? k - 11 : 0; j < k; ++j) recent_on = recent_on || (cmd[j] > 0 && (j == 0 || cmd[j - 1] == 0));
+      CHECK((recent_on || load[k] < 0));
+    }
+    if (soc[k] < low && soc[k] < soc[k - 1]) {
+      ++below;
+      CHECK(gen[k] > 0);
+      CHECK(load[k] > gen[k]);
+    }
+  }
+  CHECK(r.summary.find_path("strategy.cs_entry_soc_pct")->number() < 14.0);
+  CHECK(r.summary.find_path("strategy.cs_entry_soc_pct")->number() > 13.5);
+  INFO("steps losing SOC below the floor: " << below);
+}
