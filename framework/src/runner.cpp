@@ -259,7 +259,7 @@ RunResult run_plant(Plant& p, const std::string& scenario_name) {
     const double soc0 = batt.soc_pct();
     const double acc = r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw;
 
-    if (p.strategy) {
+    if (p.strategy && p.strategy->plans_ahead()) {
       Plan plan;
       plan.dt_s = dt;
       plan.time_s.assign(r.trace.time_s.begin(), r.trace.time_s.end() - 1);

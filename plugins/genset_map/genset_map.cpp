@@ -181,11 +181,16 @@ public:
     return 0.5 * (lo + hi);
   }
   hevsim::GensetPoint point(double elec) const {
+    // Why the cache: strategies ask for the same point step after step, and each new point costs
+    // a bisection (80 map look-ups).
+    if (elec == cache_elec_) return cache_point_;
     hevsim::GensetPoint g;
     g.engine_speed_rpm = p_.engine_speed_rpm;
     g.engine_torque_nm = elec > 0 ? torque_for(elec) : 0.0;
     g.elec_kw = elec;
     g.fuel_kw = elec > 0 ? fuel_at(p_.engine_speed_rpm, g.engine_torque_nm) : 0.0;
+    cache_elec_ = elec;
+    cache_point_ = g;
     return g;
   }
   /// Fig. 7 on a 15 x 12 engine speed x torque grid, and per speed the torque of best efficiency.
@@ -339,6 +344,8 @@ public:
 
 private:
   Params p_;
+  mutable double cache_elec_ = -1.0;  // last point() asked for, and its result
+  mutable hevsim::GensetPoint cache_point_;
   hevsim::Owned<hevsim::Map> eng_, gen_;
   double tmax_ = 0, max_elec_ = 0;
   std::vector<double> full_n_, full_t_;

@@ -150,18 +150,34 @@ public:
       double cap = std::max(0.0, max_regen_kw);
       if (p_.max_regen_power_kw > 0) cap = std::min(cap, p_.max_regen_power_kw);
       if (elec > cap) {
-        // Find the smaller torque whose electrical output equals the cap (bisection; the output
-        // rises with torque wherever the efficiency is positive).
-        double lo = 0, hi = torque;
-        for (int it = 0; it < 60; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          const double e = mid * omega / 1000.0 * map_->at(n, -mid);
-          (e > cap ? hi : lo) = mid;
+        // The smaller torque whose electrical output equals the cap. Fixed-point iteration
+        // T = cap / (omega eff(T)) converges in a few steps because the efficiency varies slowly;
+        // bisection (the output rises with torque) is the fallback.
+        double t = 0;
+        if (cap > 0) {
+          t = torque * cap / elec;
+          bool converged = false;
+          for (int it = 0; it < 30 && !converged; ++it) {
+            const double tn = cap * 1000.0 / (omega * map_->at(n, -t));
+            converged = std::fabs(tn - t) <= 1e-12 * std::max(1.0, t);
+            t = std::min(tn, torque);
+          }
+          if (!converged) {
+            double lo = 0, hi = torque;
+            for (int it = 0; it < 60; ++it) {
+              const double mid = 0.5 * (lo + hi);
+              (mid * omega / 1000.0 * map_->at(n, -mid) > cap ? hi : lo) = mid;
+            }
+            t = lo;
+          }
         }
-        torque = lo;
+        torque = t;
         mech = torque * omega / 1000.0;
-        eff = map_->at(n, -torque);
-        elec = mech * eff;
+        eff = torque > 0 ? map_->at(n, -torque) : eff;
+        elec = std::min(mech * eff, cap);
+        // Why recompute mech from elec: keeps elec = mech * eff exact after the clamp to the cap.
+        mech = eff > 0 ? elec / eff : 0.0;
+        torque = mech * 1000.0 / omega;
       }
       const double wheel_abs = mech / eg;
       s.torque_nm = -torque;

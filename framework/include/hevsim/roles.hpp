@@ -213,7 +213,11 @@ struct Plan {
 class Strategy : public PluginBase {
 public:
   static constexpr const char* kRole = "strategy";
-  /// Called once before the run with the whole trip; planners solve here. May throw RuntimeError.
+  /// True for strategies that plan over the whole trip: only they get prepare() (building the
+  /// Plan costs a pass of the motor over the trip).
+  virtual bool plans_ahead() const { return false; }
+  /// Called once before the run with the whole trip when plans_ahead(); planners solve here.
+  /// May throw RuntimeError.
   virtual void prepare(const Plan& plan) { (void)plan; }
   virtual StrategyOutput decide(const StrategyInput& in) = 0;
   /// Strategy-specific results for the summary (e.g. DP predicted cost).
