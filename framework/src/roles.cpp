@@ -2,6 +2,8 @@
 #include <hevsim/plugin.hpp>
 #include <hevsim/roles.hpp>
 
+#include <cmath>
+
 namespace hevsim {
 
 // Key functions: defined here so vtables and type info live in the framework library.
@@ -16,6 +18,13 @@ const char* to_string(GensetState s) {
     case GensetState::generating: return "generating";
   }
   return "?";
+}
+
+void Battery::predict_many(const double* soc_pct, std::size_t n, double power_kw, double dt_s, double* soc_next) const {
+  for (std::size_t i = 0; i < n; ++i) {
+    double out = 0;
+    soc_next[i] = (soc_pct[i] == soc_pct[i] && predict(soc_pct[i], power_kw, dt_s, out)) ? out : std::nan("");
+  }
 }
 
 std::size_t TimeSeries::add_column(const std::string& name) {

@@ -159,6 +159,7 @@ public:
   EquivalentCircuit(const PackParams& p, double r1_cell, double tau_s, double dt, const std::string& section)
       : p_(p), dt_(dt), tau_(tau_s) {
     t_ = load_tables(p.ocv_file, p.rint_charge_file, p.rint_discharge_file, p.temperature_c, section);
+    build_dense();
     ns_ = p.cells_series;
     scale_r_ = static_cast<double>(p.cells_series) / static_cast<double>(p.cells_parallel);
     r1_ = r1_cell * scale_r_;
@@ -209,6 +210,18 @@ public:
     return std::fabs(s.unmet_kw) <= 1e-9 * std::max(1.0, std::fabs(power_kw));
   }
 
+  void predict_many(const double* soc, std::size_t n, double power_kw, double dt_s, double* out) const override {
+    const double tol = 1e-9 * std::max(1.0, std::fabs(power_kw));
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(soc[i] == soc[i])) {
+        out[i] = soc[i];
+        continue;
+      }
+      const Solved s = solve(soc[i], 0.0, power_kw, dt_s);
+      out[i] = std::fabs(s.unmet_kw) <= tol ? s.soc_next : std::nan("");
+    }
+  }
+
   /// The whole step from (soc, v1): current, limits, SOC per (8'), V1 update.
   Solved solve(double soc, double v1, double power_kw, double dt) const {
     Solved s;
@@ -216,7 +229,7 @@ public:
     const double frac = std::clamp(soc / 100.0, 0.0, 1.0);
     const double voc = ns_ * ocv_cell(frac);
     const bool discharge = power_kw >= 0;
-    const double r = scale_r_ * hevsim::interp1(t_.r_soc, discharge ? t_.r_dis : t_.r_chg, frac);
+    const double r = scale_r_ * r_cell(frac, discharge);
     const double e = voc - v1;  // effective source voltage for this step
     const double pw = power_kw * 1000.0;
     double i = 0;
@@ -261,7 +274,42 @@ public:
   }
 
 private:
-  double ocv_cell(double frac) const { return hevsim::interp1(t_.soc, t_.ocv, frac); }
+  // Why dense tables: when every table knot lies on a 0.01 % SOC grid (the shipped tables do),
+  // linear interpolation on that uniform grid gives the same piecewise-linear curve with an O(1)
+  // look-up instead of a search; the optimisers call this hundreds of millions of times.
+  static constexpr std::size_t kDense = 10001;
+  static bool on_dense_grid(const std::vector<double>& knots) {
+    for (double k : knots)
+      if (std::fabs(k * (kDense - 1) - std::round(k * (kDense - 1))) > 1e-6) return false;
+    return true;
+  }
+  void build_dense() {
+    dense_ = on_dense_grid(t_.soc) && on_dense_grid(t_.r_soc);
+    if (!dense_) return;
+    ocv_d_.resize(kDense);
+    rd_d_.resize(kDense);
+    rc_d_.resize(kDense);
+    for (std::size_t i = 0; i < kDense; ++i) {
+      const double f = static_cast<double>(i) / (kDense - 1);
+      ocv_d_[i] = hevsim::interp1(t_.soc, t_.ocv, f);
+      rd_d_[i] = hevsim::interp1(t_.r_soc, t_.r_dis, f);
+      rc_d_[i] = hevsim::interp1(t_.r_soc, t_.r_chg, f);
+    }
+  }
+  static double dense_at(const std::vector<double>& t, double frac) {
+    const double s = frac * (kDense - 1);
+    std::size_t i = static_cast<std::size_t>(s);
+    if (i > kDense - 2) i = kDense - 2;
+    const double w = s - static_cast<double>(i);
+    return t[i] + w * (t[i + 1] - t[i]);
+  }
+  double ocv_cell(double frac) const { return dense_ ? dense_at(ocv_d_, frac) : hevsim::interp1(t_.soc, t_.ocv, frac); }
+  double r_cell(double frac, bool discharge) const {
+    if (dense_) return dense_at(discharge ? rd_d_ : rc_d_, frac);
+    return hevsim::interp1(t_.r_soc, discharge ? t_.r_dis : t_.r_chg, frac);
+  }
+  bool dense_ = false;
+  std::vector<double> ocv_d_, rd_d_, rc_d_;
   PackParams p_;
   CellTables t_;
   double dt_, tau_, r1_ = 0, ns_ = 1, scale_r_ = 1, cap_kwh_ = 0;

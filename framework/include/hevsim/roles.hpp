@@ -178,6 +178,10 @@ public:
   /// Stateless prediction for optimizers: SOC after drawing `power_kw` for `dt_s` from `soc_pct`;
   /// false when the request is beyond limits.
   virtual bool predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const = 0;
+  /// predict() for many states at once (optimisers' inner loop): soc_next[i] is NaN where the
+  /// request is beyond limits or soc_pct[i] is NaN. The default calls predict() per state; models
+  /// may override it with faster code that gives the same results.
+  virtual void predict_many(const double* soc_pct, std::size_t n, double power_kw, double dt_s, double* soc_next) const;
 };
 
 /// What a strategy sees each interval.
