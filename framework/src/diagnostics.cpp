@@ -34,6 +34,10 @@ ConfigError::ConfigError(std::vector<Diagnostic> diags)
 ConfigError::ConfigError(Mark mark, std::string path, std::string message)
     : ConfigError(std::vector<Diagnostic>{Diagnostic{std::move(mark), std::move(path), std::move(message)}}) {}
 
+ConfigError::~ConfigError() = default;
+PluginError::~PluginError() = default;
+RuntimeError::~RuntimeError() = default;
+
 void Diagnostics::error(const Mark& mark, const std::string& path, const std::string& message) {
   list_.push_back(Diagnostic{mark, path, message});
 }

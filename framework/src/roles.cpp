@@ -22,8 +22,9 @@ const char* to_string(GensetState s) {
 
 void Battery::predict_many(const double* soc_pct, std::size_t n, double power_kw, double dt_s, double* soc_next) const {
   for (std::size_t i = 0; i < n; ++i) {
-    double out = 0;
-    soc_next[i] = (soc_pct[i] == soc_pct[i] && predict(soc_pct[i], power_kw, dt_s, out)) ? out : std::nan("");
+    double out = std::nan("");
+    if (soc_pct[i] == soc_pct[i]) predict(soc_pct[i], power_kw, dt_s, out);
+    soc_next[i] = out;
   }
 }
 

@@ -205,7 +205,25 @@ const char* kColNames[c_count] = {
 
 }  // namespace
 
+RunResult run_plant_inner(Plant& p, const std::string& scenario_name);
+
 RunResult run_plant(Plant& p, const std::string& scenario_name) {
+  // Why the re-throw: errors leave as kernel-made objects whose text is copied, so nothing of
+  // theirs depends on a plugin library that unwinding may unload.
+  try {
+    return run_plant_inner(p, scenario_name);
+  } catch (const RuntimeError& e) {
+    throw RuntimeError(std::string(e.what()));
+  } catch (const ConfigError& e) {
+    throw RuntimeError(std::string(e.what()));
+  } catch (const std::exception& e) {
+    throw RuntimeError(std::string("a plugin failed during the run: ") + e.what());
+  } catch (...) {
+    throw RuntimeError("a plugin failed during the run with a non-standard exception");
+  }
+}
+
+RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
   RunResult r;
   const double dt = p.sim.time_step_s;
   r.trace = resample(p.cycle->trace(), dt);
@@ -267,7 +285,9 @@ RunResult run_plant(Plant& p, const std::string& scenario_name) {
       plan.bus_load_kw.resize(n);
       for (std::size_t k = 0; k < n; ++k) {
         if (wheel_based) {
-          const MotorStep m = p.motor->step(r.demand.wheel_power_kw[k], r.demand.speed_mps[k], batt.max_charge_kw() + acc);
+          // Why no regen cap here: the charge the battery can take depends on the SOC path the
+          // planner is choosing; its predict() applies the battery's limits to the net load.
+          const MotorStep m = p.motor->step(r.demand.wheel_power_kw[k], r.demand.speed_mps[k], 1e9);
           plan.bus_load_kw[k] = m.elec_kw + acc;
         } else {
           plan.bus_load_kw[k] = r.demand.power_kw[k] + acc;

@@ -211,15 +211,7 @@ public:
   }
 
   void predict_many(const double* soc, std::size_t n, double power_kw, double dt_s, double* out) const override {
-    const double tol = 1e-9 * std::max(1.0, std::fabs(power_kw));
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!(soc[i] == soc[i])) {
-        out[i] = soc[i];
-        continue;
-      }
-      const Solved s = solve(soc[i], 0.0, power_kw, dt_s);
-      out[i] = std::fabs(s.unmet_kw) <= tol ? s.soc_next : std::nan("");
-    }
+    for (std::size_t i = 0; i < n; ++i) out[i] = soc[i] == soc[i] ? solve(soc[i], 0.0, power_kw, dt_s).soc_next : soc[i];
   }
 
   /// The whole step from (soc, v1): current, limits, SOC per (8'), V1 update.

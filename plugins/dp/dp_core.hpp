@@ -41,62 +41,80 @@ inline double interp(const Grid& g, const double* J, double x) {
 
 struct Solution {
   Grid grid;
-  std::size_t stages = 0, controls = 0;
-  std::vector<std::uint8_t> policy;  ///< stages x n; 255 = infeasible
-  std::vector<double> J0;            ///< cost-to-go at stage 0
-  std::vector<std::size_t> infeasible_states;  ///< per stage
+  std::size_t stages = 0, controls = 0, modes = 1;
+  std::vector<std::uint8_t> policy;  ///< modes x stages x n; 255 = infeasible
+  std::vector<double> J0;            ///< cost-to-go at stage 0, modes x n
+  std::vector<std::size_t> infeasible_states;  ///< per stage, summed over modes
   std::size_t evaluations = 0;
-  std::uint8_t u(std::size_t k, std::size_t i) const { return policy[k * grid.n + i]; }
+  std::uint8_t u(std::size_t k, std::size_t i, std::size_t m = 0) const { return policy[(m * stages + k) * grid.n + i]; }
+  const double* J0_of(std::size_t m) const { return &J0[m * grid.n]; }
 };
 
-/// `next(k, u, out)` fills out[i] = f_k(x_i, u) for every grid point (NaN = infeasible transition);
-/// `cost(k, u)` is the stage cost; `terminal_ok(x)` the terminal constraint.
-inline Solution solve(const Grid& g, std::size_t stages, std::size_t controls,
-                      const std::function<void(std::size_t, std::size_t, double*)>& next,
-                      const std::function<double(std::size_t, std::size_t)>& cost,
-                      const std::function<bool(double)>& terminal_ok) {
+/// A DP over (mode m, grid state x): the mode is a small discrete memory such as "the gen-set ran
+/// in the last stage". `next(k, m, u, out)` fills out[i] = f_k(m, x_i, u) for every grid point
+/// (NaN = infeasible transition); `cost(k, m, u)` is the stage cost (+inf = control not allowed);
+/// `next_mode(m, u)` the mode after the stage; `terminal_ok(x)` the terminal constraint (any mode).
+inline Solution solve_modes(const Grid& g, std::size_t stages, std::size_t modes, std::size_t controls,
+                            const std::function<void(std::size_t, std::size_t, std::size_t, double*)>& next,
+                            const std::function<double(std::size_t, std::size_t, std::size_t)>& cost,
+                            const std::function<std::size_t(std::size_t, std::size_t)>& next_mode,
+                            const std::function<bool(double)>& terminal_ok) {
   if (controls == 0 || controls > 254) throw std::invalid_argument("DP: 1..254 controls");
   if (g.n < 2) throw std::invalid_argument("DP: the state grid needs at least two points");
+  if (modes == 0) throw std::invalid_argument("DP: at least one mode");
   Solution s;
   s.grid = g;
   s.stages = stages;
   s.controls = controls;
-  s.policy.assign(stages * g.n, 255);
+  s.modes = modes;
+  s.policy.assign(modes * stages * g.n, 255);
   s.infeasible_states.assign(stages, 0);
-  std::vector<double> Jn(g.n), Jk(g.n), xn(g.n);
-  for (std::size_t i = 0; i < g.n; ++i) Jn[i] = terminal_ok(g.at(i)) ? 0.0 : kInf;
+  std::vector<double> Jn(modes * g.n), Jk(modes * g.n), xn(g.n);
+  for (std::size_t m = 0; m < modes; ++m)
+    for (std::size_t i = 0; i < g.n; ++i) Jn[m * g.n + i] = terminal_ok(g.at(i)) ? 0.0 : kInf;
+  const double inv = 1.0 / g.dx, top = static_cast<double>(g.n - 1);
   for (std::size_t k = stages; k-- > 0;) {
     std::fill(Jk.begin(), Jk.end(), kInf);
-    std::uint8_t* pol = &s.policy[k * g.n];
-    for (std::size_t u = 0; u < controls; ++u) {
-      const double c = cost(k, u);
-      if (!std::isfinite(c)) continue;
-      next(k, u, xn.data());
-      const double inv = 1.0 / g.dx;
-      for (std::size_t i = 0; i < g.n; ++i) {
-        const double x = xn[i];
-        double j;
-        const double sidx = (x - g.x0) * inv;
-        if (!(sidx >= -1e-9 && sidx <= static_cast<double>(g.n - 1) + 1e-9)) continue;  // NaN or off the grid
-        std::size_t idx = sidx <= 0 ? 0 : static_cast<std::size_t>(sidx);
-        if (idx >= g.n - 1) idx = g.n - 2;
-        const double w = sidx - static_cast<double>(idx);
-        if (w <= 1e-9) j = Jn[idx];
-        else if (w >= 1 - 1e-9) j = Jn[idx + 1];
-        else j = (1 - w) * Jn[idx] + w * Jn[idx + 1];
-        j += c;
-        if (j < Jk[i]) {
-          Jk[i] = j;
-          pol[i] = static_cast<std::uint8_t>(u);
+    for (std::size_t m = 0; m < modes; ++m) {
+      std::uint8_t* pol = &s.policy[(m * stages + k) * g.n];
+      double* jk = &Jk[m * g.n];
+      for (std::size_t u = 0; u < controls; ++u) {
+        const double c = cost(k, m, u);
+        if (!(c < kInf)) continue;
+        next(k, m, u, xn.data());
+        const double* jn = &Jn[next_mode(m, u) * g.n];
+        for (std::size_t i = 0; i < g.n; ++i) {
+          const double sidx = (xn[i] - g.x0) * inv;
+          if (!(sidx >= -1e-9 && sidx <= top + 1e-9)) continue;  // NaN or off the grid: infeasible
+          std::size_t idx = sidx <= 0 ? 0 : static_cast<std::size_t>(sidx);
+          if (idx >= g.n - 1) idx = g.n - 2;
+          const double w = sidx - static_cast<double>(idx);
+          double j = w <= 1e-9 ? jn[idx] : w >= 1 - 1e-9 ? jn[idx + 1] : (1 - w) * jn[idx] + w * jn[idx + 1];
+          j += c;
+          if (j < jk[i]) {
+            jk[i] = j;
+            pol[i] = static_cast<std::uint8_t>(u);
+          }
         }
+        s.evaluations += g.n;
       }
-      s.evaluations += g.n;
+      for (std::size_t i = 0; i < g.n; ++i) s.infeasible_states[k] += jk[i] < kInf ? 0 : 1;
     }
-    for (std::size_t i = 0; i < g.n; ++i) s.infeasible_states[k] += std::isfinite(Jk[i]) ? 0 : 1;
     std::swap(Jn, Jk);
   }
   s.J0 = Jn;
   return s;
+}
+
+/// The one-mode DP.
+inline Solution solve(const Grid& g, std::size_t stages, std::size_t controls,
+                      const std::function<void(std::size_t, std::size_t, double*)>& next,
+                      const std::function<double(std::size_t, std::size_t)>& cost,
+                      const std::function<bool(double)>& terminal_ok) {
+  return solve_modes(
+      g, stages, 1, controls, [&](std::size_t k, std::size_t, std::size_t u, double* out) { next(k, u, out); },
+      [&](std::size_t k, std::size_t, std::size_t u) { return cost(k, u); }, [](std::size_t, std::size_t) { return std::size_t{0}; },
+      terminal_ok);
 }
 
 }  // namespace hevsim_dp

@@ -307,6 +307,13 @@ public:
     return true;
   }
   double max_elec_kw() const override { return max_elec_; }
+  hevsim::GensetStart start_transient() const override {
+    hevsim::GensetStart t;
+    t.delay_s = p_.warmup_s;
+    t.fuel_kw = p_.warmup_fuel_kw;
+    t.bus_kw = p_.warmup_spin_kw;
+    return t;
+  }
   hevsim::Json counters() const override {
     hevsim::Json j = hevsim::Json::object();
     j["starts"] = static_cast<unsigned long>(starts_);

@@ -28,22 +28,29 @@ class ConfigError : public std::runtime_error {
 public:
   explicit ConfigError(std::vector<Diagnostic> diags);
   ConfigError(Mark mark, std::string path, std::string message);
+  ~ConfigError() override;
   const std::vector<Diagnostic>& diagnostics() const { return diags_; }
 
 private:
   std::vector<Diagnostic> diags_;
 };
 
+// Why the out-of-line destructors: they are the key functions that put these classes' vtables
+// and type information in the framework library. An exception thrown by a plugin must not depend
+// on code of a library that may be unloaded while the exception propagates.
+
 /// Thrown when a plugin library cannot be loaded or used (exit code 3).
 class PluginError : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
+  ~PluginError() override;
 };
 
 /// Thrown when a run fails after configuration succeeded (exit code 1).
 class RuntimeError : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
+  ~RuntimeError() override;
 };
 
 /// Collects diagnostics so that all problems are reported before anything runs.

@@ -138,6 +138,14 @@ struct GensetPoint {
   double engine_torque_nm = 0;
 };
 
+/// What a start costs, for planners: after a start the set does not generate for `delay_s`, and
+/// meanwhile burns `fuel_kw` and draws `bus_kw` from the HV bus.
+struct GensetStart {
+  double delay_s = 0;
+  double fuel_kw = 0;
+  double bus_kw = 0;
+};
+
 /// Gen-set role (engine + generator). Stateful: start, warm-up, generating, shut-down.
 class Genset : public PluginBase {
 public:
@@ -150,6 +158,8 @@ public:
   /// Steady fuel power for an electrical output (for optimizers); false when infeasible.
   virtual bool fuel_for(double elec_kw, double& fuel_kw) const = 0;
   virtual double max_elec_kw() const = 0;
+  /// The start transient (warm-up) as step() models it; none by default.
+  virtual GensetStart start_transient() const { return {}; }
   /// Counters for the summary (starts, warm-up time, ...).
   virtual Json counters() const = 0;
 };
@@ -175,12 +185,13 @@ public:
   virtual double max_discharge_kw() const = 0;
   virtual double max_charge_kw() const = 0;
   virtual BatteryStep step(double power_kw, double dt_s) = 0;
-  /// Stateless prediction for optimizers: SOC after drawing `power_kw` for `dt_s` from `soc_pct`;
-  /// false when the request is beyond limits.
+  /// Stateless prediction for optimizers: SOC after drawing `power_kw` for `dt_s` from `soc_pct`,
+  /// with the battery's limits applied as step() applies them; returns false when the request was
+  /// beyond limits (soc_next is still the limited result).
   virtual bool predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const = 0;
-  /// predict() for many states at once (optimisers' inner loop): soc_next[i] is NaN where the
-  /// request is beyond limits or soc_pct[i] is NaN. The default calls predict() per state; models
-  /// may override it with faster code that gives the same results.
+  /// predict() for many states at once (optimisers' inner loop), limits applied; soc_next[i] is NaN
+  /// only where soc_pct[i] is NaN. The default calls predict() per state; models may override it
+  /// with faster code that gives the same results.
   virtual void predict_many(const double* soc_pct, std::size_t n, double power_kw, double dt_s, double* soc_next) const;
 };
 
