@@ -129,7 +129,18 @@ public:
     }
     if (power_.empty()) throw RuntimeError("strategy.dp: no control is feasible for the gen-set");
     const hevsim::GensetStart st = p_.model_start ? gen.start_transient() : hevsim::GensetStart{};
-    const bool modes2 = st.delay_s > 0 || st.fuel_kw > 0 || st.bus_kw > 0;
+    const bool transient = st.delay_s > 0 || st.fuel_kw > 0 || st.bus_kw > 0;
+    // Modes (the gen-set's memory across stages): 0 off; 1..W warming up, j stages of warm-up
+    // done; W+1 generating. W = 0 when a stage covers the whole warm-up.
+    const double L = p_.decision_period_s;
+    const std::size_t W = transient && st.delay_s > L ? static_cast<std::size_t>(std::ceil(st.delay_s / L - 1e-9)) - 1 : 0;
+    const std::size_t on_mode = transient ? W + 1 : 0, n_modes = transient ? W + 2 : 1;
+    // Warm-up seconds still to run at the start of a stage in mode m (for u > 0).
+    auto warm_left = [&, W](std::size_t m) {
+      if (!transient || m == on_mode) return 0.0;
+      return std::max(0.0, st.delay_s - static_cast<double>(m) * L);  // m = 0: a start, full delay
+    };
+    (void)W;
     const double obd_kw = plan.obd ? plan.obd->planned_energy_kwh(p_.decision_period_s) * 3600.0 / dt_ : 0.0;
 
     // CD phase (scope cs_only): predicted with the gen-set off.
@@ -181,15 +192,16 @@ public:
       a = k0_ + s * spp_;
       b = std::min(n, a + spp_);
     };
-    auto next = [&](std::size_t s, std::size_t m, std::size_t u, double* out) {
+    // Runs `count` states through stage s with control u from mode m (the battery plugin's own
+    // prediction, step by step, with the planned load, gen-set output, warm-up and OBD).
+    auto advance = [&](std::size_t s, std::size_t m, std::size_t u, double* x, std::size_t count) {
       std::size_t a, b;
       stage_range(s, a, b);
       const double pw = power_[u];
-      const bool start = pw > 0 && m == 0 && modes2;
-      const double gen_from = start ? st.delay_s : 0.0;  // seconds into the stage generation begins
+      const double gen_from = pw > 0 ? warm_left(m) : 0.0;  // seconds into the stage generation begins
+      const bool start = gen_from > 0;
       const double len = static_cast<double>(b - a) * dt_;
       const bool generates = pw > 0 && gen_from < len - 1e-9;
-      std::copy(grid_x.begin(), grid_x.end(), out);
       for (std::size_t kk = a; kk < b; ++kk) {
         const double t_in = static_cast<double>(kk - a) * dt_;
         double p = load[kk];
@@ -199,11 +211,19 @@ public:
           if (start) p += (1.0 - gen_frac) * st.bus_kw;
         }
         if (!generates && kk + 1 == b && (b - k0_) % spp_ == 0) p += obd_kw;
-        batt.predict_many(out, g.n, p, dt_, out);
+        batt.predict_many(x, count, p, dt_, x);
       }
-      if (p_.top_rule && pw > 0)
+    };
+    auto next = [&](std::size_t s, std::size_t m, std::size_t u, double* out) {
+      std::copy(grid_x.begin(), grid_x.end(), out);
+      advance(s, m, u, out, g.n);
+      if (p_.top_rule && power_[u] > 0)
         for (std::size_t i = 0; i < g.n; ++i)
           if (grid_x[i] + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) out[i] = std::nan("");
+    };
+    auto next_one = [&](std::size_t s, std::size_t m, std::size_t u, double x) {
+      advance(s, m, u, &x, 1);
+      return x;
     };
     auto cost = [&](std::size_t s, std::size_t m, std::size_t u) {
       std::size_t a, b;
@@ -211,40 +231,56 @@ public:
       const double len = static_cast<double>(b - a) * dt_;
       const double pw = power_[u];
       if (pw <= 0) return 0.0;
-      const bool start = m == 0 && modes2;
-      const double warm = start ? std::min(st.delay_s, len) : 0.0;
+      const double warm = std::min(warm_left(m), len);
       return (warm * st.fuel_kw + (len - warm) * fuel_[u]) / 3600.0;  // kWh of fuel
     };
-    auto next_mode = [&](std::size_t, std::size_t u) { return power_[u] > 0 && modes2 ? std::size_t{1} : std::size_t{0}; };
-    auto terminal_ok = [&](double x) {
-      if (p_.terminal == "free") return true;
-      if (p_.terminal == "equal") return std::fabs(x - target) <= p_.terminal_tolerance_pct + 1e-9;
-      return x >= target - 1e-9;
+    auto next_mode = [&](std::size_t m, std::size_t u) {
+      if (!transient || power_[u] <= 0) return std::size_t{0};
+      if (m == on_mode || warm_left(m) <= L + 1e-9) return on_mode;
+      return m + 1;
     };
-    sol_ = solve_modes(g, stages_, modes2 ? 2 : 1, power_.size(), next, cost, next_mode, terminal_ok);
+    Problem P;
+    P.grid = g;
+    P.stages = stages_;
+    P.modes = n_modes;
+    P.controls = power_.size();
+    P.next = next;
+    P.next_one = next_one;
+    P.cost = cost;
+    P.next_mode = next_mode;
+    if (p_.terminal == "at_least") P.terminal_low = target;
+    if (p_.terminal == "equal") {
+      P.terminal_low = target - p_.terminal_tolerance_pct;
+      P.terminal_high = target + p_.terminal_tolerance_pct;
+    }
+    sol_ = solve_problem(P);
+    on_mode_ = on_mode;
+    transient_ = transient;
+    warm_stages_ = W;
     modes_ = sol_.modes;
     // Predicted cost from the actual start SOC (mode off: the gen-set has not run in CD).
-    predicted_fuel_kwh_ = interp(g, sol_.J0_of(0), start_soc_);
+    predicted_fuel_kwh_ = value_at(sol_, 0, start_soc_);
     infeasible_total_ = 0;
     first_all_infeasible_ = -1;
+    // The root of an infeasible problem is the latest stage from which no state works (everything
+    // before it is infeasible because of it).
     for (std::size_t s = 0; s < stages_; ++s) {
       infeasible_total_ += sol_.infeasible_states[s];
-      if (first_all_infeasible_ < 0 && sol_.infeasible_states[s] == g.n * sol_.modes) first_all_infeasible_ = static_cast<long>(s);
+      if (sol_.infeasible_states[s] == g.n * sol_.modes) first_all_infeasible_ = static_cast<long>(s);
     }
     solve_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!(predicted_fuel_kwh_ < kInf)) {
       std::string where;
       if (first_all_infeasible_ >= 0) {
         const std::size_t a = k0_ + static_cast<std::size_t>(first_all_infeasible_) * spp_;
-        where = "; first stage with no feasible state at all: t = " + num(plan.time_s[a]) + " s (every SOC in " +
-                num(p_.soc_min_pct) + " .. " + num(p_.soc_max_pct) + " % leaves the window or misses the terminal constraint)";
+        where = "; from t = " + num(plan.time_s[a]) + " s on, no SOC in " + num(p_.soc_min_pct) + " .. " +
+                num(p_.soc_max_pct) + " % can stay in the window and meet the terminal constraint (first infeasible time)";
       }
       throw RuntimeError("strategy.dp: no feasible schedule from SOC " + num(start_soc_) + " % at t = " + num(plan.time_s[k0_]) +
                          " s: the SOC window " + num(p_.soc_min_pct) + " .. " + num(p_.soc_max_pct) +
                          " % is too tight for the load with these controls" + where);
     }
     solved_ = true;
-    ran_ = false;
     fallbacks_ = 0;
     std::ostringstream os;
     os << "strategy.dp: " << stages_ << " stages x " << g.n << " SOC points x " << power_.size() << " controls x " << modes_
@@ -257,7 +293,7 @@ public:
     const std::size_t k = in.step;
     if (k == 0) {
       cs_actual_ = -1;
-      ran_ = false;
+      mode_ = 0;
       u_ = 0;
     }
     // Mode: CS from the first step below the threshold (or from the start for whole_trip).
@@ -269,7 +305,7 @@ public:
       const Grid& g = sol_.grid;
       const double idx = std::clamp((in.soc_pct - g.x0) / g.dx, 0.0, static_cast<double>(g.n - 1));
       const std::size_t i0 = static_cast<std::size_t>(std::llround(idx));
-      const std::size_t m = modes_ > 1 && ran_ ? 1 : 0;
+      const std::size_t m = mode_;
       std::uint8_t u = sol_.u(s, i0, m);
       if (u == 255) {
         // Nearest grid state with a feasible decision (the simulated SOC drifted off the plan).
@@ -281,7 +317,10 @@ public:
         if (u == 255) u = 0;
       }
       u_ = u;
-      ran_ = power_[u_] > 0;
+      // The gen-set's memory as the plan models it (see prepare()).
+      if (!transient_ || power_[u_] <= 0) mode_ = 0;
+      else if (mode_ == on_mode_ || mode_ + 1 > warm_stages_) mode_ = on_mode_;
+      else mode_ = mode_ + 1;
     }
     out.genset.on = power_[u_] > 0;
     out.genset.elec_kw = power_[u_];
@@ -330,7 +369,8 @@ private:
   std::vector<double> power_, fuel_, control_value_;
   hevsim::Json dropped_ = hevsim::Json::array();
   Solution sol_;
-  bool solved_ = false, ran_ = false;
+  bool solved_ = false, transient_ = false;
+  std::size_t mode_ = 0, on_mode_ = 0, warm_stages_ = 0;
   std::uint8_t u_ = 0;
 };
 

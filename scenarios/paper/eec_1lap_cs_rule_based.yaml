@@ -1,0 +1,26 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
+# Table 4 counterpart (beyond the paper): one E&EC lap, CS only, the gen-set commanded by the rule-based strategy. Stand-in components: scenarios/components/*.yaml.
+hevsim: 1
+name: eec_1lap_cs_rule_based
+extends:
+  - ../components/vehicle_malibu_test_mass.yaml
+  - ../components/motor_uqm100_scaled.yaml
+  - ../components/genset_ci37_pm63.yaml
+  - ../components/battery_lfp_18p9kwh.yaml
+cycle:
+  type: cycle.standard
+  name: eec                  # one lap; approximation of the unpublished E&EC trace (docs/cycles.md)
+battery:
+  initial_soc_pct: 13.99     # not in the paper; "CS mode only": start just below the CS threshold
+strategy:
+  type: strategy.rule_based
+  cs_threshold_pct: 14       # paper; the lap starts at it, so the first step is CS
+  soc_low_pct: 12            # paper
+  soc_high_pct: 17           # paper
+  min_on_time_s: 10          # paper
+  min_off_time_s: 10         # paper
+  operating_point_kw: 20     # as eec_3lap_rule_based.yaml
+obd:
+  type: obd.none
+reports:
+  - {type: report.sae_j1711, charger_efficiency: 0.83, uf_curve: fuf}
