@@ -12,6 +12,7 @@
 #include <hevsim/logger.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -36,6 +37,7 @@ const char* kUsage =
     "                                 --fragment checks a component file that scenarios extend\n"
     "  plugins [list|describe TYPE|reference] [--json]\n"
     "                                 the loaded plugin types and their parameters\n"
+    "  compare-cycle A B [--set ...]  Table 2 (wheel energy and power) of two scenarios side by side\n"
     "  schema [--out DIR]             write JSON Schemas (scenario + one per plugin type)\n"
     "  --version\n"
     "common options: -v / -vv more logging, -q errors only\n"
@@ -122,6 +124,45 @@ int cmd_run(const Args& a, bool validate_only) {
       if (std::system(cmd.c_str()) != 0)
         std::cerr << "hevsim: --plot failed; plots need Python 3 with matplotlib (Debian: apt-get install python3-matplotlib)\n";
     }
+  }
+  return kOk;
+}
+
+int cmd_compare_cycle(const Args& a) {
+  if (a.positional.size() != 2) return usage_error("compare-cycle takes two SCENARIO files");
+  Registry reg;
+  reg.load_default();
+  Json res[2];
+  for (int i = 0; i < 2; ++i) {
+    Value resolved = prepare(reg, a.positional[static_cast<std::size_t>(i)], a.sets);
+    Plant plant = build_plant(resolved, reg);
+    res[i] = run_plant(plant, a.positional[static_cast<std::size_t>(i)]).summary;
+  }
+  struct Row {
+    const char* key;
+    const char* label;
+    const char* unit;
+  };
+  const Row rows[] = {{"positive_propulsion_energy_wh_per_km", "Positive propulsion energy", "Wh/km"},
+                      {"peak_power_kw", "Peak power output", "kW"},
+                      {"average_positive_power_kw", "Average positive power", "kW"},
+                      {"idle_time_pct", "Percent idle time", "%"},
+                      {"negative_energy_wh_per_km", "Negative (braking) energy", "Wh/km"},
+                      {"distance_km", "Distance", "km"},
+                      {"duration_s", "Duration", "s"}};
+  std::printf("%-28s %-6s %14s %14s %10s\n", "Table 2 (at the wheels)", "unit", "A", "B", "B vs A");
+  std::printf("%-28s %-6s %14s %14s %10s\n", "", "", fs::path(a.positional[0]).stem().c_str(), fs::path(a.positional[1]).stem().c_str(), "");
+  for (const auto& r : rows) {
+    const Json* x = res[0].find_path(std::string("cycle.") + r.key);
+    const Json* y = res[1].find_path(std::string("cycle.") + r.key);
+    if (!x || !y) {
+      std::printf("%-28s %-6s %14s %14s %10s\n", r.label, r.unit, x ? "" : "n/a", y ? "" : "n/a", "");
+      continue;
+    }
+    const double dx = x->number(), dy = y->number();
+    char diff[32] = "";
+    if (dx != 0) std::snprintf(diff, sizeof diff, "%+.2f %%", 100.0 * (dy - dx) / std::fabs(dx));
+    std::printf("%-28s %-6s %14.2f %14.2f %10s\n", r.label, r.unit, dx, dy, diff);
   }
   return kOk;
 }
@@ -229,6 +270,7 @@ int main(int argc, char** argv) {
     if (a.command == "validate") return cmd_run(a, true);
     if (a.command == "plugins") return cmd_plugins(a);
     if (a.command == "schema") return cmd_schema(a);
+    if (a.command == "compare-cycle") return cmd_compare_cycle(a);
     if (a.command.empty()) return usage_error("no command given");
     return usage_error("unknown command '" + a.command + "'");
   } catch (const ConfigError& e) {

@@ -1,0 +1,1 @@
+hevsim_add_plugin(hevsim_measured SOURCES measured.cpp)
