@@ -1,0 +1,115 @@
+// strategy.dp and strategy.ecms on the shipped paper scenarios: never worse than the rule-based
+// strategy under the same constraints, OBD costs, grid convergence, prediction vs simulation.
+#include "plugin_fixture.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <sstream>
+
+using namespace hevsim;
+
+namespace {
+double num(const kernel::RunResult& r, const char* path) {
+  const Json* j = r.summary.find_path(path);
+  REQUIRE(j != nullptr);
+  return j->number();
+}
+std::string str(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+/// DP constrained to what another run did: its SOC range as the window, its final SOC as the
+/// terminal floor, its control options, per-second decisions.
+kernel::RunResult dp_like(const std::string& dp_scenario, const kernel::RunResult& other, const std::string& controls) {
+  const double lo = std::floor(num(other, "soc.min_pct") * 10) / 10 - 0.1;
+  return test::run_scenario(dp_scenario, {"strategy.soc_min_pct=" + str(lo), "strategy.soc_max_pct=17.4",
+                                          "strategy.terminal_soc_pct=" + str(num(other, "soc.final_pct")), "strategy.control_unit=power_kw",
+                                          "strategy.controls=" + controls, "strategy.top_rule=false", "strategy.decision_period_s=1"});
+}
+}  // namespace
+
+TEST_CASE("DP is never worse than rule-based under the same constraints", "[dp][compare]") {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"scenarios/paper/eec_1lap_cs_rule_based.yaml", "scenarios/paper/eec_1lap_cs_dp.yaml"},
+      {"scenarios/paper/eec_3lap_rule_based.yaml", "scenarios/paper/eec_3lap_dp_cs.yaml"}};
+  for (const auto& [rb_file, dp_file] : cases) {
+    INFO(rb_file);
+    const auto rb = test::run_scenario(rb_file);
+    const auto dp = dp_like(dp_file, rb, "[0, 20]");  // the rule-based point and off
+    CHECK(num(dp, "soc.final_pct") >= num(rb, "soc.final_pct") - 0.01);
+    CHECK(num(dp, "energy.fuel_kwh") <= num(rb, "energy.fuel_kwh"));
+    // And the paper-setup DP keeps its window where the rule-based strategy does not.
+    const auto paper_dp = test::run_scenario(dp_file);
+    CHECK(num(paper_dp, "soc.min_pct") > 12.0 - 0.05);
+    CHECK(num(paper_dp, "soc.final_pct") >= num(paper_dp, "strategy.terminal_target_pct") - 0.01);
+  }
+}
+
+TEST_CASE("DP is never worse than ECMS under the same constraints", "[dp][compare]") {
+  const auto ecms = test::run_scenario("scenarios/paper/eec_1lap_cs_ecms.yaml");
+  const auto dp = dp_like("scenarios/paper/eec_1lap_cs_dp.yaml", ecms, "[0, 10, 15, 20, 25]");  // the gen-set's points
+  CHECK(num(dp, "soc.final_pct") >= num(ecms, "soc.final_pct") - 0.01);
+  CHECK(num(dp, "energy.fuel_kwh") <= num(ecms, "energy.fuel_kwh"));
+}
+
+TEST_CASE("OBD: energy is events x event energy, and never lowers the cost", "[obd]") {
+  for (const char* base : {"eec_1lap_cs_dp", "eec_1lap_cs_ecms", "eec_1lap_cs_rule_based"}) {
+    INFO(base);
+    const auto without = test::run_scenario(std::string("scenarios/paper/") + base + ".yaml");
+    const auto with = test::run_scenario(std::string("scenarios/paper/") + base + "_obd.yaml");
+    const double events = num(with, "obd.events");
+    CHECK(events > 0);
+    CHECK(num(with, "obd.energy_kwh") == events * 0.00497);
+    CHECK(num(with, "energy.obd_kwh") == Approx(events * 0.00497).epsilon(1e-12));
+    CHECK(num(without, "obd.events") == 0);
+    // Corrected for the net SOC change, OBD costs fuel.
+    CHECK(num(with, "ec.cs_fuel_corrected_wh_per_km") >= num(without, "ec.cs_fuel_corrected_wh_per_km"));
+  }
+  const auto dp0 = test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml");
+  const auto dp1 = test::run_scenario("scenarios/paper/eec_1lap_cs_dp_obd.yaml");
+  CHECK(num(dp1, "strategy.predicted_fuel_kwh") >= num(dp0, "strategy.predicted_fuel_kwh"));
+  CHECK(num(dp1, "energy.fuel_kwh") >= num(dp0, "energy.fuel_kwh"));
+}
+
+TEST_CASE("DP prediction agrees with the forward simulation", "[dp]") {
+  for (const char* f : {"scenarios/paper/eec_1lap_cs_dp.yaml", "scenarios/paper/eec_1lap_cs_dp_obd.yaml",
+                        "scenarios/paper/eec_3lap_dp_cs.yaml", "scenarios/paper/eec_1lap_cs_dp_measured.yaml"}) {
+    INFO(f);
+    const auto r = test::run_scenario(f);
+    const double pred = num(r, "strategy.predicted_fuel_kwh"), sim = num(r, "energy.fuel_kwh");
+    CHECK(std::fabs(pred - sim) <= 0.005 * sim);  // stated tolerance: 0.5 % (docs/dp.md)
+    CHECK(num(r, "strategy.policy_fallbacks") == 0);
+  }
+}
+
+TEST_CASE("DP cost converges as the SOC grid is refined", "[dp][grid]") {
+  std::vector<double> cost;
+  for (const char* res : {"0.08", "0.04", "0.02", "0.01", "0.005"})
+    cost.push_back(num(test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml", {std::string("strategy.soc_resolution_pct=") + res}),
+                       "strategy.predicted_fuel_kwh"));
+  for (std::size_t i = 0; i < cost.size(); ++i) INFO("grid " << i << ": " << cost[i]);
+  // Successive changes shrink, and the last refinement moves the cost by less than 0.2 %.
+  CHECK(std::fabs(cost[4] - cost[3]) <= std::fabs(cost[1] - cost[0]) + 1e-9);
+  CHECK(std::fabs(cost[4] - cost[3]) < 0.002 * cost[4]);
+}
+
+TEST_CASE("an infeasible DP problem names the first infeasible time", "[dp]") {
+  CHECK_THROWS_WITH(test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml", {"strategy.soc_min_pct=13.9", "strategy.soc_max_pct=14.1"}),
+                    Catch::Contains("no feasible schedule") && Catch::Contains("first infeasible time") && Catch::Contains("from t = "));
+}
+
+TEST_CASE("ECMS keeps 10 s between gen-set state changes and charge-sustains", "[ecms]") {
+  const auto r = test::run_scenario("scenarios/paper/eec_1lap_cs_ecms.yaml");
+  const auto& cmd = *r.series.column("genset_cmd_kw");
+  double last = -1e9;
+  for (std::size_t k = 1; k < cmd.size(); ++k)
+    if ((cmd[k] > 0) != (cmd[k - 1] > 0)) {
+      CHECK(static_cast<double>(k) - last >= 10.0);
+      last = static_cast<double>(k);
+    }
+  CHECK(std::fabs(num(r, "soc.final_pct") - 14.0) < 1.0);
+  CHECK(num(r, "genset.starts") >= 1);
+}
