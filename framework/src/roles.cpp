@@ -28,6 +28,27 @@ void Battery::predict_many(const double* soc_pct, std::size_t n, double power_kw
   }
 }
 
+BatteryStepTable::~BatteryStepTable() = default;
+
+namespace {
+class GenericStepTable final : public BatteryStepTable {
+public:
+  GenericStepTable(const Battery& b, const double* soc, std::size_t n) : b_(b), soc_(soc, soc + n) {}
+  void step(double power_kw, double dt_s, double* soc_next) const override {
+    b_.predict_many(soc_.data(), soc_.size(), power_kw, dt_s, soc_next);
+  }
+  std::size_t size() const override { return soc_.size(); }
+
+private:
+  const Battery& b_;
+  std::vector<double> soc_;
+};
+}  // namespace
+
+std::unique_ptr<BatteryStepTable> Battery::prepare_states(const double* soc_pct, std::size_t n) const {
+  return std::make_unique<GenericStepTable>(*this, soc_pct, n);
+}
+
 std::size_t TimeSeries::add_column(const std::string& name) {
   names_.push_back(name);
   cols_.emplace_back();

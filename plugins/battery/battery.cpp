@@ -214,6 +214,8 @@ public:
     for (std::size_t i = 0; i < n; ++i) out[i] = soc[i] == soc[i] ? solve(soc[i], 0.0, power_kw, dt_s).soc_next : soc[i];
   }
 
+  std::unique_ptr<hevsim::BatteryStepTable> prepare_states(const double* soc, std::size_t n) const override;
+
   /// The whole step from (soc, v1): current, limits, SOC per (8'), V1 update.
   Solved solve(double soc, double v1, double power_kw, double dt) const {
     Solved s;
@@ -307,6 +309,65 @@ private:
   double dt_, tau_, r1_ = 0, ns_ = 1, scale_r_ = 1, cap_kwh_ = 0;
   double soc_ = 0, v1_ = 0;
 };
+
+// The same step as EquivalentCircuit::solve() from rest (v1 = 0), with everything that does not
+// depend on the power computed once per state; the loops are branch-free so they vectorise.
+class PreparedStates final : public hevsim::BatteryStepTable {
+public:
+  struct State {
+    double soc, voc, rd, rc, imax_d, imax_c, room_d, room_c, lo, hi, k;
+  };
+  explicit PreparedStates(std::vector<State> s) : s_(std::move(s)) {}
+  std::size_t size() const override { return s_.size(); }
+  void step(double power_kw, double dt, double* out) const override {
+    if (!std::isfinite(power_kw)) power_kw = 0;
+    const double pw = power_kw * 1000.0;
+    const std::size_t n = s_.size();
+    const State* st = s_.data();
+    if (pw >= 0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const State& x = st[i];
+        const double disc = std::max(0.0, x.voc * x.voc - 4.0 * x.rd * pw);
+        double cur = 2.0 * pw / (x.voc + std::sqrt(disc));  // beyond peak power the clamp below gives voc/2R
+        cur = std::min(cur, std::min(x.imax_d, x.room_d / dt));
+        out[i] = std::min(std::max(x.soc - x.k * cur * dt, x.lo), x.hi);
+      }
+    } else {
+      for (std::size_t i = 0; i < n; ++i) {
+        const State& x = st[i];
+        const double disc = x.voc * x.voc - 4.0 * x.rc * pw;
+        double cur = 2.0 * pw / (x.voc + std::sqrt(disc));
+        cur = std::max(cur, -std::min(x.imax_c, x.room_c / dt));
+        out[i] = std::min(std::max(x.soc - x.k * cur * dt, x.lo), x.hi);
+      }
+    }
+  }
+
+private:
+  std::vector<State> s_;
+};
+
+std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(const double* soc, std::size_t n) const {
+  std::vector<PreparedStates::State> v(n);
+  const double as_per_pct = 3.6e6 * cap_kwh_ / 100.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    PreparedStates::State& x = v[i];
+    const double frac = std::clamp(soc[i] / 100.0, 0.0, 1.0);
+    x.soc = soc[i];
+    x.voc = ns_ * ocv_cell(frac);
+    x.rd = scale_r_ * r_cell(frac, true);
+    x.rc = scale_r_ * r_cell(frac, false);
+    x.imax_d = std::min({p_.max_discharge_current_a, std::max(0.0, (x.voc - ns_ * p_.cell_v_min) / x.rd), x.voc / (2.0 * x.rd)});
+    x.imax_c = std::min(p_.max_charge_current_a, std::max(0.0, (ns_ * p_.cell_v_max - x.voc) / x.rc));
+    x.room_d = std::max(0.0, soc[i] - p_.soc_min_pct) * as_per_pct / x.voc;
+    x.room_c = std::max(0.0, p_.soc_max_pct - soc[i]) * as_per_pct / x.voc;
+    x.lo = std::min(soc[i], p_.soc_min_pct);
+    x.hi = std::max(soc[i], p_.soc_max_pct);
+    x.k = x.voc / as_per_pct;
+    if (!(soc[i] == soc[i])) x.soc = x.lo = x.hi = soc[i];  // NaN stays NaN
+  }
+  return std::make_unique<PreparedStates>(std::move(v));
+}
 
 class RintBattery final : public EquivalentCircuit {
 public:

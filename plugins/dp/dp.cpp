@@ -194,7 +194,8 @@ public:
     };
     // Runs `count` states through stage s with control u from mode m (the battery plugin's own
     // prediction, step by step, with the planned load, gen-set output, warm-up and OBD).
-    auto advance = [&](std::size_t s, std::size_t m, std::size_t u, double* x, std::size_t count) {
+    auto advance = [&](std::size_t s, std::size_t m, std::size_t u, double* x, std::size_t count,
+                       const hevsim::BatteryStepTable* first) {
       std::size_t a, b;
       stage_range(s, a, b);
       const double pw = power_[u];
@@ -211,18 +212,21 @@ public:
           if (start) p += (1.0 - gen_frac) * st.bus_kw;
         }
         if (!generates && kk + 1 == b && (b - k0_) % spp_ == 0) p += obd_kw;
-        batt.predict_many(x, count, p, dt_, x);
+        if (kk == a && first) first->step(p, dt_, x);
+        else batt.predict_many(x, count, p, dt_, x);
       }
     };
+    // The grid states are stepped with a prepared table (their OCV, resistance and limits once);
+    // later steps of a stage, off the grid, with predict_many().
+    const std::unique_ptr<hevsim::BatteryStepTable> from_grid = batt.prepare_states(grid_x.data(), g.n);
     auto next = [&](std::size_t s, std::size_t m, std::size_t u, double* out) {
-      std::copy(grid_x.begin(), grid_x.end(), out);
-      advance(s, m, u, out, g.n);
+      advance(s, m, u, out, g.n, from_grid.get());
       if (p_.top_rule && power_[u] > 0)
         for (std::size_t i = 0; i < g.n; ++i)
           if (grid_x[i] + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) out[i] = std::nan("");
     };
     auto next_one = [&](std::size_t s, std::size_t m, std::size_t u, double x) {
-      advance(s, m, u, &x, 1);
+      advance(s, m, u, &x, 1, nullptr);
       return x;
     };
     auto cost = [&](std::size_t s, std::size_t m, std::size_t u) {

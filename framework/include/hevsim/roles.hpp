@@ -4,6 +4,7 @@
 #include <hevsim/json.hpp>
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -174,6 +175,15 @@ struct BatteryStep {
   double unmet_kw = 0; ///< requested power beyond the battery's limits (not delivered)
 };
 
+/// One-step SOC transitions from a fixed set of states, prepared once (see Battery::prepare_states).
+class BatteryStepTable {
+public:
+  virtual ~BatteryStepTable();
+  /// soc_next[i] = predict(state i, power_kw, dt_s), limits applied, for every prepared state.
+  virtual void step(double power_kw, double dt_s, double* soc_next) const = 0;
+  virtual std::size_t size() const = 0;
+};
+
 /// Battery role. SOC follows eq. (8): dSOC = -Voc I dt / (3.6e6 C) * 100 %.
 class Battery : public PluginBase {
 public:
@@ -193,6 +203,10 @@ public:
   /// only where soc_pct[i] is NaN. The default calls predict() per state; models may override it
   /// with faster code that gives the same results.
   virtual void predict_many(const double* soc_pct, std::size_t n, double power_kw, double dt_s, double* soc_next) const;
+  /// For optimisers that step the same states (a DP grid) again and again: everything about the
+  /// states that does not depend on the power (OCV, resistance, limits) is computed once. The
+  /// default wraps predict_many(); the table must not outlive the battery.
+  virtual std::unique_ptr<BatteryStepTable> prepare_states(const double* soc_pct, std::size_t n) const;
 };
 
 /// What a strategy sees each interval.
