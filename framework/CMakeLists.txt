@@ -1,7 +1,7 @@
 add_library(hevsim_framework SHARED
   src/diagnostics.cpp src/value.cpp src/params.cpp src/json.cpp src/roles.cpp src/table.cpp
   src/logging.cpp src/yaml_io.cpp src/paths.cpp src/registry.cpp src/scenario.cpp src/schema.cpp
-  src/runner.cpp src/output.cpp)
+  src/runner.cpp src/output.cpp src/matrix.cpp)
 add_library(hevsim::framework ALIAS hevsim_framework)
 target_include_directories(hevsim_framework
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

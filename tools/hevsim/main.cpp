@@ -1,6 +1,7 @@
 // The hevsim command line: run, validate, plugins, schema. Exit codes: 0 ok, 1 runtime failure,
 // 2 configuration (or usage) error, 3 plugin load error.
 #include "kernel/logging.hpp"
+#include "kernel/matrix.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/registry.hpp"
@@ -37,6 +38,8 @@ const char* kUsage =
     "  plugins [list|describe TYPE|reference] [--json]\n"
     "                                 the loaded plugin types and their parameters\n"
     "  schema [--out DIR]             write JSON Schemas (scenario + one per plugin type)\n"
+    "  matrix run|list|validate|compare|merge ...\n"
+    "                                 scenario matrices as regression suites (hevsim matrix --help)\n"
     "  --version\n"
     "common options: -v / -vv more logging, -q errors only\n"
     "exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 plugin load error\n";
@@ -191,6 +194,8 @@ int cmd_schema(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // `matrix` has its own options (framework/src/matrix.cpp).
+  if (argc > 1 && std::string(argv[1]) == "matrix") return matrix_command(std::vector<std::string>(argv + 2, argv + argc));
   Args a;
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
