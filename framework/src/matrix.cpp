@@ -607,7 +607,7 @@ std::string fill_metrics(Json& row, const Json& summary, const std::vector<std::
   return err;
 }
 
-Json results_json(const Matrix& m, const std::vector<Json>& rows, const std::string& shard, double wall) {
+Json results_json(const Matrix& m, const std::vector<Json>& rows, const std::string& shard, double wall, double run) {
   Json j = Json::object();
   j["hevsim_matrix_results"] = 1;
   j["matrix"] = m.file;
@@ -632,6 +632,7 @@ Json results_json(const Matrix& m, const std::vector<Json>& rows, const std::str
   j["counts"] = s;
   j["cases"] = arr;
   j["wall_seconds"] = wall;
+  j["run_seconds"] = run;
   return j;
 }
 
@@ -837,6 +838,7 @@ int cmd_run(const Opts& o) {
     pending.push_back(j);
   }
 
+  const auto r0 = std::chrono::steady_clock::now();
   Progress progress(pending.size(), o.quiet);
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
@@ -892,9 +894,10 @@ int cmd_run(const Opts& o) {
   worker();
   for (auto& t : pool) t.join();
 
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string shard = o.sharded ? std::to_string(o.shard_k) + "/" + std::to_string(o.shard_n) : "all";
-  const Json results = results_json(m, rows, shard, wall);
+  const Json results = results_json(m, rows, shard, wall, run_s);
   write_results(o.out, results);
   const std::size_t failed = static_cast<std::size_t>(results.find("counts")->find("failed")->number());
   std::cerr << "matrix: " << rows.size() << " cases (" << resumed << " resumed), " << rows.size() - failed << " ok, " << failed
@@ -919,7 +922,7 @@ Json load_results(const std::string& p) {
 Json strip_timing(const Json& j) {
   Json o = Json::object();
   for (const auto& kv : j.members()) {
-    if (kv.first == "wall_seconds") continue;
+    if (kv.first == "wall_seconds" || kv.first == "run_seconds") continue;
     if (kv.first == "cases") {
       Json arr = Json::array();
       for (const auto& r : kv.second.elements()) {
@@ -1048,9 +1051,10 @@ int cmd_merge(const Opts& o) {
       if (parts[i].find(k)->dump(0) != first.find(k)->dump(0))
         throw std::invalid_argument(o.pos[i + 1] + ": '" + k + "' differs from " + o.pos[1] + "'s: not shards of one matrix run");
   std::map<std::string, std::pair<Json, std::size_t>> rows;
-  double wall = 0;
+  double wall = 0, run = 0;  // timing of the slowest shard
   for (std::size_t i = 0; i < parts.size(); ++i) {
     wall = std::max(wall, parts[i].find("wall_seconds") ? parts[i].find("wall_seconds")->number() : 0.0);
+    run = std::max(run, parts[i].find("run_seconds") ? parts[i].find("run_seconds")->number() : 0.0);
     for (const auto& r : parts[i].find("cases")->elements()) {
       const std::string id = r.find("id")->string();
       if (!rows.emplace(id, std::make_pair(r, i + 1)).second)
@@ -1098,8 +1102,8 @@ int cmd_merge(const Opts& o) {
       merged["cases"] = arr;
     } else if (kv.first == "counts") {
       // written with cases
-    } else if (kv.first == "wall_seconds") {
-      merged["wall_seconds"] = wall;
+    } else if (kv.first == "wall_seconds" || kv.first == "run_seconds") {
+      merged[kv.first] = kv.first == "wall_seconds" ? wall : run;
     } else {
       merged[kv.first] = kv.second;
     }

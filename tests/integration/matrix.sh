@@ -17,6 +17,7 @@ import csv, json, sys, os
 d = sys.argv[1]
 j = json.load(open(os.path.join(d, "results.json")))
 j.pop("wall_seconds", None)
+j.pop("run_seconds", None)
 for r in j["cases"]:
     r.pop("seconds", None)
 print(json.dumps(j, sort_keys=False))

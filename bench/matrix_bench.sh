@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Cases per second of the paper suite (scenarios/matrix/paper.yaml) with --jobs 1 and --jobs 2,
+# and the parallel efficiency  E = (cases/s at jobs 2) / (2 * cases/s at jobs 1).
+# Two figures: end to end (process start, plugin loading, validating every case, running, writing
+# results) and the run phase alone (the thread pool; results.json `run_seconds`). Each is the
+# median of REPEATS runs (default 7). The machine's load average is printed: other processes on
+# the 2 cores lower the jobs 2 figure.
+#   bench/matrix_bench.sh [BUILD_DIR]      (default: build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+hevsim=$build/bin/hevsim
+matrix=scenarios/matrix/paper.yaml
+repeats=${REPEATS:-7}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+[ -x "$hevsim" ] || { echo "matrix_bench: build first ($hevsim missing)" >&2; exit 2; }
+measure() {  # jobs -> "end_to_end_s run_s cases" (medians)
+  local j=$1 i
+  for i in $(seq "$repeats"); do
+    rm -rf "$work/out"
+    local s e
+    s=$(date +%s.%N)
+    "$hevsim" matrix run "$matrix" --out "$work/out" --jobs "$j" -q 2>/dev/null
+    e=$(date +%s.%N)
+    python3 -c "import json,sys; r=json.load(open('$work/out/results.json')); print($e-$s, r['run_seconds'], len(r['cases']))"
+  done | python3 -c "
+import sys, statistics as st
+rows = [list(map(float, l.split())) for l in sys.stdin]
+print(st.median(r[0] for r in rows), st.median(r[1] for r in rows), int(rows[0][2]))"
+}
+echo "matrix_bench: $matrix, median of $repeats runs, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+read -r e1 r1 n <<<"$(measure 1)"
+read -r e2 r2 _ <<<"$(measure 2)"
+python3 - "$n" "$e1" "$r1" "$e2" "$r2" <<'PY'
+import sys
+n, e1, r1, e2, r2 = int(sys.argv[1]), *map(float, sys.argv[2:])
+print(f"cases: {n}")
+print(f"end to end  jobs 1: {n/e1:8.1f} cases/s   jobs 2: {n/e2:8.1f} cases/s   efficiency {(n/e2)/(2*n/e1):.2f}")
+print(f"run phase   jobs 1: {n/r1:8.1f} cases/s   jobs 2: {n/r2:8.1f} cases/s   efficiency {(n/r2)/(2*n/r1):.2f}")
+PY
