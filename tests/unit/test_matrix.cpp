@@ -8,14 +8,25 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 using namespace hevsim;
 using namespace hevsim::kernel;
 namespace fs = std::filesystem;
 
 namespace {
+// Why per process: ctest runs each test case as its own process, several at once.
+struct TmpDir {
+  fs::path p = fs::path(HEVSIM_BINARY_DIR) / "tests" / ("tmp_matrix_" + std::to_string(::getpid()));
+  ~TmpDir() {
+    std::error_code ec;
+    fs::remove_all(p, ec);
+  }
+};
 std::string dir() {
+  static TmpDir tmp;
   static const std::string d = [] {
-    fs::path p = fs::path(HEVSIM_BINARY_DIR) / "tests" / "tmp_matrix";
+    const fs::path& p = tmp.p;
     fs::remove_all(p);
     fs::create_directories(p);
     std::ofstream(p / "base.yaml") << "hevsim: 1\ncycle: {type: cycle.standard, name: udds}\n"
