@@ -7,12 +7,12 @@
 # the 2 cores lower the jobs 2 figure. Outputs go to a temporary folder under BENCH_TMP (default
 # /tmp); every file is fsync'ed (write_file_atomic), so on a disk the figure includes I/O latency.
 # With /dev/shm present the suite is measured there too (memory-backed: CPU-bound figure).
-#   bench/matrix_bench.sh [BUILD_DIR]      (default: build)
+#   bench/matrix_bench.sh [BUILD_DIR]      (default: build; MATRIX=file benches another matrix)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 hevsim=$build/bin/hevsim
-matrix=scenarios/matrix/paper.yaml
+matrix=${MATRIX:-scenarios/matrix/paper.yaml}
 repeats=${REPEATS:-7}
 work=""
 trap '[ -n "$work" ] && rm -rf "$work"' EXIT
