@@ -1,32 +1,27 @@
-# Regression suite of the paper scenarios: every scenario under scenarios/paper/ and
-# scenarios/cycles/, each at curb mass (2100 kg) and test mass (2800 kg). Baseline:
-# tests/baselines/paper_matrix.json (ctest cli.matrix_paper). Format: docs/matrix.md.
-# Later axes (strategies, OBD schedulers) go in as e.g. `strategy.type: [strategy.rule_based, ...]`.
+# Regression suite of the paper: the two powertrain cases (3 E&EC laps with CS, 1 lap CS only) x
+# the three strategies x OBD off/on x curb (2100 kg) / test (2800 kg) mass (the drive-cycle analyses are in
+# cycles.yaml). Baseline: tests/baselines/paper_matrix.json (ctest
+# cli.matrix_paper). Format: docs/matrix.md. A strategy `type` swap keeps that strategy's defaults
+# (the paper's window, threshold, timing and DP control set).
 hevsim_matrix: 1
 name: paper
 axes:
   base:
-    - ../paper/eec_cycle_analysis.yaml
-    - ../cycles/505.yaml
-    - ../cycles/eec.yaml
-    - ../cycles/ftp75.yaml
-    - ../cycles/hwfet.yaml
-    - ../cycles/udds.yaml
-    - ../cycles/us06.yaml
-    - ../cycles/us06_city.yaml
-    - ../cycles/us06_highway.yaml
+    - ../paper/eec_3lap_rule_based.yaml
+    - ../paper/eec_1lap_cs_rule_based.yaml
+  strategy.type: [strategy.rule_based, strategy.dp, strategy.ecms]
+  obd.type: [obd.none, obd.periodic_spin]
   vehicle.mass_kg: [2100, 2800]
 metrics:
   - cycle.distance_km
-  - cycle.duration_s
-  - cycle.max_speed_kmh
-  - cycle.idle_time_pct
-  - cycle.positive_propulsion_energy_wh_per_km
-  - cycle.peak_power_kw
-  - cycle.average_positive_power_kw
-  - cycle.negative_energy_wh_per_km
-  - cycle.positive_propulsion_energy_kwh
-  - cycle.negative_energy_kwh
+  - energy.fuel_kwh
+  - energy.balance_residual_kwh
+  - soc.final_pct
+  - soc.min_pct
+  - obd.events
+  - ec.cd_range_km
+  - ec.cs_fuel_wh_per_km
+  - ec.uf_weighted_total_wh_per_km
 tolerances:
   default: {abs: 1.0e-9, rel: 1.0e-9}
-  cycle.idle_time_pct: {abs: 1.0e-6}
+  energy.balance_residual_kwh: {abs: 1.0e-9}
