@@ -10,24 +10,62 @@
 namespace hevsim::kernel {
 namespace {
 
+bool same_mark(const Mark& a, const Mark& b) { return a.file == b.file && a.line == b.line && a.col == b.col; }
+
+/// The key path of a nested section inside its parent section ("segments[1]"), or "".
+std::string child_key(const Value* parent, const Value& child) {
+  if (!parent || !parent->is_map()) return "";
+  for (const auto& e : parent->entries()) {
+    if (e.value.is_map() && same_mark(e.value.mark(), child.mark())) return e.key;
+    if (e.value.is_sequence())
+      for (std::size_t i = 0; i < e.value.items().size(); ++i)
+        if (same_mark(e.value.items()[i].mark(), child.mark())) return e.key + "[" + std::to_string(i) + "]";
+  }
+  return "";
+}
+
+/// Gives a plugin's configuration diagnostics their full key path and, where the plugin could not
+/// know it, the scenario location of the key they name.
+ConfigError locate(const ConfigError& e, const Value& section, const std::string& path, const std::string& role) {
+  std::vector<Diagnostic> out;
+  for (Diagnostic d : e.diagnostics()) {
+    std::string rel = d.path;
+    if (rel == path || rel.rfind(path + ".", 0) == 0) {
+      rel = rel == path ? "" : rel.substr(path.size() + 1);
+    } else if (rel == role || rel.rfind(role + ".", 0) == 0) {
+      rel = rel == role ? "" : rel.substr(role.size() + 1);
+    }
+    d.path = join_path(path, rel);
+    if (d.mark.file.empty() || (d.mark.line == 0 && d.mark.file[0] != '/')) {
+      const std::string first = rel.substr(0, rel.find_first_of(".["));
+      const Value::Entry* entry = first.empty() ? nullptr : section.find_entry(first);
+      d.mark = entry ? entry->value.mark() : section.mark();
+    }
+    out.push_back(std::move(d));
+  }
+  return ConfigError(std::move(out));
+}
+
 class KernelContext final : public Context {
 public:
-  KernelContext(const Registry& reg, std::string name, double dt) : reg_(reg), name_(std::move(name)), dt_(dt) {}
+  KernelContext(const Registry& reg, std::string name, double dt, std::string path = "", const Value* section = nullptr)
+      : reg_(reg), name_(std::move(name)), dt_(dt), path_(std::move(path)), section_(section) {}
   Logger& log() override { return named_logger(name_); }
   std::string data_dir() const override { return kernel::data_dir(); }
   double time_step_s() const override { return dt_; }
-  Owned<PluginBase> create_any(const std::string& role, const Value& section) override {
+  /// Creates the section of `path` (top level) or, from a plugin's constructor, a nested one.
+  Owned<PluginBase> create_at(const std::string& role, const Value& section, const std::string& path) {
     const Value* t = section.find("type");
-    if (!t) throw ConfigError(section.mark(), role, "missing 'type'");
+    if (!t) throw ConfigError(section.mark(), path, "missing 'type'");
     const TypeInfo* ti = reg_.find(t->text());
     if (!ti || ti->role != role)
-      throw ConfigError(t->mark(), role, "unknown " + role + " type '" + t->text() + "'");
-    KernelContext child(reg_, ti->type, dt_);
+      throw ConfigError(t->mark(), join_path(path, "type"), "unknown " + role + " type '" + t->text() + "'");
+    KernelContext child(reg_, ti->type, dt_, path, &section);
     std::unique_ptr<PluginBase> made;
     try {
       made = ti->create(section, child);
-    } catch (const ConfigError&) {
-      throw;
+    } catch (const ConfigError& e) {
+      throw locate(e, section, path, role);
     } catch (const PluginError&) {
       throw;
     } catch (const std::exception& e) {
@@ -38,11 +76,18 @@ public:
     if (!made) throw PluginError("plugin '" + ti->type + "' returned no object");
     return Owned<PluginBase>(made.release(), PluginDeleter{ti->library_handle});
   }
+  Owned<PluginBase> create_any(const std::string& role, const Value& section) override {
+    std::string key = child_key(section_, section);
+    if (key.empty()) key = role;
+    return create_at(role, section, join_path(path_, key));
+  }
 
 private:
   const Registry& reg_;
   std::string name_;
   double dt_;
+  std::string path_;
+  const Value* section_;
 };
 
 template <class Role>
@@ -53,7 +98,9 @@ void make(const Value& resolved, const char* key, const Registry& reg, double dt
   type = sec->find("type")->text();
   try {
     KernelContext ctx(reg, "kernel", dt);
-    out = ctx.create<Role>(*sec);
+    Owned<PluginBase> p = ctx.create_at(Role::kRole, *sec, key);
+    PluginDeleter del = p.get_deleter();
+    out = Owned<Role>(static_cast<Role*>(p.release()), std::move(del));
   } catch (const ConfigError& e) {
     diags.merge(e);
   }
@@ -83,10 +130,13 @@ Plant build_plant(const Value& resolved, const Registry& reg) {
   make(resolved, "strategy", reg, dt, p.strategy, p.strategy_type, diags);
   if (resolved.find("obd")) make(resolved, "obd", reg, dt, p.obd, p.obd_type, diags);
   if (const Value* reps = resolved.find("reports")) {
-    for (const auto& r : reps->items()) {
+    for (std::size_t i = 0; i < reps->items().size(); ++i) {
+      const Value& r = reps->items()[i];
       try {
         KernelContext ctx(reg, "kernel", dt);
-        p.reports.push_back(ctx.create<Report>(r));
+        Owned<PluginBase> made = ctx.create_at("report", r, "reports[" + std::to_string(i) + "]");
+        PluginDeleter del = made.get_deleter();
+        p.reports.push_back(Owned<Report>(static_cast<Report*>(made.release()), std::move(del)));
         p.report_types.push_back(r.find("type")->text());
       } catch (const ConfigError& e) {
         diags.merge(e);
