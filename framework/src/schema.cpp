@@ -52,7 +52,35 @@ Json section_ref(const std::string& role) {
   return j;
 }
 
-Json param_schema(const ParamInfo& p, bool in_plugin_file) {
+// The alternatives for a section of `role` nested in a plugin section: a $ref per registered type
+// (relative to plugins/, where the referring schema lives); a generic {type: role.*} object when no
+// type of the role is loaded.
+Json nested_types(const std::string& role, const Registry* reg) {
+  Json any = Json::array();
+  if (reg)
+    for (const auto& type : reg->types(role)) {
+      Json ref = Json::object();
+      ref["$ref"] = type + ".schema.json";
+      any.push_back(ref);
+    }
+  if (any.elements().empty()) {
+    Json generic = Json::object();
+    generic["type"] = "object";
+    Json props = Json::object();
+    Json tp = Json::object();
+    tp["type"] = "string";
+    tp["pattern"] = "^" + role + "\\.";
+    props["type"] = tp;
+    generic["properties"] = props;
+    Json req = Json::array();
+    req.push_back(Json("type"));
+    generic["required"] = req;
+    any.push_back(generic);
+  }
+  return any;
+}
+
+Json param_schema(const ParamInfo& p, const Registry* reg) {
   Json j = Json::object();
   std::string desc = p.help;
   if (!p.unit.empty()) desc = "[" + p.unit + "] " + desc;
@@ -82,21 +110,17 @@ Json param_schema(const ParamInfo& p, bool in_plugin_file) {
       break;
     }
     case ParamKind::section: {
-      // Nested sections: any type of that role (checked fully by hevsim itself).
-      Json any = Json::object();
-      any["type"] = "object";
-      Json props = Json::object();
-      Json tp = Json::object();
-      tp["type"] = "string";
-      tp["pattern"] = "^" + p.role + "\\.";
-      props["type"] = tp;
-      any["properties"] = props;
-      Json req = Json::array();
-      req.push_back(Json("type"));
-      any["required"] = req;
-      (void)in_plugin_file;
-      Json one = Json::array();
-      one.push_back(any);
+      // A nested section: one of its role's plugin schemas (beside this file in plugins/), an
+      // override without type (merged into an extended scenario's section), or null.
+      Json one = nested_types(p.role, reg);
+      Json partial = Json::object();
+      partial["type"] = "object";
+      Json req = Json::object();
+      Json rl = Json::array();
+      rl.push_back(Json("type"));
+      req["required"] = rl;
+      partial["not"] = req;
+      one.push_back(partial);
       Json nul = Json::object();
       nul["type"] = "null";
       one.push_back(nul);
@@ -104,18 +128,10 @@ Json param_schema(const ParamInfo& p, bool in_plugin_file) {
       break;
     }
     case ParamKind::section_list: {
+      // Lists replace on merge, so every item names its type.
       j["type"] = "array";
       Json items = Json::object();
-      items["type"] = "object";
-      Json props = Json::object();
-      Json tp = Json::object();
-      tp["type"] = "string";
-      tp["pattern"] = "^" + p.role + "\\.";
-      props["type"] = tp;
-      items["properties"] = props;
-      Json req = Json::array();
-      req.push_back(Json("type"));
-      items["required"] = req;
+      items["anyOf"] = nested_types(p.role, reg);
       j["items"] = items;
       if (p.min_items) j["minItems"] = p.min_items;
       break;
@@ -125,7 +141,7 @@ Json param_schema(const ParamInfo& p, bool in_plugin_file) {
   return j;
 }
 
-Json map_schema(const ParamSpec& spec, const std::string& type_const) {
+Json map_schema(const ParamSpec& spec, const std::string& type_const, const Registry* reg) {
   Json j = Json::object();
   j["type"] = "object";
   Json props = Json::object();
@@ -137,7 +153,7 @@ Json map_schema(const ParamSpec& spec, const std::string& type_const) {
     req.push_back(Json("type"));
   }
   for (const auto& p : spec.params()) {
-    props[p.key] = param_schema(p, true);
+    props[p.key] = param_schema(p, reg);
     if (!p.has_default) req.push_back(Json(p.key));
   }
   j["properties"] = props;
@@ -148,11 +164,13 @@ Json map_schema(const ParamSpec& spec, const std::string& type_const) {
 
 }  // namespace
 
-Json plugin_schema(const TypeInfo& t) {
-  Json j = map_schema(t.spec, t.type);
+Json plugin_schema(const TypeInfo& t, const Registry* reg) {
+  Json j = map_schema(t.spec, t.type, reg);
   Json out = Json::object();
   out["$schema"] = "https://json-schema.org/draft/2020-12/schema";
-  out["$id"] = "plugins/" + t.type + ".schema.json";
+  // Why relative to plugins/ (the file's own folder): a relative $id resolves against where the
+  // file was read from, so "plugins/..." would put its nested $refs in plugins/plugins/.
+  out["$id"] = t.type + ".schema.json";
   out["title"] = t.type;
   out["description"] = t.help;
   for (const auto& m : j.members()) out[m.first] = m.second;
@@ -218,7 +236,7 @@ Json scenario_schema(const Registry& reg) {
       items["type"] = "string";
       p["items"] = items;
     } else if (k.key == "simulation") {
-      p = map_schema(simulation_spec(), "");
+      p = map_schema(simulation_spec(), "", nullptr);
     } else if (k.list) {
       p = Json::object();
       p["type"] = "array";
@@ -238,7 +256,7 @@ Json scenario_schema(const Registry& reg) {
 std::map<std::string, std::string> all_schemas(const Registry& reg) {
   std::map<std::string, std::string> out;
   out["scenario.schema.json"] = scenario_schema(reg).dump(2);
-  for (const auto& kv : reg.all()) out["plugins/" + kv.first + ".schema.json"] = plugin_schema(kv.second).dump(2);
+  for (const auto& kv : reg.all()) out["plugins/" + kv.first + ".schema.json"] = plugin_schema(kv.second, &reg).dump(2);
   return out;
 }
 

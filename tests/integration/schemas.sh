@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The checked-in schemas/ and docs/reference.md are what the plugin specs generate now, and every
-# scenario file validates against the schemas (python3-jsonschema).
+# The checked-in schemas/ and docs/reference.md are what the plugin specs generate now, every
+# scenario file starts with the yaml-language-server line pointing at schemas/scenario.schema.json,
+# validates against the schemas (python3-jsonschema), and sections nested inside plugin sections
+# are checked against their own plugin schema.
 set -u
 : "${HEVSIM:?}" "${SRC:?}"
 work=$(mktemp -d)
@@ -10,6 +12,14 @@ fail=0
 if ! diff -r "$work/schemas" "$SRC/schemas" >"$work/diff"; then
   echo "FAIL schemas/ drifted from the plugin specs; regenerate with: build/bin/hevsim schema --out schemas"; head -30 "$work/diff"; fail=1
 fi
+"$HEVSIM" schema --out "$work/schemas2" >/dev/null && diff -r "$work/schemas" "$work/schemas2" >/dev/null ||
+  { echo "FAIL hevsim schema output differs between two runs (not deterministic)"; fail=1; }
+# Every shipped scenario (scenarios/**/*.yaml, scenarios/matrix too) names its schema on line 1.
+while IFS= read -r f; do
+  rel=$(realpath --relative-to="$(dirname "$f")" "$SRC/schemas/scenario.schema.json")
+  want="# yaml-language-server: \$schema=$rel"
+  [ "$(head -n 1 "$f")" = "$want" ] || { echo "FAIL ${f#"$SRC"/}: line 1 must be: $want"; fail=1; }
+done < <(find "$SRC/scenarios" -name '*.yaml' | sort)
 "$HEVSIM" plugins reference >"$work/reference.md"
 if ! diff "$work/reference.md" "$SRC/docs/reference.md" >"$work/diff"; then
   echo "FAIL docs/reference.md drifted; regenerate with: build/bin/hevsim plugins reference > docs/reference.md"; head -30 "$work/diff"; fail=1
@@ -21,9 +31,9 @@ if "$PY" -c "import jsonschema, yaml" 2>/dev/null; then
 import json, pathlib, sys, yaml, jsonschema
 src = pathlib.Path(sys.argv[1])
 store = {}
+# Keyed by the path below schemas/, as an editor finds the files ($id is relative to each file).
 for f in (src / "schemas").rglob("*.json"):
-    s = json.loads(f.read_text())
-    store[s["$id"]] = s
+    store[f.relative_to(src / "schemas").as_posix()] = json.loads(f.read_text())
 root = store["scenario.schema.json"]
 resolver = jsonschema.RefResolver(base_uri="", referrer=root, store=store)
 bad = 0
@@ -42,6 +52,31 @@ for name in ["unknown_key_typo.yaml", "out_of_range.yaml", "bad_version.yaml", "
     if not list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(doc)):
         bad += 1
         print(f"FAIL schema accepts the invalid fixture {name}")
+# Sections nested inside plugin sections get their plugin's schema, not just "an object".
+motor = json.loads((src / "schemas/plugins/motor.map.schema.json").read_text())
+refs = [a.get("$ref") for a in motor["properties"]["efficiency_map"].get("anyOf", [])]
+if "map.csv.schema.json" not in refs:
+    bad += 1
+    print(f"FAIL motor.map efficiency_map does not refer to map.csv.schema.json (got {refs})")
+def nested(eff, extra=None):
+    doc = {"hevsim": 1, "motor": {"type": "motor.map", "efficiency_map": eff, "torque_limits_file": "t.csv",
+                                  "speed_column": "s", "torque_column": "t", "gear_ratio": 7.82, "wheel_radius_m": 0.3}}
+    return list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(doc))
+good = {"type": "map.csv", "file": "m.csv", "quantity": "efficiency"}
+cases = [("a valid nested map.csv", good, False),
+         ("a nested override without type", {"file": "other.csv"}, False),
+         ("an unknown key in a nested map.csv", dict(good, bogus_key=1), True),
+         ("a wrong-typed nested map.csv key", dict(good, x_scale="big"), True),
+         ("a nested section of the wrong role", {"type": "cycle.standard", "name": "udds"}, True)]
+for what, eff, should_fail in cases:
+    errs = nested(eff)
+    if bool(errs) != should_fail:
+        bad += 1
+        print(f"FAIL schema {'accepts' if should_fail else 'rejects'} {what}: " + "; ".join(e.message[:200] for e in errs[:3]))
+seg = {"hevsim": 1, "cycle": {"type": "cycle.composite", "segments": [{"type": "cycle.standard", "name": "nope"}]}}
+if not list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(seg)):
+    bad += 1
+    print("FAIL schema accepts a bad cycle name inside cycle.composite segments")
 print(f"{len(files)} scenario files checked against the schemas, {bad} failures")
 sys.exit(1 if bad else 0)
 PY

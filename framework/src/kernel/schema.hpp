@@ -9,8 +9,9 @@
 
 namespace hevsim::kernel {
 
-/// JSON Schema of one plugin type's section.
-Json plugin_schema(const TypeInfo& t);
+/// JSON Schema of one plugin type's section. Sections nested in it refer to the schemas of the
+/// types `reg` has for their role (plugins/<type>.schema.json); without `reg`, to any {type: role.*}.
+Json plugin_schema(const TypeInfo& t, const Registry* reg = nullptr);
 /// JSON Schema of the scenario format (plugin sections by $ref into plugins/<type>.schema.json).
 Json scenario_schema(const Registry& reg);
 /// file name (relative to the schema folder) -> content
