@@ -50,6 +50,18 @@ install(DIRECTORY data/ DESTINATION share/hevsim/data)
 install(DIRECTORY scenarios/ DESTINATION share/hevsim/scenarios)
 install(DIRECTORY schemas/ DESTINATION share/hevsim/schemas)
 
+# The SDK: find_package(hevsim CONFIG) -> hevsim::framework + hevsim_add_plugin() (docs/writing-a-strategy-plugin.md).
+include(CMakePackageConfigHelpers)
+set(HEVSIM_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hevsim)
+install(EXPORT hevsimTargets NAMESPACE hevsim:: DESTINATION ${HEVSIM_CMAKE_INSTALL_DIR})
+configure_package_config_file(cmake/hevsimConfig.cmake.in ${CMAKE_BINARY_DIR}/cmake/hevsimConfig.cmake
+  INSTALL_DESTINATION ${HEVSIM_CMAKE_INSTALL_DIR} PATH_VARS CMAKE_INSTALL_LIBDIR HEVSIM_PLUGIN_INSTALL_DIR)
+# Why SameMinorVersion: before 1.0 a minor release may change the plugin ABI.
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/cmake/hevsimConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/cmake/hevsimConfig.cmake ${CMAKE_BINARY_DIR}/cmake/hevsimConfigVersion.cmake
+  cmake/HevsimPlugin.cmake cmake/plugin_manifest.cpp.in DESTINATION ${HEVSIM_CMAKE_INSTALL_DIR})
+
 if(HEVSIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

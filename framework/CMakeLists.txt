@@ -11,10 +11,11 @@ target_compile_definitions(hevsim_framework PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(hevsim_framework PUBLIC Boost::headers PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
 set_target_properties(hevsim_framework PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
   EXPORT_NAME framework)
+# Exported as hevsim::framework (hevsimTargets.cmake, see the top-level CMakeLists.txt). Only the
+# public include/hevsim/ is installed; src/kernel/ stays private to the CLI and the tests.
 install(TARGETS hevsim_framework EXPORT hevsimTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/hevsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/hevsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 
 # Kernel-private headers for the CLI and the tests (never for plugins).
 add_library(hevsim_kernel_headers INTERFACE)
