@@ -3,3 +3,11 @@ target_link_libraries(hevsim PRIVATE hevsim_framework hevsim_kernel_headers)
 target_compile_definitions(hevsim PRIVATE HEVSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(hevsim PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" BUILD_WITH_INSTALL_RPATH ON)
 install(TARGETS hevsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# hevsim-plot (Python 3 + matplotlib): beside the CLI, where `hevsim run --plot` looks for it.
+set(_plot_out ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/hevsim-plot)
+add_custom_command(OUTPUT ${_plot_out}
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/hevsim-plot ${_plot_out}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hevsim-plot COMMENT "Copying hevsim-plot to bin/")
+add_custom_target(hevsim_plot ALL DEPENDS ${_plot_out})
+install(PROGRAMS hevsim-plot DESTINATION ${CMAKE_INSTALL_BINDIR})

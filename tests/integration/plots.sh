@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# tools/hevsim-plot: `hevsim run --plot` and the plotting tool itself render each plot (speed/SOC,
+# positive wheel power, gen-set map) as a valid PNG of the fixed size; without matplotlib,
+# `hevsim run --plot` says how to get it.
+set -u
+: "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL $*"; fail=$((fail + 1)); }
+plot=$(dirname "$HEVSIM")/hevsim-plot
+[ -x "$plot" ] || { bad "hevsim-plot is not beside hevsim ($plot)"; echo "$pass passed, $fail failed"; exit 1; }
+
+# PNG signature, then the IHDR chunk: width and height (big-endian) at bytes 16-23.
+png_size() {
+  /usr/bin/python3 - "$1" <<'PY'
+import struct, sys
+b = open(sys.argv[1], "rb").read(24)
+if b[:8] != b"\x89PNG\r\n\x1a\n" or b[12:16] != b"IHDR":
+    print("not-a-png"); sys.exit(0)
+w, h = struct.unpack(">II", b[16:24])
+print(f"{w}x{h}")
+PY
+}
+expect() {  # expect FILE WxH
+  [ -f "$1" ] || { bad "missing ${1#"$work"/}"; return; }
+  local got; got=$(png_size "$1")
+  [ "$got" = "$2" ] && ok || bad "${1#"$work"/}: expected a ${2} PNG, got $got"
+}
+
+if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null && ! python3 -c "import matplotlib" 2>/dev/null; then
+  if [ "${CI:-}" = true ]; then bad "python3-matplotlib missing on CI"
+  else echo "SKIP plots: Python 3 with matplotlib not installed (apt-get install python3-matplotlib)"; fi
+  echo "$pass passed, $fail failed"; [ "$fail" -eq 0 ]; exit
+fi
+
+# Two small runs: one E&EC lap in CS with the rule-based strategy, one with ECMS.
+s1=$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml s2=$SRC/scenarios/paper/eec_1lap_cs_ecms.yaml
+"$HEVSIM" run "$s1" --out "$work/rb" --plot -q 2>"$work/plot.err" || bad "hevsim run --plot failed: $(cat "$work/plot.err")"
+grep -q "plot" "$work/plot.err" && bad "hevsim run --plot complained: $(cat "$work/plot.err")"
+expect "$work/rb/speed_soc.png" 1200x800
+expect "$work/rb/wheel_power.png" 1200x600
+expect "$work/rb/genset_map.png" 1000x800
+"$HEVSIM" run "$s2" --out "$work/ecms" -q || bad "hevsim run $s2"
+"$plot" "$work/rb" "$work/ecms" --out "$work/both" >"$work/list" 2>"$work/err" || bad "hevsim-plot with two runs: $(cat "$work/err")"
+[ -s "$work/err" ] && bad "hevsim-plot wrote to stderr: $(head -5 "$work/err")"
+expect "$work/both/speed_soc.png" 1200x800
+expect "$work/both/wheel_power.png" 1200x600
+expect "$work/both/genset_map.png" 1000x800
+[ "$(wc -l <"$work/list")" -eq 3 ] && ok || bad "hevsim-plot should list the 3 files it wrote"
+# A run without a powertrain (cycle analysis) still plots.
+"$HEVSIM" run "$SRC/scenarios/cycles/udds.yaml" --out "$work/udds" -q && "$plot" "$work/udds" --only wheel_power,speed_soc >/dev/null 2>&1 &&
+  [ "$(png_size "$work/udds/wheel_power.png")" = 1200x600 ] && ok || bad "hevsim-plot on an analysis-only run"
+# Usage errors.
+"$plot" "$work/nope" >/dev/null 2>&1; [ $? -eq 2 ] && ok || bad "hevsim-plot on a missing folder should exit 2"
+
+# Without matplotlib: a stand-in package that fails to import hides the real one.
+mkdir -p "$work/nompl/matplotlib"
+echo 'raise ImportError("hidden by the test")' >"$work/nompl/matplotlib/__init__.py"
+PYTHONPATH="$work/nompl" "$HEVSIM" run "$s1" --out "$work/nompl_run" --plot -q 2>"$work/nompl.err"
+grep -q "apt-get install python3-matplotlib" "$work/nompl.err" && ok || bad "no how-to for matplotlib: $(cat "$work/nompl.err")"
+[ -f "$work/nompl_run/summary.json" ] && ok || bad "the results were not written when plotting failed"
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
