@@ -14,8 +14,10 @@ if ! diff -r "$work/schemas" "$SRC/schemas" >"$work/diff"; then
 fi
 "$HEVSIM" schema --out "$work/schemas2" >/dev/null && diff -r "$work/schemas" "$work/schemas2" >/dev/null ||
   { echo "FAIL hevsim schema output differs between two runs (not deterministic)"; fail=1; }
-# Every shipped scenario (scenarios/**/*.yaml, scenarios/matrix too) names its schema on line 1.
+# Every shipped scenario (scenarios/**/*.yaml) names its schema on line 1. Matrix files
+# (scenarios/matrix/) are not scenarios and have no schema yet (docs/matrix.md).
 while IFS= read -r f; do
+  case "$f" in "$SRC"/scenarios/matrix/*) continue ;; esac
   rel=$(realpath --relative-to="$(dirname "$f")" "$SRC/schemas/scenario.schema.json")
   want="# yaml-language-server: \$schema=$rel"
   [ "$(head -n 1 "$f")" = "$want" ] || { echo "FAIL ${f#"$SRC"/}: line 1 must be: $want"; fail=1; }
