@@ -312,39 +312,76 @@ private:
 
 // The same step as EquivalentCircuit::solve() from rest (v1 = 0), with everything that does not
 // depend on the power computed once per state; the loops are branch-free so they vectorise.
+// Why target_clones: the same loop is also compiled for AVX2 and picked at load time on machines
+// that have it (four square roots at a time instead of two); results are the same IEEE operations.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define HEVSIM_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define HEVSIM_CLONES
+#endif
+HEVSIM_CLONES void step_discharge(std::size_t n, double pw, double dt, const double* __restrict soc, const double* __restrict voc,
+                                  const double* __restrict voc2, const double* __restrict r4, const double* __restrict imax,
+                                  const double* __restrict room, const double* __restrict lo, const double* __restrict hi,
+                                  const double* __restrict k, double* __restrict out) {
+  const double two_pw = 2.0 * pw, inv_dt = 1.0 / dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double disc = std::max(0.0, voc2[i] - r4[i] * pw);
+    double cur = two_pw / (voc[i] + std::sqrt(disc));  // beyond peak power the clamp below gives voc/2R
+    cur = std::min(cur, std::min(imax[i], room[i] * inv_dt));
+    out[i] = std::min(std::max(soc[i] - k[i] * cur * dt, lo[i]), hi[i]);
+  }
+}
+HEVSIM_CLONES void step_charge(std::size_t n, double pw, double dt, const double* __restrict soc, const double* __restrict voc,
+                               const double* __restrict voc2, const double* __restrict r4, const double* __restrict imax,
+                               const double* __restrict room, const double* __restrict lo, const double* __restrict hi,
+                               const double* __restrict k, double* __restrict out) {
+  const double two_pw = 2.0 * pw, inv_dt = 1.0 / dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double disc = voc2[i] - r4[i] * pw;
+    double cur = two_pw / (voc[i] + std::sqrt(disc));
+    cur = std::max(cur, -std::min(imax[i], room[i] * inv_dt));
+    out[i] = std::min(std::max(soc[i] - k[i] * cur * dt, lo[i]), hi[i]);
+  }
+}
+
 class PreparedStates final : public hevsim::BatteryStepTable {
 public:
   struct State {
     double soc, voc, rd, rc, imax_d, imax_c, room_d, room_c, lo, hi, k;
   };
-  explicit PreparedStates(std::vector<State> s) : s_(std::move(s)) {}
-  std::size_t size() const override { return s_.size(); }
+  // Why arrays of fields: the loops below then vectorise (sqrt and division two or four at a time).
+  explicit PreparedStates(const std::vector<State>& s) : n_(s.size()) {
+    for (auto* v : {&soc_, &voc_, &voc2_, &r4d_, &r4c_, &imax_d_, &imax_c_, &room_d_, &room_c_, &lo_, &hi_, &k_}) v->resize(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      soc_[i] = s[i].soc;
+      voc_[i] = s[i].voc;
+      voc2_[i] = s[i].voc * s[i].voc;
+      r4d_[i] = 4.0 * s[i].rd;
+      r4c_[i] = 4.0 * s[i].rc;
+      imax_d_[i] = s[i].imax_d;
+      imax_c_[i] = s[i].imax_c;
+      room_d_[i] = s[i].room_d;
+      room_c_[i] = s[i].room_c;
+      lo_[i] = s[i].lo;
+      hi_[i] = s[i].hi;
+      k_[i] = s[i].k;
+    }
+  }
+  std::size_t size() const override { return n_; }
   void step(double power_kw, double dt, double* out) const override {
     if (!std::isfinite(power_kw)) power_kw = 0;
     const double pw = power_kw * 1000.0;
-    const std::size_t n = s_.size();
-    const State* st = s_.data();
-    if (pw >= 0) {
-      for (std::size_t i = 0; i < n; ++i) {
-        const State& x = st[i];
-        const double disc = std::max(0.0, x.voc * x.voc - 4.0 * x.rd * pw);
-        double cur = 2.0 * pw / (x.voc + std::sqrt(disc));  // beyond peak power the clamp below gives voc/2R
-        cur = std::min(cur, std::min(x.imax_d, x.room_d / dt));
-        out[i] = std::min(std::max(x.soc - x.k * cur * dt, x.lo), x.hi);
-      }
-    } else {
-      for (std::size_t i = 0; i < n; ++i) {
-        const State& x = st[i];
-        const double disc = x.voc * x.voc - 4.0 * x.rc * pw;
-        double cur = 2.0 * pw / (x.voc + std::sqrt(disc));
-        cur = std::max(cur, -std::min(x.imax_c, x.room_c / dt));
-        out[i] = std::min(std::max(x.soc - x.k * cur * dt, x.lo), x.hi);
-      }
-    }
+    if (pw >= 0)
+      step_discharge(n_, pw, dt, soc_.data(), voc_.data(), voc2_.data(), r4d_.data(), imax_d_.data(), room_d_.data(), lo_.data(),
+                     hi_.data(), k_.data(), out);
+    else
+      step_charge(n_, pw, dt, soc_.data(), voc_.data(), voc2_.data(), r4c_.data(), imax_c_.data(), room_c_.data(), lo_.data(),
+                  hi_.data(), k_.data(), out);
   }
 
 private:
-  std::vector<State> s_;
+  std::size_t n_;
+  std::vector<double> soc_, voc_, voc2_, r4d_, r4c_, imax_d_, imax_c_, room_d_, room_c_, lo_, hi_, k_;
 };
 
 std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(const double* soc, std::size_t n) const {
@@ -366,7 +403,7 @@ std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(cons
     x.k = x.voc / as_per_pct;
     if (!(soc[i] == soc[i])) x.soc = x.lo = x.hi = soc[i];  // NaN stays NaN
   }
-  return std::make_unique<PreparedStates>(std::move(v));
+  return std::make_unique<PreparedStates>(v);
 }
 
 class RintBattery final : public EquivalentCircuit {

@@ -176,8 +176,25 @@ inline Solution solve_problem(const Problem& P) {
         const std::size_t mn = P.next_mode(m, u);
         const double* jn = &Jn[mn * n];
         const double b = bn[mn], Jb = Jbn[mn];
+        // The hot loop: one multiply for the cell, the boundary cell handled apart.
+        const double inv = 1.0 / g.dx, top = static_cast<double>(n - 1) + 1e-9;
+        const double b_lo = b - 1e-12 * std::max(1.0, std::fabs(b));
+        const double bs = std::isfinite(b) ? (b - g.x0) * inv : -1.0;
+        const std::size_t bcell = bs >= 0 && bs < static_cast<double>(n - 1) ? static_cast<std::size_t>(bs) : n;
+        const double* x = xn.data();
         for (std::size_t i = 0; i < n; ++i) {
-          const double j = c + detail::cost_to_go(g, jn, b, Jb, xn[i]);
+          const double sidx = (x[i] - g.x0) * inv;
+          if (!(sidx >= -1e-9 && sidx <= top) || x[i] < b_lo) continue;  // NaN, off the grid, below the boundary
+          std::size_t idx = sidx <= 0 ? 0 : static_cast<std::size_t>(sidx);
+          if (idx > n - 2) idx = n - 2;
+          double j;
+          if (idx == bcell && g.at(idx) < b) {
+            j = detail::cost_to_go(g, jn, b, Jb, x[i]);
+          } else {
+            const double w = sidx - static_cast<double>(idx);
+            j = w <= 1e-9 ? jn[idx] : w >= 1 - 1e-9 ? jn[idx + 1] : jn[idx] + w * (jn[idx + 1] - jn[idx]);
+          }
+          j += c;
           if (j < jk[i]) {
             jk[i] = j;
             pol[i] = static_cast<std::uint8_t>(u);
