@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -56,7 +57,14 @@ void write_file_atomic(const std::string& path, const std::string& content) {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw std::runtime_error("cannot write '" + tmp + "': " + std::strerror(errno));
     const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-    const bool flushed = std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+    // Why no fsync by default: the rename makes the file appear whole or not at all if the process
+    // dies (the failure that matters here); fsync only adds power-loss durability, at a cost of tens
+    // of milliseconds per file on a busy disk. HEVSIM_FSYNC=1 turns it on.
+    static const bool want_sync = [] {
+      const char* e = std::getenv("HEVSIM_FSYNC");
+      return e && std::string(e) == "1";
+    }();
+    const bool flushed = std::fflush(f) == 0 && (!want_sync || ::fsync(fileno(f)) == 0);
     const bool closed = std::fclose(f) == 0;
     if (!ok || !flushed || !closed) {
       std::remove(tmp.c_str());
