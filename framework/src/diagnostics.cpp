@@ -1,6 +1,7 @@
 #include <hevsim/diagnostics.hpp>
 
 #include <algorithm>
+#include <sstream>
 
 namespace hevsim {
 
@@ -48,6 +49,13 @@ void Diagnostics::merge(const ConfigError& e) {
 
 void Diagnostics::throw_if_any() const {
   if (!list_.empty()) throw ConfigError(list_);
+}
+
+std::string format_number(double v) {
+  std::ostringstream o;
+  o.precision(10);
+  o << v;
+  return o.str();
 }
 
 static std::size_t edit_distance(const std::string& a, const std::string& b) {

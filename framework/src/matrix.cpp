@@ -30,17 +30,6 @@ namespace hevsim::kernel {
 
 namespace {
 
-std::vector<std::string> split_path(const std::string& path) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t dot = path.find('.', start);
-    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return parts;
-}
 
 bool all_digits(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -364,7 +353,7 @@ Matrix load_matrix(const std::string& file) {
     }
   std::map<std::string, std::string> short_count_key;
   std::map<std::string, int> short_count;
-  auto short_of = [](const std::string& k) { return split_path(k).back(); };
+  auto short_of = [](const std::string& k) { return split_key_path(k).back(); };
   for (const auto& k : keys) ++short_count[short_of(k)];
   std::map<std::string, int> stem_count;
   for (const auto& b : base_texts) ++stem_count[fs::path(b).stem().string()];
@@ -445,9 +434,9 @@ Value resolve_case(const MatrixCase& c, Registry& reg, Diagnostics& diags) {
   // Type swaps first: setting a section's type drops the old type's parameters.
   std::vector<const MatrixOverride*> ord;
   for (const auto& o : c.overrides)
-    if (o.key != "base" && split_path(o.key).back() == "type") ord.push_back(&o);
+    if (o.key != "base" && split_key_path(o.key).back() == "type") ord.push_back(&o);
   for (const auto& o : c.overrides)
-    if (o.key != "base" && split_path(o.key).back() != "type") ord.push_back(&o);
+    if (o.key != "base" && split_key_path(o.key).back() != "type") ord.push_back(&o);
   std::vector<std::string> sets;
   for (const auto* o : ord) sets.push_back(o->key + "=" + o->text);
   auto remap = [&](const std::vector<Diagnostic>& in) {
@@ -468,7 +457,7 @@ Value resolve_case(const MatrixCase& c, Registry& reg, Diagnostics& diags) {
   // The overridden values carry their matrix-file marks (diagnostics and relative paths).
   for (const auto* o : ord) {
     Value* cur = &root;
-    for (const auto& p : split_path(o->key)) {
+    for (const auto& p : split_key_path(o->key)) {
       Value* next = nullptr;
       std::int64_t ix = -1;
       if (cur->is_map()) next = cur->find(p);

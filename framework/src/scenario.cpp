@@ -118,6 +118,18 @@ Value load_recursive(const std::string& file, std::vector<std::string>& stack, c
 
 }  // namespace
 
+std::vector<std::string> split_key_path(const std::string& path) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return parts;
+}
+
 void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
   const Mark origin{"<--set " + assignment + ">", 1, 1};
   const std::size_t eq = assignment.find('=');
@@ -134,14 +146,7 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
     diags.merge(e);
     return;
   }
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t dot = path.find('.', start);
-    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
+  const std::vector<std::string> parts = split_key_path(path);
   Value* cur = &root;
   std::string walked;
   for (std::size_t i = 0; i < parts.size(); ++i) {

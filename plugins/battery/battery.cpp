@@ -31,11 +31,7 @@ namespace {
 using hevsim::ConfigError;
 using hevsim::Mark;
 
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+using hevsim::format_number;
 
 // Cell OCV(SOC) and R(SOC) at a fixed temperature, from the CSV files.
 struct CellTables {
@@ -48,8 +44,8 @@ std::vector<double> column_at_temperature(const hevsim::Grid2D& g, double temp_c
     throw ConfigError(Mark{g.file, 1, 1}, key, "a resistance table needs at least two SOC rows and one temperature column (got " +
                                                    std::to_string(g.rows.size()) + " x " + std::to_string(g.cols.size()) + ")");
   if (temp_c < g.cols.front() || temp_c > g.cols.back())
-    throw ConfigError(Mark{g.file, 1, 1}, key, "temperature_c lies outside the table's " + num(g.cols.front()) + " .. " +
-                                                   num(g.cols.back()) + " degC (got " + num(temp_c) + ")");
+    throw ConfigError(Mark{g.file, 1, 1}, key, "temperature_c lies outside the table's " + format_number(g.cols.front()) + " .. " +
+                                                   format_number(g.cols.back()) + " degC (got " + format_number(temp_c) + ")");
   std::vector<double> out(g.rows.size());
   for (std::size_t r = 0; r < g.rows.size(); ++r) {
     if (g.cols.size() == 1) {
@@ -60,10 +56,10 @@ std::vector<double> column_at_temperature(const hevsim::Grid2D& g, double temp_c
       out[r] = g.at(r, c) + w * (g.at(r, c + 1) - g.at(r, c));
     }
     if (!(out[r] > 0))
-      throw ConfigError(Mark{g.file, static_cast<int>(r) + 2, 1}, key, "cell resistance must be > 0 ohm (got " + num(out[r]) + ")");
+      throw ConfigError(Mark{g.file, static_cast<int>(r) + 2, 1}, key, "cell resistance must be > 0 ohm (got " + format_number(out[r]) + ")");
   }
   for (double s : g.rows)
-    if (s < 0 || s > 1) throw ConfigError(Mark{g.file, 2, 1}, key, "SOC axis must lie in 0..1 (fraction) (got " + num(s) + ")");
+    if (s < 0 || s > 1) throw ConfigError(Mark{g.file, 2, 1}, key, "SOC axis must lie in 0..1 (fraction) (got " + format_number(s) + ")");
   return out;
 }
 
@@ -79,10 +75,10 @@ CellTables load_tables(const std::string& ocv_file, const std::string& chg_file,
   t.ocv = o.columns[1];
   for (std::size_t r = 0; r < o.rows(); ++r) {
     if (t.soc[r] < 0 || t.soc[r] > 1)
-      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be a fraction in 0..1 (got " + num(t.soc[r]) + ")");
+      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be a fraction in 0..1 (got " + format_number(t.soc[r]) + ")");
     if (r > 0 && !(t.soc[r] > t.soc[r - 1]))
-      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be strictly increasing (got " + num(t.soc[r]) + ")");
-    if (!(t.ocv[r] > 0)) throw ConfigError(Mark{ocv_file, o.lines[r], 2}, ocv_key, "OCV must be > 0 V (got " + num(t.ocv[r]) + ")");
+      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be strictly increasing (got " + format_number(t.soc[r]) + ")");
+    if (!(t.ocv[r] > 0)) throw ConfigError(Mark{ocv_file, o.lines[r], 2}, ocv_key, "OCV must be > 0 V (got " + format_number(t.ocv[r]) + ")");
   }
   const hevsim::Grid2D gc = hevsim::read_grid_csv(chg_file, Mark{chg_file, 0, 0}, section + ".rint_charge_file");
   const hevsim::Grid2D gd = hevsim::read_grid_csv(dis_file, Mark{dis_file, 0, 0}, section + ".rint_discharge_file");
@@ -140,12 +136,12 @@ void declare_pack(hevsim::Spec<P>& s) {
       .reason("The tables span 0-100 %.");
   s.rule([](const P& p, hevsim::SpecChecker& out) {
     if (!(p.cell_v_min < p.cell_v_max))
-      out.error("cell_v_min", "must be below cell_v_max = " + num(p.cell_v_max) + " (got " + num(p.cell_v_min) + ")");
+      out.error("cell_v_min", "must be below cell_v_max = " + format_number(p.cell_v_max) + " (got " + format_number(p.cell_v_min) + ")");
     if (!(p.soc_min_pct < p.soc_max_pct))
-      out.error("soc_min_pct", "must be below soc_max_pct = " + num(p.soc_max_pct) + " (got " + num(p.soc_min_pct) + ")");
+      out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
     else if (p.initial_soc_pct < p.soc_min_pct || p.initial_soc_pct > p.soc_max_pct)
-      out.error("initial_soc_pct", "must lie within soc_min_pct .. soc_max_pct = " + num(p.soc_min_pct) + " .. " +
-                                       num(p.soc_max_pct) + " (got " + num(p.initial_soc_pct) + ")");
+      out.error("initial_soc_pct", "must lie within soc_min_pct .. soc_max_pct = " + format_number(p.soc_min_pct) + " .. " +
+                                       format_number(p.soc_max_pct) + " (got " + format_number(p.initial_soc_pct) + ")");
   });
 }
 
@@ -166,12 +162,12 @@ public:
     cap_kwh_ = p.capacity_kwh > 0 ? p.capacity_kwh
                                   : p.cells_series * p.cells_parallel * p.cell_capacity_ah * p.cell_nominal_v / 1000.0;
     if (!(cap_kwh_ > 0))
-      throw ConfigError(Mark{}, section + ".capacity_kwh", "pack capacity must be > 0 kWh (got " + num(cap_kwh_) + ")");
+      throw ConfigError(Mark{}, section + ".capacity_kwh", "pack capacity must be > 0 kWh (got " + format_number(cap_kwh_) + ")");
     const double voc_lo = ocv_cell(t_.soc.front()), voc_hi = ocv_cell(t_.soc.back());
     if (p.cell_v_max <= voc_lo || p.cell_v_min >= voc_hi)
       throw ConfigError(Mark{p.ocv_file, 0, 0}, section + ".cell_v_min",
-                        "cell voltage limits leave no usable OCV range (table " + num(voc_lo) + " .. " + num(voc_hi) + " V, got " +
-                            num(p.cell_v_min) + " .. " + num(p.cell_v_max) + ")");
+                        "cell voltage limits leave no usable OCV range (table " + format_number(voc_lo) + " .. " + format_number(voc_hi) + " V, got " +
+                            format_number(p.cell_v_min) + " .. " + format_number(p.cell_v_max) + ")");
     reset();
   }
 
@@ -434,8 +430,8 @@ public:
         .reason("0 = not given: c1_f is used instead.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (p.r1_ohm > 0 && (p.c1_f > 0) == (p.tau_s > 0))
-        out.error("tau_s", "give exactly one of c1_f and tau_s (> 0) when r1_ohm > 0 (got c1_f " + num(p.c1_f) + ", tau_s " +
-                               num(p.tau_s) + ")");
+        out.error("tau_s", "give exactly one of c1_f and tau_s (> 0) when r1_ohm > 0 (got c1_f " + format_number(p.c1_f) + ", tau_s " +
+                               format_number(p.tau_s) + ")");
     });
     return s;
   }

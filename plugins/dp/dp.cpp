@@ -25,12 +25,7 @@ namespace {
 using hevsim::RuntimeError;
 using namespace hevsim_dp;
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
+using hevsim::format_number;
 
 class DpStrategy final : public hevsim::Strategy {
 public:
@@ -79,11 +74,11 @@ public:
         .def(true).reason("The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_min_pct < p.soc_max_pct))
-        out.error("soc_min_pct", "must be below soc_max_pct = " + num(p.soc_max_pct) + " (got " + num(p.soc_min_pct) + ")");
+        out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
       if (p.controls.size() > 250) out.error("controls", "at most 250 controls (got " + std::to_string(p.controls.size()) + ")");
       if (p.terminal_soc_pct >= 0 && (p.terminal_soc_pct < p.soc_min_pct || p.terminal_soc_pct > p.soc_max_pct))
-        out.error("terminal_soc_pct", "must lie in the SOC window " + num(p.soc_min_pct) + " .. " + num(p.soc_max_pct) +
-                                          " (got " + num(p.terminal_soc_pct) + ")");
+        out.error("terminal_soc_pct", "must lie in the SOC window " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
+                                          " (got " + format_number(p.terminal_soc_pct) + ")");
     });
     return s;
   }
@@ -93,7 +88,7 @@ public:
     const double spp = p.decision_period_s / dt;
     if (std::fabs(spp - std::round(spp)) > 1e-9)
       throw hevsim::ConfigError(hevsim::Mark{}, "strategy.decision_period_s",
-                                "must be a whole number of time steps of " + num(dt) + " s (got " + num(p.decision_period_s) + ")");
+                                "must be a whole number of time steps of " + format_number(dt) + " s (got " + format_number(p.decision_period_s) + ")");
     spp_ = static_cast<std::size_t>(std::llround(spp));
   }
 
@@ -119,7 +114,7 @@ public:
         hevsim::Json d = hevsim::Json::object();
         d["control"] = u;
         d["power_kw"] = pw;
-        d["reason"] = "above the gen-set's " + num(gen.max_elec_kw()) + " kW";
+        d["reason"] = "above the gen-set's " + format_number(gen.max_elec_kw()) + " kW";
         dropped_.push_back(d);
         continue;
       }
@@ -176,8 +171,8 @@ public:
       return;
     }
     if (start_soc_ < p_.soc_min_pct - 1e-9 || start_soc_ > p_.soc_max_pct + 1e-9)
-      throw RuntimeError("strategy.dp: the DP starts at t = " + num(plan.time_s[k0_]) + " s with SOC " + num(start_soc_) +
-                         " %, outside the window " + num(p_.soc_min_pct) + " .. " + num(p_.soc_max_pct) + " %");
+      throw RuntimeError("strategy.dp: the DP starts at t = " + format_number(plan.time_s[k0_]) + " s with SOC " + format_number(start_soc_) +
+                         " %, outside the window " + format_number(p_.soc_min_pct) + " .. " + format_number(p_.soc_max_pct) + " %");
     Grid g;
     g.x0 = p_.soc_min_pct;
     g.dx = p_.soc_resolution_pct;
@@ -277,11 +272,11 @@ public:
       std::string where;
       if (first_all_infeasible_ >= 0) {
         const std::size_t a = k0_ + static_cast<std::size_t>(first_all_infeasible_) * spp_;
-        where = "; from t = " + num(plan.time_s[a]) + " s on, no SOC in " + num(p_.soc_min_pct) + " .. " +
-                num(p_.soc_max_pct) + " % can stay in the window and meet the terminal constraint (first infeasible time)";
+        where = "; from t = " + format_number(plan.time_s[a]) + " s on, no SOC in " + format_number(p_.soc_min_pct) + " .. " +
+                format_number(p_.soc_max_pct) + " % can stay in the window and meet the terminal constraint (first infeasible time)";
       }
-      throw RuntimeError("strategy.dp: no feasible schedule from SOC " + num(start_soc_) + " % at t = " + num(plan.time_s[k0_]) +
-                         " s: the SOC window " + num(p_.soc_min_pct) + " .. " + num(p_.soc_max_pct) +
+      throw RuntimeError("strategy.dp: no feasible schedule from SOC " + format_number(start_soc_) + " % at t = " + format_number(plan.time_s[k0_]) +
+                         " s: the SOC window " + format_number(p_.soc_min_pct) + " .. " + format_number(p_.soc_max_pct) +
                          " % is too tight for the load with these controls" + where);
     }
     solved_ = true;

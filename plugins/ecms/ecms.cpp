@@ -16,11 +16,7 @@
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+using hevsim::format_number;
 
 class Ecms final : public hevsim::Strategy {
 public:
@@ -55,7 +51,7 @@ public:
         .reason("Paper: 10 s.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_low_pct < p.soc_high_pct))
-        out.error("soc_low_pct", "must be below soc_high_pct = " + num(p.soc_high_pct) + " (got " + num(p.soc_low_pct) + ")");
+        out.error("soc_low_pct", "must be below soc_high_pct = " + format_number(p.soc_high_pct) + " (got " + format_number(p.soc_low_pct) + ")");
     });
     return s;
   }

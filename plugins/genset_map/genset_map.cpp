@@ -17,12 +17,7 @@ namespace {
 using hevsim::ConfigError;
 using hevsim::GensetState;
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
+using hevsim::format_number;
 
 class MapGenset final : public hevsim::Genset {
 public:
@@ -90,10 +85,10 @@ public:
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       for (std::size_t i = 0; i < p.point_powers_kw.size(); ++i) {
         if (!(p.point_powers_kw[i] > 0))
-          out.error("point_powers_kw", "operating-point powers must be > 0 (got " + num(p.point_powers_kw[i]) + ")");
+          out.error("point_powers_kw", "operating-point powers must be > 0 (got " + format_number(p.point_powers_kw[i]) + ")");
         if (i > 0 && !(p.point_powers_kw[i] > p.point_powers_kw[i - 1]))
           out.error("point_powers_kw", "operating-point powers must be strictly increasing (got " +
-                                           num(p.point_powers_kw[i]) + " after " + num(p.point_powers_kw[i - 1]) + ")");
+                                           format_number(p.point_powers_kw[i]) + " after " + format_number(p.point_powers_kw[i - 1]) + ")");
       }
     });
     return s;
@@ -110,8 +105,8 @@ public:
     const auto ex = eng_->x_axis(), ey = eng_->y_axis();
     if (p.engine_speed_rpm < ex.min || p.engine_speed_rpm > ex.max)
       throw ConfigError(p.engine_map.mark(), "engine_speed_rpm",
-                        "outside the engine map's speed axis [" + num(ex.min) + ", " + num(ex.max) + "] rpm (got " +
-                            num(p.engine_speed_rpm) + ")");
+                        "outside the engine map's speed axis [" + format_number(ex.min) + ", " + format_number(ex.max) + "] rpm (got " +
+                            format_number(p.engine_speed_rpm) + ")");
     tmax_ = p.engine_max_torque_nm > 0 ? std::min(p.engine_max_torque_nm, ey.max) : ey.max;
     {
       const hevsim::CsvTable t = hevsim::read_csv_table(p.full_load_file, hevsim::Mark{p.full_load_file, 0, 0}, "full_load_file");
@@ -123,7 +118,7 @@ public:
       for (std::size_t r = 1; r < n.size(); ++r)
         if (!(n[r] > n[r - 1]))
           throw ConfigError(hevsim::Mark{p.full_load_file, t.lines[r], 1}, "full_load_file",
-                            "speeds must be strictly increasing (got " + num(n[r]) + " after " + num(n[r - 1]) + ")");
+                            "speeds must be strictly increasing (got " + format_number(n[r]) + " after " + format_number(n[r - 1]) + ")");
       for (double& x : n) x *= p.full_load_speed_scale;
       for (double& x : tq) x *= p.full_load_torque_scale;
       full_n_ = n;
@@ -144,13 +139,13 @@ public:
     const double full = elec_at(p.engine_speed_rpm, tmax(p.engine_speed_rpm));
     if (p.max_elec_kw > full)
       throw ConfigError(p.engine_map.mark(), "max_elec_kw",
-                        "more than the maps give at " + num(p.engine_speed_rpm) + " rpm and " + num(tmax(p.engine_speed_rpm)) +
-                            " N m: " + num(full) + " kW (got " + num(p.max_elec_kw) + ")");
+                        "more than the maps give at " + format_number(p.engine_speed_rpm) + " rpm and " + format_number(tmax(p.engine_speed_rpm)) +
+                            " N m: " + format_number(full) + " kW (got " + format_number(p.max_elec_kw) + ")");
     max_elec_ = p.max_elec_kw > 0 ? p.max_elec_kw : full;
     for (double pk : p.point_powers_kw) {
       if (pk > max_elec_)
         throw ConfigError(p.engine_map.mark(), "point_powers_kw",
-                          "operating point above max_elec_kw " + num(max_elec_) + " kW (got " + num(pk) + ")");
+                          "operating point above max_elec_kw " + format_number(max_elec_) + " kW (got " + format_number(pk) + ")");
       points_.push_back(point(pk));
     }
     build_merged_map();

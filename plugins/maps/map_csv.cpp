@@ -18,12 +18,7 @@ namespace {
 using hevsim::ConfigError;
 using hevsim::Mark;
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
+using hevsim::format_number;
 
 /// "speed_rpm" -> {speed, rpm}; "input_torque_Nm" -> {input_torque, Nm}; no '_' -> {name, ""}.
 hevsim::Map::Axis axis_from(const std::string& header, const std::vector<double>& v) {
@@ -109,14 +104,14 @@ public:
           const bool bad = p.quantity == "efficiency" ? !(v > 0.0 && v <= 1.0) : !(v > 0.0);
           if (bad && d.size() < 20)
             d.error(cell_mark(p.file, r, c), "file",
-                    p.quantity == "efficiency" ? "efficiency must lie in (0, 1] (got " + num(v) + ")"
-                                               : "BSFC must be > 0 g/kWh (got " + num(v) + ")");
+                    p.quantity == "efficiency" ? "efficiency must lie in (0, 1] (got " + format_number(v) + ")"
+                                               : "BSFC must be > 0 g/kWh (got " + format_number(v) + ")");
         }
     }
     if (p.mirror_negative_y && g_.cols.front() < 0)
       d.error(Mark{p.file, 1, 1}, "mirror_negative_y",
               "mirroring needs a grid without negative column-axis values; this grid has its own negative "
-              "quadrant (got " + g_.col_axis + " from " + num(g_.cols.front()) + ")");
+              "quadrant (got " + g_.col_axis + " from " + format_number(g_.cols.front()) + ")");
     d.throw_if_any();
     for (double& x : g_.rows) x *= p.x_scale;
     for (double& y : g_.cols) y *= p.y_scale;
@@ -131,15 +126,15 @@ public:
     const bool xo = x < g_.rows.front() || x > g_.rows.back();
     const bool yo = y < g_.cols.front() || y > g_.cols.back();
     if (std::isnan(x) || std::isnan(y))
-      throw hevsim::RuntimeError("map " + g_.file + ": look-up at NaN (got " + xa_.name + " " + num(x) + ", " +
-                                 ya_.name + " " + num(y) + ")");
+      throw hevsim::RuntimeError("map " + g_.file + ": look-up at NaN (got " + xa_.name + " " + format_number(x) + ", " +
+                                 ya_.name + " " + format_number(y) + ")");
     if (xo || yo) {
       if (p_.out_of_range == "error") {
         const auto& a = xo ? xa_ : ya_;
         const double v = xo ? x : y;
         const double lo = xo ? g_.rows.front() : g_.cols.front(), hi = xo ? g_.rows.back() : g_.cols.back();
-        throw hevsim::RuntimeError("map " + g_.file + ": " + a.name + " " + num(v) + " " + a.unit +
-                                   " is outside the " + a.name + " axis [" + num(lo) + ", " + num(hi) + "] " +
+        throw hevsim::RuntimeError("map " + g_.file + ": " + a.name + " " + format_number(v) + " " + a.unit +
+                                   " is outside the " + a.name + " axis [" + format_number(lo) + ", " + format_number(hi) + "] " +
                                    a.unit + " (out_of_range: error)");
       }
       ++clamps_;

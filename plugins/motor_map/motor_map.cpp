@@ -18,12 +18,7 @@ namespace {
 using hevsim::ConfigError;
 using hevsim::Mark;
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
+using hevsim::format_number;
 
 class MapMotor final : public hevsim::Motor {
 public:
@@ -71,7 +66,7 @@ public:
     if (!(map_->y_axis().min < 0))
       throw ConfigError(p.efficiency_map.mark(), "efficiency_map.mirror_negative_y",
                         "the efficiency map has no negative torque, needed for regenerative braking; set "
-                        "mirror_negative_y: true (got torque axis from " + num(map_->y_axis().min) + ")");
+                        "mirror_negative_y: true (got torque axis from " + format_number(map_->y_axis().min) + ")");
     const hevsim::CsvTable t = hevsim::read_csv_table(p.torque_limits_file, Mark{p.torque_limits_file, 0, 0}, "torque_limits_file");
     const int si = t.index(p.speed_column), ti = t.index(p.torque_column);
     if (si < 0 || ti < 0) {
@@ -85,18 +80,18 @@ public:
     for (std::size_t r = 0; r < t.rows(); ++r) {
       if (!(lim_t_[r] >= 0))
         throw ConfigError(Mark{p.torque_limits_file, t.lines[r], 1}, "torque_column",
-                          "peak torque must be >= 0 (got " + num(lim_t_[r]) + ")");
+                          "peak torque must be >= 0 (got " + format_number(lim_t_[r]) + ")");
       if (r > 0 && !(lim_n_[r] > lim_n_[r - 1]))
         throw ConfigError(Mark{p.torque_limits_file, t.lines[r], 1}, "speed_column",
-                          "speeds must be strictly increasing (got " + num(lim_n_[r]) + " after " + num(lim_n_[r - 1]) + ")");
+                          "speeds must be strictly increasing (got " + format_number(lim_n_[r]) + " after " + format_number(lim_n_[r - 1]) + ")");
     }
     for (double& n : lim_n_) n *= p.speed_scale;
     for (double& t : lim_t_) t *= p.torque_scale;
     // Why a warning only: the map and the curve may come from files with different speed ranges.
     const double map_top = map_->x_axis().max;
     if (std::fabs(map_top - lim_n_.back()) > 1e-6 * std::max(1.0, lim_n_.back()))
-      ctx.log().warn("efficiency map speed axis ends at " + num(map_top) + " rpm but the scaled torque curve at " +
-                     num(lim_n_.back()) + " rpm: check that the map's x_scale equals speed_scale");
+      ctx.log().warn("efficiency map speed axis ends at " + format_number(map_top) + " rpm but the scaled torque curve at " +
+                     format_number(lim_n_.back()) + " rpm: check that the map's x_scale equals speed_scale");
     if (lim_n_.size() < 2)
       throw ConfigError(Mark{p.torque_limits_file, 1, 1}, "torque_limits_file", "needs at least two rows (got " +
                         std::to_string(lim_n_.size()) + ")");

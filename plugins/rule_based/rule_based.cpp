@@ -14,11 +14,7 @@
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+using hevsim::format_number;
 
 class RuleBased final : public hevsim::Strategy {
 public:
@@ -43,9 +39,9 @@ public:
                 "(0.294 % per 10 s of 18.9 kWh), which it keeps at the rule-based gen-set speed.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_low_pct < p.cs_threshold_pct))
-        out.error("soc_low_pct", "must be below cs_threshold_pct = " + num(p.cs_threshold_pct) + " (got " + num(p.soc_low_pct) + ")");
+        out.error("soc_low_pct", "must be below cs_threshold_pct = " + format_number(p.cs_threshold_pct) + " (got " + format_number(p.soc_low_pct) + ")");
       if (!(p.cs_threshold_pct < p.soc_high_pct))
-        out.error("cs_threshold_pct", "must be below soc_high_pct = " + num(p.soc_high_pct) + " (got " + num(p.cs_threshold_pct) + ")");
+        out.error("cs_threshold_pct", "must be below soc_high_pct = " + format_number(p.soc_high_pct) + " (got " + format_number(p.cs_threshold_pct) + ")");
     });
     return s;
   }

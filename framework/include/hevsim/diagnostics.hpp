@@ -69,6 +69,9 @@ private:
   std::vector<Diagnostic> list_;
 };
 
+/// A number for messages: up to 10 significant digits, no trailing zeros ("26.54162395", "0.5").
+std::string format_number(double v);
+
 /// Closest candidate by edit distance, or "" when none is reasonably close.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 

@@ -15,6 +15,9 @@ constexpr int kFormatVersion = 1;
 /// Throws ConfigError.
 Value load_scenario(const std::string& file, const std::vector<std::string>& sets);
 
+/// "a.b.c" -> {"a", "b", "c"} (empty parts kept, so callers can report them).
+std::vector<std::string> split_key_path(const std::string& path);
+
 /// Applies one "key.path=value" override.
 void apply_set(Value& root, const std::string& assignment, Diagnostics& diags);
 
