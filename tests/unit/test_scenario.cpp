@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 using namespace hevsim;
 using namespace hevsim::kernel;
 namespace fs = std::filesystem;
@@ -15,7 +17,8 @@ namespace fs = std::filesystem;
 namespace {
 std::string tmpdir() {
   static const std::string d = [] {
-    fs::path p = fs::path(HEVSIM_BINARY_DIR) / "tests" / "tmp_scenario";
+    // Why the pid: ctest -j runs test cases of this binary in parallel processes.
+    fs::path p = fs::path(HEVSIM_BINARY_DIR) / "tests" / ("tmp_scenario_" + std::to_string(::getpid()));
     fs::remove_all(p);
     fs::create_directories(p / "sub");
     return p.string();
