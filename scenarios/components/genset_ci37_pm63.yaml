@@ -27,8 +27,9 @@ genset:
   fuel_lhv_mj_per_kg: 43.0     # not in the paper; ADVISOR FC_CI37's own LHV (data/components/diesel_fuel_properties.yaml)
   belt_ratio: 2.7              # paper
   belt_efficiency: 1.0         # not in the paper; the paper merges the two maps directly (Fig. 7)
-  engine_speed_rpm: 4000       # not in the paper; lowest map speed giving > 25 kW electrical; see docs/components.md
-  point_powers_kw: [10, 15, 20, 25]   # not in the paper; its DP points (20-38.6 kW) exceed a 33 kW engine
+  engine_speed_rpm: 4500       # not in the paper; the speed at which the stand-in reaches 27 kW electrical, what the
+                               # rule-based point needs to hold the 12 % floor on US06 Highway (docs/components.md)
+  point_powers_kw: [10, 15, 20, 25, 27]   # not in the paper; its DP points above 27.5 kW exceed the stand-in
   max_elec_kw: 0               # 0 = what the maps give at engine_speed_rpm and full torque
   warmup_s: 10                 # not in the paper; matches its 10 s minimum on-time and 10 s OBD spin
   warmup_fuel_kw: 5.0          # not in the paper; ~0.5 L/h idle of a 1.5 L diesel (0.5*0.85*43/3.6 = 5.1 kW)

@@ -19,7 +19,8 @@ strategy:
   soc_high_pct: 17           # paper
   min_on_time_s: 10          # paper
   min_off_time_s: 10         # paper
-  operating_point_kw: 20     # as eec_3lap_rule_based.yaml
+  operating_point_kw: 27     # not in the paper; the one point at which the stand-in gen-set carries US06 Highway
+                             # and keeps the 12-17 % window (the paper's Fig. 9 stays in it); its "conservative" choice
 obd:
   type: obd.none
 reports:

@@ -38,7 +38,7 @@ TEST_CASE("DP is never worse than rule-based under the same constraints", "[dp][
   for (const auto& [rb_file, dp_file] : cases) {
     INFO(rb_file);
     const auto rb = test::run_scenario(rb_file);
-    const auto dp = dp_like(dp_file, rb, "[0, 20]");  // the rule-based point and off
+    const auto dp = dp_like(dp_file, rb, "[0, " + str(num(rb, "strategy.operating_point_kw")) + "]");  // the rule-based point and off
     CHECK(num(dp, "soc.final_pct") >= num(rb, "soc.final_pct") - 0.01);
     CHECK(num(dp, "energy.fuel_kwh") <= num(rb, "energy.fuel_kwh"));
     // And the paper-setup DP keeps its window where the rule-based strategy does not.

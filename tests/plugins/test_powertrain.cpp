@@ -87,10 +87,8 @@ TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes,
       CHECK(static_cast<double>(k) - last_change >= 10.0);
       last_change = static_cast<double>(k);
     }
-  // In CS the SOC only rises above SOC_high while the gen-set is held on by its 10 s minimum
-  // on-time or the motor regenerates, and it only falls below SOC_low while the gen-set already
-  // delivers its point and the load exceeds it (the stand-in gen-set's 26.5 kW cannot carry the
-  // US06 Highway loads; see README).
+  // In CS the SOC stays in the window: it never falls below SOC_low, and it only rises above
+  // SOC_high while the gen-set is held on by its 10 s minimum on-time or the motor regenerates.
   const double high = 17.0, low = 12.0;
   bool in_cs = false;
   std::size_t below = 0;
@@ -103,15 +101,15 @@ TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes,
     if (soc[k] > high && soc[k] > soc[k - 1]) {
       bool recent_on = false;
       for (std::size_t j = k >= 11 ? k - 11 : 0; j < k; ++j) recent_on = recent_on || (cmd[j] > 0 && (j == 0 || cmd[j - 1] == 0));
-      CHECK((recent_on || load[k] < 0));
+      const bool crossing = cmd[k] > 0 && soc[k - 1] <= high;  // the step that crosses SOC_high, before the off command
+      CHECK((recent_on || crossing || load[k] < 0));
     }
-    if (soc[k] < low && soc[k] < soc[k - 1]) {
-      ++below;
-      CHECK(gen[k] > 0);
-      CHECK(load[k] > gen[k]);
-    }
+    CHECK(soc[k] >= low);
+    if (soc[k] < low) ++below;
   }
   CHECK(r.summary.find_path("strategy.cs_entry_soc_pct")->number() < 14.0);
   CHECK(r.summary.find_path("strategy.cs_entry_soc_pct")->number() > 13.5);
-  INFO("steps losing SOC below the floor: " << below);
+  CHECK(below == 0);
+  CHECK(r.summary.find_path("strategy.soc_floor_crossings")->number() == 0);
+  (void)gen;
 }
