@@ -274,9 +274,9 @@ TEST_CASE("genset.map balances fuel = elec + engine loss + generator loss every 
   }
   CHECK(generating > 0);
   const auto pts = g->operating_points();
-  REQUIRE(pts.size() == 4);
+  REQUIRE(pts.size() == 5);  // the component file offers 10, 15, 20, 25 and 27 kW
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    CHECK(pts[i].engine_speed_rpm == 4000);
+    CHECK(pts[i].engine_speed_rpm == 4500);
     if (i) CHECK(pts[i].elec_kw > pts[i - 1].elec_kw);
     double f = 0;
     REQUIRE(g->fuel_for(pts[i].elec_kw, f));
