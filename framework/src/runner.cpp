@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace hevsim::kernel {
@@ -59,14 +60,80 @@ void make(const Value& resolved, const char* key, const Registry& reg, double dt
   }
 }
 
-[[noreturn]] void fault(const std::string& plugin, std::size_t k, double t, const std::string& what, double value) {
-  throw RuntimeError("plugin '" + plugin + "' at step " + std::to_string(k) + " (t = " + std::to_string(t) + " s): " +
-                     what + " (got " + std::to_string(value) + ")");
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string step_text(std::size_t k, double t) {
+  return "at step " + std::to_string(k) + " (t = " + num(t) + " s)";
+}
+
+// A violation the kernel found in a plugin's output; its text already names plugin, step, value.
+class OutputFault final : public RuntimeError {
+public:
+  using RuntimeError::RuntimeError;
+};
+
+[[noreturn, gnu::noinline, gnu::cold]] void fault(const std::string& plugin, std::size_t k, double t, const std::string& what, double value) {
+  throw OutputFault("plugin '" + plugin + "' " + step_text(k, t) + ": " + what + " (got " + num(value) + ")");
 }
 
 inline void finite(double v, const std::string& plugin, std::size_t k, double t, const char* what) {
-  if (!std::isfinite(v)) fault(plugin, k, t, std::string(what) + " is not finite", v);
+  if (!std::isfinite(v)) [[unlikely]] fault(plugin, k, t, std::string(what) + " is not finite", v);
 }
+
+// The slow paths after a non-finite sum: name the first bad field. A sum can also overflow with
+// finite fields (|x| ~ 1e308); that is reported as such.
+[[noreturn]] void overflow(const std::string& plugin, std::size_t k, double t, const char* what) {
+  throw OutputFault("plugin '" + plugin + "' " + step_text(k, t) + ": " + what + " out of range (sum of its fields overflows)");
+}
+
+[[gnu::noinline, gnu::cold]] void check_motor(const MotorStep& m, const std::string& plugin, std::size_t k, double t) {
+  finite(m.elec_kw, plugin, k, t, "electrical power");
+  finite(m.wheel_kw, plugin, k, t, "wheel power");
+  finite(m.loss_kw, plugin, k, t, "motor loss");
+  finite(m.gear_loss_kw, plugin, k, t, "gear loss");
+  finite(m.shortfall_kw, plugin, k, t, "trace miss");
+  finite(m.friction_brake_kw, plugin, k, t, "friction braking power");
+  finite(m.speed_rpm, plugin, k, t, "speed");
+  finite(m.torque_nm, plugin, k, t, "torque");
+  overflow(plugin, k, t, "motor step");
+}
+
+[[gnu::noinline, gnu::cold]] void check_genset(const GensetStep& g, const std::string& plugin, std::size_t k, double t) {
+  finite(g.elec_kw, plugin, k, t, "electrical power");
+  finite(g.fuel_kw, plugin, k, t, "fuel power");
+  finite(g.engine_speed_rpm, plugin, k, t, "engine speed");
+  finite(g.engine_torque_nm, plugin, k, t, "engine torque");
+  finite(g.engine_loss_kw, plugin, k, t, "engine loss");
+  finite(g.generator_loss_kw, plugin, k, t, "generator loss");
+  overflow(plugin, k, t, "gen-set step");
+}
+
+[[gnu::noinline, gnu::cold]] void check_battery(const BatteryStep& b, const std::string& plugin, std::size_t k, double t) {
+  finite(b.soc_pct, plugin, k, t, "SOC");
+  finite(b.power_kw, plugin, k, t, "battery power");
+  finite(b.current_a, plugin, k, t, "battery current");
+  finite(b.voc_v, plugin, k, t, "open-circuit voltage");
+  finite(b.voltage_v, plugin, k, t, "terminal voltage");
+  finite(b.loss_kw, plugin, k, t, "battery loss");
+  finite(b.unmet_kw, plugin, k, t, "unmet power");
+  overflow(plugin, k, t, "battery step");
+}
+
+constexpr std::size_t kNoStep = static_cast<std::size_t>(-1);
+
+/// "plugin 'X' at step k (t = ... s) in call" for an exception thrown inside a plugin call.
+std::string call_site(const std::string* plugin, const char* call, std::size_t k, double t) {
+  std::string s = "plugin '" + (plugin ? *plugin : std::string("?")) + "' ";
+  if (k != kNoStep) s += step_text(k, t) + " ";
+  return s + "in " + call;
+}
+
 
 }  // namespace
 
@@ -214,29 +281,38 @@ RunResult run_plant(Plant& p, const std::string& scenario_name) {
     return run_plant_inner(p, scenario_name);
   } catch (const RuntimeError& e) {
     throw RuntimeError(std::string(e.what()));
-  } catch (const ConfigError& e) {
-    throw RuntimeError(std::string(e.what()));
-  } catch (const std::exception& e) {
-    throw RuntimeError(std::string("a plugin failed during the run: ") + e.what());
-  } catch (...) {
-    throw RuntimeError("a plugin failed during the run with a non-standard exception");
   }
 }
 
 RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
+  // Which plugin is being called, so that whatever it throws names it, the step and the time.
+  // Why locals and a catch here: they live in (callee-saved) registers, so tracking costs a
+  // register move per call, not a store.
+  const std::string* who = nullptr;
+  const char* call = "";
+  std::size_t at_k = kNoStep;
+  double at_t = 0;
+  try {
   RunResult r;
   const double dt = p.sim.time_step_s;
+  who = &p.cycle_type;
+  call = "trace()";
   r.trace = resample(p.cycle->trace(), dt);
+  who = &p.vehicle_type;
+  call = "demand()";
   r.demand = p.vehicle->demand(r.trace, dt);
   const std::size_t n = r.trace.size() - 1;  // intervals
   const bool wheel_based = r.demand.at == LoadPoint::wheel;
   if (wheel_based && r.demand.wheel_power_kw.size() != n)
-    throw RuntimeError("plugin '" + p.vehicle_type + "': demand has " + std::to_string(r.demand.wheel_power_kw.size()) +
+    throw OutputFault("plugin '" + p.vehicle_type + "': demand has " + std::to_string(r.demand.wheel_power_kw.size()) +
                        " intervals, the trace has " + std::to_string(n));
   if (!wheel_based && r.demand.power_kw.size() != n)
-    throw RuntimeError("plugin '" + p.vehicle_type + "': measured load has " + std::to_string(r.demand.power_kw.size()) +
+    throw OutputFault("plugin '" + p.vehicle_type + "': measured load has " + std::to_string(r.demand.power_kw.size()) +
                        " intervals, the trace has " + std::to_string(n));
   for (std::size_t k = 0; k < n && wheel_based; ++k) finite(r.demand.wheel_power_kw[k], p.vehicle_type, k, r.trace.time_s[k], "wheel power");
+  for (std::size_t k = 0; k < n && !wheel_based; ++k) finite(r.demand.power_kw[k], p.vehicle_type, k, r.trace.time_s[k], "measured load");
+  if (r.demand.speed_mps.size() == n)
+    for (std::size_t k = 0; k < n; ++k) finite(r.demand.speed_mps[k], p.vehicle_type, k, r.trace.time_s[k], "speed");
 
   Json& s = r.summary;
   s = Json::object();
@@ -271,13 +347,19 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
       col[static_cast<std::size_t>(c)] = ts.data(static_cast<std::size_t>(c)).data();
     }
     Battery& batt = *p.battery;
+    call = "reset()";
+    who = &p.battery_type;
     batt.reset();
+    who = &p.genset_type;
     if (p.genset) p.genset->reset();
+    who = &p.obd_type;
     if (p.obd) p.obd->reset();
     const double soc0 = batt.soc_pct();
     const double acc = r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw;
 
     if (p.strategy && p.strategy->plans_ahead()) {
+      who = &p.motor_type;
+      call = "step() while planning";
       Plan plan;
       plan.dt_s = dt;
       plan.time_s.assign(r.trace.time_s.begin(), r.trace.time_s.end() - 1);
@@ -296,6 +378,8 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
       plan.genset = p.genset.get();
       plan.battery = &batt;
       plan.obd = p.obd.get();
+      who = &p.strategy_type;
+      call = "prepare()";
       p.strategy->prepare(plan);
     }
 
@@ -305,16 +389,24 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
            e_batt_in = 0, e_gen = 0, e_regen_elec = 0, e_traction = 0, throughput = 0;
     std::size_t cs_switches = 0, unmet_steps = 0;
     int mode_prev = 0;
+    call = "step()";
     for (std::size_t k = 0; k < n; ++k) {
       const double t = r.trace.time_s[k];
+      at_k = k;
+      at_t = t;
       MotorStep m;
       double traction = 0;
       if (wheel_based) {
         double regen_cap = batt.max_charge_kw();
         if (p.sim.max_regen_current_a > 0 && voc_prev > 0) regen_cap = std::min(regen_cap, p.sim.max_regen_current_a * voc_prev / 1000.0);
         regen_cap = std::max(0.0, regen_cap + acc - std::max(0.0, gen_elec_prev));
+        who = &p.motor_type;
         m = p.motor->step(r.demand.wheel_power_kw[k], r.demand.speed_mps[k], regen_cap);
-        finite(m.elec_kw, p.motor_type, k, t, "electrical power");
+        // Why one sum (a tree, for a short dependency chain): NaN or infinity in any field makes it non-finite; the fields are named
+        // only on that rare path (keeps the loop's cost at one test per plugin call).
+        if (!std::isfinite(((m.elec_kw + m.wheel_kw) + (m.loss_kw + m.gear_loss_kw)) +
+                           ((m.shortfall_kw + m.friction_brake_kw) + (m.speed_rpm + m.torque_nm)))) [[unlikely]]
+          check_motor(m, p.motor_type, k, t);
         traction = m.elec_kw;
       } else {
         traction = r.demand.power_kw[k];
@@ -330,21 +422,28 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
         in.soc_pct = batt.soc_pct();
         in.speed_mps = wheel_based || r.demand.speed_mps.size() == n ? r.demand.speed_mps[k] : 0.0;
         in.bus_load_kw = bus_load;
+        who = &p.genset_type;
         in.genset_state = p.genset->state();
+        who = &p.strategy_type;
         so = p.strategy->decide(in);
         finite(so.genset.elec_kw, p.strategy_type, k, t, "gen-set command");
+        who = &p.genset_type;
         g = p.genset->step(so.genset, dt);
-        finite(g.elec_kw, p.genset_type, k, t, "electrical power");
-        finite(g.fuel_kw, p.genset_type, k, t, "fuel power");
-        if (g.fuel_kw < 0) fault(p.genset_type, k, t, "negative fuel power", g.fuel_kw);
+        if (!std::isfinite(((g.elec_kw + g.fuel_kw) + (g.engine_speed_rpm + g.engine_torque_nm)) +
+                           (g.engine_loss_kw + g.generator_loss_kw))) [[unlikely]]
+          check_genset(g, p.genset_type, k, t);
+        if (g.fuel_kw < 0) [[unlikely]] fault(p.genset_type, k, t, "negative fuel power", g.fuel_kw);
       }
+      who = &p.obd_type;
       const double obd_kw = p.obd ? p.obd->step(t, dt, g.state == GensetState::generating) : 0.0;
       finite(obd_kw, p.obd_type, k, t, "OBD power");
+      if (obd_kw < 0) [[unlikely]] fault(p.obd_type, k, t, "negative OBD power", obd_kw);
       const double req = bus_load + obd_kw - g.elec_kw;
+      who = &p.battery_type;
       const BatteryStep b = batt.step(req, dt);
-      finite(b.power_kw, p.battery_type, k, t, "battery power");
-      finite(b.soc_pct, p.battery_type, k, t, "SOC");
-      if (b.soc_pct < 0 || b.soc_pct > 100) fault(p.battery_type, k, t, "SOC outside 0-100 %", b.soc_pct);
+      if (!std::isfinite(((b.power_kw + b.current_a) + (b.voc_v + b.voltage_v)) + ((b.loss_kw + b.unmet_kw) + b.soc_pct))) [[unlikely]]
+        check_battery(b, p.battery_type, k, t);
+      if (!(b.soc_pct >= 0 && b.soc_pct <= 100)) [[unlikely]] fault(p.battery_type, k, t, "SOC outside 0-100 %", b.soc_pct);
       gen_elec_prev = g.elec_kw;
       voc_prev = b.voc_v;
       if (so.mode != mode_prev) ++cs_switches;
@@ -410,6 +509,8 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
       soc_min = std::min(soc_min, b.soc_pct);
       soc_max = std::max(soc_max, b.soc_pct);
     }
+    at_k = kNoStep;
+    call = "summary()";
     Json e = Json::object();
     e["fuel_kwh"] = e_fuel;
     e["battery_chemical_net_kwh"] = e_chem;
@@ -446,16 +547,19 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
     soc["capacity_kwh"] = batt.capacity_kwh();
     s["soc"] = soc;
     if (p.genset) {
+      who = &p.genset_type;
       Json gj = p.genset->counters();
       s["genset"] = gj;
     }
     if (p.strategy) {
+      who = &p.strategy_type;
       Json sj = p.strategy->summary();
       sj["type"] = p.strategy_type;
       sj["mode_switches"] = cs_switches;
       s["strategy"] = sj;
     }
     if (p.obd) {
+      who = &p.obd_type;
       Json oj = Json::object();
       oj["type"] = p.obd_type;
       oj["events"] = p.obd->events();
@@ -471,17 +575,25 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
   rec.dt_s = dt;
   rec.summary = &r.summary;
   rec.battery = p.battery.get();
+  at_k = kNoStep;
+  call = "compute()";
   for (std::size_t i = 0; i < p.reports.size(); ++i) {
-    try {
-      Json rj = p.reports[i]->compute(rec);
-      s[p.reports[i]->key()] = rj;
-    } catch (const RuntimeError&) {
-      throw;
-    } catch (const std::exception& ex) {
-      throw RuntimeError("plugin '" + p.report_types[i] + "' failed: " + ex.what());
-    }
+    who = &p.report_types[i];
+    Json rj = p.reports[i]->compute(rec);
+    s[p.reports[i]->key()] = rj;
   }
   return r;
+  } catch (const OutputFault&) {
+    throw;
+  } catch (const RuntimeError& e) {
+    throw RuntimeError(call_site(who, call, at_k, at_t) + ": " + e.what());
+  } catch (const ConfigError& e) {
+    throw RuntimeError(call_site(who, call, at_k, at_t) + ": " + e.what());
+  } catch (const std::exception& e) {
+    throw RuntimeError(call_site(who, call, at_k, at_t) + ": threw " + e.what());
+  } catch (...) {
+    throw RuntimeError(call_site(who, call, at_k, at_t) + ": threw a non-standard exception");
+  }
 }
 
 std::string timeseries_csv(const TimeSeries& ts) {
