@@ -160,7 +160,8 @@ Plant build_plant(const Value& resolved, const Registry& reg) {
       }
     }
   }
-  if (p.vehicle && p.battery && !p.motor && p.vehicle->load_point() == LoadPoint::wheel)
+  // Why `!resolved.find("motor")`: a motor section that failed to build has its own errors already.
+  if (p.vehicle && p.battery && !p.motor && !resolved.find("motor") && p.vehicle->load_point() == LoadPoint::wheel)
     diags.error(resolved.mark(), "motor", "vehicle '" + p.vehicle_type + "' gives the load at the wheels, so a powertrain run needs a 'motor' section");
   if (p.obd && !p.battery) diags.error(resolved.find("obd")->mark(), "obd", "an OBD scheduler needs a powertrain (battery, gen-set)");
   diags.throw_if_any();

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -304,6 +305,11 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       }
       Value r = Value::scalar(resolve_path(v.text(), base_dir_of(v)), v.mark(), true);
       // Why here: a missing file is reported where the scenario names it, before anything runs.
+      std::error_code ec;
+      if (std::filesystem::is_directory(r.text(), ec)) {
+        diags.error(v.mark(), path, "'" + r.text() + "' is a directory, not a file");
+        return r;
+      }
       std::ifstream probe(r.text());
       if (!probe) diags.error(v.mark(), path, "cannot open file '" + r.text() + "' (" + std::strerror(errno) + ")");
       return r;

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -60,6 +61,10 @@ std::string show(const std::string& s) {
 }
 
 std::vector<std::string> read_lines(const std::string& file, const Mark& named_at, const std::string& key_path) {
+  // Why: a directory opens as a stream and then reads as nothing ("file is empty").
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw ConfigError(named_at, key_path, "'" + file + "' is a directory, not a file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(named_at, key_path, "cannot open file '" + file + "' (" + std::strerror(errno) + ")");
   std::vector<std::string> lines;

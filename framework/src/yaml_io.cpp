@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -88,6 +89,8 @@ Value parse(const std::string& text, const std::string& file, int line_offset, i
 }  // namespace
 
 Value load_yaml_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(Mark{path, 0, 0}, "", "is a directory, not a YAML file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(Mark{path, 0, 0}, "", std::string("cannot open file (") + std::strerror(errno) + ")");
   std::ostringstream ss;
