@@ -59,5 +59,18 @@ n=$((n + 1))
 if [ $rc -ne 1 ] || [ -e "$work/out_nan" ] || ! grep -qF "plugin 'vehicle.fixture_nan' at step 7 (t = 7 s): wheel power is not finite (got nan)" "$work/stderr"; then
   fail=$((fail + 1)); echo "FAIL vehicle_nan: rc=$rc"; sed 's/^/    | /' "$work/stderr"
 fi
+# A request beyond a working battery's limits is not a fault: the run completes (exit 0) and
+# reports the power it could not deliver (energy.battery_unmet_kwh > 0, battery_unmet_steps).
+# An impossible battery configuration is a configuration error instead (exit 2; see
+# tests/fixtures/scenarios/invalid/battery_*.yaml).
+n=$((n + 1))
+"$HEVSIM" run "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml" --out "$work/unmet" -q \
+  --set battery.max_discharge_current_a=60 2>"$work/stderr"; rc=$?
+if [ $rc -ne 0 ] || ! python3 - "$work/unmet/summary.json" <<'PY'
+import json, sys
+e = json.load(open(sys.argv[1]))["energy"]
+assert e["battery_unmet_kwh"] > 0 and e["battery_unmet_steps"] > 0, e
+PY
+then fail=$((fail + 1)); echo "FAIL battery_beyond_limits: rc=$rc"; sed 's/^/    | /' "$work/stderr"; fi
 echo "$((n - fail)) passed, $fail failed"
 [ "$fail" -eq 0 ]
