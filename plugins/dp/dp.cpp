@@ -131,11 +131,10 @@ public:
     const std::size_t W = transient && st.delay_s > L ? static_cast<std::size_t>(std::ceil(st.delay_s / L - 1e-9)) - 1 : 0;
     const std::size_t on_mode = transient ? W + 1 : 0, n_modes = transient ? W + 2 : 1;
     // Warm-up seconds still to run at the start of a stage in mode m (for u > 0).
-    auto warm_left = [&, W](std::size_t m) {
+    auto warm_left = [&](std::size_t m) {
       if (!transient || m == on_mode) return 0.0;
       return std::max(0.0, st.delay_s - static_cast<double>(m) * L);  // m = 0: a start, full delay
     };
-    (void)W;
     const double obd_kw = plan.obd ? plan.obd->planned_energy_kwh(p_.decision_period_s) * 3600.0 / dt_ : 0.0;
 
     // CD phase (scope cs_only): predicted with the gen-set off.
