@@ -45,7 +45,9 @@ struct Converter {
       case YAML::NodeType::Map: {
         Value map = Value::map(mk);
         for (auto it = n.begin(); it != n.end(); ++it) {
-          const YAML::Node& k = it->first;
+          // Why a copy: yaml-cpp's iterator hands out a temporary pair; a reference to its `first`
+          // dangles after this statement (ASan: stack-use-after-scope).
+          const YAML::Node k = it->first;
           const Mark km = mark_of(k.Mark(), file, line_offset, col_offset);
           if (!k.IsScalar()) {
             diags.error(km, path, "map keys must be plain words");
