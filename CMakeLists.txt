@@ -12,6 +12,13 @@ endif()
 option(HEVSIM_BUILD_TESTS "Build the tests" ON)
 option(HEVSIM_BUILD_BENCH "Build the benchmarks" ON)
 option(HEVSIM_SANITIZE "Build with ASan + UBSan" OFF)
+option(HEVSIM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; instruments the framework, not the plugins)" OFF)
+if(HEVSIM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "HEVSIM_FUZZ=ON needs clang (CXX=clang++); this is ${CMAKE_CXX_COMPILER_ID}")
+endif()
+if(HEVSIM_FUZZ AND HEVSIM_SANITIZE)
+  message(FATAL_ERROR "HEVSIM_FUZZ brings its own sanitizers; leave HEVSIM_SANITIZE off")
+endif()
 
 # Why: plugins find the framework at $ORIGIN/../.., so the library folder must be plain lib/.
 set(CMAKE_INSTALL_LIBDIR lib CACHE STRING "" FORCE)
@@ -37,7 +44,17 @@ include(HevsimPlugin)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
-add_subdirectory(tools)
+if(HEVSIM_FUZZ)
+  # Why only the framework: it holds the readers under test. Plugins are dlopened uninstrumented
+  # (clang puts the ASan runtime in the executable, which --no-undefined plugins cannot see), and
+  # the CLI is not needed for fuzzing.
+  target_compile_options(hevsim_framework PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+else()
+  add_subdirectory(tools)
+endif()
 
 # Data, scenarios and schemas where the executable expects them (share/hevsim/...).
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/hevsim)

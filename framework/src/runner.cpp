@@ -82,47 +82,20 @@ public:
   throw OutputFault("plugin '" + plugin + "' " + step_text(k, t) + ": " + what + " (got " + num(value) + ")");
 }
 
-inline void finite(double v, const std::string& plugin, std::size_t k, double t, const char* what) {
-  if (!std::isfinite(v)) [[unlikely]] fault(plugin, k, t, std::string(what) + " is not finite", v);
+[[noreturn, gnu::noinline, gnu::cold]] void not_finite(const std::string& plugin, std::size_t k, double t, const char* what, double v) {
+  fault(plugin, k, t, std::string(what) + " is not finite", v);
 }
 
-// The slow paths after a non-finite sum: name the first bad field. A sum can also overflow with
-// finite fields (|x| ~ 1e308); that is reported as such.
-[[noreturn]] void overflow(const std::string& plugin, std::size_t k, double t, const char* what) {
-  throw OutputFault("plugin '" + plugin + "' " + step_text(k, t) + ": " + what + " out of range (sum of its fields overflows)");
+// Why always_inline and the string built out of line: the loop calls this ~8 times a step.
+[[gnu::always_inline]] inline void finite(double v, const std::string& plugin, std::size_t k, double t, const char* what) {
+  if (!std::isfinite(v)) [[unlikely]] not_finite(plugin, k, t, what, v);
 }
 
-[[gnu::noinline, gnu::cold]] void check_motor(const MotorStep& m, const std::string& plugin, std::size_t k, double t) {
-  finite(m.elec_kw, plugin, k, t, "electrical power");
-  finite(m.wheel_kw, plugin, k, t, "wheel power");
-  finite(m.loss_kw, plugin, k, t, "motor loss");
-  finite(m.gear_loss_kw, plugin, k, t, "gear loss");
-  finite(m.shortfall_kw, plugin, k, t, "trace miss");
-  finite(m.friction_brake_kw, plugin, k, t, "friction braking power");
-  finite(m.speed_rpm, plugin, k, t, "speed");
-  finite(m.torque_nm, plugin, k, t, "torque");
-  overflow(plugin, k, t, "motor step");
-}
-
-[[gnu::noinline, gnu::cold]] void check_genset(const GensetStep& g, const std::string& plugin, std::size_t k, double t) {
-  finite(g.elec_kw, plugin, k, t, "electrical power");
-  finite(g.fuel_kw, plugin, k, t, "fuel power");
-  finite(g.engine_speed_rpm, plugin, k, t, "engine speed");
-  finite(g.engine_torque_nm, plugin, k, t, "engine torque");
-  finite(g.engine_loss_kw, plugin, k, t, "engine loss");
-  finite(g.generator_loss_kw, plugin, k, t, "generator loss");
-  overflow(plugin, k, t, "gen-set step");
-}
-
-[[gnu::noinline, gnu::cold]] void check_battery(const BatteryStep& b, const std::string& plugin, std::size_t k, double t) {
-  finite(b.soc_pct, plugin, k, t, "SOC");
-  finite(b.power_kw, plugin, k, t, "battery power");
-  finite(b.current_a, plugin, k, t, "battery current");
-  finite(b.voc_v, plugin, k, t, "open-circuit voltage");
-  finite(b.voltage_v, plugin, k, t, "terminal voltage");
-  finite(b.loss_kw, plugin, k, t, "battery loss");
-  finite(b.unmet_kw, plugin, k, t, "unmet power");
-  overflow(plugin, k, t, "battery step");
+/// Index of the first NaN or infinity in x[0, n), or n (failure path only).
+std::size_t first_nonfinite(const double* x, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) return i;
+  return n;
 }
 
 constexpr std::size_t kNoStep = static_cast<std::size_t>(-1);
@@ -387,7 +360,7 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
     double gen_elec_prev = 0, voc_prev = 0, soc_min = soc0, soc_max = soc0;
     double e_fuel = 0, e_chem = 0, e_wheel = 0, e_wheel_pos = 0, e_regen_wheel = 0, e_mloss = 0, e_gloss = 0, e_eloss = 0,
            e_genloss = 0, e_bloss = 0, e_acc = 0, e_obd = 0, e_unmet = 0, e_friction = 0, e_short = 0, e_batt_out = 0,
-           e_batt_in = 0, e_gen = 0, e_regen_elec = 0, e_traction = 0, throughput = 0;
+           e_batt_in = 0, e_gen = 0, e_regen_elec = 0, e_traction = 0, throughput = 0, probe = 0;
     std::size_t cs_switches = 0, unmet_steps = 0;
     int mode_prev = 0;
     call = "step()";
@@ -403,11 +376,9 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
         regen_cap = std::max(0.0, regen_cap + acc - std::max(0.0, gen_elec_prev));
         who = &p.motor_type;
         m = p.motor->step(r.demand.wheel_power_kw[k], r.demand.speed_mps[k], regen_cap);
-        // Why one sum (a tree, for a short dependency chain): NaN or infinity in any field makes it non-finite; the fields are named
-        // only on that rare path (keeps the loop's cost at one test per plugin call).
-        if (!std::isfinite(((m.elec_kw + m.wheel_kw) + (m.loss_kw + m.gear_loss_kw)) +
-                           ((m.shortfall_kw + m.friction_brake_kw) + (m.speed_rpm + m.torque_nm)))) [[unlikely]]
-          check_motor(m, p.motor_type, k, t);
+        // Why only elec_kw here: it feeds the rest of the step; the motor's other fields are only
+        // recorded, and are checked over their columns after the loop (check_columns).
+        finite(m.elec_kw, p.motor_type, k, t, "electrical power");
         traction = m.elec_kw;
       } else {
         traction = r.demand.power_kw[k];
@@ -430,9 +401,8 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
         finite(so.genset.elec_kw, p.strategy_type, k, t, "gen-set command");
         who = &p.genset_type;
         g = p.genset->step(so.genset, dt);
-        if (!std::isfinite(((g.elec_kw + g.fuel_kw) + (g.engine_speed_rpm + g.engine_torque_nm)) +
-                           (g.engine_loss_kw + g.generator_loss_kw))) [[unlikely]]
-          check_genset(g, p.genset_type, k, t);
+        finite(g.elec_kw, p.genset_type, k, t, "electrical power");
+        finite(g.fuel_kw, p.genset_type, k, t, "fuel power");
         if (g.fuel_kw < 0) [[unlikely]] fault(p.genset_type, k, t, "negative fuel power", g.fuel_kw);
       }
       who = &p.obd_type;
@@ -442,8 +412,9 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
       const double req = bus_load + obd_kw - g.elec_kw;
       who = &p.battery_type;
       const BatteryStep b = batt.step(req, dt);
-      if (!std::isfinite(((b.power_kw + b.current_a) + (b.voc_v + b.voltage_v)) + ((b.loss_kw + b.unmet_kw) + b.soc_pct))) [[unlikely]]
-        check_battery(b, p.battery_type, k, t);
+      finite(b.soc_pct, p.battery_type, k, t, "SOC");
+      finite(b.power_kw, p.battery_type, k, t, "battery power");
+      finite(b.voc_v, p.battery_type, k, t, "open-circuit voltage");  // feeds the next step's regen cap
       if (!(b.soc_pct >= 0 && b.soc_pct <= 100)) [[unlikely]] fault(p.battery_type, k, t, "SOC outside 0-100 %", b.soc_pct);
       gen_elec_prev = g.elec_kw;
       voc_prev = b.voc_v;
@@ -509,6 +480,47 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
       throughput += (g.fuel_kw + std::fabs(b.power_kw + b.loss_kw) + std::fabs(m.wheel_kw)) * h;
       soc_min = std::min(soc_min, b.soc_pct);
       soc_max = std::max(soc_max, b.soc_pct);
+      // The fields no energy sum takes in (a NaN or infinity anywhere shows in the sums).
+      probe += ((m.speed_rpm + m.torque_nm) + (g.engine_speed_rpm + g.engine_torque_nm)) + (b.current_a + b.voltage_v);
+    }
+    // The outputs the loop does not feed back are checked once per run: NaN or infinity in any of
+    // them makes an energy sum (or `probe`) non-finite. Only then are their columns scanned for
+    // the first bad value (earliest step; within a step, in call order), reported as an inline
+    // check would. Why not per step: ~20 more tests per step cost the loop several percent.
+    const double sums[] = {e_fuel, e_chem, e_wheel, e_wheel_pos, e_regen_wheel, e_mloss, e_gloss, e_eloss, e_genloss,
+                           e_bloss, e_obd, e_unmet, e_friction, e_short, e_batt_out, e_batt_in, e_gen, e_regen_elec,
+                           e_traction, throughput, probe};
+    bool all_finite = true;
+    for (double v : sums) all_finite = all_finite && std::isfinite(v);
+    if (!all_finite) [[unlikely]] {
+      struct ColCheck {
+        int col;
+        const std::string* plugin;
+        const char* what;
+      };
+      const ColCheck checks[] = {
+          {c_wheel, &p.motor_type, "wheel power"}, {c_motor_loss, &p.motor_type, "motor loss"},
+          {c_gear_loss, &p.motor_type, "gear loss"}, {c_motor_rpm, &p.motor_type, "speed"},
+          {c_motor_nm, &p.motor_type, "torque"}, {c_shortfall, &p.motor_type, "trace miss"},
+          {c_friction, &p.motor_type, "friction braking power"}, {c_eng_rpm, &p.genset_type, "engine speed"},
+          {c_eng_nm, &p.genset_type, "engine torque"}, {c_eng_loss, &p.genset_type, "engine loss"},
+          {c_gen_loss, &p.genset_type, "generator loss"}, {c_batt_i, &p.battery_type, "battery current"},
+          {c_vbatt, &p.battery_type, "terminal voltage"}, {c_batt_loss, &p.battery_type, "battery loss"},
+          {c_unmet, &p.battery_type, "unmet power"}};
+      std::size_t first = n;
+      const ColCheck* bad = nullptr;
+      for (const auto& c : checks) {
+        const std::size_t i = first_nonfinite(col[static_cast<std::size_t>(c.col)], std::min(first + 1, n));
+        if (i < first) {
+          first = i;
+          bad = &c;
+        }
+      }
+      if (bad)
+        fault(*bad->plugin, first, r.trace.time_s[first], std::string(bad->what) + " is not finite",
+              col[static_cast<std::size_t>(bad->col)][first]);
+      throw OutputFault("an energy sum of the run is not finite (values too large: " + num(e_fuel) + " kWh fuel, " +
+                        num(e_wheel) + " kWh at the wheels)");
     }
     at_k = kNoStep;
     call = "summary()";

@@ -43,6 +43,7 @@ check genset_nan genset nan 41 "plugin 'genset.fixture_bad' at step 41 (t = 41 s
 check battery_soc_120 battery soc_120 12 "plugin 'battery.fixture_bad' at step 12 (t = 12 s): SOC outside 0-100 % (got 120)"
 check battery_soc_negative battery soc_negative 3 "plugin 'battery.fixture_bad' at step 3 (t = 3 s): SOC outside 0-100 % (got -3)"
 check battery_nan battery nan 0 "plugin 'battery.fixture_bad' at step 0 (t = 0 s): SOC is not finite (got nan)"
+check battery_inf_loss battery inf_loss 30 "plugin 'battery.fixture_bad' at step 30 (t = 30 s): battery loss is not finite (got -inf)"
 check strategy_throws strategy std 77 "plugin 'strategy.fixture_bad' at step 77 (t = 77 s) in step(): threw fixture strategy failure"
 check strategy_throws_int strategy int 5 "plugin 'strategy.fixture_bad' at step 5 (t = 5 s) in step(): threw a non-standard exception"
 check motor_inf motor inf 20 "plugin 'motor.fixture_bad' at step 20 (t = 20 s): electrical power is not finite (got inf)"
