@@ -421,9 +421,15 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
       MotorStep m;
       double traction = 0;
       if (wheel_based) {
-        double regen_cap = batt.max_charge_kw();
-        if (p.sim.max_regen_current_a > 0 && voc_prev > 0) regen_cap = std::min(regen_cap, p.sim.max_regen_current_a * voc_prev / 1000.0);
-        regen_cap = std::max(0.0, regen_cap + acc - std::max(0.0, gen_elec_prev));
+        // Why only when braking: the cap matters only for regeneration, and asking the battery
+        // for its charge limit costs a full battery solve.
+        double regen_cap = 0;
+        if (r.demand.wheel_power_kw[k] < 0) {
+          regen_cap = batt.max_charge_kw();
+          if (p.sim.max_regen_current_a > 0 && voc_prev > 0)
+            regen_cap = std::min(regen_cap, p.sim.max_regen_current_a * voc_prev / 1000.0);
+          regen_cap = std::max(0.0, regen_cap + acc - std::max(0.0, gen_elec_prev));
+        }
         who = &p.motor_type;
         m = p.motor->step(r.demand.wheel_power_kw[k], r.demand.speed_mps[k], regen_cap);
         // Why only elec_kw here: it feeds the rest of the step; the motor's other fields are only
@@ -474,7 +480,8 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
       col[c_time][k] = t;
       col[c_speed][k] = r.demand.speed_mps.size() == n ? r.demand.speed_mps[k] : 0.0;
       col[c_accel][k] = r.demand.accel_mps2.size() == n ? r.demand.accel_mps2[k] : 0.0;
-      col[c_grade][k] = 100.0 * std::tan(0.5 * (r.trace.grade_rad[k] + r.trace.grade_rad[k + 1]));
+      const double alpha = 0.5 * (r.trace.grade_rad[k] + r.trace.grade_rad[k + 1]);
+      col[c_grade][k] = alpha == 0.0 ? 0.0 : 100.0 * std::tan(alpha);  // Why the test: most traces are flat
       col[c_wheel_req][k] = wheel_based ? r.demand.wheel_power_kw[k] : 0.0;
       col[c_wheel][k] = m.wheel_kw;
       col[c_motor_elec][k] = traction;

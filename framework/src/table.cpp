@@ -190,6 +190,18 @@ std::size_t find_interval(const std::vector<double>& x, double xq) {
   return static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), xq) - x.begin()) - 1;
 }
 
+AxisIndex::AxisIndex(const std::vector<double>& x) : x_(&x) {
+  const std::size_t n = x.size();
+  last_ = n >= 2 ? n - 2 : 0;
+  if (n < 3) return;
+  const double dx = (x.back() - x.front()) / static_cast<double>(n - 1);
+  for (std::size_t i = 1; i < n; ++i)
+    if (std::fabs((x[i] - x[i - 1]) - dx) > 1e-9 * std::max(1.0, std::fabs(dx))) return;
+  uniform_ = dx > 0;
+  x0_ = x.front();
+  inv_dx_ = 1.0 / dx;
+}
+
 double interp1(const std::vector<double>& x, const std::vector<double>& y, double xq) {
   if (x.size() == 1) return y.front();
   if (xq <= x.front()) return y.front();

@@ -119,6 +119,8 @@ public:
     ya_ = axis_from(g_.col_axis, g_.cols);
     mirror_ = p.mirror_negative_y;
     if (mirror_) ya_.min = -ya_.max;
+    row_index_ = hevsim::AxisIndex(g_.rows);
+    col_index_ = hevsim::AxisIndex(g_.cols);
   }
 
   double at(double x, double y) const override {
@@ -141,7 +143,7 @@ public:
       x = std::min(std::max(x, g_.rows.front()), g_.rows.back());
       y = std::min(std::max(y, g_.cols.front()), g_.cols.back());
     }
-    const std::size_t i = hevsim::find_interval(g_.rows, x), j = hevsim::find_interval(g_.cols, y);
+    const std::size_t i = row_index_.find(x), j = col_index_.find(y);
     const double tx = (x - g_.rows[i]) / (g_.rows[i + 1] - g_.rows[i]);
     const double ty = (y - g_.cols[j]) / (g_.cols[j + 1] - g_.cols[j]);
     const double a = (1 - ty) * g_.at(i, j) + ty * g_.at(i, j + 1);
@@ -156,6 +158,7 @@ public:
 private:
   Params p_;
   hevsim::Grid2D g_;
+  hevsim::AxisIndex row_index_, col_index_;  // over g_.rows / g_.cols (set once g_ is final)
   Axis xa_, ya_;
   bool mirror_ = false;
   mutable std::atomic<std::size_t> clamps_{0};

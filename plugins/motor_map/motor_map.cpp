@@ -95,12 +95,15 @@ public:
     if (lim_n_.size() < 2)
       throw ConfigError(Mark{p.torque_limits_file, 1, 1}, "torque_limits_file", "needs at least two rows (got " +
                         std::to_string(lim_n_.size()) + ")");
+    lim_index_ = hevsim::AxisIndex(lim_n_);
   }
 
   /// Peak torque at motor speed n; above the curve's last speed the last power is held (T ~ 1/n).
   double peak_torque(double n) const {
     if (n > lim_n_.back()) return lim_t_.back() * lim_n_.back() / n;
-    return hevsim::interp1(lim_n_, lim_t_, n);
+    if (n <= lim_n_.front()) return lim_t_.front();
+    const std::size_t i = lim_index_.find(n);
+    return lim_t_[i] + (n - lim_n_[i]) / (lim_n_[i + 1] - lim_n_[i]) * (lim_t_[i + 1] - lim_t_[i]);
   }
 
   hevsim::MotorStep step(double wheel_kw, double speed_mps, double max_regen_kw) const override {
@@ -189,6 +192,7 @@ private:
   Params p_;
   hevsim::Owned<hevsim::Map> map_;
   std::vector<double> lim_n_, lim_t_;
+  hevsim::AxisIndex lim_index_;  // over lim_n_
 };
 
 }  // namespace

@@ -44,7 +44,8 @@ public:
       const double v = 0.5 * (tr.speed_mps[k] + tr.speed_mps[k + 1]);
       const double a = (tr.speed_mps[k + 1] - tr.speed_mps[k]) / dt;
       const double alpha = 0.5 * (tr.grade_rad[k] + tr.grade_rad[k + 1]);
-      const double f = mi * a + mg * std::sin(alpha) + aero * v * v + (v > 0 ? mg * p_.crr : 0.0);
+      const double grade = alpha == 0.0 ? 0.0 : mg * std::sin(alpha);  // Why the test: most traces are flat
+      const double f = mi * a + grade + aero * v * v + (v > 0 ? mg * p_.crr : 0.0);
       d.speed_mps[k] = v;
       d.accel_mps2[k] = a;
       d.wheel_force_n[k] = f;

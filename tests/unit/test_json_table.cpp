@@ -56,3 +56,13 @@ TEST_CASE("grid reader rejects non-monotonic axes", "[table]") {
   CHECK(interp1({0, 10}, {0, 1}, 2.5) == 0.25);
   CHECK(interp1({0, 10}, {0, 1}, 20) == 1.0);
 }
+
+TEST_CASE("AxisIndex finds the same interval as find_interval, uniform or not", "[table]") {
+  const std::vector<double> uniform{0, 0.1, 0.2, 0.30000000000000004, 0.4, 0.5};
+  const std::vector<double> ragged{0, 1, 3, 7, 15};
+  for (const auto* ax : {&uniform, &ragged}) {
+    const AxisIndex idx(*ax);
+    for (double q = -1.0; q < 17.0; q += 0.013) CHECK(idx.find(q) == find_interval(*ax, q));
+    for (double node : *ax) CHECK(idx.find(node) == find_interval(*ax, node));
+  }
+}

@@ -40,6 +40,31 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
 /// Index i with x[i] <= xq < x[i+1] (clamped to [0, n-2]); x strictly increasing, n >= 2.
 std::size_t find_interval(const std::vector<double>& x, double xq);
 
+/// find_interval() for one fixed axis, O(1) when the axis is uniformly spaced (most maps are),
+/// a binary search otherwise. The axis must outlive it.
+class AxisIndex {
+public:
+  AxisIndex() = default;
+  explicit AxisIndex(const std::vector<double>& x);
+  std::size_t find(double xq) const {
+    if (!uniform_) return find_interval(*x_, xq);
+    const double s = (xq - x0_) * inv_dx_;
+    if (!(s > 0)) return 0;
+    std::size_t i = static_cast<std::size_t>(s);
+    if (i > last_) return last_;
+    // Why the correction: the product can round across a node; keep x[i] <= xq < x[i+1].
+    if (xq < (*x_)[i]) --i;
+    else if (i < last_ && xq >= (*x_)[i + 1]) ++i;
+    return i;
+  }
+
+private:
+  const std::vector<double>* x_ = nullptr;
+  bool uniform_ = false;
+  double x0_ = 0, inv_dx_ = 0;
+  std::size_t last_ = 0;
+};
+
 /// Piecewise-linear interpolation, held constant outside [x.front(), x.back()].
 double interp1(const std::vector<double>& x, const std::vector<double>& y, double xq);
 
