@@ -5,7 +5,7 @@
 # results) and the run phase alone (the thread pool; results.json `run_seconds`). Each is the
 # median of REPEATS runs (default 7). The machine's load average is printed: other processes on
 # the 2 cores lower the jobs 2 figure. Outputs go to a temporary folder under BENCH_TMP (default
-# /tmp); every file is fsync'ed (write_file_atomic), so on a disk the figure includes I/O latency.
+# /tmp); files are written atomically (no fsync unless HEVSIM_FSYNC=1), so on a disk the figure includes some I/O.
 # With /dev/shm present the suite is measured there too (memory-backed: CPU-bound figure).
 #   bench/matrix_bench.sh [BUILD_DIR]      (default: build; MATRIX=file benches another matrix)
 set -euo pipefail
