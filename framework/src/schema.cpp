@@ -7,6 +7,19 @@
 namespace hevsim::kernel {
 namespace {
 
+/// {type: object, not: {required: [type]}}: a section without `type`, which a scenario that
+/// extends another uses to override parameters of the base's section.
+Json override_without_type() {
+  Json partial = Json::object();
+  partial["type"] = "object";
+  Json req = Json::object();
+  Json rl = Json::array();
+  rl.push_back(Json("type"));
+  req["required"] = rl;
+  partial["not"] = req;
+  return partial;
+}
+
 Json default_json(const ParamInfo& p) {
   const Value& v = p.default_value;
   if (v.is_null()) return Json();
@@ -113,14 +126,7 @@ Json param_schema(const ParamInfo& p, const Registry* reg) {
       // A nested section: one of its role's plugin schemas (beside this file in plugins/), an
       // override without type (merged into an extended scenario's section), or null.
       Json one = nested_types(p.role, reg);
-      Json partial = Json::object();
-      partial["type"] = "object";
-      Json req = Json::object();
-      Json rl = Json::array();
-      rl.push_back(Json("type"));
-      req["required"] = rl;
-      partial["not"] = req;
-      one.push_back(partial);
+      one.push_back(override_without_type());
       Json nul = Json::object();
       nul["type"] = "null";
       one.push_back(nul);
@@ -193,13 +199,7 @@ Json scenario_schema(const Registry& reg) {
     }
     // Why the last alternative: a scenario that `extends` another may override parameters of a
     // section without repeating its type.
-    Json partial = Json::object();
-    partial["type"] = "object";
-    Json req = Json::object();
-    Json rl = Json::array();
-    rl.push_back(Json("type"));
-    req["required"] = rl;
-    partial["not"] = req;
+    Json partial = override_without_type();
     partial["description"] = "An override of an extended section (no type: parameters merge into the base's).";
     any.push_back(partial);
     Json d = Json::object();

@@ -9,22 +9,8 @@ work=$(mktemp -d)
 bgpid=""
 trap '[ -n "$bgpid" ] && kill -9 "$bgpid" 2>/dev/null; rm -rf "$work"' EXIT
 fail=0 n=0
-ok() { n=$((n + 1)); if ! eval "$2"; then fail=$((fail + 1)); echo "FAIL $1"; fi; }
-# Results without their timing columns (seconds, wall_seconds): what must be identical.
-norm() {
-  python3 - "$1" <<'EOF'
-import csv, json, sys, os
-d = sys.argv[1]
-j = json.load(open(os.path.join(d, "results.json")))
-j.pop("wall_seconds", None)
-j.pop("run_seconds", None)
-for r in j["cases"]:
-    r.pop("seconds", None)
-print(json.dumps(j, sort_keys=False))
-for row in csv.reader(open(os.path.join(d, "results.csv"))):
-    print(row[:-1])
-EOF
-}
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+norm() { norm_results "$1"; }
 same_results() { [ "$(norm "$1")" = "$(norm "$2")" ] && [ -n "$(norm "$1")" ]; }
 same_cases() {  # every case's summary.json identical
   local a=$1 b=$2 id

@@ -9,7 +9,7 @@ set -u
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0 n=0
-ok() { n=$((n + 1)); if ! eval "$2"; then fail=$((fail + 1)); echo "FAIL $1"; fi; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 for suite in paper:24 cycles:20; do
   name=${suite%%:*} count=${suite##*:}
   "$HEVSIM" matrix run "$SRC/scenarios/matrix/$name.yaml" --out "$work/$name" --jobs 2 -q; rc=$?

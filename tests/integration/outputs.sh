@@ -6,7 +6,7 @@ set -u
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0 n=0
-ok() { n=$((n + 1)); if ! eval "$2"; then fail=$((fail + 1)); echo "FAIL $1"; fi; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 scen=$SRC/scenarios/paper/eec_cycle_analysis.yaml
 "$HEVSIM" run "$scen" --out "$work/a" -q; rc=$?; ok "run exit 0" '[ $rc -eq 0 ]'
 ok "three outputs" '[ -s "$work/a/summary.json" ] && [ -s "$work/a/timeseries.csv" ] && [ -s "$work/a/scenario.resolved.yaml" ]'

@@ -26,21 +26,8 @@ export HEVSIM_SLURM_DIR=$work/cluster
 cleanup() { bash "$SRC/tools/slurm/single_node.sh" stop 2>/dev/null; rm -rf "$work"; }
 trap cleanup EXIT
 fail=0 n=0
-ok() { n=$((n + 1)); if ! eval "$2"; then fail=$((fail + 1)); echo "FAIL $1"; fi; }
-norm() {
-  python3 - "$1" <<'PY'
-import csv, json, sys, os
-d = sys.argv[1]
-j = json.load(open(os.path.join(d, "results.json")))
-j.pop("wall_seconds", None)
-j.pop("run_seconds", None)
-for r in j["cases"]:
-    r.pop("seconds", None)
-print(json.dumps(j))
-for row in csv.reader(open(os.path.join(d, "results.csv"))):
-    print(row[:-1])
-PY
-}
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+norm() { norm_results "$1"; }
 bash "$SRC/tools/slurm/single_node.sh" start >"$work/env" 2>"$work/start.err"; rc=$?
 ok "cluster comes up" '[ $rc -eq 0 ]'
 [ $rc -eq 0 ] || cat "$work/start.err"

@@ -1,0 +1,21 @@
+# Shared by the CLI tests in tests/integration/*.sh (sourced, not a test itself).
+# ok NAME EXPR: counts a check; EXPR is evaluated, a false result is a reported failure.
+ok() { n=$((n + 1)); if ! eval "$2"; then fail=$((fail + 1)); echo "FAIL $1"; fi; }
+
+# norm_results DIR: a matrix output's results.json and results.csv without their timing fields
+# (seconds, wall_seconds, run_seconds; the csv's last column): what must be identical between
+# runs that should agree.
+norm_results() {
+  python3 - "$1" <<'PY'
+import csv, json, sys, os
+d = sys.argv[1]
+j = json.load(open(os.path.join(d, "results.json")))
+j.pop("wall_seconds", None)
+j.pop("run_seconds", None)
+for r in j["cases"]:
+    r.pop("seconds", None)
+print(json.dumps(j))
+for row in csv.reader(open(os.path.join(d, "results.csv"))):
+    print(row[:-1])
+PY
+}
