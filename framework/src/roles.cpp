@@ -34,8 +34,8 @@ namespace {
 class GenericStepTable final : public BatteryStepTable {
 public:
   GenericStepTable(const Battery& b, const double* soc, std::size_t n) : b_(b), soc_(soc, soc + n) {}
-  void step(double power_kw, double dt_s, double* soc_next) const override {
-    b_.predict_many(soc_.data(), soc_.size(), power_kw, dt_s, soc_next);
+  void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next) const override {
+    b_.predict_many(soc_.data() + first, count, power_kw, dt_s, soc_next);
   }
   std::size_t size() const override { return soc_.size(); }
 

@@ -307,77 +307,88 @@ private:
 };
 
 // The same step as EquivalentCircuit::solve() from rest (v1 = 0), with everything that does not
-// depend on the power computed once per state; the loops are branch-free so they vectorise.
-// Why target_clones: the same loop is also compiled for AVX2 and picked at load time on machines
-// that have it (four square roots at a time instead of two); results are the same IEEE operations.
+// depend on the power computed once per state. The loops are branch-free (each ?: below is the
+// std::min/std::max of solve(), operand order kept, so NaN propagates the same way) and the file
+// is compiled with -fno-math-errno, so the square root vectorises; -ffp-contract=off keeps every
+// variant the same IEEE operations (no fused multiply-add), so results do not depend on the CPU.
+// Why target_clones: the loop is also compiled for AVX2 and AVX-512 and picked at load time on
+// machines that have them (four or eight square roots at a time instead of two).
+// The clamp to [min(soc, soc_min), max(soc, soc_max)]: in discharge the current is >= 0, so the
+// result never exceeds soc and only the lower bound can act; in charge only the upper one.
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define HEVSIM_CLONES __attribute__((target_clones("avx2", "default")))
+#define HEVSIM_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define HEVSIM_CLONES
 #endif
-HEVSIM_CLONES void step_discharge(std::size_t n, double pw, double dt, const double* __restrict soc, const double* __restrict voc,
-                                  const double* __restrict voc2, const double* __restrict r4, const double* __restrict imax,
-                                  const double* __restrict room, const double* __restrict lo, const double* __restrict hi,
-                                  const double* __restrict k, double* __restrict out) {
+HEVSIM_CLONES void step_discharge(std::size_t n, double pw, double dt, double soc_min, const double* __restrict soc,
+                                  const double* __restrict voc, const double* __restrict r4, const double* __restrict imax,
+                                  const double* __restrict room, const double* __restrict k, double* __restrict out) {
   const double two_pw = 2.0 * pw, inv_dt = 1.0 / dt;
   for (std::size_t i = 0; i < n; ++i) {
-    const double disc = std::max(0.0, voc2[i] - r4[i] * pw);
-    double cur = two_pw / (voc[i] + std::sqrt(disc));  // beyond peak power the clamp below gives voc/2R
-    cur = std::min(cur, std::min(imax[i], room[i] * inv_dt));
-    out[i] = std::min(std::max(soc[i] - k[i] * cur * dt, lo[i]), hi[i]);
+    double disc = voc[i] * voc[i] - r4[i] * pw;
+    disc = 0.0 < disc ? disc : 0.0;
+    double cur = two_pw / (voc[i] + std::sqrt(disc));  // beyond peak power the limit below gives voc/2R
+    const double rl = room[i] * inv_dt;
+    const double lim = rl < imax[i] ? rl : imax[i];
+    cur = lim < cur ? lim : cur;
+    const double o = soc[i] - k[i] * cur * dt;
+    const double lo = soc_min < soc[i] ? soc_min : soc[i];
+    out[i] = o < lo ? lo : o;
   }
 }
-HEVSIM_CLONES void step_charge(std::size_t n, double pw, double dt, const double* __restrict soc, const double* __restrict voc,
-                               const double* __restrict voc2, const double* __restrict r4, const double* __restrict imax,
-                               const double* __restrict room, const double* __restrict lo, const double* __restrict hi,
-                               const double* __restrict k, double* __restrict out) {
+HEVSIM_CLONES void step_charge(std::size_t n, double pw, double dt, double soc_max, const double* __restrict soc,
+                               const double* __restrict voc, const double* __restrict r4, const double* __restrict imax,
+                               const double* __restrict room, const double* __restrict k, double* __restrict out) {
   const double two_pw = 2.0 * pw, inv_dt = 1.0 / dt;
   for (std::size_t i = 0; i < n; ++i) {
-    const double disc = voc2[i] - r4[i] * pw;
+    const double disc = voc[i] * voc[i] - r4[i] * pw;
     double cur = two_pw / (voc[i] + std::sqrt(disc));
-    cur = std::max(cur, -std::min(imax[i], room[i] * inv_dt));
-    out[i] = std::min(std::max(soc[i] - k[i] * cur * dt, lo[i]), hi[i]);
+    const double rl = room[i] * inv_dt;
+    const double lim = -(rl < imax[i] ? rl : imax[i]);
+    cur = cur < lim ? lim : cur;
+    const double o = soc[i] - k[i] * cur * dt;
+    const double hi = soc[i] < soc_max ? soc_max : soc[i];
+    out[i] = hi < o ? hi : o;
   }
 }
 
 class PreparedStates final : public hevsim::BatteryStepTable {
 public:
   struct State {
-    double soc, voc, rd, rc, imax_d, imax_c, room_d, room_c, lo, hi, k;
+    double soc, voc, rd, rc, imax_d, imax_c, room_d, room_c, k;
   };
-  // Why arrays of fields: the loops below then vectorise (sqrt and division two or four at a time).
-  explicit PreparedStates(const std::vector<State>& s) : n_(s.size()) {
-    for (auto* v : {&soc_, &voc_, &voc2_, &r4d_, &r4c_, &imax_d_, &imax_c_, &room_d_, &room_c_, &lo_, &hi_, &k_}) v->resize(n_);
+  // Why arrays of fields, and only these: the loops vectorise, and for a 10,001-state DP grid the
+  // arrays a step reads (6 x 80 kB) stay in the core's cache together with the DP's own.
+  PreparedStates(const std::vector<State>& s, double soc_min, double soc_max) : n_(s.size()), soc_min_(soc_min), soc_max_(soc_max) {
+    for (auto* v : {&soc_, &voc_, &r4d_, &r4c_, &imax_d_, &imax_c_, &room_d_, &room_c_, &k_}) v->resize(n_);
     for (std::size_t i = 0; i < n_; ++i) {
       soc_[i] = s[i].soc;
       voc_[i] = s[i].voc;
-      voc2_[i] = s[i].voc * s[i].voc;
       r4d_[i] = 4.0 * s[i].rd;
       r4c_[i] = 4.0 * s[i].rc;
       imax_d_[i] = s[i].imax_d;
       imax_c_[i] = s[i].imax_c;
       room_d_[i] = s[i].room_d;
       room_c_[i] = s[i].room_c;
-      lo_[i] = s[i].lo;
-      hi_[i] = s[i].hi;
       k_[i] = s[i].k;
     }
   }
   std::size_t size() const override { return n_; }
-  void step(double power_kw, double dt, double* out) const override {
+  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out) const override {
+    if (count == 0) return;
     if (!std::isfinite(power_kw)) power_kw = 0;
     const double pw = power_kw * 1000.0;
+    const std::size_t f = first;
     if (pw >= 0)
-      step_discharge(n_, pw, dt, soc_.data(), voc_.data(), voc2_.data(), r4d_.data(), imax_d_.data(), room_d_.data(), lo_.data(),
-                     hi_.data(), k_.data(), out);
+      step_discharge(count, pw, dt, soc_min_, &soc_[f], &voc_[f], &r4d_[f], &imax_d_[f], &room_d_[f], &k_[f], out);
     else
-      step_charge(n_, pw, dt, soc_.data(), voc_.data(), voc2_.data(), r4c_.data(), imax_c_.data(), room_c_.data(), lo_.data(),
-                  hi_.data(), k_.data(), out);
+      step_charge(count, pw, dt, soc_max_, &soc_[f], &voc_[f], &r4c_[f], &imax_c_[f], &room_c_[f], &k_[f], out);
   }
 
 private:
   std::size_t n_;
-  std::vector<double> soc_, voc_, voc2_, r4d_, r4c_, imax_d_, imax_c_, room_d_, room_c_, lo_, hi_, k_;
+  double soc_min_, soc_max_;
+  std::vector<double> soc_, voc_, r4d_, r4c_, imax_d_, imax_c_, room_d_, room_c_, k_;
 };
 
 std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(const double* soc, std::size_t n) const {
@@ -385,7 +396,7 @@ std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(cons
   const double as_per_pct = 3.6e6 * cap_kwh_ / 100.0;
   for (std::size_t i = 0; i < n; ++i) {
     PreparedStates::State& x = v[i];
-    const double frac = std::clamp(soc[i] / 100.0, 0.0, 1.0);
+    const double frac = soc[i] == soc[i] ? std::clamp(soc[i] / 100.0, 0.0, 1.0) : 0.0;  // NaN: any finite table entry
     x.soc = soc[i];
     x.voc = ns_ * ocv_cell(frac);
     x.rd = scale_r_ * r_cell(frac, true);
@@ -394,12 +405,9 @@ std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(cons
     x.imax_c = std::min(p_.max_charge_current_a, std::max(0.0, (ns_ * p_.cell_v_max - x.voc) / x.rc));
     x.room_d = std::max(0.0, soc[i] - p_.soc_min_pct) * as_per_pct / x.voc;
     x.room_c = std::max(0.0, p_.soc_max_pct - soc[i]) * as_per_pct / x.voc;
-    x.lo = std::min(soc[i], p_.soc_min_pct);
-    x.hi = std::max(soc[i], p_.soc_max_pct);
-    x.k = x.voc / as_per_pct;
-    if (!(soc[i] == soc[i])) x.soc = x.lo = x.hi = soc[i];  // NaN stays NaN
+    x.k = x.voc / as_per_pct;  // a NaN state stays NaN through the step
   }
-  return std::make_unique<PreparedStates>(v);
+  return std::make_unique<PreparedStates>(v, p_.soc_min_pct, p_.soc_max_pct);
 }
 
 class RintBattery final : public EquivalentCircuit {

@@ -140,6 +140,44 @@ TEST_CASE("battery.rint: SOC follows eq. (8) from Voc and I over a sequence", "[
   CHECK(b->soc_pct() == 80.0);
 }
 
+TEST_CASE("battery.rint: the prepared step table gives predict()'s SOC, limits included, on any state range", "[battery]") {
+  // The optimisers' fast path (prepare_states + step) against the stateless prediction, on the Sony
+  // pack (dense tables) and the flat one, across the SOC floor/ceiling, current, voltage and
+  // peak-power limits, in discharge and charge; NaN states stay NaN.
+  for (const std::string& pack : {kSony + ", initial_soc_pct: 50",
+                                  kFlat + ", initial_soc_pct: 50, soc_min_pct: 10, soc_max_pct: 95, max_discharge_current_a: 120, "
+                                          "max_charge_current_a: 60, cell_v_min: 3.1, cell_v_max: 3.45"}) {
+    auto b = battery("battery.rint", pack);
+    std::vector<double> states;
+    for (int i = 0; i <= 400; ++i) states.push_back(0.25 * i);  // 0 .. 100 %
+    states.push_back(10.0005);
+    states.push_back(94.9999);
+    states.push_back(std::nan(""));
+    const auto table = b->prepare_states(states.data(), states.size());
+    REQUIRE(table->size() == states.size());
+    std::vector<double> all(states.size()), part(states.size());
+    for (double pk : {0.0, 0.5, 12.0, 40.0, 90.0, 250.0, -0.5, -15.0, -45.0, -200.0}) {
+      for (double dt : {1.0, 10.0}) {
+        table->step(pk, dt, all.data());
+        for (std::size_t i = 0; i < states.size(); ++i) {
+          INFO("pack " << pack.substr(0, 30) << " SOC " << states[i] << " P " << pk << " kW dt " << dt);
+          if (std::isnan(states[i])) {
+            CHECK(std::isnan(all[i]));
+            continue;
+          }
+          double expect = 0;
+          b->predict(states[i], pk, dt, expect);
+          CHECK(all[i] == Approx(expect).epsilon(1e-13).margin(1e-13));
+        }
+        // A range gives exactly the same numbers as the whole table.
+        const std::size_t first = 37, count = 101;
+        table->step(pk, dt, first, count, part.data());
+        for (std::size_t j = 0; j < count; ++j) REQUIRE(part[j] == all[first + j]);
+      }
+    }
+  }
+}
+
 TEST_CASE("battery.thevenin reduces to battery.rint when R1 = 0", "[battery]") {
   auto r = battery("battery.rint", kSony + ", initial_soc_pct: 60");
   auto t = battery("battery.thevenin", kSony + ", initial_soc_pct: 60, r1_ohm: 0");

@@ -179,8 +179,12 @@ struct BatteryStep {
 class BatteryStepTable {
 public:
   virtual ~BatteryStepTable();
-  /// soc_next[i] = predict(state i, power_kw, dt_s), limits applied, for every prepared state.
-  virtual void step(double power_kw, double dt_s, double* soc_next) const = 0;
+  /// soc_next[j] = predict(state first + j, power_kw, dt_s), limits applied, for j < count
+  /// (first + count <= size()). Why a range: an optimiser can then work through the states in
+  /// cache-sized tiles.
+  virtual void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next) const = 0;
+  /// Every prepared state.
+  void step(double power_kw, double dt_s, double* soc_next) const { step(power_kw, dt_s, 0, size(), soc_next); }
   virtual std::size_t size() const = 0;
 };
 
