@@ -3,7 +3,12 @@ include(Catch)
 
 # Why few binaries: each costs link time and a discovery run at build time (2 cores).
 file(GLOB HEVSIM_UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
-add_executable(hevsim_unit_tests ${HEVSIM_UNIT_SOURCES})
+# The DP kernel is plugin-internal; the unit tests compile it too (dp_core.hpp's tests).
+set(HEVSIM_DP_KERNEL_SOURCE ${CMAKE_SOURCE_DIR}/plugins/dp/dp_kernel.cpp)
+add_executable(hevsim_unit_tests ${HEVSIM_UNIT_SOURCES} ${HEVSIM_DP_KERNEL_SOURCE})
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${HEVSIM_DP_KERNEL_SOURCE} TARGET_DIRECTORY hevsim_unit_tests PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+endif()
 target_link_libraries(hevsim_unit_tests PRIVATE hevsim_framework hevsim_kernel_headers Catch2::Catch2WithMain)
 target_include_directories(hevsim_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_unit_tests PRIVATE

@@ -187,9 +187,11 @@ public:
       b = std::min(n, a + spp_);
     };
     // Runs `count` states through stage s with control u from mode m (the battery plugin's own
-    // prediction, step by step, with the planned load, gen-set output, warm-up and OBD).
+    // prediction, step by step, with the planned load, gen-set output, warm-up and OBD). With
+    // `table`, the states are grid states first .. first + count - 1 and their first step uses the
+    // prepared table; the stage's later steps, off the grid, use predict_many().
     auto advance = [&](std::size_t s, std::size_t m, std::size_t u, double* x, std::size_t count,
-                       const hevsim::BatteryStepTable* first) {
+                       const hevsim::BatteryStepTable* table, std::size_t first) {
       std::size_t a, b;
       stage_range(s, a, b);
       const double pw = power_[u];
@@ -206,21 +208,25 @@ public:
           if (start) p += (1.0 - gen_frac) * st.bus_kw;
         }
         if (!generates && kk + 1 == b && (b - k0_) % spp_ == 0) p += obd_kw;
-        if (kk == a && first) first->step(p, dt_, x);
+        if (kk == a && table) table->step(p, dt_, first, count, x);
         else batt.predict_many(x, count, p, dt_, x);
       }
     };
-    // The grid states are stepped with a prepared table (their OCV, resistance and limits once);
-    // later steps of a stage, off the grid, with predict_many().
+    // The grid states' OCV, resistance and limits are computed once, in the prepared table.
     const std::unique_ptr<hevsim::BatteryStepTable> from_grid = batt.prepare_states(grid_x.data(), g.n);
-    auto next = [&](std::size_t s, std::size_t m, std::size_t u, double* out) {
-      advance(s, m, u, out, g.n, from_grid.get());
-      if (p_.top_rule && power_[u] > 0)
-        for (std::size_t i = 0; i < g.n; ++i)
-          if (grid_x[i] + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) out[i] = std::nan("");
+    // Eq. (14): grid states from top_from on may only use u = 0.
+    std::size_t top_from = g.n;
+    if (p_.top_rule)
+      for (std::size_t i = 0; i < g.n && top_from == g.n; ++i)
+        if (grid_x[i] + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) top_from = i;
+    auto next_range = [&](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+      advance(s, m, u, out, count, from_grid.get(), first);
+      if (power_[u] > 0)
+        for (std::size_t i = std::max(first, top_from); i < first + count; ++i) out[i - first] = std::nan("");
     };
+    auto next = [&](std::size_t s, std::size_t m, std::size_t u, double* out) { next_range(s, m, u, 0, g.n, out); };
     auto next_one = [&](std::size_t s, std::size_t m, std::size_t u, double x) {
-      advance(s, m, u, &x, 1, nullptr);
+      advance(s, m, u, &x, 1, nullptr, 0);
       return x;
     };
     auto cost = [&](std::size_t s, std::size_t m, std::size_t u) {
@@ -243,6 +249,7 @@ public:
     P.modes = n_modes;
     P.controls = power_.size();
     P.next = next;
+    P.next_range = next_range;
     P.next_one = next_one;
     P.cost = cost;
     P.next_mode = next_mode;
@@ -282,7 +289,7 @@ public:
     fallbacks_ = 0;
     std::ostringstream os;
     os << "strategy.dp: " << stages_ << " stages x " << g.n << " SOC points x " << power_.size() << " controls x " << modes_
-       << " modes solved in " << solve_seconds_ << " s; predicted fuel " << predicted_fuel_kwh_ << " kWh";
+       << " modes solved in " << solve_seconds_ << " s (" << sol_.kernel << " kernel); predicted fuel " << predicted_fuel_kwh_ << " kWh";
     log_.info(os.str());
   }
 

@@ -4,10 +4,20 @@
 //   J_k(x) = min_u { c_k(u) + J_k+1(f_k(x, u)) },  J_k+1 interpolated linearly between grid points.
 // Infeasible is +inf and is counted and reported, never replaced by a large penalty.
 // Plugin-internal (also compiled into the tests, which compare it with exhaustive enumeration).
+#include "dp_kernel.hpp"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include <cmath>
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
+#include <memory>
+#include <new>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -39,13 +49,45 @@ inline double interp(const Grid& g, const double* J, double x) {
   return (1 - w) * J[i] + w * J[i + 1];
 }
 
+/// Allocator for the policy table (tens of MB on large problems): blocks of 4 MiB or more are
+/// 2 MiB-aligned and offered to the kernel as transparent huge pages (Linux, madvise mode). Why:
+/// first-touch page faults of 4 kB pages cost about a sixth of the large benchmark in a VM.
+template <class T>
+struct BigAlloc {
+  using value_type = T;
+  static constexpr std::size_t kHuge = std::size_t{2} << 20, kMin = std::size_t{4} << 20;
+  BigAlloc() = default;
+  template <class U>
+  BigAlloc(const BigAlloc<U>&) {}
+  static std::size_t rounded(std::size_t bytes) { return (bytes + kHuge - 1) / kHuge * kHuge; }
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kMin) return std::allocator<T>().allocate(n);
+    void* p = std::aligned_alloc(kHuge, rounded(bytes));
+    if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p, rounded(bytes), MADV_HUGEPAGE);  // a hint: failure leaves ordinary pages
+#endif
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) {
+    if (n * sizeof(T) < kMin) std::allocator<T>().deallocate(p, n);
+    else std::free(p);
+  }
+  template <class U>
+  bool operator==(const BigAlloc<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const BigAlloc<U>&) const { return false; }
+};
+
 struct Solution {
   Grid grid;
   std::size_t stages = 0, controls = 0, modes = 1;
-  std::vector<std::uint8_t> policy;  ///< modes x stages x n; 255 = infeasible
+  std::vector<std::uint8_t, BigAlloc<std::uint8_t>> policy;  ///< modes x stages x n; 255 = infeasible
   std::vector<double> J0;            ///< cost-to-go at stage 0, modes x n
   std::vector<std::size_t> infeasible_states;  ///< per stage, summed over modes
   std::size_t evaluations = 0;
+  const char* kernel = "scalar";    ///< the relaxation kernel variant that ran (dp_kernel.hpp)
   std::vector<double> boundary;     ///< (stages + 1) x modes: lowest feasible state per stage (+inf: none)
   std::vector<double> J0_boundary;  ///< boundary at stage 0 per mode
   std::vector<double> J0b;          ///< cost-to-go on the stage-0 boundary per mode
@@ -55,7 +97,8 @@ struct Solution {
 
 /// A DP over (mode m, grid state x): the mode is a small discrete memory such as "the gen-set ran
 /// in the last stage". `next(k, m, u, out)` fills out[i] = f_k(m, x_i, u) for every grid point
-/// (NaN = infeasible transition); `cost(k, m, u)` is the stage cost (+inf = control not allowed);
+/// (NaN = infeasible transition), or `next_range` the same for a tile of them (preferred: the
+/// solver then runs every control over one cache-sized tile of states at a time); `cost(k, m, u)` is the stage cost (+inf = control not allowed);
 /// `next_mode(m, u)` the mode after the stage; `terminal_low` the lowest terminal state (states
 /// below it are infeasible; -inf for none).
 ///
@@ -70,6 +113,9 @@ struct Problem {
   Grid grid;
   std::size_t stages = 0, modes = 1, controls = 1;
   std::function<void(std::size_t, std::size_t, std::size_t, double*)> next;
+  /// Optional, preferred: out[j] = f_k(m, x_(first+j), u) for j < count (the states in tiles).
+  std::function<void(std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, double*)> next_range;
+  std::size_t tile = 512;  ///< states per tile with next_range
   std::function<double(std::size_t, std::size_t, std::size_t, double)> next_one;  // optional
   std::function<double(std::size_t, std::size_t, std::size_t)> cost;
   std::function<std::size_t(std::size_t, std::size_t)> next_mode;
@@ -99,6 +145,35 @@ inline double cost_to_go(const Grid& g, const double* J, double b, double Jb, do
 }
 }  // namespace detail
 
+/// The lowest x in [lo, hi] with f(x) >= target, for f nondecreasing with f(lo) < target <= f(hi),
+/// to about 1e-13 relative: the returned x always satisfies f(x) >= target. Why not plain
+/// bisection: f is nearly linear (a SOC step), so false position (Illinois variant) needs a handful
+/// of evaluations where bisection needs 50; bisection takes over if it stalls (flat or kinked f).
+template <class F>
+double lowest_reaching(F&& f, double lo, double hi, double flo, double fhi, double target) {
+  double a = lo, b = hi, fa = flo - target, fb = fhi - target;  // fa < 0 <= fb
+  int side = 0;
+  for (int it = 0; it < 200; ++it) {
+    if (b - a <= 0x1p-44 * std::max(1.0, std::fabs(b))) break;
+    double x = it < 12 && fb - fa > 0 ? b - fb * ((b - a) / (fb - fa)) : 0.5 * (a + b);
+    if (!(x > a && x < b)) x = 0.5 * (a + b);
+    if (!(x > a && x < b)) break;  // no double between a and b
+    const double fx = f(x) - target;
+    if (fx >= 0) {
+      b = x;
+      fb = fx;
+      if (side == 1) fa *= 0.5;
+      side = 1;
+    } else {
+      a = x;
+      fa = fx;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    }
+  }
+  return b;
+}
+
 inline Solution solve_problem(const Problem& P) {
   const Grid& g = P.grid;
   if (P.controls == 0 || P.controls > 254) throw std::invalid_argument("DP: 1..254 controls");
@@ -113,7 +188,13 @@ inline Solution solve_problem(const Problem& P) {
   s.policy.assign(M * P.stages * n, 255);
   s.infeasible_states.assign(P.stages, 0);
   s.boundary.assign((P.stages + 1) * M, kInf);
-  std::vector<double> Jn(M * n), Jk(M * n), xn(n), bn(M), Jbn(M), bk(M), Jbk(M);
+  std::vector<double> Jn(M * n), Jk(M * n), xn(n), bn(M), Jbn(M), bk(M), Jbk(M), best(n);
+  std::vector<std::uint32_t> deferred(n);
+  std::vector<kernel::Relax> relax_of;
+  std::vector<std::size_t> control_of;
+  const kernel::RelaxFn relax = kernel::relax_best(&s.kernel);
+  // Without next_range the successors come for the whole grid at once: one tile.
+  const std::size_t tile = P.next_range ? std::max<std::size_t>(8, P.tile) : n;
   const bool exact_boundary = static_cast<bool>(P.next_one);
   for (std::size_t m = 0; m < M; ++m) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -138,19 +219,11 @@ inline Solution solve_problem(const Problem& P) {
           const double target = bn[P.next_mode(m, u)];
           if (!(target < kInf)) continue;
           auto f = [&](double x) { return P.next_one(k, m, u, x); };
-          double lo = g.x0, hi = g.last();
+          const double lo = g.x0, hi = g.last();
           const double fhi = f(hi);
           if (!(fhi >= target)) continue;  // even from the top no way
-          double b;
-          if (f(lo) >= target) {
-            b = lo;
-          } else {
-            for (int it = 0; it < 60; ++it) {
-              const double mid = 0.5 * (lo + hi);
-              (f(mid) >= target ? hi : lo) = mid;
-            }
-            b = hi;
-          }
+          const double flo = f(lo);
+          const double b = flo >= target ? lo : lowest_reaching(f, lo, hi, flo, fhi, target);
           if (b < bk[m]) bk[m] = b;
         }
         if (bk[m] < kInf) {
@@ -169,40 +242,70 @@ inline Solution solve_problem(const Problem& P) {
       }
       std::uint8_t* pol = &s.policy[(m * P.stages + k) * n];
       double* jk = &Jk[m * n];
+      std::fill(best.begin(), best.end(), 255.0);
+      // Per control: its cost, the next mode's cost-to-go and boundary, as the kernel wants them.
+      std::vector<kernel::Relax>& rel = relax_of;
+      rel.clear();
+      std::vector<std::size_t>& ctl = control_of;
+      ctl.clear();
       for (std::size_t u = 0; u < P.controls; ++u) {
         const double c = P.cost(k, m, u);
         if (!(c < kInf)) continue;
-        P.next(k, m, u, xn.data());
         const std::size_t mn = P.next_mode(m, u);
-        const double* jn = &Jn[mn * n];
-        const double b = bn[mn], Jb = Jbn[mn];
-        // The hot loop: one multiply for the cell, the boundary cell handled apart.
-        const double inv = 1.0 / g.dx, top = static_cast<double>(n - 1) + 1e-9;
-        const double b_lo = b - 1e-12 * std::max(1.0, std::fabs(b));
-        const double bs = std::isfinite(b) ? (b - g.x0) * inv : -1.0;
+        const double b = bn[mn];
+        kernel::Relax r;
+        r.n = n;
+        r.jn = &Jn[mn * n];
+        r.x0 = g.x0;
+        r.inv_dx = 1.0 / g.dx;
+        // No finite boundary (none, or none found): plain interpolation decides.
+        r.x_min = std::isfinite(b) ? b - 1e-12 * std::max(1.0, std::fabs(b)) : -kInf;
+        // The cell holding the boundary point is interpolated from the boundary's own cost-to-go
+        // (detail::cost_to_go), below, for the states the kernel defers.
+        const double bs = std::isfinite(b) ? (b - g.x0) * r.inv_dx : -1.0;
         const std::size_t bcell = bs >= 0 && bs < static_cast<double>(n - 1) ? static_cast<std::size_t>(bs) : n;
-        const double* x = xn.data();
-        for (std::size_t i = 0; i < n; ++i) {
-          const double sidx = (x[i] - g.x0) * inv;
-          if (!(sidx >= -1e-9 && sidx <= top) || x[i] < b_lo) continue;  // NaN, off the grid, below the boundary
-          std::size_t idx = sidx <= 0 ? 0 : static_cast<std::size_t>(sidx);
-          if (idx > n - 2) idx = n - 2;
-          double j;
-          if (idx == bcell && g.at(idx) < b) {
-            j = detail::cost_to_go(g, jn, b, Jb, x[i]);
-          } else {
-            const double w = sidx - static_cast<double>(idx);
-            j = w <= 1e-9 ? jn[idx] : w >= 1 - 1e-9 ? jn[idx + 1] : jn[idx] + w * (jn[idx + 1] - jn[idx]);
-          }
-          j += c;
-          if (j < jk[i]) {
-            jk[i] = j;
-            pol[i] = static_cast<std::uint8_t>(u);
-          }
+        if (bcell < n && g.at(bcell) < b) {
+          r.defer_lo = bcell == 0 ? -kInf : static_cast<double>(bcell);
+          r.defer_hi = bcell == n - 2 ? kInf : static_cast<double>(bcell + 1);
         }
-        s.evaluations += n;
+        r.cost = c;
+        r.u = static_cast<double>(u);
+        rel.push_back(r);
+        ctl.push_back(u);
       }
-      for (std::size_t i = 0; i < n; ++i) s.infeasible_states[k] += jk[i] < kInf ? 0 : 1;
+      // Why tiles: all controls of one tile of states run while the tile's battery data, successors
+      // and running minimum are in the core's first-level cache.
+      for (std::size_t first = 0; first < n; first += tile) {
+        const std::size_t count = std::min(tile, n - first);
+        for (std::size_t q = 0; q < rel.size(); ++q) {
+          const std::size_t u = ctl[q];
+          if (P.next_range) P.next_range(k, m, u, first, count, xn.data());
+          else P.next(k, m, u, xn.data());
+          kernel::Relax r = rel[q];
+          r.first = first;
+          r.count = count;
+          r.x = xn.data();
+          r.jk = jk + first;
+          r.best = best.data() + first;
+          const std::size_t nd = relax(r, deferred.data());
+          const std::size_t mn = P.next_mode(m, u);
+          for (std::size_t d = 0; d < nd; ++d) {
+            const std::size_t i = deferred[d];
+            const double j = detail::cost_to_go(g, r.jn, bn[mn], Jbn[mn], xn[i - first]) + r.cost;
+            if (j < jk[i]) {
+              jk[i] = j;
+              best[i] = r.u;
+            }
+          }
+          s.evaluations += count;
+        }
+      }
+      std::size_t infeasible = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        pol[i] = static_cast<std::uint8_t>(best[i]);
+        infeasible += jk[i] < kInf ? 0 : 1;
+      }
+      s.infeasible_states[k] += infeasible;
       s.boundary[k * M + m] = bk[m];
     }
     std::swap(Jn, Jk);
