@@ -6,18 +6,11 @@
 // Plugin-internal (also compiled into the tests, which compare it with exhaustive enumeration).
 #include "dp_kernel.hpp"
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include <cmath>
 #include <cstddef>
 #include <algorithm>
 #include <cstdint>
-#include <cstdlib>
 #include <functional>
-#include <memory>
-#include <new>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -49,41 +42,77 @@ inline double interp(const Grid& g, const double* J, double x) {
   return (1 - w) * J[i] + w * J[i + 1];
 }
 
-/// Allocator for the policy table (tens of MB on large problems): blocks of 4 MiB or more are
-/// 2 MiB-aligned and offered to the kernel as transparent huge pages (Linux, madvise mode). Why:
-/// first-touch page faults of 4 kB pages cost about a sixth of the large benchmark in a VM.
-template <class T>
-struct BigAlloc {
-  using value_type = T;
-  static constexpr std::size_t kHuge = std::size_t{2} << 20, kMin = std::size_t{4} << 20;
-  BigAlloc() = default;
-  template <class U>
-  BigAlloc(const BigAlloc<U>&) {}
-  static std::size_t rounded(std::size_t bytes) { return (bytes + kHuge - 1) / kHuge * kHuge; }
-  T* allocate(std::size_t n) {
-    const std::size_t bytes = n * sizeof(T);
-    if (bytes < kMin) return std::allocator<T>().allocate(n);
-    void* p = std::aligned_alloc(kHuge, rounded(bytes));
-    if (!p) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-    madvise(p, rounded(bytes), MADV_HUGEPAGE);  // a hint: failure leaves ordinary pages
-#endif
-    return static_cast<T*>(p);
+/// The optimal control of every (mode, stage, state), stored as runs: along the SOC grid the
+/// optimal control changes only at a few thresholds (about 3 runs per stage on the paper's
+/// problems), so a row of n states takes a few bytes instead of n. Why: a dense byte table of the
+/// large benchmark is 56 MB whose first touch (page faults, zeroing) cost more than a sixth of the
+/// solve; the runs are built from the solver's argmin row in the same pass that counts infeasible
+/// states.
+class Policy {
+public:
+  static constexpr std::uint8_t kNone = 255;  ///< no feasible control
+  void reset(std::size_t rows) {
+    off_.assign(rows, 0);
+    len_.assign(rows, 0);
+    start_.clear();
+    u_.clear();
   }
-  void deallocate(T* p, std::size_t n) {
-    if (n * sizeof(T) < kMin) std::allocator<T>().deallocate(p, n);
-    else std::free(p);
+  /// Row `row` from the argmin values of its states, given in consecutive pieces: begin_row(), then
+  /// append(best, from, count) for states from .. from + count - 1 in order (control indices as
+  /// doubles, 255 = none), then end_row().
+  void begin_row(std::size_t row) {
+    row_ = row;
+    off_[row] = static_cast<std::uint32_t>(start_.size());
   }
-  template <class U>
-  bool operator==(const BigAlloc<U>&) const { return true; }
-  template <class U>
-  bool operator!=(const BigAlloc<U>&) const { return false; }
+  void append(const double* best, std::size_t from, std::size_t count) {
+    if (count == 0) return;
+    std::size_t i = 0;
+    if (start_.size() == off_[row_]) {
+      push(from, best[0]);
+      i = 1;
+    }
+    // Most pieces continue the current run throughout: two vectorised scans say so.
+    if (best[0] == static_cast<double>(u_.back()) && kernel::count_changes(best, count) == 0) return;
+    for (; i < count; ++i)
+      if (best[i] != static_cast<double>(u_.back())) push(from + i, best[i]);
+  }
+  void end_row() { len_[row_] = static_cast<std::uint32_t>(start_.size() - off_[row_]); }
+  /// The whole row at once.
+  void set_row(std::size_t row, const double* best, std::size_t n) {
+    begin_row(row);
+    append(best, 0, n);
+    end_row();
+  }
+  std::uint8_t at(std::size_t row, std::size_t i) const {
+    const auto b = start_.begin() + off_[row], e = b + len_[row];
+    return u_[static_cast<std::size_t>(std::upper_bound(b, e, static_cast<std::uint32_t>(i)) - start_.begin()) - 1];
+  }
+  std::size_t runs() const { return start_.size(); }
+  std::size_t rows() const { return off_.size(); }
+  bool operator==(const Policy& o) const {
+    if (rows() != o.rows()) return false;
+    for (std::size_t r = 0; r < rows(); ++r) {
+      if (len_[r] != o.len_[r]) return false;
+      for (std::uint32_t j = 0; j < len_[r]; ++j)
+        if (start_[off_[r] + j] != o.start_[o.off_[r] + j] || u_[off_[r] + j] != o.u_[o.off_[r] + j]) return false;
+    }
+    return true;
+  }
+
+private:
+  void push(std::size_t i, double u) {
+    start_.push_back(static_cast<std::uint32_t>(i));
+    u_.push_back(static_cast<std::uint8_t>(u));
+  }
+  std::vector<std::uint32_t> off_, len_, start_;
+  std::vector<std::uint8_t> u_;
+  std::size_t row_ = 0;
 };
 
 struct Solution {
   Grid grid;
   std::size_t stages = 0, controls = 0, modes = 1;
-  std::vector<std::uint8_t, BigAlloc<std::uint8_t>> policy;  ///< modes x stages x n; 255 = infeasible
+  Policy policy;  ///< rows m * stages + k, states 0 .. n-1; Policy::kNone = infeasible
   std::vector<double> J0;            ///< cost-to-go at stage 0, modes x n
   std::vector<std::size_t> infeasible_states;  ///< per stage, summed over modes
   std::size_t evaluations = 0;
@@ -91,7 +120,7 @@ struct Solution {
   std::vector<double> boundary;     ///< (stages + 1) x modes: lowest feasible state per stage (+inf: none)
   std::vector<double> J0_boundary;  ///< boundary at stage 0 per mode
   std::vector<double> J0b;          ///< cost-to-go on the stage-0 boundary per mode
-  std::uint8_t u(std::size_t k, std::size_t i, std::size_t m = 0) const { return policy[(m * stages + k) * grid.n + i]; }
+  std::uint8_t u(std::size_t k, std::size_t i, std::size_t m = 0) const { return policy.at(m * stages + k, i); }
   const double* J0_of(std::size_t m) const { return &J0[m * grid.n]; }
 };
 
@@ -185,10 +214,10 @@ inline Solution solve_problem(const Problem& P) {
   s.stages = P.stages;
   s.controls = P.controls;
   s.modes = M;
-  s.policy.assign(M * P.stages * n, 255);
+  s.policy.reset(M * P.stages);
   s.infeasible_states.assign(P.stages, 0);
   s.boundary.assign((P.stages + 1) * M, kInf);
-  std::vector<double> Jn(M * n), Jk(M * n), xn(n), bn(M), Jbn(M), bk(M), Jbk(M), best(n);
+  std::vector<double> Jn(M * n), Jk(M * n), xn(n), bn(M), Jbn(M), bk(M), Jbk(M), best(n);  // best: one tile
   std::vector<std::uint32_t> deferred(n);
   std::vector<kernel::Relax> relax_of;
   std::vector<std::size_t> control_of;
@@ -207,7 +236,6 @@ inline Solution solve_problem(const Problem& P) {
     s.boundary[P.stages * M + m] = bn[m];
   }
   for (std::size_t k = P.stages; k-- > 0;) {
-    std::fill(Jk.begin(), Jk.end(), kInf);
     for (std::size_t m = 0; m < M; ++m) {
       // The lowest state from which some control reaches the next stage's boundary.
       bk[m] = exact_boundary ? kInf : -kInf;
@@ -240,9 +268,7 @@ inline Solution solve_problem(const Problem& P) {
           if (!(Jbk[m] < kInf)) bk[m] = kInf;
         }
       }
-      std::uint8_t* pol = &s.policy[(m * P.stages + k) * n];
       double* jk = &Jk[m * n];
-      std::fill(best.begin(), best.end(), 255.0);
       // Per control: its cost, the next mode's cost-to-go and boundary, as the kernel wants them.
       std::vector<kernel::Relax>& rel = relax_of;
       rel.clear();
@@ -275,8 +301,12 @@ inline Solution solve_problem(const Problem& P) {
       }
       // Why tiles: all controls of one tile of states run while the tile's battery data, successors
       // and running minimum are in the core's first-level cache.
+      s.policy.begin_row(m * P.stages + k);
+      std::size_t infeasible = 0;
       for (std::size_t first = 0; first < n; first += tile) {
         const std::size_t count = std::min(tile, n - first);
+        std::fill(jk + first, jk + first + count, kInf);
+        std::fill(best.begin(), best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
         for (std::size_t q = 0; q < rel.size(); ++q) {
           const std::size_t u = ctl[q];
           if (P.next_range) P.next_range(k, m, u, first, count, xn.data());
@@ -286,7 +316,7 @@ inline Solution solve_problem(const Problem& P) {
           r.count = count;
           r.x = xn.data();
           r.jk = jk + first;
-          r.best = best.data() + first;
+          r.best = best.data();
           const std::size_t nd = relax(r, deferred.data());
           const std::size_t mn = P.next_mode(m, u);
           for (std::size_t d = 0; d < nd; ++d) {
@@ -294,17 +324,15 @@ inline Solution solve_problem(const Problem& P) {
             const double j = detail::cost_to_go(g, r.jn, bn[mn], Jbn[mn], xn[i - first]) + r.cost;
             if (j < jk[i]) {
               jk[i] = j;
-              best[i] = r.u;
+              best[i - first] = r.u;
             }
           }
           s.evaluations += count;
         }
+        s.policy.append(best.data(), first, count);
+        infeasible += kernel::count_infinite(jk + first, count);
       }
-      std::size_t infeasible = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        pol[i] = static_cast<std::uint8_t>(best[i]);
-        infeasible += jk[i] < kInf ? 0 : 1;
-      }
+      s.policy.end_row();
       s.infeasible_states[k] += infeasible;
       s.boundary[k * M + m] = bk[m];
     }

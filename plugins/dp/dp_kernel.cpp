@@ -60,6 +60,25 @@ std::size_t relax_tail(const Relax& r, std::size_t from, std::uint32_t* deferred
 
 std::size_t relax_scalar(const Relax& r, std::uint32_t* deferred) { return relax_tail(r, 0, deferred, 0); }
 
+// The two row scans are plain loops the compiler vectorises; the clones add AVX2 and AVX-512.
+#if defined(HEVSIM_DP_X86) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define HEVSIM_DP_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define HEVSIM_DP_CLONES
+#endif
+
+HEVSIM_DP_CLONES std::size_t count_infinite(const double* p, std::size_t n) {
+  std::size_t c = 0;
+  for (std::size_t i = 0; i < n; ++i) c += p[i] == kInfD ? 1 : 0;
+  return c;
+}
+
+HEVSIM_DP_CLONES std::size_t count_changes(const double* p, std::size_t n) {
+  std::size_t c = 0;
+  for (std::size_t i = 1; i < n; ++i) c += p[i] != p[i - 1] ? 1 : 0;
+  return c;
+}
+
 #ifdef HEVSIM_DP_X86
 
 // Why Defer is a template flag: most stages have no boundary inside a cell; without it the loop

@@ -41,6 +41,11 @@ std::size_t relax_avx512(const Relax& r, std::uint32_t* deferred);  ///< needs c
 /// True when the variant was compiled in and this CPU runs it ("scalar", "avx2", "avx512").
 bool cpu_has(const char* variant);
 
+/// Entries of p[0..n) equal to +inf (infeasible states of a stage).
+std::size_t count_infinite(const double* p, std::size_t n);
+/// Places i in 1..n-1 where p[i] != p[i-1] (changes of control along a row of states).
+std::size_t count_changes(const double* p, std::size_t n);
+
 using RelaxFn = std::size_t (*)(const Relax&, std::uint32_t*);
 /// The fastest variant this CPU runs, and its name.
 RelaxFn relax_best(const char** name = nullptr);

@@ -237,3 +237,22 @@ TEST_CASE("lowest_reaching finds the lowest state that reaches a target", "[dp]"
     }
   }
 }
+
+TEST_CASE("the run-length policy returns every state's control", "[dp]") {
+  std::mt19937 rng(3);
+  Policy p;
+  const std::size_t rows = 7, n = 1000;
+  p.reset(rows);
+  std::vector<std::vector<double>> dense(rows, std::vector<double>(n));
+  for (std::size_t r : {3, 0, 6, 1, 5, 2, 4}) {  // filled out of order, as the backward pass does
+    double u = static_cast<double>(rng() % 4);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (rng() % (r == 4 ? 1 : 40) == 0) u = (rng() % 5 == 0) ? 255.0 : static_cast<double>(rng() % 8);
+      dense[r][i] = u;
+    }
+    p.set_row(r, dense[r].data(), n);
+  }
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t i = 0; i < n; ++i) REQUIRE(p.at(r, i) == static_cast<std::uint8_t>(dense[r][i]));
+  CHECK(p.runs() < rows * n);
+}
