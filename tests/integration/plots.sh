@@ -37,8 +37,10 @@ fi
 
 # Two small runs: one E&EC lap in CS with the rule-based strategy, one with ECMS.
 s1=$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml s2=$SRC/scenarios/paper/eec_1lap_cs_ecms.yaml
-"$HEVSIM" run "$s1" --out "$work/rb" --plot -q 2>"$work/plot.err" || bad "hevsim run --plot failed: $(cat "$work/plot.err")"
+"$HEVSIM" run "$s1" --out "$work/rb" --plot -q >"$work/plot.out" 2>"$work/plot.err" || bad "hevsim run --plot failed: $(cat "$work/plot.err")"
 grep -q "plot" "$work/plot.err" && bad "hevsim run --plot complained: $(cat "$work/plot.err")"
+[ -s "$work/plot.out" ] && bad "hevsim run --plot -q printed: $(head -3 "$work/plot.out")" || ok
+ls -A "$work/rb" | grep -q "tmp" && bad "a temporary file was left in the run folder: $(ls -A "$work/rb")" || ok
 expect "$work/rb/speed_soc.png" 1200x800
 expect "$work/rb/wheel_power.png" 1200x600
 expect "$work/rb/genset_map.png" 1000x800

@@ -124,7 +124,7 @@ int cmd_run(const Args& a, bool validate_only) {
       std::cerr << "hevsim: --plot: plotting tool not found at " << tool
                 << " (cmake --install puts it beside hevsim; the build copies tools/hevsim-plot there)\n";
     } else {
-      const std::string cmd = "'" + tool + "' '" + absolute(a.out) + "' --out '" + absolute(a.out) + "'";
+      const std::string cmd = "'" + tool + "' '" + absolute(a.out) + "' --out '" + absolute(a.out) + "'" + (a.verbosity < 0 ? " -q" : "");
       if (std::system(cmd.c_str()) != 0)
         std::cerr << "hevsim: --plot failed; plots need Python 3 with matplotlib (Debian/Ubuntu: sudo apt-get install "
                      "python3-matplotlib; elsewhere: python3 -m pip install matplotlib); the results are written\n";
