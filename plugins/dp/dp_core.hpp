@@ -135,7 +135,7 @@ struct Solution {
 /// infeasible and a feasible node counts as infeasible, so the feasible set erodes by up to a grid
 /// cell per stage and the optimum is biased (badly, with many stages). When `next_one(k, m, u, x)`
 /// (the single-state transition, increasing in x) is given, the lowest feasible state b_k(m) is
-/// found exactly by bisection each stage (boundary-line method, Sundstrom et al. 2010) and the
+/// found exactly by a root search (lowest_reaching) each stage (boundary-line method, Sundstrom et al. 2010) and the
 /// cost-to-go between b_k(m) and the first node above it is interpolated from the boundary's own
 /// cost-to-go.
 struct Problem {
@@ -177,7 +177,7 @@ inline double cost_to_go(const Grid& g, const double* J, double b, double Jb, do
 /// The lowest x in [lo, hi] with f(x) >= target, for f nondecreasing with f(lo) < target <= f(hi),
 /// to about 1e-13 relative: the returned x always satisfies f(x) >= target. Why not plain
 /// bisection: f is nearly linear (a SOC step), so false position (Illinois variant) needs a handful
-/// of evaluations where bisection needs 50; bisection takes over if it stalls (flat or kinked f).
+/// of evaluations where bisection needs 50; after 12 steps bisection takes over (flat or kinked f converge slowly otherwise).
 template <class F>
 double lowest_reaching(F&& f, double lo, double hi, double flo, double fhi, double target) {
   double a = lo, b = hi, fa = flo - target, fb = fhi - target;  // fa < 0 <= fb
@@ -261,7 +261,7 @@ inline Solution solve_problem(const Problem& P) {
             if (!(c < kInf)) continue;
             const std::size_t mn = P.next_mode(m, u);
             double x = P.next_one(k, m, u, bk[m]);
-            if (x < bn[mn] && x > bn[mn] - 1e-7) x = bn[mn];  // bisection round-off onto the boundary
+            if (x < bn[mn] && x > bn[mn] - 1e-7) x = bn[mn];  // root-search round-off onto the boundary
             const double j = c + detail::cost_to_go(g, &Jn[mn * n], bn[mn], Jbn[mn], x);
             Jbk[m] = std::min(Jbk[m], j);
           }
