@@ -224,7 +224,6 @@ public:
       if (power_[u] > 0)
         for (std::size_t i = std::max(first, top_from); i < first + count; ++i) out[i - first] = std::nan("");
     };
-    auto next = [&](std::size_t s, std::size_t m, std::size_t u, double* out) { next_range(s, m, u, 0, g.n, out); };
     auto next_one = [&](std::size_t s, std::size_t m, std::size_t u, double x) {
       advance(s, m, u, &x, 1, nullptr, 0);
       return x;
@@ -248,7 +247,6 @@ public:
     P.stages = stages_;
     P.modes = n_modes;
     P.controls = power_.size();
-    P.next = next;
     P.next_range = next_range;
     P.next_one = next_one;
     P.cost = cost;

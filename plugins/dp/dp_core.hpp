@@ -6,9 +6,9 @@
 // Plugin-internal (also compiled into the tests, which compare it with exhaustive enumeration).
 #include "dp_kernel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -127,17 +127,17 @@ struct Solution {
 /// A DP over (mode m, grid state x): the mode is a small discrete memory such as "the gen-set ran
 /// in the last stage". `next(k, m, u, out)` fills out[i] = f_k(m, x_i, u) for every grid point
 /// (NaN = infeasible transition), or `next_range` the same for a tile of them (preferred: the
-/// solver then runs every control over one cache-sized tile of states at a time); `cost(k, m, u)` is the stage cost (+inf = control not allowed);
-/// `next_mode(m, u)` the mode after the stage; `terminal_low` the lowest terminal state (states
+/// solver then runs every control over one cache-sized tile of states at a time); `cost(k, m, u)`
+/// is the stage cost (+inf = control not allowed); `next_mode(m, u)` the mode after the stage; `terminal_low` the lowest terminal state (states
 /// below it are infeasible; -inf for none).
 ///
 /// Why a boundary line: with plain interpolation a state whose successor falls between an
 /// infeasible and a feasible node counts as infeasible, so the feasible set erodes by up to a grid
 /// cell per stage and the optimum is biased (badly, with many stages). When `next_one(k, m, u, x)`
 /// (the single-state transition, increasing in x) is given, the lowest feasible state b_k(m) is
-/// found exactly by a root search (lowest_reaching) each stage (boundary-line method, Sundstrom et al. 2010) and the
-/// cost-to-go between b_k(m) and the first node above it is interpolated from the boundary's own
-/// cost-to-go.
+/// found exactly by a root search (lowest_reaching) each stage (boundary-line method, Sundstrom
+/// et al. 2010) and the cost-to-go between b_k(m) and the first node above it is interpolated from
+/// the boundary's own cost-to-go.
 struct Problem {
   Grid grid;
   std::size_t stages = 0, modes = 1, controls = 1;
@@ -177,7 +177,8 @@ inline double cost_to_go(const Grid& g, const double* J, double b, double Jb, do
 /// The lowest x in [lo, hi] with f(x) >= target, for f nondecreasing with f(lo) < target <= f(hi),
 /// to about 1e-13 relative: the returned x always satisfies f(x) >= target. Why not plain
 /// bisection: f is nearly linear (a SOC step), so false position (Illinois variant) needs a handful
-/// of evaluations where bisection needs 50; after 12 steps bisection takes over (flat or kinked f converge slowly otherwise).
+/// of evaluations where bisection needs 50; after 12 steps bisection takes over (flat or kinked f
+/// converge slowly otherwise).
 template <class F>
 double lowest_reaching(F&& f, double lo, double hi, double flo, double fhi, double target) {
   double a = lo, b = hi, fa = flo - target, fb = fhi - target;  // fa < 0 <= fb
@@ -219,8 +220,12 @@ inline Solution solve_problem(const Problem& P) {
   s.boundary.assign((P.stages + 1) * M, kInf);
   std::vector<double> Jn(M * n), Jk(M * n), xn(n), bn(M), Jbn(M), bk(M), Jbk(M), best(n);  // best: one tile
   std::vector<std::uint32_t> deferred(n);
-  std::vector<kernel::Relax> relax_of;
-  std::vector<std::size_t> control_of;
+  // Per allowed control of a (stage, mode): the kernel's arguments and the mode it leads to.
+  struct Allowed {
+    kernel::Relax r;
+    std::size_t u, mn;
+  };
+  std::vector<Allowed> allowed;
   const kernel::RelaxFn relax = kernel::relax_best(&s.kernel);
   // Without next_range the successors come for the whole grid at once: one tile.
   const std::size_t tile = P.next_range ? std::max<std::size_t>(8, P.tile) : n;
@@ -269,11 +274,7 @@ inline Solution solve_problem(const Problem& P) {
         }
       }
       double* jk = &Jk[m * n];
-      // Per control: its cost, the next mode's cost-to-go and boundary, as the kernel wants them.
-      std::vector<kernel::Relax>& rel = relax_of;
-      rel.clear();
-      std::vector<std::size_t>& ctl = control_of;
-      ctl.clear();
+      allowed.clear();
       for (std::size_t u = 0; u < P.controls; ++u) {
         const double c = P.cost(k, m, u);
         if (!(c < kInf)) continue;
@@ -296,8 +297,7 @@ inline Solution solve_problem(const Problem& P) {
         }
         r.cost = c;
         r.u = static_cast<double>(u);
-        rel.push_back(r);
-        ctl.push_back(u);
+        allowed.push_back({r, u, mn});
       }
       // Why tiles: all controls of one tile of states run while the tile's battery data, successors
       // and running minimum are in the core's first-level cache.
@@ -307,21 +307,19 @@ inline Solution solve_problem(const Problem& P) {
         const std::size_t count = std::min(tile, n - first);
         std::fill(jk + first, jk + first + count, kInf);
         std::fill(best.begin(), best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
-        for (std::size_t q = 0; q < rel.size(); ++q) {
-          const std::size_t u = ctl[q];
-          if (P.next_range) P.next_range(k, m, u, first, count, xn.data());
-          else P.next(k, m, u, xn.data());
-          kernel::Relax r = rel[q];
+        for (const Allowed& a : allowed) {
+          if (P.next_range) P.next_range(k, m, a.u, first, count, xn.data());
+          else P.next(k, m, a.u, xn.data());
+          kernel::Relax r = a.r;
           r.first = first;
           r.count = count;
           r.x = xn.data();
           r.jk = jk + first;
           r.best = best.data();
           const std::size_t nd = relax(r, deferred.data());
-          const std::size_t mn = P.next_mode(m, u);
           for (std::size_t d = 0; d < nd; ++d) {
             const std::size_t i = deferred[d];
-            const double j = detail::cost_to_go(g, r.jn, bn[mn], Jbn[mn], xn[i - first]) + r.cost;
+            const double j = detail::cost_to_go(g, r.jn, bn[a.mn], Jbn[a.mn], xn[i - first]) + r.cost;
             if (j < jk[i]) {
               jk[i] = j;
               best[i - first] = r.u;
