@@ -4,13 +4,13 @@
 //   build/bin/bench_dp large      the large one only (paper: the paper's only)
 //   HEVSIM_DP_KERNEL=scalar build/bin/bench_dp large    a narrower kernel, for comparison
 // The time covers the whole run (plant build excluded): the DP's backward pass dominates.
+#include "dp/dp_kernel.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -48,16 +48,11 @@ void bench(Registry& reg, const char* title, const std::string& scen, const std:
 int main(int argc, char** argv) {
   const std::string scen = std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_3lap_dp_cs.yaml";
   const std::string which = argc > 1 ? argv[1] : "both";
-  // strategy.dp runs its widest relaxation kernel this CPU has (avx512, avx2, else scalar) unless
-  // HEVSIM_DP_KERNEL=scalar|avx2 asks for a narrower one.
-  const char* want = std::getenv("HEVSIM_DP_KERNEL");
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  __builtin_cpu_init();
-  const char* widest = __builtin_cpu_supports("avx512f") ? "avx512" : __builtin_cpu_supports("avx2") ? "avx2" : "scalar";
-#else
-  const char* widest = "scalar";
-#endif
-  std::printf("DP kernel: %s (this CPU's widest: %s; single thread)\n", want ? want : widest, widest);
+  // The kernel strategy.dp picks: the widest this CPU has, unless HEVSIM_DP_KERNEL asks for a
+  // narrower one (the plugin calls the same function).
+  const char* kernel = nullptr;
+  hevsim_dp::kernel::relax_best(&kernel);
+  std::printf("DP kernel: %s (single thread)\n", kernel);
   try {
     Registry reg;
     reg.load_default();
