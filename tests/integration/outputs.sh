@@ -19,12 +19,7 @@ ok "refuses a non-empty --out" '[ $rc -eq 2 ] && grep -q "not empty" "$work/err"
 ok "no temporary folders left" '[ -z "$(ls -A "$work" | grep "^\.")" ]'
 "$HEVSIM" run "$scen" --out "$work/b" --set vehicle.mass_kg=2100 -q
 ok "--set changes the result" '! cmp -s "$work/a/summary.json" "$work/b/summary.json" && grep -q "mass_kg: 2100" "$work/b/scenario.resolved.yaml"'
-cat >"$work/nan.yaml" <<EOS
-hevsim: 1
-plugin_paths: [$BUILD/tests/bad_plugins/faulty]
-cycle: {type: cycle.standard, name: udds}
-vehicle: {type: vehicle.fixture_nan, bad_step: 7}
-EOS
+nan_vehicle_scenario "$work/nan.yaml"
 "$HEVSIM" run "$work/nan.yaml" --out "$work/c" 2>"$work/err"; rc=$?
 ok "NaN from a plugin: exit 1 naming plugin, step, value" '[ $rc -eq 1 ] && grep -q "plugin .vehicle.fixture_nan. at step 7" "$work/err" && grep -q "not finite" "$work/err"'
 ok "failed run leaves no output" '[ ! -e "$work/c" ] && [ -z "$(ls -A "$work" | grep "^\.c")" ]'

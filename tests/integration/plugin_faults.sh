@@ -7,6 +7,7 @@ set -u
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0 n=0
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 # A resolved powertrain scenario (absolute paths, every default) to wrap plugins of.
 "$HEVSIM" run "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml" --out "$work/base" -q || { echo "FAIL base run"; exit 1; }
 base=$work/base/scenario.resolved.yaml
@@ -49,12 +50,7 @@ check strategy_throws_int strategy int 5 "plugin 'strategy.fixture_bad' at step 
 check motor_inf motor inf 20 "plugin 'motor.fixture_bad' at step 20 (t = 20 s): electrical power is not finite (got inf)"
 check motor_throws motor throw 9 "plugin 'motor.fixture_bad' at step 9 (t = 9 s) in step(): fixture motor failure"
 # A vehicle (outside the step loop's plugins) with NaN wheel power.
-cat >"$work/nan.yaml" <<EOS
-hevsim: 1
-plugin_paths: [$BUILD/tests/bad_plugins/faulty]
-cycle: {type: cycle.standard, name: udds}
-vehicle: {type: vehicle.fixture_nan, bad_step: 7}
-EOS
+nan_vehicle_scenario "$work/nan.yaml"
 n=$((n + 1))
 "$HEVSIM" run "$work/nan.yaml" --out "$work/out_nan" 2>"$work/stderr"; rc=$?
 if [ $rc -ne 1 ] || [ -e "$work/out_nan" ] || ! grep -qF "plugin 'vehicle.fixture_nan' at step 7 (t = 7 s): wheel power is not finite (got nan)" "$work/stderr"; then

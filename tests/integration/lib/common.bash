@@ -19,3 +19,14 @@ for row in csv.reader(open(os.path.join(d, "results.csv"))):
     print(row[:-1])
 PY
 }
+
+# nan_vehicle_scenario FILE: a UDDS run whose vehicle (vehicle.fixture_nan of
+# tests/fixtures/bad_plugins) returns NaN wheel power at step 7: a plugin fault outside the step loop.
+nan_vehicle_scenario() {
+  cat >"$1" <<EOS
+hevsim: 1
+plugin_paths: [$BUILD/tests/bad_plugins/faulty]
+cycle: {type: cycle.standard, name: udds}
+vehicle: {type: vehicle.fixture_nan, bad_step: 7}
+EOS
+}
