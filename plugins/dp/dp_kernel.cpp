@@ -174,7 +174,7 @@ __attribute__((target("avx512f,avx2"))) std::size_t relax_avx512_t(const Relax& 
     j = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(w, one_snap, _CMP_GE_OQ), j, b);
     j = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(w, snap, _CMP_LE_OQ), j, a);
     j = _mm512_add_pd(j, cost);
-    // Why blend and a full store rather than a masked store: measurably faster here.
+    // Blend and a full store: measured at least as fast here as a masked store.
     const __m512d old = _mm512_loadu_pd(jk + i);
     const __mmask8 better = _mm512_mask_cmp_pd_mask(ok, j, old, _CMP_LT_OQ);
     _mm512_storeu_pd(jk + i, _mm512_mask_blend_pd(better, old, j));
