@@ -45,11 +45,13 @@ include(HevsimPlugin)
 add_subdirectory(framework)
 add_subdirectory(plugins)
 if(HEVSIM_FUZZ)
-  # Why only the framework: it holds the readers under test. Plugins are dlopened uninstrumented
+  # Why only the SDK and the kernel: they hold the readers under test. Plugins are dlopened uninstrumented
   # (clang puts the ASan runtime in the executable, which --no-undefined plugins cannot see), and
   # the CLI is not needed for fuzzing.
-  target_compile_options(hevsim_framework PRIVATE -fsanitize=fuzzer-no-link,address,undefined
-    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  foreach(lib hevsim_sdk hevsim_kernel)
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  endforeach()
   enable_testing()
   add_subdirectory(tests/fuzz)
 else()
@@ -67,7 +69,7 @@ install(DIRECTORY data/ DESTINATION share/hevsim/data)
 install(DIRECTORY scenarios/ DESTINATION share/hevsim/scenarios)
 install(DIRECTORY schemas/ DESTINATION share/hevsim/schemas)
 
-# The SDK: find_package(hevsim CONFIG) -> hevsim::framework + hevsim_add_plugin() (docs/writing-a-strategy-plugin.md).
+# The SDK: find_package(hevsim CONFIG) -> hevsim::sdk, hevsim::components + hevsim_add_plugin() (docs/writing-a-plugin docs).
 include(CMakePackageConfigHelpers)
 set(HEVSIM_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hevsim)
 install(EXPORT hevsimTargets NAMESPACE hevsim:: DESTINATION ${HEVSIM_CMAKE_INSTALL_DIR})

@@ -3,10 +3,10 @@
 # The only way a hevsim plugin library is built: hidden visibility, --no-undefined, the exported
 # manifest (one per library), the plugin folder, and an RPATH to the framework.
 # Two uses:
-#  - in the hevsim tree (target hevsim_framework exists): output in HEVSIM_PLUGIN_OUTPUT_DIR,
+#  - in the hevsim tree (target hevsim_sdk exists): output in HEVSIM_PLUGIN_OUTPUT_DIR,
 #    installed to HEVSIM_PLUGIN_INSTALL_DIR, RPATH $ORIGIN/../.. (lib/hevsim/plugins -> lib/);
 #  - out of tree, after find_package(hevsim CONFIG) (installed as <prefix>/lib/cmake/hevsim/):
-#    links hevsim::framework, builds into the current binary folder (or HEVSIM_PLUGIN_OUTPUT_DIR
+#    links hevsim::sdk and hevsim::components, builds into the current binary folder (or HEVSIM_PLUGIN_OUTPUT_DIR
 #    / OUTPUT_DIRECTORY if given), RPATH to the installed framework's lib/ folder, installed to
 #    lib/hevsim/plugins under CMAKE_INSTALL_PREFIX (or HEVSIM_PLUGIN_INSTALL_DIR if set).
 set(_HEVSIM_PLUGIN_CMAKE_DIR ${CMAKE_CURRENT_LIST_DIR})
@@ -33,20 +33,20 @@ function(hevsim_add_plugin name)
     VISIBILITY_INLINES_HIDDEN ON)
   target_link_options(${name} PRIVATE "LINKER:--no-undefined")
 
-  if(TARGET hevsim_framework)
+  if(TARGET hevsim_sdk)
     # In the hevsim tree.
-    target_link_libraries(${name} PRIVATE hevsim_framework)
+    target_link_libraries(${name} PRIVATE hevsim_sdk hevsim_components)
     set_target_properties(${name} PROPERTIES INSTALL_RPATH "$ORIGIN/../.." BUILD_WITH_INSTALL_RPATH ON)
     set(fw_lib_dir ${CMAKE_BINARY_DIR}/lib)
     set(install_dir ${HEVSIM_PLUGIN_INSTALL_DIR})
-  elseif(TARGET hevsim::framework)
+  elseif(TARGET hevsim::sdk)
     # Out of tree, against an installed hevsim.
     target_compile_features(${name} PRIVATE cxx_std_17)
-    target_link_libraries(${name} PRIVATE hevsim::framework)
+    target_link_libraries(${name} PRIVATE hevsim::sdk hevsim::components)
     if(DEFINED HEVSIM_LIBRARY_DIR)
       set(fw_lib_dir ${HEVSIM_LIBRARY_DIR})
     else()
-      get_target_property(_loc hevsim::framework LOCATION)
+      get_target_property(_loc hevsim::sdk LOCATION)
       get_filename_component(fw_lib_dir "${_loc}" DIRECTORY)
     endif()
     # Why both: $ORIGIN/../.. when installed beside the built-in plugins, the absolute folder
@@ -58,7 +58,7 @@ function(hevsim_add_plugin name)
       set(install_dir lib/hevsim/plugins)
     endif()
   else()
-    message(FATAL_ERROR "hevsim_add_plugin(${name}): no hevsim framework target; call find_package(hevsim CONFIG REQUIRED) first")
+    message(FATAL_ERROR "hevsim_add_plugin(${name}): no hevsim SDK target; call find_package(hevsim CONFIG REQUIRED) first")
   endif()
 
   if(P_OUTPUT_DIRECTORY)

@@ -1,22 +1,30 @@
-add_library(hevsim_framework SHARED
-  src/diagnostics.cpp src/value.cpp src/params.cpp src/json.cpp src/roles.cpp src/table.cpp
-  src/logging.cpp src/yaml_io.cpp src/paths.cpp src/registry.cpp src/scenario.cpp src/schema.cpp
-  src/runner.cpp src/output.cpp src/matrix.cpp)
-add_library(hevsim::framework ALIAS hevsim_framework)
-target_include_directories(hevsim_framework
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# Why PUBLIC: kernel and plugins must agree on Boost.DLL's filesystem choice.
-target_compile_definitions(hevsim_framework PUBLIC BOOST_DLL_USE_STD_FS)
-target_link_libraries(hevsim_framework PUBLIC Boost::headers PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
-set_target_properties(hevsim_framework PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
-  EXPORT_NAME framework)
-# Exported as hevsim::framework (hevsimTargets.cmake, see the top-level CMakeLists.txt). Only the
-# public include/hevsim/ is installed; src/kernel/ stays private to the CLI and the tests.
-install(TARGETS hevsim_framework EXPORT hevsimTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Two libraries (docs/architecture.md):
+#  - hevsim_sdk: what plugins link and see (include/hevsim/: values, parameters, diagnostics, JSON,
+#    tables, roles, the registration macro); exported as hevsim::sdk;
+#  - hevsim_kernel: the kernel (YAML reader, registry, scenario, runner, schema, outputs, matrix),
+#    linked by the CLI, the tests and the Python module; never by plugins, not exported.
+add_library(hevsim_sdk SHARED
+  src/diagnostics.cpp src/value.cpp src/params.cpp src/json.cpp src/roles.cpp src/table.cpp)
+add_library(hevsim::sdk ALIAS hevsim_sdk)
+target_include_directories(hevsim_sdk
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Why PUBLIC: kernel and plugins must agree on Boost.DLL's filesystem choice (the manifest of every
+# plugin uses Boost.DLL's alias macro).
+target_compile_definitions(hevsim_sdk PUBLIC BOOST_DLL_USE_STD_FS)
+target_link_libraries(hevsim_sdk PUBLIC Boost::headers)
+set_target_properties(hevsim_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk)
+install(TARGETS hevsim_sdk EXPORT hevsimTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hevsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 
-# Kernel-private headers for the CLI and the tests (never for plugins).
+add_library(hevsim_kernel SHARED
+  src/logging.cpp src/yaml_io.cpp src/paths.cpp src/registry.cpp src/scenario.cpp src/schema.cpp
+  src/plant.cpp src/trace.cpp src/ledger.cpp src/runner.cpp src/output.cpp src/matrix.cpp)
+target_include_directories(hevsim_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(hevsim_kernel PUBLIC hevsim_sdk PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
+set_target_properties(hevsim_kernel PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+# Installed for the CLI (and the Python module), but not part of the exported SDK.
+install(TARGETS hevsim_kernel LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# Kernel-private headers for the CLI, the tests and the benchmarks (never for plugins).
 add_library(hevsim_kernel_headers INTERFACE)
 target_include_directories(hevsim_kernel_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -9,7 +9,7 @@ add_executable(hevsim_unit_tests ${HEVSIM_UNIT_SOURCES} ${HEVSIM_DP_KERNEL_SOURC
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(${HEVSIM_DP_KERNEL_SOURCE} TARGET_DIRECTORY hevsim_unit_tests PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
-target_link_libraries(hevsim_unit_tests PRIVATE hevsim_framework hevsim_kernel_headers Catch2::Catch2WithMain)
+target_link_libraries(hevsim_unit_tests PRIVATE hevsim_kernel hevsim_kernel_headers Catch2::Catch2WithMain)
 target_include_directories(hevsim_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_unit_tests PRIVATE
   HEVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HEVSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
@@ -18,7 +18,7 @@ catch_discover_tests(hevsim_unit_tests)
 # Plugin tests load the built libraries through the real loader.
 file(GLOB HEVSIM_PLUGIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/*.cpp)
 add_executable(hevsim_plugin_tests ${HEVSIM_PLUGIN_TEST_SOURCES})
-target_link_libraries(hevsim_plugin_tests PRIVATE hevsim_framework hevsim_kernel_headers Catch2::Catch2WithMain)
+target_link_libraries(hevsim_plugin_tests PRIVATE hevsim_kernel hevsim_kernel_headers hevsim_components Catch2::Catch2WithMain)
 target_include_directories(hevsim_plugin_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_plugin_tests PRIVATE
   HEVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HEVSIM_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -1,5 +1,5 @@
 add_executable(hevsim hevsim/main.cpp)
-target_link_libraries(hevsim PRIVATE hevsim_framework hevsim_kernel_headers)
+target_link_libraries(hevsim PRIVATE hevsim_kernel hevsim_kernel_headers)
 target_compile_definitions(hevsim PRIVATE HEVSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(hevsim PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" BUILD_WITH_INSTALL_RPATH ON)
 install(TARGETS hevsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

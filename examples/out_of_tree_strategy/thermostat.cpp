@@ -45,15 +45,26 @@ public:
       on_ = false;
     }
     // Ramp only while the gen-set actually generates (not during its warm-up).
-    if (on_ && in.genset_state == hevsim::GensetState::generating)
+    if (on_ && in.engine == hevsim::EngineState::delivering)
       request_kw_ = std::min(p_.max_kw, request_kw_ + p_.ramp_kw_per_s * in.dt_s);
     peak_kw_ = std::max(peak_kw_, on_ ? request_kw_ : 0.0);
 
     hevsim::StrategyOutput o;
     o.mode = cs_ ? 1 : 0;
-    o.genset.on = on_;
-    o.genset.elec_kw = on_ ? request_kw_ : 0.0;
+    o.control.value[index_] = on_ ? request_kw_ : 0.0;  // 0 = off
     return o;
+  }
+
+  // The powertrain must offer a gen-set power command (a series hybrid).
+  void check_plant(const hevsim::Plan& plan) const override {
+    if (find(plan.controls) < 0)
+      throw hevsim::ConfigError(hevsim::Mark{}, "type", "strategy.thermostat_ramp commands 'genset_cmd_kw'; powertrain '" +
+                                                            plan.powertrain_type + "' does not offer it");
+  }
+  void prepare(const hevsim::Plan& plan) override {
+    const long i = find(plan.controls);
+    if (i < 0) throw hevsim::RuntimeError("strategy.thermostat_ramp: no control 'genset_cmd_kw'");
+    index_ = static_cast<std::size_t>(i);
   }
 
   hevsim::Json summary() const override {
@@ -64,7 +75,13 @@ public:
   }
 
 private:
+  static long find(const std::vector<hevsim::ControlVariable>& vars) {
+    for (std::size_t i = 0; i < vars.size(); ++i)
+      if (vars[i].name == "genset_cmd_kw") return static_cast<long>(i);
+    return -1;
+  }
   Params p_;
+  std::size_t index_ = 0;
   bool on_ = false, cs_ = false;
   double request_kw_ = 0, peak_kw_ = 0;
   long starts_ = 0;

@@ -1,4 +1,5 @@
 #include <hevsim/diagnostics.hpp>
+#include <hevsim/checks.hpp>
 
 #include <algorithm>
 #include <sstream>
@@ -86,6 +87,42 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
   }
   const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
   return best_d <= limit ? best : std::string();
+}
+
+}  // namespace hevsim
+
+// ---------------------------------------------------------------------------------------------
+// checks.hpp
+
+namespace hevsim {
+
+PluginFault::~PluginFault() = default;
+
+std::string step_text(std::size_t k, double t) { return "at step " + std::to_string(k) + " (t = " + format_number(t) + " s)"; }
+
+void fault(const std::string& plugin, std::size_t k, double t, const std::string& what, double value) {
+  throw PluginFault("plugin '" + plugin + "' " + step_text(k, t) + ": " + what + " (got " + format_number(value) + ")");
+}
+
+void fault_not_finite(const std::string& plugin, std::size_t k, double t, const char* what, double value) {
+  fault(plugin, k, t, std::string(what) + " is not finite", value);
+}
+
+void rethrow_as_fault(const std::string& plugin, const char* call, std::size_t k, double t, std::exception_ptr e) {
+  const std::string site = "plugin '" + plugin + "' " + step_text(k, t) + " in " + call;
+  try {
+    std::rethrow_exception(e);
+  } catch (const PluginFault&) {
+    throw;
+  } catch (const RuntimeError& x) {
+    throw PluginFault(site + ": " + x.what());
+  } catch (const ConfigError& x) {
+    throw PluginFault(site + ": " + x.what());
+  } catch (const std::exception& x) {
+    throw PluginFault(site + ": threw " + x.what());
+  } catch (...) {
+    throw PluginFault(site + ": threw a non-standard exception");
+  }
 }
 
 }  // namespace hevsim

@@ -13,11 +13,27 @@ namespace fs = std::filesystem;
 
 namespace hevsim::kernel {
 
-const std::vector<std::string>& known_roles() {
-  static const std::vector<std::string> roles = {"cycle", "vehicle", "map", "motor", "genset",
-                                                  "battery", "strategy", "obd", "report"};
-  return roles;
+std::vector<std::string> Registry::roles() const {
+  std::vector<std::string> out;
+  for (const RoleInfo& r : kKernelRoles) out.emplace_back(r.name);
+  std::set<std::string> components;
+  for (const auto& kv : types_)
+    if (std::find(out.begin(), out.end(), kv.second.role) == out.end()) components.insert(kv.second.role);
+  out.insert(out.end(), components.begin(), components.end());
+  return out;
 }
+
+namespace {
+/// A kernel role, or a component role name: lower-case letters, digits and '_', starting with a letter.
+bool valid_role(const std::string& role) {
+  for (const RoleInfo& r : kKernelRoles)
+    if (role == r.name) return true;
+  if (role.empty() || role.size() > 40 || !(role[0] >= 'a' && role[0] <= 'z')) return false;
+  for (char c : role)
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  return true;
+}
+}  // namespace
 
 Registry::Registry() = default;
 Registry::~Registry() = default;
@@ -61,8 +77,9 @@ void Registry::load_library(const std::string& file) {
   for (const PluginEntry& e : *m->entries) {
     const std::string type = e.type ? e.type : "";
     const std::string role = e.role ? e.role : "";
-    if (std::find(known_roles().begin(), known_roles().end(), role) == known_roles().end())
-      throw PluginError("plugin library '" + abs + "': type '" + type + "' has unknown role '" + role + "'");
+    if (!valid_role(role))
+      throw PluginError("plugin library '" + abs + "': type '" + type + "' has an invalid role name '" + role +
+                        "' (a kernel role or lower-case letters, digits and '_')");
     if (type.rfind(role + ".", 0) != 0 || type.size() <= role.size() + 1)
       throw PluginError("plugin library '" + abs + "': type name '" + type + "' must be '" + role + ".<name>'");
     if (added.count(type))

@@ -1,3 +1,4 @@
+#include <hevsim/checks.hpp>
 #include <hevsim/logger.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/roles.hpp>
@@ -6,18 +7,25 @@
 
 namespace hevsim {
 
-// Key functions: defined here so vtables and type info live in the framework library.
+// Key functions: defined here so vtables and type info live in the SDK library.
 PluginBase::~PluginBase() = default;
 Context::~Context() = default;
 Logger::~Logger() = default;
+Bus::~Bus() = default;
 
-const char* to_string(GensetState s) {
+const char* to_string(EngineState s) {
   switch (s) {
-    case GensetState::off: return "off";
-    case GensetState::warmup: return "warmup";
-    case GensetState::generating: return "generating";
+    case EngineState::off: return "off";
+    case EngineState::fired: return "fired";
+    case EngineState::delivering: return "delivering";
   }
   return "?";
+}
+
+bool Battery::predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const {
+  const BatteryStep s = predict_step(soc_pct, power_kw, dt_s);
+  soc_next = s.soc_pct;
+  return std::fabs(s.unmet_kw) <= 1e-9 * std::max(1.0, std::fabs(power_kw));
 }
 
 void Battery::predict_many(const double* soc_pct, std::size_t n, double power_kw, double dt_s, double* soc_next) const {
@@ -36,6 +44,19 @@ public:
   GenericStepTable(const Battery& b, const double* soc, std::size_t n) : b_(b), soc_(soc, soc + n) {}
   void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next) const override {
     b_.predict_many(soc_.data() + first, count, power_kw, dt_s, soc_next);
+  }
+  void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next, double* unmet_kw) const override {
+    for (std::size_t j = 0; j < count; ++j) {
+      const double soc = soc_[first + j];
+      if (!(soc == soc)) {
+        soc_next[j] = soc;
+        unmet_kw[j] = 0;
+        continue;
+      }
+      const BatteryStep s = b_.predict_step(soc, power_kw, dt_s);
+      soc_next[j] = s.soc_pct;
+      unmet_kw[j] = s.unmet_kw;
+    }
   }
   std::size_t size() const override { return soc_.size(); }
 

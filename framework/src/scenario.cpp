@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -14,22 +15,19 @@
 namespace hevsim::kernel {
 
 const std::vector<TopKey>& top_level_keys() {
-  static const std::vector<TopKey> keys = {
-      {"hevsim", "", false, true, "Scenario format version; must be 1."},
-      {"name", "", false, false, "Scenario name (reports and plots)."},
-      {"description", "", false, false, "Free text."},
-      {"extends", "", false, false, "Scenario file(s) this one deep-merges over (relative to this file)."},
-      {"plugin_paths", "", false, false, "Extra plugin folders (relative to this file), searched after HEVSIM_PLUGIN_PATH."},
-      {"simulation", "", false, false, "Kernel settings: time step and accessory load."},
-      {"cycle", "cycle", false, true, "Drive cycle."},
-      {"vehicle", "vehicle", false, true, "Vehicle load model."},
-      {"motor", "motor", false, false, "Traction motor (needed for a powertrain run)."},
-      {"genset", "genset", false, false, "Engine + generator."},
-      {"battery", "battery", false, false, "HV battery (needed for a powertrain run)."},
-      {"strategy", "strategy", false, false, "Energy-management strategy (needed with a gen-set)."},
-      {"obd", "obd", false, false, "OBD scheduler (default obd.none)."},
-      {"reports", "report", true, false, "Report plugins that add metrics to summary.json."},
-  };
+  static const std::vector<TopKey> keys = [] {
+    std::vector<TopKey> k = {
+        {"hevsim", "", false, true, "Scenario format version; must be 1."},
+        {"name", "", false, false, "Scenario name (reports and plots)."},
+        {"description", "", false, false, "Free text."},
+        {"extends", "", false, false, "Scenario file(s) this one deep-merges over (relative to this file)."},
+        {"plugin_paths", "", false, false, "Extra plugin folders (relative to this file), searched after HEVSIM_PLUGIN_PATH."},
+        {"simulation", "", false, false, "Kernel settings: time step and accessory load."},
+    };
+    // The sections: one per kernel role, from the one role list.
+    for (const RoleInfo& r : kKernelRoles) k.push_back({r.key, r.name, r.list, r.required, r.help});
+    return k;
+  }();
   return keys;
 }
 
@@ -42,10 +40,6 @@ const Spec<SimulationParams>& simulation_spec() {
              "Constant accessory (12 V DC/DC, HVAC) load on the HV bus.")
         .def(0.0).ge(0).le(50)
         .reason("Not given by the paper; 0 unless a scenario states a value.");
-    s.number("max_regen_current_a", &SimulationParams::max_regen_current_a, "A",
-             "Battery charge-current limit for regenerative braking plus gen-set charging (0: battery limit only).")
-        .def(0.0).ge(0)
-        .reason("The paper limits regen current while the gen-set charges but gives no number.");
     return s;
   }();
   return spec;
@@ -257,8 +251,14 @@ struct Checker : SpecChecker {
   std::string path;
   Diagnostics* diags;
   void error(const std::string& key, const std::string& message) override {
-    const Value::Entry* e = section->find_entry(key);
-    const Mark m = e ? e->value.mark() : section->mark();
+    // "key" or "key[i]": the location of the value, or of its list item.
+    const std::size_t br = key.find('[');
+    const Value::Entry* e = section->find_entry(key.substr(0, br));
+    Mark m = e ? e->value.mark() : section->mark();
+    if (e && br != std::string::npos && e->value.is_sequence()) {
+      const std::size_t i = static_cast<std::size_t>(std::strtoull(key.c_str() + br + 1, nullptr, 10));
+      if (i < e->value.items().size()) m = e->value.items()[i].mark();
+    }
     diags->error(m, join_path(path, key), message);
   }
 };
@@ -444,7 +444,23 @@ Value resolve_section(const Value& section, const std::string& role, const std::
   return out;
 }
 
+namespace {
+Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment);
+}  // namespace
+
 Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment) {
+  if (!fragment) return resolve_scenario_impl(root, reg, diags, false);
+  // A fragment (a component file scenarios extend) is partial by design: keys it leaves to the
+  // scenarios that extend it are not errors.
+  Diagnostics all;
+  Value out = resolve_scenario_impl(root, reg, all, true);
+  for (const auto& d : all.list())
+    if (d.message.rfind("missing required key", 0) != 0) diags.add(d);
+  return out;
+}
+
+namespace {
+Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment) {
   Value out = Value::map(root.mark());
   if (!root.is_map()) {
     diags.error(root.mark(), "", "a scenario must be a YAML map (got " + root.describe() + ")");
@@ -455,8 +471,15 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
   for (const auto& e : root.entries()) {
     if (std::find(known.begin(), known.end(), e.key) == known.end()) {
       const std::string dym = did_you_mean(e.key, known);
-      diags.error(e.key_mark, e.key, "unknown top-level key '" + e.key + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
-                                         "; known: " + joined(known));
+      std::string msg = "unknown top-level key '" + e.key + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") + "; known: " + joined(known);
+      // A component role's section (a motor) belongs inside the plugin section that uses it.
+      std::vector<std::string> users;
+      for (const auto& kv : reg.all())
+        for (const auto& prm : kv.second.spec.params())
+          if ((prm.kind == ParamKind::section || prm.kind == ParamKind::section_list) && prm.role == e.key) users.push_back(kv.first);
+      if (!users.empty())
+        msg += "; '" + e.key + "' is a component: give it inside the section of the plugin that uses it (" + joined(users) + ")";
+      diags.error(e.key_mark, e.key, msg);
     }
   }
   for (const auto& k : top_level_keys()) {
@@ -508,24 +531,24 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
     }
   }
   if (!out.find("simulation")) out.set("simulation", resolve_map(simulation_spec(), Value::null(root.mark()), "simulation", reg, diags, false));
-  // Powertrain consistency: which optional sections need which.
-  const bool has_motor = out.find("motor") != nullptr, has_batt = out.find("battery") != nullptr,
-             has_gen = out.find("genset") != nullptr, has_strat = out.find("strategy") != nullptr;
   if (fragment) {
     Value ordered = Value::map(out.mark());
     for (const auto& k : top_level_keys())
       if (const Value::Entry* e = out.find_entry(k.key)) ordered.entries().push_back(*e);
     return ordered;
   }
-  if ((has_motor || has_gen || has_strat) && !has_batt)
-    diags.error(root.mark(), "battery", "a powertrain run (motor, genset or strategy given) needs a 'battery' section");
-  if (has_gen && !has_strat) diags.error(root.mark(), "strategy", "a gen-set needs a 'strategy' section to command it");
-  if (has_strat && !has_gen) diags.error(root.mark(), "genset", "a strategy needs a 'genset' section to command");
+  // Which sections need which (the rest is checked once the plugins exist: kernel/plant.hpp).
+  if (!out.find("powertrain"))
+    for (const char* key : {"battery", "strategy", "obd"})
+      if (const Value* v = out.find(key))
+        diags.error(v->mark(), key, std::string("a '") + key + "' section needs a 'powertrain' section (the architecture it belongs to)");
   // Canonical order: as in top_level_keys().
   Value ordered = Value::map(out.mark());
   for (const auto& k : top_level_keys())
     if (const Value::Entry* e = out.find_entry(k.key)) ordered.entries().push_back(*e);
   return ordered;
 }
+
+}  // namespace
 
 }  // namespace hevsim::kernel

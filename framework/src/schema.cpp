@@ -160,7 +160,10 @@ Json map_schema(const ParamSpec& spec, const std::string& type_const, const Regi
   }
   for (const auto& p : spec.params()) {
     props[p.key] = param_schema(p, reg);
-    if (!p.has_default) req.push_back(Json(p.key));
+    // Why not nested sections: component files give a powertrain one component each (its motor in
+    // one file, its gen-set in another); the kernel still reports a missing one by name.
+    const bool nested = p.kind == ParamKind::section || p.kind == ParamKind::section_list;
+    if (!p.has_default && !nested) req.push_back(Json(p.key));
   }
   j["properties"] = props;
   if (!req.elements().empty()) j["required"] = req;
@@ -190,7 +193,7 @@ Json scenario_schema(const Registry& reg) {
   s["title"] = "hevsim scenario (format 1)";
   s["type"] = "object";
   Json defs = Json::object();
-  for (const auto& role : known_roles()) {
+  for (const auto& role : reg.roles()) {
     Json any = Json::array();
     for (const auto& type : reg.types(role)) {
       Json ref = Json::object();
@@ -329,7 +332,7 @@ std::string reference_markdown(const Registry& reg) {
   for (const auto& p : simulation_spec().params())
     os << "| `" << p.key << "` | " << to_string(p.kind) << " | " << p.unit << " | " << default_text(p) << " | " << range_text(p)
        << " | " << p.help << (p.reason.empty() ? "" : " Why: " + p.reason) << " |\n";
-  for (const auto& role : known_roles()) {
+  for (const auto& role : reg.roles()) {
     const auto types = reg.types(role);
     if (types.empty()) continue;
     os << "\n## Role `" << role << "`\n";

@@ -165,8 +165,8 @@ public:
       throw ConfigError(Mark{}, section + ".capacity_kwh", "pack capacity must be > 0 kWh (got " + format_number(cap_kwh_) + ")");
     const double voc_lo = ocv_cell(t_.soc.front()), voc_hi = ocv_cell(t_.soc.back());
     if (p.cell_v_max <= voc_lo || p.cell_v_min >= voc_hi)
-      throw ConfigError(Mark{p.ocv_file, 0, 0}, section + ".cell_v_min",
-                        "cell voltage limits leave no usable OCV range (table " + format_number(voc_lo) + " .. " + format_number(voc_hi) + " V, got " +
+      throw ConfigError(Mark{}, section + ".cell_v_min",
+                        "cell voltage limits leave no usable OCV range (" + p.ocv_file + ": " + format_number(voc_lo) + " .. " + format_number(voc_hi) + " V, got " +
                             format_number(p.cell_v_min) + " .. " + format_number(p.cell_v_max) + ")");
     reset();
   }
@@ -196,6 +196,20 @@ public:
     b.voltage_v = s.voltage_v;
     b.loss_kw = s.loss_kw;
     b.soc_pct = soc_;
+    b.unmet_kw = s.unmet_kw;
+    return b;
+  }
+  double voc_v() const override { return ns_ * ocv_cell(std::clamp(soc_ / 100.0, 0.0, 1.0)); }
+  hevsim::BatteryStep predict_step(double soc_pct, double power_kw, double dt_s) const override {
+    // Why v1 = 0: a prediction is stateless; it sees the battery at rest at soc_pct.
+    const Solved s = solve(soc_pct, 0.0, power_kw, dt_s);
+    hevsim::BatteryStep b;
+    b.power_kw = s.power_kw;
+    b.current_a = s.current_a;
+    b.voc_v = s.voc_v;
+    b.voltage_v = s.voltage_v;
+    b.loss_kw = s.loss_kw;
+    b.soc_pct = s.soc_next;
     b.unmet_kw = s.unmet_kw;
     return b;
   }
@@ -383,6 +397,28 @@ public:
       step_discharge(count, pw, dt, soc_min_, &soc_[f], &voc_[f], &r4d_[f], &imax_d_[f], &room_d_[f], &k_[f], out);
     else
       step_charge(count, pw, dt, soc_max_, &soc_[f], &voc_[f], &r4c_[f], &imax_c_[f], &room_c_[f], &k_[f], out);
+  }
+
+  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out, double* unmet) const override {
+    step(power_kw, dt, first, count, out);
+    // The power beyond the limits, as solve() reports it (the current limited as above).
+    if (!std::isfinite(power_kw)) power_kw = 0;
+    const double pw = power_kw * 1000.0, inv_dt = 1.0 / dt;
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t i = first + j;
+      const bool dis = pw >= 0;
+      const double r4 = dis ? r4d_[i] : r4c_[i];
+      double disc = voc_[i] * voc_[i] - r4 * pw;
+      disc = disc > 0 ? disc : 0.0;
+      double cur = 2.0 * pw / (voc_[i] + std::sqrt(disc));
+      const double rl = (dis ? room_d_[i] : room_c_[i]) * inv_dt;
+      const double lim = std::min(rl, dis ? imax_d_[i] : imax_c_[i]);
+      cur = dis ? std::min(lim, cur) : std::max(-lim, cur);
+      const double delivered = (voc_[i] * cur - 0.25 * r4 * cur * cur) / 1000.0;
+      double u = power_kw - delivered;
+      if (std::fabs(u) < 1e-12 * std::max(1.0, std::fabs(power_kw)) || !(soc_[i] == soc_[i])) u = 0;
+      unmet[j] = u;
+    }
   }
 
 private:

@@ -1,16 +1,20 @@
-// strategy.dp: deterministic dynamic programming of the gen-set schedule (paper eq. 9-16).
+// strategy.dp: deterministic dynamic programming over SOC (paper eq. 9-16) on any powertrain.
 //
 // State x_k = SOC at the start of decision period k (eq. 10), on a uniform grid from soc_min_pct to
-// soc_max_pct; decision u_k (eq. 11) from `controls`: either the paper's dSOC per period (% of
-// C_batt, eq. 14-16; gen-set power P = u/100 C_batt 3600 / period) or gen-set electrical powers.
-// Cost (eq. 12): fuel energy of the period from the gen-set plugin's steady fuel_for(P); the
-// transition runs the battery plugin's predict_many() over every time step of the period with the
-// load the kernel planned (the same vehicle/motor plugins the run uses) plus the OBD scheduler's
-// planned energy in periods without generation. When the gen-set has a start transient (warm-up),
-// the state also remembers whether the gen-set ran in the previous period, so each start pays its
-// warm-up. The SOC window (eq. 13) is a hard constraint at period boundaries; the terminal SOC a
-// constraint. Infeasible states are +inf, counted and reported with their time, never penalised.
-// After the backward pass the policy drives the ordinary forward simulation.
+// soc_max_pct, plus the powertrain's discrete memory (its mode: gen-set warming up, ...) where the
+// start transient is modelled; decision u_k (eq. 11) from a finite set of the powertrain's
+// controls, held over the period. Everything about a decision comes from the powertrain's own
+// evaluation (Powertrain::evaluate): per time step its fuel power, the battery power it asks and
+// its next mode. Cost (eq. 12): the period's fuel energy. Transition: the battery plugin's own
+// prediction, step by step, with that power plus the OBD scheduler's planned energy in periods
+// in which the engine does not run. The SOC window (eq. 13) is a hard constraint at period
+// boundaries; the terminal SOC a constraint. Infeasible states are +inf, counted and reported
+// with their time, never penalised. After the backward pass the policy drives the ordinary
+// forward simulation.
+// Controls: `controls` gives the values of the powertrain's first control variable (in its own
+// unit, as gen-set powers in kW, or as the paper's dSOC per period in % of C_batt, eq. 14-16);
+// empty takes the powertrain's candidates, or `control_levels` evenly spaced values over the
+// variable's range. Further control variables (a gear) take all their candidates (product).
 #include "dp_core.hpp"
 
 #include <hevsim/plugin.hpp>
@@ -18,6 +22,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 namespace {
@@ -34,12 +39,13 @@ public:
     double cs_threshold_pct, soc_min_pct, soc_max_pct, soc_resolution_pct, decision_period_s, terminal_soc_pct,
         terminal_tolerance_pct, top_rule_margin_pct;
     std::vector<double> controls;
+    int control_levels;
     bool top_rule, model_start;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.choice("scope", &Params::scope, {"cs_only", "whole_trip"},
-             "cs_only: charge-deplete (gen-set off) until SOC < cs_threshold_pct, then optimise; whole_trip: optimise from the start.")
+             "cs_only: charge-deplete (the least-fuel control) until SOC < cs_threshold_pct, then optimise; whole_trip: optimise from the start.")
         .def("cs_only").reason("The paper optimises the CS part only (section 2.4).");
     s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "SOC below which CD ends (scope cs_only).").def(14.0).gt(0).lt(100)
         .reason("Paper: CS kicked in below 14.00 %.");
@@ -51,17 +57,21 @@ public:
         .reason("0.01 % gives 501 points on 12-17 %; docs/dp.md shows the cost converging with finer grids.");
     s.number("decision_period_s", &Params::decision_period_s, "s", "Time between decisions (a whole number of time steps).")
         .def(10.0).gt(0).le(3600).reason("Paper: decisions per 10 s.");
-    s.choice("control_unit", &Params::control_unit, {"dsoc_pct", "power_kw"},
-             "Meaning of `controls`: SOC gained per period in % of C_batt (paper eq. 14-16) or gen-set electrical power.")
-        .def("dsoc_pct");
-    s.numbers("controls", &Params::controls, "", "The decision set u (0 = gen-set off).")
-        .def(std::vector<double>{0, 0.294, 0.345, 0.396, 0.447, 0.498, 0.549})
-        .ge(0).min_items(1)
-        .reason("Paper eq. 15-16: 0, or MATLAB 0.294:0.051:0.567 = six values (0.294 ... 0.549); with the 0 that makes the "
-                "'seven operating points'. Controls the gen-set cannot deliver are dropped and reported.");
-    s.string("controls_reading", &Params::controls_reading, "Free text: which reading of the paper's control set this is.")
-        .def("0 + 0.294:0.051:0.567 (six values) = seven options");
-    s.boolean("top_rule", &Params::top_rule, "Eq. (14): only u = 0 when SOC_k + top_rule_margin_pct >= SOC_max.").def(true);
+    s.choice("control_unit", &Params::control_unit, {"native", "dsoc_pct", "power_kw"},
+             "Meaning of `controls`: the first control variable's own unit (native), SOC gained per period in % of C_batt "
+             "(paper eq. 14-16, for a control in kW), or kW (a control in kW).")
+        .def("native");
+    s.numbers("controls", &Params::controls, "", "Values of the first control variable to decide among; empty = the powertrain's candidates.")
+        .def_empty()
+        .reason("The powertrain's own candidates (a series gen-set: off and its operating points). The paper's set is "
+                "0 + MATLAB 0.294:0.051:0.567 in dsoc_pct (six values and the 0: 'seven operating points'), which the "
+                "paper scenarios give. Controls outside the variable's range are dropped and reported.");
+    s.integer("control_levels", &Params::control_levels, "", "When > 0 and `controls` is empty: this many evenly spaced values over the first control variable's range.")
+        .def(0).ge(0).le(250)
+        .reason("0 = the powertrain's candidates; a torque split is usually searched on 21, 41 or 81 levels.");
+    s.string("controls_reading", &Params::controls_reading, "Free text: which reading of the paper's control set this is.").def("");
+    s.boolean("top_rule", &Params::top_rule, "Eq. (14): only a zero control when SOC_k + top_rule_margin_pct >= SOC_max.")
+        .def(false).reason("The paper's rule for its gen-set dSOC controls; off for other control variables.");
     s.number("top_rule_margin_pct", &Params::top_rule_margin_pct, "%", "The 0.567 of eq. (14).").def(0.567).ge(0).le(100);
     s.choice("terminal", &Params::terminal, {"at_least", "equal", "free"},
              "Terminal SOC constraint: at_least (SOC_N >= target), equal (|SOC_N - target| <= tolerance), free.")
@@ -70,7 +80,7 @@ public:
         .def(-1.0).ge(-1).le(100);
     s.number("terminal_tolerance_pct", &Params::terminal_tolerance_pct, "%", "Tolerance of terminal: equal.").def(0.05).ge(0).le(100);
     s.boolean("model_start", &Params::model_start,
-              "Plan with the gen-set's start transient (warm-up): adds an on/off memory to the state.")
+              "Plan with the powertrain's modes (a gen-set's start transient, warm-up): adds the mode to the state.")
         .def(true).reason("The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_min_pct < p.soc_max_pct))
@@ -79,6 +89,12 @@ public:
       if (p.terminal_soc_pct >= 0 && (p.terminal_soc_pct < p.soc_min_pct || p.terminal_soc_pct > p.soc_max_pct))
         out.error("terminal_soc_pct", "must lie in the SOC window " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
                                           " (got " + format_number(p.terminal_soc_pct) + ")");
+      if (p.control_unit != "native")
+        for (std::size_t i = 0; i < p.controls.size(); ++i)
+          if (!(p.controls[i] >= 0))
+            out.error("controls[" + std::to_string(i) + "]", "must be >= 0 (got " + format_number(p.controls[i]) + ")");
+      if (p.control_unit == "dsoc_pct" && p.controls.empty())
+        out.error("controls", "control_unit dsoc_pct needs the dSOC values in `controls` (got an empty list)");
     });
     return s;
   }
@@ -92,72 +108,56 @@ public:
     spp_ = static_cast<std::size_t>(std::llround(spp));
   }
 
-  bool plans_ahead() const override { return true; }
+  void check_plant(const hevsim::Plan& plan) const override {
+    if (!plan.battery)
+      throw hevsim::ConfigError(hevsim::Mark{}, "type", "strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type +
+                                                            "' runs without a battery");
+    const ControlSet cs = control_set(plan);
+    if (!cs.error.empty()) throw hevsim::ConfigError(hevsim::Mark{}, p_.controls.empty() ? "type" : "controls", cs.error);
+    // Why a warning, not an error: the paper's set is meant to be cut to what the gen-set delivers.
+    for (const auto& d : cs.dropped.elements())
+      log_.warn("strategy.dp: control " + format_number(d.find("control")->number()) + " (" + format_number(d.find("value")->number()) +
+                " " + plan.controls.front().unit + ") is dropped: " + d.find("reason")->string());
+  }
 
   void prepare(const hevsim::Plan& plan) override {
     const auto t0 = std::chrono::steady_clock::now();
-    if (!plan.genset || !plan.battery) throw RuntimeError("strategy.dp needs a gen-set and a battery");
+    if (!plan.battery) throw RuntimeError("strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type + "' runs without a battery");
+    pt_ = plan.powertrain;
+    obd_ = plan.obd;
     const hevsim::Battery& batt = *plan.battery;
-    const hevsim::Genset& gen = *plan.genset;
     dt_ = plan.dt_s;
-    const std::size_t n = plan.bus_load_kw.size();
-    const double cap = batt.capacity_kwh();
-    const double period_h = p_.decision_period_s / 3600.0;
-    // Control powers and their fuel.
-    power_.clear();
-    fuel_.clear();
-    dropped_ = hevsim::Json::array();
-    for (double u : p_.controls) {
-      const double pw = p_.control_unit == "dsoc_pct" ? u / 100.0 * cap / period_h : u;
-      double f = 0;
-      if (pw > 0 && !gen.fuel_for(pw, f)) {
-        hevsim::Json d = hevsim::Json::object();
-        d["control"] = u;
-        d["power_kw"] = pw;
-        d["reason"] = "above the gen-set's " + format_number(gen.max_elec_kw()) + " kW";
-        dropped_.push_back(d);
-        continue;
-      }
-      power_.push_back(pw);
-      fuel_.push_back(pw > 0 ? f : 0.0);
-      control_value_.push_back(u);
-    }
-    if (power_.empty()) throw RuntimeError("strategy.dp: no control is feasible for the gen-set");
-    const hevsim::GensetStart st = p_.model_start ? gen.start_transient() : hevsim::GensetStart{};
-    const bool transient = st.delay_s > 0 || st.fuel_kw > 0 || st.bus_kw > 0;
-    // Modes (the gen-set's memory across stages): 0 off; 1..W warming up, j stages of warm-up
-    // done; W+1 generating. W = 0 when a stage covers the whole warm-up.
-    const double L = p_.decision_period_s;
-    const std::size_t W = transient && st.delay_s > L ? static_cast<std::size_t>(std::ceil(st.delay_s / L - 1e-9)) - 1 : 0;
-    const std::size_t on_mode = transient ? W + 1 : 0, n_modes = transient ? W + 2 : 1;
-    // Warm-up seconds still to run at the start of a stage in mode m (for u > 0).
-    auto warm_left = [&](std::size_t m) {
-      if (!transient || m == on_mode) return 0.0;
-      return std::max(0.0, st.delay_s - static_cast<double>(m) * L);  // m = 0: a start, full delay
-    };
+    const std::size_t n = plan.intervals;
+    build_controls(plan);
+    pt_->plan_controls(set_);
     const double obd_kw = plan.obd ? plan.obd->planned_energy_kwh(p_.decision_period_s) * 3600.0 / dt_ : 0.0;
+    obd_kw_ = obd_kw;
 
-    // CD phase (scope cs_only): predicted with the gen-set off.
+    // CD phase (scope cs_only): predicted with the least-fuel control, up to the next period
+    // boundary after SOC falls below the threshold, so stages align with OBD intervals.
     double soc = batt.soc_pct();
-    std::size_t k = 0;
+    std::size_t k = 0, mode = 0;
     cs_entry_ = n;
     if (p_.scope == "cs_only") {
-      for (; k < n; ++k) {
-        if (soc < p_.cs_threshold_pct) break;
-        const bool period_end = (k + 1) % spp_ == 0;
+      bool ran = false;
+      auto cd_step = [&](std::size_t kk) {
+        hevsim::Flows f;
+        pt_->evaluate(kk, mode, set_[cd_control(kk, mode)], f);
+        ran = ran || runs(f.engine);
+        const bool period_end = (kk + 1) % spp_ == 0;
         double next = soc;
         // Limits apply as in the run (an unmet peak is recorded there, not an error).
-        batt.predict(soc, plan.bus_load_kw[k] + (period_end ? obd_kw : 0.0), dt_, next);
+        batt.predict(soc, f.battery_kw + (period_end && !ran ? obd_kw : 0.0), dt_, next);
+        if (period_end) ran = false;
         soc = next;
+        mode = p_.model_start ? f.mode_after : 0;
+      };
+      for (; k < n; ++k) {
+        if (soc < p_.cs_threshold_pct) break;
+        cd_step(k);
       }
       cs_entry_ = k;
-      // Up to the next period boundary with the gen-set off, so stages align with OBD intervals.
-      for (; k < n && k % spp_ != 0; ++k) {
-        const bool period_end = (k + 1) % spp_ == 0;
-        double next = soc;
-        batt.predict(soc, plan.bus_load_kw[k] + (period_end ? obd_kw : 0.0), dt_, next);
-        soc = next;
-      }
+      for (; k < n && k % spp_ != 0; ++k) cd_step(k);
     } else {
       cs_entry_ = 0;
     }
@@ -172,81 +172,52 @@ public:
     if (start_soc_ < p_.soc_min_pct - 1e-9 || start_soc_ > p_.soc_max_pct + 1e-9)
       throw RuntimeError("strategy.dp: the DP starts at t = " + format_number(plan.time_s[k0_]) + " s with SOC " + format_number(start_soc_) +
                          " %, outside the window " + format_number(p_.soc_min_pct) + " .. " + format_number(p_.soc_max_pct) + " %");
+    build_stages(n, mode);
+
     Grid g;
     g.x0 = p_.soc_min_pct;
     g.dx = p_.soc_resolution_pct;
     g.n = static_cast<std::size_t>(std::floor((p_.soc_max_pct - p_.soc_min_pct) / g.dx + 1e-9)) + 1;
     const double target = p_.terminal_soc_pct >= 0 ? p_.terminal_soc_pct : start_soc_;
     target_ = target;
-    std::vector<double> grid_x(g.n), tmp(g.n);
+    std::vector<double> grid_x(g.n);
     for (std::size_t i = 0; i < g.n; ++i) grid_x[i] = g.at(i);
-    const std::vector<double>& load = plan.bus_load_kw;
-
-    auto stage_range = [&](std::size_t s, std::size_t& a, std::size_t& b) {
-      a = k0_ + s * spp_;
-      b = std::min(n, a + spp_);
-    };
-    // Runs `count` states through stage s with control u from mode m (the battery plugin's own
-    // prediction, step by step, with the planned load, gen-set output, warm-up and OBD). With
-    // `table`, the states are grid states first .. first + count - 1 and their first step uses the
-    // prepared table; the stage's later steps, off the grid, use predict_many().
-    auto advance = [&](std::size_t s, std::size_t m, std::size_t u, double* x, std::size_t count,
-                       const hevsim::BatteryStepTable* table, std::size_t first) {
-      std::size_t a, b;
-      stage_range(s, a, b);
-      const double pw = power_[u];
-      const double gen_from = pw > 0 ? warm_left(m) : 0.0;  // seconds into the stage generation begins
-      const bool start = gen_from > 0;
-      const double len = static_cast<double>(b - a) * dt_;
-      const bool generates = pw > 0 && gen_from < len - 1e-9;
-      for (std::size_t kk = a; kk < b; ++kk) {
-        const double t_in = static_cast<double>(kk - a) * dt_;
-        double p = load[kk];
-        if (pw > 0) {
-          const double gen_frac = std::clamp((t_in + dt_ - gen_from) / dt_, 0.0, 1.0);  // share of this step generating
-          p -= gen_frac * pw;
-          if (start) p += (1.0 - gen_frac) * st.bus_kw;
-        }
-        if (!generates && kk + 1 == b && (b - k0_) % spp_ == 0) p += obd_kw;
-        if (kk == a && table) table->step(p, dt_, first, count, x);
-        else batt.predict_many(x, count, p, dt_, x);
-      }
-    };
     // The grid states' OCV, resistance and limits are computed once, in the prepared table.
     const std::unique_ptr<hevsim::BatteryStepTable> from_grid = batt.prepare_states(grid_x.data(), g.n);
-    // Eq. (14): grid states from top_from on may only use u = 0.
+    // Eq. (14): grid states from top_from on may only use a zero control.
     std::size_t top_from = g.n;
     if (p_.top_rule)
       for (std::size_t i = 0; i < g.n && top_from == g.n; ++i)
         if (grid_x[i] + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) top_from = i;
+    const std::size_t M = modes_;
+    auto at = [&](std::size_t s, std::size_t m, std::size_t u) -> const StageControl& { return stage_[(s * M + m) * set_.size() + u]; };
+    // Runs `count` states through stage s with control u from mode m: the battery plugin's own
+    // prediction, step by step. With `table`, the states are grid states first .. first + count - 1
+    // and their first step uses the prepared table; the stage's later steps, off the grid, use
+    // predict_many().
+    auto advance = [&](const StageControl& sc, double* x, std::size_t count, const hevsim::BatteryStepTable* table, std::size_t first) {
+      const double* pw = &powers_[sc.first_power];
+      for (std::size_t j = 0; j < sc.steps; ++j) {
+        if (j == 0 && table) table->step(pw[0], dt_, first, count, x);
+        else batt.predict_many(x, count, pw[j], dt_, x);
+      }
+    };
     auto next_range = [&](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
-      advance(s, m, u, out, count, from_grid.get(), first);
-      if (power_[u] > 0)
+      advance(at(s, m, u), out, count, from_grid.get(), first);
+      if (set_[u].value[0] > 0)
         for (std::size_t i = std::max(first, top_from); i < first + count; ++i) out[i - first] = std::nan("");
     };
     auto next_one = [&](std::size_t s, std::size_t m, std::size_t u, double x) {
-      advance(s, m, u, &x, 1, nullptr, 0);
+      advance(at(s, m, u), &x, 1, nullptr, 0);
       return x;
     };
-    auto cost = [&](std::size_t s, std::size_t m, std::size_t u) {
-      std::size_t a, b;
-      stage_range(s, a, b);
-      const double len = static_cast<double>(b - a) * dt_;
-      const double pw = power_[u];
-      if (pw <= 0) return 0.0;
-      const double warm = std::min(warm_left(m), len);
-      return (warm * st.fuel_kw + (len - warm) * fuel_[u]) / 3600.0;  // kWh of fuel
-    };
-    auto next_mode = [&](std::size_t m, std::size_t u) {
-      if (!transient || power_[u] <= 0) return std::size_t{0};
-      if (m == on_mode || warm_left(m) <= L + 1e-9) return on_mode;
-      return m + 1;
-    };
+    auto cost = [&](std::size_t s, std::size_t m, std::size_t u) { return at(s, m, u).cost; };
+    auto next_mode = [&](std::size_t s, std::size_t m, std::size_t u) { return at(s, m, u).next_mode; };
     Problem P;
     P.grid = g;
     P.stages = stages_;
-    P.modes = n_modes;
-    P.controls = power_.size();
+    P.modes = M;
+    P.controls = set_.size();
     P.next_range = next_range;
     P.next_one = next_one;
     P.cost = cost;
@@ -257,12 +228,8 @@ public:
       P.terminal_high = target + p_.terminal_tolerance_pct;
     }
     sol_ = solve_problem(P);
-    on_mode_ = on_mode;
-    transient_ = transient;
-    warm_stages_ = W;
-    modes_ = sol_.modes;
-    // Predicted cost from the actual start SOC (mode off: the gen-set has not run in CD).
-    predicted_fuel_kwh_ = value_at(sol_, 0, start_soc_);
+    // Predicted cost from the actual start SOC and mode.
+    predicted_fuel_kwh_ = value_at(sol_, start_mode_, start_soc_);
     infeasible_total_ = 0;
     first_all_infeasible_ = -1;
     // The root of an infeasible problem is the latest stage from which no state works (everything
@@ -286,7 +253,7 @@ public:
     solved_ = true;
     fallbacks_ = 0;
     std::ostringstream os;
-    os << "strategy.dp: " << stages_ << " stages x " << g.n << " SOC points x " << power_.size() << " controls x " << modes_
+    os << "strategy.dp: " << stages_ << " stages x " << g.n << " SOC points x " << set_.size() << " controls x " << M
        << " modes solved in " << solve_seconds_ << " s (" << sol_.kernel << " kernel); predicted fuel " << predicted_fuel_kwh_ << " kWh";
     log_.info(os.str());
   }
@@ -296,19 +263,26 @@ public:
     const std::size_t k = in.step;
     if (k == 0) {
       cs_actual_ = -1;
-      mode_ = 0;
       u_ = 0;
     }
     // Mode: CS from the first step below the threshold (or from the start for whole_trip).
     if (cs_actual_ < 0 && (p_.scope == "whole_trip" || in.soc_pct < p_.cs_threshold_pct)) cs_actual_ = static_cast<long>(k);
     out.mode = cs_actual_ >= 0 ? 1 : 0;
-    if (!solved_ || k < k0_) return out;
+    if (!solved_ || k < k0_) {
+      out.control = set_.empty() ? hevsim::Control{} : set_[cd_control(k, p_.model_start ? in.powertrain_mode : 0)];
+      return out;
+    }
     if ((k - k0_) % spp_ == 0) {
       const std::size_t s = (k - k0_) / spp_;
       const Grid& g = sol_.grid;
       const double idx = std::clamp((in.soc_pct - g.x0) / g.dx, 0.0, static_cast<double>(g.n - 1));
       const std::size_t i0 = static_cast<std::size_t>(std::llround(idx));
-      const std::size_t m = mode_;
+      std::size_t m = 0;
+      if (p_.model_start) {
+        const auto it = dense_.find(in.powertrain_mode);
+        if (it != dense_.end()) m = it->second;
+        else ++fallbacks_;
+      }
       std::uint8_t u = sol_.u(s, i0, m);
       if (u == 255) {
         // Nearest grid state with a feasible decision (the simulated SOC drifted off the plan).
@@ -320,13 +294,8 @@ public:
         if (u == 255) u = 0;
       }
       u_ = u;
-      // The gen-set's memory as the plan models it (see prepare()).
-      if (!transient_ || power_[u_] <= 0) mode_ = 0;
-      else if (mode_ == on_mode_ || mode_ + 1 > warm_stages_) mode_ = on_mode_;
-      else mode_ = mode_ + 1;
     }
-    out.genset.on = power_[u_] > 0;
-    out.genset.elec_kw = power_[u_];
+    out.control = set_[u_];
     return out;
   }
 
@@ -334,12 +303,13 @@ public:
     hevsim::Json j = hevsim::Json::object();
     j["scope"] = p_.scope;
     j["controls_reading"] = p_.controls_reading;
+    j["control_variable"] = var_name_;
     hevsim::Json c = hevsim::Json::array();
-    for (std::size_t u = 0; u < power_.size(); ++u) {
+    for (std::size_t u = 0; u < set_.size(); ++u) {
       hevsim::Json cj = hevsim::Json::object();
       cj["control"] = control_value_[u];
-      cj["power_kw"] = power_[u];
-      cj["fuel_kw"] = fuel_[u];
+      cj["value"] = set_[u].value[0];
+      if (var_unit_ == "kW") cj["power_kw"] = set_[u].value[0];
       c.push_back(cj);
     }
     j["controls"] = c;
@@ -364,20 +334,218 @@ public:
   }
 
 private:
+  /// One (stage, mode, control): its steps' battery powers, fuel cost and the mode after it.
+  struct StageControl {
+    std::size_t first_power = 0, steps = 0, next_mode = 0;
+    double cost = 0;  ///< kWh of fuel; +inf when the control is not admissible in this stage
+  };
+
+  bool runs(hevsim::EngineState e) const { return obd_ ? obd_->counts_as_running(e) : e == hevsim::EngineState::delivering; }
+
+  /// The decision set: values of the first control variable (from `controls`, the candidates or
+  /// `control_levels`) times the candidates of any further variable; those outside the first
+  /// variable's range are dropped, each with its reason.
+  struct ControlSet {
+    std::vector<hevsim::Control> set;
+    std::vector<double> given;  ///< the `controls` value of each member
+    hevsim::Json dropped = hevsim::Json::array();
+    std::string error;  ///< non-empty: no usable set
+  };
+  ControlSet control_set(const hevsim::Plan& plan) const {
+    ControlSet out;
+    if (plan.controls.empty()) {
+      out.error = "powertrain '" + plan.powertrain_type + "' offers no control to decide";
+      return out;
+    }
+    const hevsim::ControlVariable& v0 = plan.controls.front();
+    if (p_.control_unit != "native" && v0.unit != "kW") {
+      out.error = "control_unit " + p_.control_unit + " needs a control in kW; powertrain '" + plan.powertrain_type + "' decides '" +
+                  v0.name + "' [" + (v0.unit.empty() ? std::string("-") : v0.unit) + "]";
+      return out;
+    }
+    if (p_.control_unit == "dsoc_pct" && !plan.battery) {
+      out.error = "control_unit dsoc_pct needs a battery";
+      return out;
+    }
+    std::vector<double> given, values, kept;
+    if (!p_.controls.empty()) given = p_.controls;
+    else if (p_.control_levels > 0)
+      for (int i = 0; i < p_.control_levels; ++i)
+        given.push_back(p_.control_levels == 1 ? v0.min : v0.min + (v0.max - v0.min) * i / (p_.control_levels - 1));
+    else given = v0.candidates;
+    const double period_h = p_.decision_period_s / 3600.0;
+    const double cap_kwh = plan.battery ? plan.battery->capacity_kwh() : 0.0;
+    for (double u : given) {
+      const double x = p_.control_unit == "dsoc_pct" ? u / 100.0 * cap_kwh / period_h : u;
+      const double tol = 1e-12 * std::max(1.0, std::fabs(v0.max));
+      if (x > v0.max + tol || x < v0.min - tol) {
+        hevsim::Json d = hevsim::Json::object();
+        d["control"] = u;
+        d["value"] = x;
+        if (v0.unit == "kW") d["power_kw"] = x;
+        d["reason"] = x > v0.max ? "above the " + v0.name + " maximum of " + format_number(v0.max) + " " + v0.unit
+                                 : "below the " + v0.name + " minimum of " + format_number(v0.min) + " " + v0.unit;
+        out.dropped.push_back(d);
+        continue;
+      }
+      kept.push_back(u);
+      values.push_back(x);
+    }
+    if (values.empty()) {
+      out.error = "no control is within the range of '" + v0.name + "' (" + format_number(v0.min) + " .. " + format_number(v0.max) + " " +
+                  v0.unit + ")";
+      return out;
+    }
+    // Further variables: every combination of their candidates.
+    std::vector<hevsim::Control> combos(1);
+    for (std::size_t vi = 1; vi < plan.controls.size(); ++vi) {
+      std::vector<hevsim::Control> next;
+      for (const auto& c : combos)
+        for (double x : plan.controls[vi].candidates) {
+          hevsim::Control d = c;
+          d.value[vi] = x;
+          next.push_back(d);
+        }
+      combos = std::move(next);
+    }
+    for (std::size_t i = 0; i < values.size(); ++i)
+      for (const auto& c : combos) {
+        hevsim::Control d = c;
+        d.value[0] = values[i];
+        out.set.push_back(d);
+        out.given.push_back(kept[i]);
+      }
+    if (out.set.size() > 254) out.error = std::to_string(out.set.size()) + " control combinations; at most 254";
+    return out;
+  }
+
+  void build_controls(const hevsim::Plan& plan) {
+    ControlSet cs = control_set(plan);
+    if (!cs.error.empty()) throw RuntimeError("strategy.dp: " + cs.error);
+    set_ = std::move(cs.set);
+    control_value_ = std::move(cs.given);
+    dropped_ = cs.dropped;
+    const hevsim::ControlVariable& v0 = plan.controls.front();
+    var_name_ = v0.name;
+    var_unit_ = v0.unit;
+  }
+
+  /// The charge-depleting choice at interval k from mode m: the admissible control with the least
+  /// fuel power (the first of equals).
+  std::size_t cd_control(std::size_t k, std::size_t m) const {
+    std::size_t best = 0;
+    double fbest = kInf;
+    for (std::size_t u = 0; u < set_.size(); ++u) {
+      hevsim::Flows f;
+      pt_->evaluate(k, m, set_[u], f);
+      if (f.feasible && f.fuel_kw < fbest) {
+        fbest = f.fuel_kw;
+        best = u;
+      }
+    }
+    return best;
+  }
+
+  /// The powertrain's evaluation of every (stage, mode, control), with the modes reachable at
+  /// stage boundaries from the mode at the DP's start numbered densely.
+  void build_stages(std::size_t n, std::size_t start_mode) {
+    dense_.clear();
+    std::vector<std::size_t> modes_of;  // dense -> powertrain mode
+    auto dense = [&](std::size_t m) {
+      const auto it = dense_.find(m);
+      if (it != dense_.end()) return it->second;
+      const std::size_t d = modes_of.size();
+      dense_[m] = d;
+      modes_of.push_back(m);
+      return d;
+    };
+    start_mode_ = dense(p_.model_start ? start_mode : 0);
+    // Reachability: every stage is evaluated from every mode seen so far, so that one table serves
+    // all stages (a mode first reached late adds its rows for all stages below).
+    struct Raw {
+      std::vector<double> powers;
+      double cost = 0;
+      std::size_t next = 0;
+      bool feasible = true;
+    };
+    std::vector<std::vector<Raw>> raw;  // per dense mode: stages * controls
+    const std::size_t C = set_.size();
+    auto eval_mode = [&](std::size_t dm) {
+      std::vector<Raw> rows(stages_ * C);
+      const std::size_t pm = modes_of[dm];
+      for (std::size_t s = 0; s < stages_; ++s) {
+        const std::size_t a = k0_ + s * spp_, b = std::min(n, a + spp_);
+        for (std::size_t u = 0; u < C; ++u) {
+          Raw& r = rows[s * C + u];
+          std::size_t m = p_.model_start ? pm : pt_->running_mode(set_[u]);
+          bool ran = false;
+          // Fuel in runs of equal power (count x dt x power), as a stage of whole steps sums it.
+          double run_kw = 0, run_s = 0, fuel_kj = 0;
+          for (std::size_t kk = a; kk < b; ++kk) {
+            hevsim::Flows f;
+            pt_->evaluate(kk, m, set_[u], f);
+            if (!f.feasible) r.feasible = false;
+            ran = ran || runs(f.engine);
+            r.powers.push_back(f.battery_kw);
+            if (f.fuel_kw != run_kw) {
+              fuel_kj += run_s * run_kw;
+              run_kw = f.fuel_kw;
+              run_s = 0;
+            }
+            run_s += dt_;
+            m = p_.model_start ? f.mode_after : pt_->running_mode(set_[u]);
+          }
+          fuel_kj += run_s * run_kw;
+          if (!ran && (b - k0_) % spp_ == 0) r.powers.back() += obd_kw_;
+          r.cost = r.feasible ? fuel_kj / 3600.0 : kInf;
+          r.next = p_.model_start ? m : 0;
+        }
+      }
+      return rows;
+    };
+    for (std::size_t dm = 0; dm < modes_of.size(); ++dm) {
+      raw.push_back(eval_mode(dm));
+      // May append modes: the loop then covers them. Why the last stage apart: after it only the
+      // terminal constraint counts, the same in every mode, so its modes need no rows of their own.
+      std::vector<Raw>& rows = raw.back();
+      for (std::size_t i = 0; i < rows.size(); ++i) rows[i].next = i / C + 1 < stages_ ? dense(rows[i].next) : 0;
+    }
+    modes_ = modes_of.size();
+    stage_.assign(stages_ * modes_ * C, StageControl{});
+    powers_.clear();
+    for (std::size_t s = 0; s < stages_; ++s)
+      for (std::size_t m = 0; m < modes_; ++m)
+        for (std::size_t u = 0; u < C; ++u) {
+          const Raw& r = raw[m][s * C + u];
+          StageControl& sc = stage_[(s * modes_ + m) * C + u];
+          sc.first_power = powers_.size();
+          sc.steps = r.powers.size();
+          sc.cost = r.cost;
+          sc.next_mode = r.next;
+          powers_.insert(powers_.end(), r.powers.begin(), r.powers.end());
+        }
+  }
+
   Params p_;
   hevsim::Logger& log_;
-  std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0;
+  const hevsim::Powertrain* pt_ = nullptr;
+  const hevsim::ObdScheduler* obd_ = nullptr;
+  std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0, start_mode_ = 0;
   long first_all_infeasible_ = -1, cs_actual_ = -1;
-  double dt_ = 1, start_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0;
-  std::vector<double> power_, fuel_, control_value_;
+  double dt_ = 1, start_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0, obd_kw_ = 0;
+  std::vector<hevsim::Control> set_;
+  std::vector<double> control_value_;
+  std::string var_name_, var_unit_;
   hevsim::Json dropped_ = hevsim::Json::array();
+  std::vector<StageControl> stage_;
+  std::vector<double> powers_;
+  std::map<std::size_t, std::size_t> dense_;  // powertrain mode -> DP mode
   Solution sol_;
-  bool solved_ = false, transient_ = false;
-  std::size_t mode_ = 0, on_mode_ = 0, warm_stages_ = 0;
+  bool solved_ = false;
   std::uint8_t u_ = 0;
 };
 
 }  // namespace
 
 HEVSIM_PLUGIN(hevsim::Strategy, DpStrategy, "strategy.dp",
-              "Dynamic programming of the gen-set schedule over SOC (paper eq. 9-16), then a forward run of its policy")
+              "Dynamic programming over SOC (paper eq. 9-16) on any powertrain's controls, then a forward run of its policy")

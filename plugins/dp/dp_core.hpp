@@ -128,7 +128,7 @@ struct Solution {
 /// in the last stage". `next(k, m, u, out)` fills out[i] = f_k(m, x_i, u) for every grid point
 /// (NaN = infeasible transition), or `next_range` the same for a tile of them (preferred: the
 /// solver then runs every control over one cache-sized tile of states at a time); `cost(k, m, u)`
-/// is the stage cost (+inf = control not allowed); `next_mode(m, u)` the mode after the stage; `terminal_low` the lowest terminal state (states
+/// is the stage cost (+inf = control not allowed); `next_mode(k, m, u)` the mode after stage k; `terminal_low` the lowest terminal state (states
 /// below it are infeasible; -inf for none).
 ///
 /// Why a boundary line: with plain interpolation a state whose successor falls between an
@@ -147,7 +147,7 @@ struct Problem {
   std::size_t tile = 512;  ///< states per tile with next_range
   std::function<double(std::size_t, std::size_t, std::size_t, double)> next_one;  // optional
   std::function<double(std::size_t, std::size_t, std::size_t)> cost;
-  std::function<std::size_t(std::size_t, std::size_t)> next_mode;
+  std::function<std::size_t(std::size_t, std::size_t, std::size_t)> next_mode;
   double terminal_low = -kInf;
   double terminal_high = kInf;
 };
@@ -249,7 +249,7 @@ inline Solution solve_problem(const Problem& P) {
         for (std::size_t u = 0; u < P.controls; ++u) {
           const double c = P.cost(k, m, u);
           if (!(c < kInf)) continue;
-          const double target = bn[P.next_mode(m, u)];
+          const double target = bn[P.next_mode(k, m, u)];
           if (!(target < kInf)) continue;
           auto f = [&](double x) { return P.next_one(k, m, u, x); };
           const double lo = g.x0, hi = g.last();
@@ -264,7 +264,7 @@ inline Solution solve_problem(const Problem& P) {
           for (std::size_t u = 0; u < P.controls; ++u) {
             const double c = P.cost(k, m, u);
             if (!(c < kInf)) continue;
-            const std::size_t mn = P.next_mode(m, u);
+            const std::size_t mn = P.next_mode(k, m, u);
             double x = P.next_one(k, m, u, bk[m]);
             if (x < bn[mn] && x > bn[mn] - 1e-7) x = bn[mn];  // root-search round-off onto the boundary
             const double j = c + detail::cost_to_go(g, &Jn[mn * n], bn[mn], Jbn[mn], x);
@@ -278,7 +278,7 @@ inline Solution solve_problem(const Problem& P) {
       for (std::size_t u = 0; u < P.controls; ++u) {
         const double c = P.cost(k, m, u);
         if (!(c < kInf)) continue;
-        const std::size_t mn = P.next_mode(m, u);
+        const std::size_t mn = P.next_mode(k, m, u);
         const double b = bn[mn];
         kernel::Relax r;
         r.n = n;
@@ -358,7 +358,7 @@ inline Solution solve_modes(const Grid& g, std::size_t stages, std::size_t modes
   P.controls = controls;
   P.next = next;
   P.cost = cost;
-  P.next_mode = next_mode;
+  P.next_mode = [next_mode](std::size_t, std::size_t m, std::size_t u) { return next_mode(m, u); };
   double lo = kInf, hi = -kInf;
   for (std::size_t i = 0; i < g.n; ++i)
     if (terminal_ok(g.at(i))) {

@@ -1,18 +1,20 @@
-// strategy.ecms: adaptive equivalent consumption minimisation (Paganelli et al.; Onori et al.).
-// Every decision period it picks, among "off" and the gen-set's operating points, the one that
-// minimises the equivalent power
-//     H(P_gen) = P_fuel(P_gen) + s * P_batt,   P_batt = P_load - P_gen   (kW, + = discharge)
+// strategy.ecms: adaptive equivalent consumption minimisation (Paganelli et al.; Onori et al.) on
+// any powertrain. Every decision period it picks, among the powertrain's candidate controls, the
+// one that minimises the equivalent power of its steady operation (Powertrain::evaluate in the
+// control's running mode)
+//     H(u) = P_fuel(u) + s * P_batt(u)   (kW, P_batt + = discharge)
 // with the equivalence factor adapted by SOC feedback toward a target (adaptive ECMS):
 //     s = s0 + kp (SOC_target - SOC) + ki * integral (SOC_target - SOC) dt.
-// s0 = 0 takes the fuel-per-electric ratio of the gen-set's most efficient operating point.
-// Guards keep the window: below soc_low_pct the largest point is forced, above soc_high_pct off.
-// The gen-set's minimum on and off times are respected. CD (scope cs_only) as in the rule-based
-// strategy: gen-set off until SOC < cs_threshold_pct, then CS for good.
+// s0 = 0 takes the cheapest fuel per battery kW that any candidate offers (a series gen-set: the
+// fuel/electric ratio of its most efficient operating point).
+// Guards keep the window: below soc_low_pct the candidate that charges most is forced, above
+// soc_high_pct the one with the least fuel. Minimum engine on and off times are respected (on: the
+// candidate runs the engine). CD (scope cs_only) as in the rule-based strategy: the least-fuel
+// candidate until SOC < cs_threshold_pct, then CS for good.
 #include <hevsim/plugin.hpp>
 
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 namespace {
 
@@ -27,18 +29,18 @@ public:
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.choice("scope", &Params::scope, {"cs_only", "whole_trip"}, "cs_only: gen-set off until SOC < cs_threshold_pct.")
+    s.choice("scope", &Params::scope, {"cs_only", "whole_trip"}, "cs_only: the least-fuel control until SOC < cs_threshold_pct.")
         .def("cs_only").reason("As the paper's strategies: CD first, then CS.");
     s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "SOC below which CS starts.").def(14.0).gt(0).lt(100)
         .reason("Paper: 14 %.");
     s.number("soc_target_pct", &Params::soc_target_pct, "%", "SOC the feedback steers to; -1 = the SOC at CS entry.")
         .def(-1.0).ge(-1).le(100).reason("Charge sustaining: end where CS began, as the DP's terminal constraint does.");
-    s.number("soc_low_pct", &Params::soc_low_pct, "%", "Guard: the largest operating point is forced below it.").def(12.0).ge(0).lt(100)
+    s.number("soc_low_pct", &Params::soc_low_pct, "%", "Guard: below it the candidate that charges the battery most is forced.").def(12.0).ge(0).lt(100)
         .reason("Paper SOC_low.");
-    s.number("soc_high_pct", &Params::soc_high_pct, "%", "Guard: the gen-set is forced off above it.").def(17.0).gt(0).le(100)
+    s.number("soc_high_pct", &Params::soc_high_pct, "%", "Guard: above it the least-fuel candidate is forced (a gen-set: off).").def(17.0).gt(0).le(100)
         .reason("Paper SOC_high.");
-    s.number("s0", &Params::s0, "kW/kW", "Base equivalence factor (fuel kW per battery kW); 0 = from the gen-set's best point.")
-        .def(0.0).ge(0).le(20).reason("The best point's fuel/electric ratio is the price of battery energy made by the gen-set.");
+    s.number("s0", &Params::s0, "kW/kW", "Base equivalence factor (fuel kW per battery kW); 0 = the cheapest fuel per battery kW any candidate offers.")
+        .def(0.0).ge(0).le(20).reason("The cheapest way to make battery energy (a gen-set: its best point's fuel/electric ratio) prices it.");
     s.number("kp_per_pct", &Params::kp_per_pct, "1/%", "Proportional SOC feedback on s.").def(0.5).ge(0).le(100)
         .reason("Tuned on the E&EC laps: holds the SOC within about 1 % of the target (docs/ecms.md).");
     s.number("ki_per_pct_s", &Params::ki_per_pct_s, "1/(% s)", "Integral SOC feedback on s.").def(0.0005).ge(0).le(10)
@@ -59,7 +61,7 @@ public:
 
   hevsim::StrategyOutput decide(const hevsim::StrategyInput& in) override {
     if (in.step == 0) reset_state();
-    if (points_.empty()) throw hevsim::RuntimeError("strategy.ecms: prepare() was not called or the gen-set offers no operating point");
+    if (!pt_ || set_.empty()) throw hevsim::RuntimeError("strategy.ecms: prepare() was not called or the powertrain offers no control");
     hevsim::StrategyOutput out;
     if (!cs_ && (p_.scope == "whole_trip" || in.soc_pct < p_.cs_threshold_pct)) {
       cs_ = true;
@@ -67,25 +69,36 @@ public:
       entry_time_ = in.time_s;
     }
     out.mode = cs_ ? 1 : 0;
-    if (!cs_) return out;
+    if (!cs_) {
+      out.control = set_[least_fuel(in.step)];
+      return out;
+    }
     const double err = target_ - in.soc_pct;
     integral_ += err * in.dt_s;
     const double s = s0_ + p_.kp_per_pct * err + p_.ki_per_pct_s * integral_;
     if (in.time_s + 1e-9 >= next_decision_) {
       next_decision_ = in.time_s + p_.decision_period_s;
-      // Equivalent power of each choice (index 0 = off).
-      int best = 0;
-      double hbest = s * in.bus_load_kw;
-      for (std::size_t i = 0; i < points_.size(); ++i) {
-        const double h = points_[i].fuel_kw + s * (in.bus_load_kw - points_[i].elec_kw);
+      // Equivalent power of each admissible candidate in steady operation (ties: the earlier one).
+      std::size_t best = set_.size(), most_charge = set_.size();
+      double hbest = kInf, pmin = kInf;
+      for (std::size_t u = 0; u < set_.size(); ++u) {
+        hevsim::Flows f;
+        pt_->evaluate(in.step, pt_->running_mode(set_[u]), set_[u], f);
+        if (!f.feasible) continue;
+        const double h = f.fuel_kw + s * f.battery_kw;
         if (h < hbest) {
           hbest = h;
-          best = static_cast<int>(i) + 1;
+          best = u;
+        }
+        if (f.battery_kw < pmin) {
+          pmin = f.battery_kw;
+          most_charge = u;
         }
       }
-      if (in.soc_pct < p_.soc_low_pct) best = static_cast<int>(points_.size());
-      if (in.soc_pct > p_.soc_high_pct) best = 0;
-      const bool want_on = best > 0, is_on = choice_ > 0;
+      if (best == set_.size()) best = least_fuel(in.step);
+      if (in.soc_pct < p_.soc_low_pct && most_charge < set_.size()) best = most_charge;
+      if (in.soc_pct > p_.soc_high_pct) best = least_fuel(in.step);
+      const bool want_on = engine_on_[best], is_on = engine_on_[choice_];
       const double since = in.time_s - last_change_;
       if (want_on != is_on) {
         const double hold = is_on ? p_.min_on_time_s : p_.min_off_time_s;
@@ -100,23 +113,45 @@ public:
       s_min_ = std::min(s_min_, s);
       s_max_ = std::max(s_max_, s);
     }
-    if (choice_ > 0) {
-      out.genset.on = true;
-      out.genset.elec_kw = points_[static_cast<std::size_t>(choice_ - 1)].elec_kw;
-    }
+    out.control = set_[choice_];
     return out;
   }
 
-  bool plans_ahead() const override { return true; }  // Why: only to read the gen-set's points; no preview is used.
   void prepare(const hevsim::Plan& plan) override {
-    points_ = plan.genset->operating_points();
-    if (points_.empty()) throw hevsim::RuntimeError("strategy.ecms: the gen-set offers no operating point");
+    pt_ = plan.powertrain;
+    set_ = candidates(plan.controls);
+    if (set_.empty()) throw hevsim::RuntimeError("strategy.ecms: powertrain '" + plan.powertrain_type + "' offers no control to decide");
+    pt_->plan_controls(set_);
+    // Which candidates run the engine (for the minimum on/off times), and the cheapest fuel per
+    // kW of battery power saved against the least-fuel candidate, both in steady operation.
+    engine_on_.assign(set_.size(), false);
+    double cheapest = kInf;
+    std::size_t sampled = 0;
+    for (std::size_t k = 0; k < plan.intervals; ++k) {
+      const std::size_t ref = least_fuel(k);
+      hevsim::Flows fr;
+      pt_->evaluate(k, pt_->running_mode(set_[ref]), set_[ref], fr);
+      bool any = false;
+      for (std::size_t u = 0; u < set_.size(); ++u) {
+        hevsim::Flows f;
+        pt_->evaluate(k, pt_->running_mode(set_[u]), set_[u], f);
+        if (f.engine != hevsim::EngineState::off) engine_on_[u] = true;
+        const double saved = fr.battery_kw - f.battery_kw;
+        if (f.feasible && f.fuel_kw > 0 && saved > 0) {
+          cheapest = std::min(cheapest, f.fuel_kw / saved);
+          any = true;
+        }
+      }
+      // Why a few intervals: a series gen-set's ratio is the same in every one; a parallel
+      // hybrid's depends on the load, and standstill offers nothing.
+      if (any && ++sampled >= 50) break;
+    }
     s0_ = p_.s0;
     if (s0_ <= 0) {
-      double best = std::numeric_limits<double>::infinity();
-      for (const auto& pt : points_)
-        if (pt.elec_kw > 0) best = std::min(best, pt.fuel_kw / pt.elec_kw);
-      s0_ = best;
+      if (!(cheapest < kInf))
+        throw hevsim::RuntimeError("strategy.ecms: no candidate of powertrain '" + plan.powertrain_type +
+                                   "' trades fuel for battery energy; set s0");
+      s0_ = cheapest;
     }
   }
 
@@ -127,11 +162,42 @@ public:
     j["s_max"] = s_max_;
     j["soc_target_pct"] = target_;
     j["cs_entry_time_s"] = entry_time_;
-    j["genset_starts_commanded"] = static_cast<unsigned long>(starts_);
+    j["engine_starts_commanded"] = static_cast<unsigned long>(starts_);
     return j;
   }
 
 private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  /// Every combination of the control variables' candidates.
+  static std::vector<hevsim::Control> candidates(const std::vector<hevsim::ControlVariable>& vars) {
+    if (vars.empty()) return {};
+    std::vector<hevsim::Control> out(1);
+    for (std::size_t vi = 0; vi < vars.size(); ++vi) {
+      std::vector<hevsim::Control> next;
+      for (const auto& c : out)
+        for (double x : vars[vi].candidates) {
+          hevsim::Control d = c;
+          d.value[vi] = x;
+          next.push_back(d);
+        }
+      out = std::move(next);
+    }
+    return out;
+  }
+  /// The admissible candidate with the least fuel in steady operation at interval k (first of equals).
+  std::size_t least_fuel(std::size_t k) const {
+    std::size_t best = 0;
+    double fbest = kInf;
+    for (std::size_t u = 0; u < set_.size(); ++u) {
+      hevsim::Flows f;
+      pt_->evaluate(k, pt_->running_mode(set_[u]), set_[u], f);
+      if (f.feasible && f.fuel_kw < fbest) {
+        fbest = f.fuel_kw;
+        best = u;
+      }
+    }
+    return best;
+  }
   void reset_state() {
     cs_ = false;
     integral_ = 0;
@@ -145,14 +211,15 @@ private:
     entry_time_ = -1;
   }
   Params p_;
-  std::vector<hevsim::GensetPoint> points_;
+  const hevsim::Powertrain* pt_ = nullptr;
+  std::vector<hevsim::Control> set_;
+  std::vector<bool> engine_on_;
   double s0_ = 0, integral_ = 0, next_decision_ = -1e18, last_change_ = -1e18, target_ = 0, entry_time_ = -1, s_min_ = 0, s_max_ = 0;
   bool cs_ = false;
-  int choice_ = 0;
-  std::size_t starts_ = 0;
+  std::size_t choice_ = 0, starts_ = 0;
 };
 
 }  // namespace
 
 HEVSIM_PLUGIN(hevsim::Strategy, Ecms, "strategy.ecms",
-              "Adaptive ECMS: per decision, the gen-set point minimising fuel + s * battery power, s adapted by SOC feedback")
+              "Adaptive ECMS on any powertrain: per decision, the candidate control minimising fuel + s * battery power, s adapted by SOC feedback")

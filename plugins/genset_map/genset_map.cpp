@@ -5,6 +5,7 @@
 //   n_gen = belt_ratio * n_eng,  T_gen = T * belt_eff / belt_ratio,  P_gen_in = P_eng * belt_eff
 //   P_elec = P_gen_in * eta_gen(n_gen, T_gen),  P_fuel = P_eng / eta_eng
 // Balance, by construction each step: fuel = elec + engine_loss + generator_loss.
+#include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
 

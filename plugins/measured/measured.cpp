@@ -84,7 +84,7 @@ public:
     hevsim::Demand d;
     d.at = p_.load_point == "wheel" ? hevsim::LoadPoint::wheel
            : p_.load_point == "bus" ? hevsim::LoadPoint::bus
-                                    : hevsim::LoadPoint::motor_electrical;
+                                    : hevsim::LoadPoint::traction_electrical;
     const std::size_t n = tr.size() - 1;
     d.speed_mps.resize(n);
     d.accel_mps2.resize(n);
@@ -124,7 +124,7 @@ public:
   hevsim::LoadPoint load_point() const override {
     return p_.load_point == "wheel" ? hevsim::LoadPoint::wheel
            : p_.load_point == "bus" ? hevsim::LoadPoint::bus
-                                    : hevsim::LoadPoint::motor_electrical;
+                                    : hevsim::LoadPoint::traction_electrical;
   }
 
 private:

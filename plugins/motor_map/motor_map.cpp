@@ -1,11 +1,12 @@
 // motor.map: single-speed traction drive, eq. (4): efficiency map over motor speed x torque
 // (a nested `map` section) plus a peak-torque curve, behind a fixed gear.
 //   n_motor = v / r_wheel * G * 60 / (2 pi)            [rpm]
-//   motoring: P_mech = P_wheel / eta_gear, T = P_mech / omega, limited by T_peak(n) -> shortfall;
-//             P_elec = P_mech / eta(n, T)
+//   motoring: P_mech = P_wheel / eta_gear, T = P_mech / omega, limited by T_peak(n) and by the
+//             electrical power the bus can supply -> shortfall; P_elec = P_mech / eta(n, T)
 //   regen:    P_mech = |P_wheel| * eta_gear (into the motor), P_elec = P_mech * eta(n, T < 0),
 //             capped by the bus limit and max_regen_power_kw; the rest is friction braking.
 // Balance, by construction: elec = wheel + loss + gear_loss;  request = wheel + shortfall - friction.
+#include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
 
@@ -106,7 +107,7 @@ public:
     return lim_t_[i] + (n - lim_n_[i]) / (lim_n_[i + 1] - lim_n_[i]) * (lim_t_[i + 1] - lim_t_[i]);
   }
 
-  hevsim::MotorStep step(double wheel_kw, double speed_mps, double max_regen_kw) const override {
+  hevsim::MotorStep step(double wheel_kw, double speed_mps, double max_regen_kw, double max_drive_kw) const override {
     hevsim::MotorStep s;
     if (!(speed_mps > 0) || wheel_kw == 0.0) {
       // Standing still (or no request): no power flows; any request is unmet or braked.
@@ -129,8 +130,22 @@ public:
         wheel = mech * eg;
         s.shortfall_kw = wheel_kw - wheel;
       }
-      const double eff = map_->at(n, torque);
-      const double elec = mech / eff;
+      double eff = map_->at(n, torque);
+      double elec = mech / eff;
+      const double cap = std::max(0.0, max_drive_kw);
+      if (elec > cap) {
+        // The smaller torque whose electrical input equals what the bus can supply: fixed point
+        // T = cap eff(T) / omega (the efficiency varies slowly), bisection as the fallback.
+        torque = torque_at_power(n, omega, torque, elec, cap, +1);
+        mech = torque * omega / 1000.0;
+        eff = torque > 0 ? map_->at(n, torque) : eff;
+        // Why recompute mech from elec: keeps elec = mech / eff exact after the clamp to the cap.
+        elec = std::min(torque > 0 ? mech / eff : 0.0, cap);
+        mech = elec * eff;
+        torque = mech * 1000.0 / omega;
+        wheel = mech * eg;
+        s.shortfall_kw = wheel_kw - wheel;
+      }
       s.torque_nm = torque;
       s.wheel_kw = wheel;
       s.gear_loss_kw = mech - wheel;
@@ -151,25 +166,7 @@ public:
         // The smaller torque whose electrical output equals the cap. Fixed-point iteration
         // T = cap / (omega eff(T)) converges in a few steps because the efficiency varies slowly;
         // bisection (the output rises with torque) is the fallback.
-        double t = 0;
-        if (cap > 0) {
-          t = torque * cap / elec;
-          bool converged = false;
-          for (int it = 0; it < 30 && !converged; ++it) {
-            const double tn = cap * 1000.0 / (omega * map_->at(n, -t));
-            converged = std::fabs(tn - t) <= 1e-12 * std::max(1.0, t);
-            t = std::min(tn, torque);
-          }
-          if (!converged) {
-            double lo = 0, hi = torque;
-            for (int it = 0; it < 60; ++it) {
-              const double mid = 0.5 * (lo + hi);
-              (mid * omega / 1000.0 * map_->at(n, -mid) > cap ? hi : lo) = mid;
-            }
-            t = lo;
-          }
-        }
-        torque = t;
+        torque = torque_at_power(n, omega, torque, elec, cap, -1);
         mech = torque * omega / 1000.0;
         eff = torque > 0 ? map_->at(n, -torque) : eff;
         elec = std::min(mech * eff, cap);
@@ -189,6 +186,33 @@ public:
   }
 
 private:
+  /// The torque in [0, tmax] whose electrical power equals `cap` (kW), given the power `p_tmax`
+  /// at tmax (> cap): sign +1 motoring
+  /// (P = T w / eta(T)), -1 generating (P = T w eta(-T)); the power rises with torque. Fixed-point
+  /// iteration converges in a few steps because the efficiency varies slowly; bisection is the
+  /// fallback.
+  double torque_at_power(double n, double omega, double tmax, double p_tmax, double cap, int sign) const {
+    if (!(cap > 0)) return 0.0;
+    auto eff = [&](double t) { return map_->at(n, sign * t); };
+    auto power = [&](double t) { return sign > 0 ? t * omega / 1000.0 / eff(t) : t * omega / 1000.0 * eff(t); };
+    double t = tmax * cap / p_tmax;
+    bool converged = false;
+    for (int it = 0; it < 30 && !converged; ++it) {
+      const double tn = sign > 0 ? cap * 1000.0 * eff(t) / omega : cap * 1000.0 / (omega * eff(t));
+      converged = std::fabs(tn - t) <= 1e-12 * std::max(1.0, t);
+      t = std::min(tn, tmax);
+    }
+    if (!converged) {
+      double lo = 0, hi = tmax;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (power(mid) > cap ? hi : lo) = mid;
+      }
+      t = lo;
+    }
+    return t;
+  }
+
   Params p_;
   hevsim::Owned<hevsim::Map> map_;
   std::vector<double> lim_n_, lim_t_;

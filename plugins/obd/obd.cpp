@@ -2,7 +2,8 @@
 //
 // obd.none: no events.
 // obd.periodic_spin: time is cut into intervals [j T, (j+1) T), T = interval_s, aligned to t = 0.
-// An interval in which the gen-set never generated gets one event of event_energy_kwh.
+// An interval in which the engine never ran (delivered power; with warmup_counts_as_running also
+// fired without delivering) gets one event of event_energy_kwh.
 // Decision at the interval's END: whether the gen-set generated is only known then (it is
 // causal, and it cannot happen that an event is drawn and the gen-set generates later in the
 // same interval). The event's energy is drawn in the interval's last step as the bus power
@@ -24,7 +25,7 @@ public:
   static hevsim::Spec<Params> spec() { return {}; }
   NoObd(const Params&, hevsim::Context&) {}
   void reset() override {}
-  double step(double, double, bool) override { return 0.0; }
+  double step(double, double, hevsim::EngineState) override { return 0.0; }
   double planned_energy_kwh(double) const override { return 0.0; }
   std::size_t events() const override { return 0; }
   double energy_kwh() const override { return 0.0; }
@@ -34,6 +35,7 @@ class PeriodicSpin final : public hevsim::ObdScheduler {
 public:
   struct Params {
     double event_energy_kwh, interval_s;
+    bool warmup_counts_as_running;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -43,6 +45,11 @@ public:
     s.number("interval_s", &Params::interval_s, "s", "Length of the intervals (aligned to t = 0); one event per interval without generation.")
         .def(10.0).gt(0).le(86400)
         .reason("Paper section 2.4: an event in every 10 s interval in which the gen-set does not generate.");
+    s.boolean("warmup_counts_as_running", &Params::warmup_counts_as_running,
+              "Whether an interval in which the engine only runs fired without delivering power (start, warm-up) needs no event.")
+        .def(false)
+        .reason("Paper section 3.3: 'The OBD event is performed in every 10-second interval when the gen-set does not operate to "
+                "generate electricity': a warming-up gen-set does not generate, so the interval gets its event (docs/battery_strategy_ec.md).");
     return s;
   }
   PeriodicSpin(const Params& p, hevsim::Context& ctx) : p_(p) {
@@ -59,7 +66,11 @@ public:
     current_ = -1;
     generated_ = false;
   }
-  double step(double time_s, double dt_s, bool generating) override {
+  bool counts_as_running(hevsim::EngineState e) const override {
+    return e == hevsim::EngineState::delivering || (p_.warmup_counts_as_running && e == hevsim::EngineState::fired);
+  }
+  double step(double time_s, double dt_s, hevsim::EngineState engine) override {
+    const bool generating = counts_as_running(engine);
     const double T = p_.interval_s;
     const double eps = 1e-9 * T;
     const long j = static_cast<long>(std::floor((time_s + eps) / T));

@@ -6,7 +6,8 @@
 //    that time of the last state-change command.
 //  - soc_low_pct is the window's floor: not enforced (the timing rule is absolute) but every
 //    crossing below it is counted and the first one timed in summary().
-// The gen-set plugin handles crank and warm-up; this strategy only commands on/off and power.
+// The gen-set handles crank and warm-up; this strategy only commands its power (control
+// genset_cmd_kw of a series powertrain; 0 = off).
 #include <hevsim/plugin.hpp>
 
 #include <limits>
@@ -47,7 +48,22 @@ public:
   }
   RuleBased(const Params& p, hevsim::Context&) : p_(p) { reset(); }
 
-  void prepare(const hevsim::Plan&) override { reset(); }
+  void check_plant(const hevsim::Plan& plan) const override {
+    if (find_control(plan.controls) < 0) {
+      const std::string& pt_type = plan.powertrain_type;
+      std::string have;
+      for (const auto& v : plan.controls) have += (have.empty() ? "" : ", ") + v.name;
+      throw hevsim::ConfigError(hevsim::Mark{}, "type",
+                                "strategy.rule_based commands a gen-set (control 'genset_cmd_kw', a series powertrain); powertrain '" +
+                                    pt_type + "' offers " + (have.empty() ? std::string("no controls") : have));
+    }
+  }
+  void prepare(const hevsim::Plan& plan) override {
+    reset();
+    const long i = find_control(plan.controls);
+    if (i < 0) throw hevsim::RuntimeError("strategy.rule_based: powertrain '" + plan.powertrain_type + "' has no control 'genset_cmd_kw'");
+    index_ = static_cast<std::size_t>(i);
+  }
 
   hevsim::StrategyOutput decide(const hevsim::StrategyInput& in) override {
     const double t = in.time_s, soc = in.soc_pct;
@@ -79,8 +95,7 @@ public:
     }
     hevsim::StrategyOutput o;
     o.mode = cs_ ? 1 : 0;
-    o.genset.on = on_;
-    o.genset.elec_kw = on_ ? p_.operating_point_kw : 0.0;
+    o.control.value[index_] = on_ ? p_.operating_point_kw : 0.0;
     return o;
   }
 
@@ -100,6 +115,11 @@ public:
   }
 
 private:
+  static long find_control(const std::vector<hevsim::ControlVariable>& vars) {
+    for (std::size_t i = 0; i < vars.size(); ++i)
+      if (vars[i].name == "genset_cmd_kw") return static_cast<long>(i);
+    return -1;
+  }
   void reset() {
     cs_ = on_ = below_floor_ = false;
     // Why -inf: no state change happened yet, so neither timer blocks the first command.
@@ -109,6 +129,7 @@ private:
     starts_ = stops_ = floor_crossings_ = 0;
   }
   Params p_;
+  std::size_t index_ = 0;
   bool cs_ = false, on_ = false, below_floor_ = false;
   double last_change_t_ = 0, cs_entry_time_ = 0, cs_entry_soc_ = 0, first_floor_time_ = 0, min_soc_ = 0;
   long starts_ = 0, stops_ = 0, floor_crossings_ = 0;

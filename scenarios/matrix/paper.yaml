@@ -2,7 +2,8 @@
 # the three strategies x OBD off/on x curb (2100 kg) / test (2800 kg) mass (the drive-cycle analyses are in
 # cycles.yaml). Baseline: tests/baselines/paper_matrix.json (ctest
 # cli.matrix_paper). Format: docs/matrix.md. A strategy `type` swap keeps that strategy's defaults
-# (the paper's window, threshold, timing and DP control set).
+# (the paper's window, threshold and timing; strategy.dp's default controls are the powertrain's
+# candidates: off and the gen-set's operating points, not the paper's dSOC set, which the paper scenarios give).
 hevsim_matrix: 1
 name: paper
 axes:

@@ -8,7 +8,7 @@ trap 'rm -rf "$work"' EXIT
 fail=0
 cmake --install "$BUILD" --prefix "$work/prefix" >/dev/null || { echo "FAIL cmake --install"; exit 1; }
 p=$work/prefix
-for x in bin/hevsim bin/hevsim-plot lib/libhevsim_framework.so share/hevsim/data/cycles/udds.csv share/hevsim/scenarios/paper/eec_cycle_analysis.yaml \
+for x in bin/hevsim bin/hevsim-plot lib/libhevsim_sdk.so lib/libhevsim_kernel.so include/hevsim/components.hpp share/hevsim/data/cycles/udds.csv share/hevsim/scenarios/paper/eec_cycle_analysis.yaml \
          share/hevsim/schemas/scenario.schema.json include/hevsim/plugin.hpp; do
   [ -e "$p/$x" ] || { echo "FAIL installed tree lacks $x"; fail=1; }
 done

@@ -69,8 +69,8 @@ ok "describe unknown type suggests" '[ $rc -eq 2 ] && grep -q "did you mean .cyc
 "$HEVSIM" plugins describe vehicle.road_load --json >"$work/d.json"
 ok "describe --json" 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d[\"params\"][0][\"unit\"]==\"kg\"" "$work/d.json"'
 if command -v readelf >/dev/null; then
-  ok "CLI needs the framework" 'readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep -q libhevsim_framework'
-  ok "no plugin among NEEDED" '[ -z "$(readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep hevsim | grep -v libhevsim_framework)" ]'
+  ok "CLI needs the kernel and the SDK" 'readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep -q libhevsim_kernel && readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep -q libhevsim_sdk'
+  ok "no plugin among NEEDED" '[ -z "$(readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep hevsim | grep -v "libhevsim_kernel\|libhevsim_sdk")" ]'
 fi
 echo "$((n - fail)) passed, $fail failed"
 [ "$fail" -eq 0 ]

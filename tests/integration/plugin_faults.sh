@@ -18,7 +18,9 @@ import sys, yaml
 src, dst, sec, how, step, plug = sys.argv[1:]
 d = yaml.safe_load(open(src))
 d["plugin_paths"] = [plug]
-d[sec] = {"type": sec + ".fixture_bad", "how": how, "bad_step": int(step), "inner": d[sec]}
+# A component (motor, genset) lives inside the powertrain section.
+parent = d["powertrain"] if sec in ("motor", "genset") else d
+parent[sec] = {"type": sec + ".fixture_bad", "how": how, "bad_step": int(step), "inner": parent[sec]}
 d.pop("reports", None)
 yaml.safe_dump(d, open(dst, "w"), sort_keys=False)
 PY

@@ -33,11 +33,12 @@ if "$PY" -c "import jsonschema, yaml" 2>/dev/null; then
 import json, pathlib, sys, yaml, jsonschema
 src = pathlib.Path(sys.argv[1])
 store = {}
-# Keyed by the path below schemas/, as an editor finds the files ($id is relative to each file).
+# Keyed by file URI, as an editor finds the files ($id and $ref are relative to each file).
 for f in (src / "schemas").rglob("*.json"):
-    store[f.relative_to(src / "schemas").as_posix()] = json.loads(f.read_text())
-root = store["scenario.schema.json"]
-resolver = jsonschema.RefResolver(base_uri="", referrer=root, store=store)
+    store[f.resolve().as_uri()] = json.loads(f.read_text())
+root_uri = (src / "schemas" / "scenario.schema.json").resolve().as_uri()
+root = store[root_uri]
+resolver = jsonschema.RefResolver(base_uri=root_uri, referrer=root, store=store)
 bad = 0
 files = sorted((src / "scenarios").rglob("*.yaml"))
 for f in files:
@@ -61,8 +62,9 @@ if "map.csv.schema.json" not in refs:
     bad += 1
     print(f"FAIL motor.map efficiency_map does not refer to map.csv.schema.json (got {refs})")
 def nested(eff, extra=None):
-    doc = {"hevsim": 1, "motor": {"type": "motor.map", "efficiency_map": eff, "torque_limits_file": "t.csv",
-                                  "speed_column": "s", "torque_column": "t", "gear_ratio": 7.82, "wheel_radius_m": 0.3}}
+    doc = {"hevsim": 1, "powertrain": {"type": "powertrain.series",
+           "motor": {"type": "motor.map", "efficiency_map": eff, "torque_limits_file": "t.csv",
+                     "speed_column": "s", "torque_column": "t", "gear_ratio": 7.82, "wheel_radius_m": 0.3}}}
     return list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(doc))
 good = {"type": "map.csv", "file": "m.csv", "quantity": "efficiency"}
 cases = [("a valid nested map.csv", good, False),

@@ -35,7 +35,8 @@ fi
 lib=$ex/build/libhevsim_thermostat.so
 if [ -f "$lib" ]; then
   readelf -d "$lib" | grep -E 'RPATH|RUNPATH' | grep -q "$p/lib" || bad "example plugin has no RPATH to $p/lib: $(readelf -d "$lib" | grep -E 'RPATH|RUNPATH')"
-  readelf -d "$lib" | grep NEEDED | grep -q libhevsim_framework || bad "example plugin does not link libhevsim_framework"
+  readelf -d "$lib" | grep NEEDED | grep -q libhevsim_sdk || bad "example plugin does not link libhevsim_sdk"
+  readelf -d "$lib" | grep NEEDED | grep -q libhevsim_kernel && bad "example plugin links the kernel (plugins see only the SDK)"
   grep -q "$BUILD" <(readelf -d "$lib") && bad "example plugin refers to the build tree $BUILD"
   ok
 fi

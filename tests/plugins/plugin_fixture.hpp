@@ -1,6 +1,8 @@
 #pragma once
 // Test helpers: a registry loaded from the built plugin folder, and plugins made from YAML text
 // through the same validation and creation path as `hevsim run`.
+#include "kernel/logging.hpp"
+#include "kernel/plant.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"

@@ -213,7 +213,12 @@ TEST_CASE("battery.thevenin: RC voltage follows the exact exponential update", "
 
 TEST_CASE("strategy.rule_based: timing, CS entry once, stays in CS", "[strategy]") {
   auto st = test::make<Strategy>("{type: strategy.rule_based, operating_point_kw: 20, min_off_time_s: 20}");
-  st->prepare(Plan{});
+  Plan plan;
+  ControlVariable var;
+  var.name = "genset_cmd_kw";
+  var.unit = "kW";
+  plan.controls = {var};
+  st->prepare(plan);
   // Small 1 kWh battery so the SOC crosses the 14-17 % window within seconds and the timers
   // bind (10 s on, 20 s off here); 10 kW load, the gen-set (no warm-up here) delivers 20 kW.
   const double cap = 1.0, dt = 1.0, load = 10.0;
@@ -227,28 +232,28 @@ TEST_CASE("strategy.rule_based: timing, CS entry once, stays in CS", "[strategy]
     in.time_s = k * dt;
     in.dt_s = dt;
     in.soc_pct = soc;
-    in.bus_load_kw = load;
-    in.genset_state = on ? GensetState::generating : GensetState::off;
+    in.engine = on ? EngineState::delivering : EngineState::off;
     const StrategyOutput o = st->decide(in);
+    const bool o_on = o.control.value[0] > 0;
     if (o.mode != mode_prev) ++switches;
     if (was_cs) REQUIRE(o.mode == 1);
     was_cs = was_cs || o.mode == 1;
     mode_prev = o.mode;
-    if (o.genset.on != on) {
-      REQUIRE(in.time_s - last_change >= (o.genset.on ? 20.0 : 10.0));
-      if (o.genset.on) {
+    if (o_on != on) {
+      REQUIRE(in.time_s - last_change >= (o_on ? 20.0 : 10.0));
+      if (o_on) {
         REQUIRE(soc < 14.0);
         ++starts;
       } else {
         REQUIRE(soc >= 17.0);
       }
       last_change = in.time_s;
-      on = o.genset.on;
+      on = o_on;
       ++changes;
     }
-    if (o.mode == 0) REQUIRE_FALSE(o.genset.on);
-    if (o.genset.on) REQUIRE(o.genset.elec_kw == 20.0);
-    const double gen = o.genset.on ? o.genset.elec_kw : 0.0;
+    if (o.mode == 0) REQUIRE_FALSE(o_on);
+    if (o_on) REQUIRE(o.control.value[0] == 20.0);
+    const double gen = o_on ? o.control.value[0] : 0.0;
     soc -= (load - gen) * dt / (3600.0 * cap) * 100.0;
   }
   CHECK(switches == 1);
@@ -280,7 +285,7 @@ TEST_CASE("obd.periodic_spin: events x event_energy, none in intervals with gene
   for (int k = 0; k < 100; ++k) {
     const double t = k;
     const bool gen = t >= 23 && t <= 37;  // intervals 20-30 and 30-40 see generation
-    const double p = o->step(t, 1.0, gen);
+    const double p = o->step(t, 1.0, gen ? EngineState::delivering : (t < 20 ? EngineState::fired : EngineState::off));
     drawn += p * 1.0 / 3600.0;
     if (t >= 20 && t < 40) REQUIRE(p == 0.0);
     if (k % 10 != 9) REQUIRE(p == 0.0);  // decided and drawn at the interval's last step
@@ -294,7 +299,7 @@ TEST_CASE("obd.periodic_spin: events x event_energy, none in intervals with gene
   CHECK(o->energy_kwh() == 0.0);
 
   auto n = test::make<ObdScheduler>("{type: obd.none}");
-  for (int k = 0; k < 50; ++k) REQUIRE(n->step(k, 1.0, false) == 0.0);
+  for (int k = 0; k < 50; ++k) REQUIRE(n->step(k, 1.0, EngineState::off) == 0.0);
   CHECK(n->events() == 0);
   CHECK(n->energy_kwh() == 0.0);
   CHECK_THROWS_AS(test::make<ObdScheduler>("{type: obd.periodic_spin, interval_s: 0}"), ConfigError);

@@ -111,5 +111,5 @@ TEST_CASE("ECMS keeps 10 s between gen-set state changes and charge-sustains", "
       last = static_cast<double>(k);
     }
   CHECK(std::fabs(num(r, "soc.final_pct") - 14.0) < 1.0);
-  CHECK(num(r, "genset.starts") >= 1);
+  CHECK(num(r, "powertrain.genset.starts") >= 1);
 }

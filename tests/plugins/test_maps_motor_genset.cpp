@@ -1,6 +1,7 @@
 // Tests of map.csv, motor.map and genset.map (docs/components.md).
 #include "plugin_fixture.hpp"
 
+#include <hevsim/components.hpp>
 #include <hevsim/table.hpp>
 
 #include <catch2/catch.hpp>
@@ -43,6 +44,7 @@ template <class Role>
 Owned<Role> from_component(const std::string& rel, const std::string& key) {
   Value root = kernel::load_yaml_file(kSrc + "/" + rel);
   const Value* sec = root.find(key);
+  if (!sec && root.find("powertrain")) sec = root.find("powertrain")->find(key);  // a powertrain's component
   REQUIRE(sec != nullptr);
   Diagnostics d;
   Value r = kernel::resolve_section(*sec, Role::kRole, key, test::registry(), d);
@@ -174,7 +176,7 @@ TEST_CASE("motor.map balances power exactly over a sweep, regen with a cap", "[m
   for (double v = 0; v <= 40.0; v += 2.5)
     for (double pw = -150; pw <= 150; pw += 7.5)
       for (double cap : {0.0, 12.0, 1000.0}) {
-        const MotorStep s = m->step(pw, v, cap);
+        const MotorStep s = m->step(pw, v, cap, 1e18);
         INFO("v " << v << " P " << pw << " cap " << cap);
         REQUIRE(s.elec_kw == s.wheel_kw + s.loss_kw + s.gear_loss_kw);
         REQUIRE(pw == Approx(s.wheel_kw + s.shortfall_kw - s.friction_brake_kw).margin(1e-9));
@@ -204,39 +206,39 @@ TEST_CASE("motor.map misses the trace above the peak torque curve", "[motor]") {
   const double omega = v / r * g, n = omega * 30 / M_PI;
   const CsvTable t = read_csv_table(kSrc + "/data/components/motor_uqm_powerphase100_torque_limits.csv", Mark{}, "f");
   const double tpk = 0.524 * interp1(t.columns[0], t.columns[1], n / 1.88);
-  const MotorStep s = m->step(200.0, v, 0.0);
+  const MotorStep s = m->step(200.0, v, 0.0, 1e18);
   CHECK(s.speed_rpm == Approx(n));
   CHECK(s.torque_nm == Approx(tpk).epsilon(1e-12));
   CHECK(s.wheel_kw == Approx(tpk * omega / 1000 * 0.97).epsilon(1e-12));
   CHECK(s.shortfall_kw == Approx(200.0 - s.wheel_kw).epsilon(1e-12));
   CHECK(s.shortfall_kw > 100);
   // Below the curve nothing is missed and the delivered power is the request.
-  const MotorStep ok = m->step(30.0, v, 0.0);
+  const MotorStep ok = m->step(30.0, v, 0.0, 1e18);
   CHECK(ok.shortfall_kw == 0);
   CHECK(ok.wheel_kw == 30.0);
   // The scaled curve keeps the paper's 100 kW peak (at the file's peak-power row, 2400 rpm).
   const double vpk = 2400 * 1.88 * M_PI / 30 / g * r;
-  const MotorStep p = m->step(500.0, vpk, 0.0);
+  const MotorStep p = m->step(500.0, vpk, 0.0, 1e18);
   CHECK(p.torque_nm * p.speed_rpm * M_PI / 30 / 1000 == Approx(100.0).epsilon(1e-3));
 }
 
 TEST_CASE("motor.map regen: electrical = mech * eff, capped, the rest friction, zero speed zero power", "[motor]") {
   auto m = from_component<Motor>("scenarios/components/motor_uqm100_scaled.yaml", "motor");
-  const MotorStep free = m->step(-20.0, 15.0, 1000.0);
+  const MotorStep free = m->step(-20.0, 15.0, 1000.0, 1e18);
   CHECK(free.friction_brake_kw == Approx(0).margin(1e-12));
   CHECK(free.wheel_kw == Approx(-20.0));
   CHECK(free.gear_loss_kw == Approx(20.0 * 0.03));
   CHECK(free.torque_nm < 0);
-  const MotorStep capped = m->step(-50.0, 15.0, 10.0);
+  const MotorStep capped = m->step(-50.0, 15.0, 10.0, 1e18);
   CHECK(capped.elec_kw == Approx(-10.0).epsilon(1e-9));
   CHECK(capped.friction_brake_kw > 30);
   auto m2 = test::make<Motor>(
       "{type: motor.map, efficiency_map: {type: map.csv, file: " + kEff +
       ", x_scale: 1.88, y_scale: 0.524, mirror_negative_y: true, out_of_range: clamp}, "
       "torque_limits_file: data/components/motor_uqm_powerphase100_torque_limits.csv, max_regen_power_kw: 5}");
-  CHECK(m2->step(-50.0, 15.0, 1000.0).elec_kw == Approx(-5.0).epsilon(1e-9));
+  CHECK(m2->step(-50.0, 15.0, 1000.0, 1e18).elec_kw == Approx(-5.0).epsilon(1e-9));
   for (double pw : {-30.0, 0.0, 30.0}) {
-    const MotorStep z = m->step(pw, 0.0, 100.0);
+    const MotorStep z = m->step(pw, 0.0, 100.0, 1e18);
     CHECK(z.elec_kw == 0);
     CHECK(z.wheel_kw == 0);
     CHECK(z.loss_kw == 0);

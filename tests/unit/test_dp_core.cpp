@@ -118,7 +118,7 @@ TEST_CASE("DP with an on/off memory and start costs equals enumeration; the boun
     for (std::size_t i = 0; i < g.n; ++i) out[i] = next1(k, m, u, g.at(i));
   };
   P.cost = [&](std::size_t k, std::size_t m, std::size_t u) { return p.cost(k, u) + (u > 0 && m == 0 ? start_cost : 0.0); };
-  P.next_mode = [](std::size_t, std::size_t u) { return u > 0 ? std::size_t{1} : std::size_t{0}; };
+  P.next_mode = [](std::size_t, std::size_t, std::size_t u) { return u > 0 ? std::size_t{1} : std::size_t{0}; };
   P.terminal_low = 4.0;
   const Solution plain = solve_problem(P);
   P.next_one = next1;
@@ -161,7 +161,7 @@ TEST_CASE("the boundary line keeps states whose successors fall between grid nod
   };
   P.next_one = [](std::size_t, std::size_t, std::size_t, double x) { return x - 0.3; };
   P.cost = [](std::size_t, std::size_t, std::size_t) { return 1.0; };
-  P.next_mode = [](std::size_t, std::size_t) { return std::size_t{0}; };
+  P.next_mode = [](std::size_t, std::size_t, std::size_t) { return std::size_t{0}; };
   P.terminal_low = 2.05;
   const Solution s = solve_problem(P);
   CHECK(s.J0_boundary[0] == Approx(8.05).margin(1e-9));

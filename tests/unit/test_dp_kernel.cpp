@@ -185,7 +185,7 @@ TEST_CASE("the DP's result does not depend on how the states are tiled", "[dp][k
   P.cost = [](std::size_t k, std::size_t m, std::size_t u) {
     return u == 0 ? 0.0 : (1.0 + 0.01 * static_cast<double>(k)) * static_cast<double>(u) + (m == 0 ? 0.3 : 0.0);
   };
-  P.next_mode = [](std::size_t, std::size_t u) { return u > 0 ? std::size_t{1} : std::size_t{0}; };
+  P.next_mode = [](std::size_t, std::size_t, std::size_t u) { return u > 0 ? std::size_t{1} : std::size_t{0}; };
   P.terminal_low = 25.3;
   const Solution whole = solve_problem(P);
   REQUIRE(std::isfinite(value_at(whole, 0, 30.0)));

@@ -190,7 +190,7 @@ int cmd_plugins(const Args& a) {
       std::cout << arr.dump(2);
       return kOk;
     }
-    for (const auto& role : known_roles()) {
+    for (const auto& role : reg.roles()) {
       for (const auto& t : reg.types(role)) {
         const TypeInfo* ti = reg.find(t);
         std::printf("%-24s %s\n", t.c_str(), ti->help.c_str());

@@ -17,7 +17,4 @@ public:
   void error(const std::string& m) { log(LogLevel::error, m); }
 };
 
-/// A logger for code outside a run (tests, tools): named `name`, same sinks as the kernel's.
-Logger& named_logger(const std::string& name);
-
 }  // namespace hevsim

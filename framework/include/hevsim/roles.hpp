@@ -1,17 +1,58 @@
 #pragma once
-/// One abstract class per role the simulation loop calls, and the value types passed between
-/// them. Plugins implement these; the kernel owns the loop (see docs/architecture.md).
+/// The roles the simulation loop calls, one abstract class each, and the value types passed
+/// between them. Plugins implement these; the kernel owns the loop (see docs/architecture.md).
+///
+/// The loop, per interval k: the cycle and the vehicle give the load; the strategy picks a
+/// control in the powertrain's control space; the powertrain turns load and control into flows
+/// (fuel, battery power, losses, unmet demand), asking the bus for its limits and its other loads
+/// (accessories, OBD); the battery steps its state. The kernel keeps a generic energy ledger from
+/// the flows. The kernel knows no topology: motors, gen-sets, engines and gears are components a
+/// powertrain plugin builds for itself (plugins/components/include/hevsim/components.hpp).
 #include <hevsim/json.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace hevsim {
 
+// ---------------------------------------------------------------------------------------------
+// The one list of kernel roles
+
+/// A role the kernel knows: where its sections live in a scenario and whether one is needed.
+/// Component roles (nested inside other plugins' sections) are not listed: the registry learns
+/// them from the plugins that declare types of them.
+struct RoleInfo {
+  const char* name;  ///< the role, also its top-level scenario key (a list role: its key is `key`)
+  const char* key;   ///< top-level scenario key
+  bool list;         ///< the key holds a list of sections
+  bool required;     ///< every scenario needs one
+  const char* help;
+};
+
+enum class RoleId : std::size_t { cycle, vehicle, powertrain, battery, strategy, obd, report, count };
+
+/// In loop order. Drives the role constants below, the registry's accepted roles, the scenario's
+/// top-level keys and the plant.
+inline constexpr RoleInfo kKernelRoles[] = {
+    {"cycle", "cycle", false, true, "Drive cycle."},
+    {"vehicle", "vehicle", false, true, "Vehicle load model."},
+    {"powertrain", "powertrain", false, false,
+     "Powertrain architecture (series, parallel, conventional, battery-electric) with its components."},
+    {"battery", "battery", false, false, "HV battery (needed by powertrains that have one)."},
+    {"strategy", "strategy", false, false, "Energy-management strategy (needed by powertrains with controls)."},
+    {"obd", "obd", false, false, "OBD scheduler (default: none)."},
+    {"report", "reports", true, false, "Report plugins that add metrics to summary.json."},
+};
+static_assert(sizeof(kKernelRoles) / sizeof(kKernelRoles[0]) == static_cast<std::size_t>(RoleId::count),
+              "kKernelRoles must list every RoleId, in order");
+
+constexpr const RoleInfo& role_info(RoleId id) { return kKernelRoles[static_cast<std::size_t>(id)]; }
+
 /// Base of everything a plugin makes. Its out-of-line destructor (the key function) lives in the
-/// framework library so that type information agrees across libraries.
+/// SDK library so that type information agrees across libraries.
 class PluginBase {
 public:
   virtual ~PluginBase();
@@ -20,12 +61,17 @@ public:
   PluginBase& operator=(const PluginBase&) = delete;
 };
 
+// ---------------------------------------------------------------------------------------------
+// Cycle and vehicle
+
 /// A speed trace. Samples k = 0..N-1; intervals k = 0..N-2 lie between samples k and k+1.
 struct CycleTrace {
   std::string name;
   std::vector<double> time_s;     ///< strictly increasing
   std::vector<double> speed_mps;  ///< >= 0
   std::vector<double> grade_rad;  ///< road grade angle alpha, same length (0 when not given)
+  /// Prescribed gear per sample (1 = first), empty when the cycle prescribes none.
+  std::vector<int> gear;
   /// Labelled sample indices where a part begins (segments, laps), for per-part reporting.
   struct Part {
     std::string label;
@@ -38,15 +84,15 @@ struct CycleTrace {
 /// Drive cycle role: provides its trace at its own sample times; the kernel resamples it.
 class Cycle : public PluginBase {
 public:
-  static constexpr const char* kRole = "cycle";
+  static constexpr const char* kRole = role_info(RoleId::cycle).name;
   virtual CycleTrace trace() const = 0;
 };
 
-/// Where the load of a Demand is known. The loop starts its power flow from there.
+/// Where the load of a Demand is known. The powertrain starts its power flow from there.
 enum class LoadPoint {
-  wheel,             ///< tractive power at the wheels; the motor converts it
-  motor_electrical,  ///< electrical power into the traction drive (measured)
-  bus,               ///< net HV bus power excluding gen-set (measured); accessories included
+  wheel,                 ///< tractive force and power at the wheels
+  traction_electrical,   ///< electrical power into the traction drive (measured)
+  bus,                   ///< net HV bus power excluding on-board generation (measured); accessories included
 };
 
 /// The load per interval k (between samples k and k+1) of a resampled trace.
@@ -56,21 +102,28 @@ struct Demand {
   std::vector<double> accel_mps2;      ///< mean acceleration over the interval
   std::vector<double> wheel_force_n;   ///< tractive force at the wheels (negative: braking)
   std::vector<double> wheel_power_kw;  ///< tractive power at the wheels (negative: braking)
-  /// When `at` is motor_electrical or bus: the known power per interval (kW, + = drawn).
+  /// When `at` is traction_electrical or bus: the known power per interval (kW, + = drawn).
   std::vector<double> power_kw;
+  /// Prescribed gear per interval (that of its first sample), empty when none.
+  std::vector<int> gear;
 };
 
 /// Vehicle role: turns the trace into the load per interval (eq. 1-3 for the road-load model).
 class Vehicle : public PluginBase {
 public:
-  static constexpr const char* kRole = "vehicle";
+  static constexpr const char* kRole = role_info(RoleId::vehicle).name;
   /// `trace` is already resampled at the scenario time step `dt_s`.
   virtual Demand demand(const CycleTrace& trace, double dt_s) const = 0;
   /// Mass used for the vehicle (for reports), kg.
   virtual double mass_kg() const = 0;
-  /// Where this vehicle's Demand gives the load (decides whether a motor is needed).
+  /// Where this vehicle's Demand gives the load.
   virtual LoadPoint load_point() const { return LoadPoint::wheel; }
+  /// Vehicle facts for the summary (e.g. equivalent road-load coefficients); none by default.
+  virtual Json summary() const { return Json::object(); }
 };
+
+// ---------------------------------------------------------------------------------------------
+// 2-D tables (a component role every map-based plugin shares)
 
 /// 2-D table role (efficiency or BSFC over speed and torque, ...).
 class Map : public PluginBase {
@@ -91,88 +144,17 @@ public:
   virtual std::size_t clamp_count() const = 0;
 };
 
-/// Result of converting a wheel power request through the traction drive for one interval.
-struct MotorStep {
-  double elec_kw = 0;            ///< electrical power into the drive (+ motoring, - regenerating)
-  double wheel_kw = 0;           ///< power delivered at the wheels (after limits)
-  double loss_kw = 0;            ///< motor + inverter losses
-  double gear_loss_kw = 0;       ///< gear losses
-  double shortfall_kw = 0;       ///< requested positive wheel power not delivered (trace miss)
-  double friction_brake_kw = 0;  ///< braking power not regenerated (>= 0)
-  double speed_rpm = 0;
-  double torque_nm = 0;
-};
-
-/// Traction motor role (single-speed drive).
-class Motor : public PluginBase {
-public:
-  static constexpr const char* kRole = "motor";
-  /// `max_regen_kw` (>= 0): electrical power the bus can absorb now.
-  virtual MotorStep step(double wheel_power_kw, double speed_mps, double max_regen_kw) const = 0;
-};
-
-enum class GensetState { off = 0, warmup = 1, generating = 2 };
-const char* to_string(GensetState s);
-
-/// What the strategy asks of the gen-set for the next interval.
-struct GensetCommand {
-  bool on = false;
-  double elec_kw = 0;  ///< requested electrical output when generating
-};
-
-struct GensetStep {
-  GensetState state = GensetState::off;
-  double elec_kw = 0;  ///< net electrical power into the bus (negative while spinning the engine)
-  double fuel_kw = 0;  ///< fuel power (LHV basis)
-  double engine_speed_rpm = 0;
-  double engine_torque_nm = 0;
-  double engine_loss_kw = 0;
-  double generator_loss_kw = 0;
-  bool started = false;  ///< a start (crank) happened in this interval
-};
-
-/// A selectable steady operating point of a gen-set.
-struct GensetPoint {
-  double elec_kw = 0;
-  double fuel_kw = 0;
-  double engine_speed_rpm = 0;
-  double engine_torque_nm = 0;
-};
-
-/// What a start costs, for planners: after a start the set does not generate for `delay_s`, and
-/// meanwhile burns `fuel_kw` and draws `bus_kw` from the HV bus.
-struct GensetStart {
-  double delay_s = 0;
-  double fuel_kw = 0;
-  double bus_kw = 0;
-};
-
-/// Gen-set role (engine + generator). Stateful: start, warm-up, generating, shut-down.
-class Genset : public PluginBase {
-public:
-  static constexpr const char* kRole = "genset";
-  virtual void reset() = 0;
-  virtual GensetStep step(const GensetCommand& cmd, double dt_s) = 0;
-  virtual GensetState state() const = 0;
-  /// The operating points a strategy may choose from, by increasing electrical power.
-  virtual std::vector<GensetPoint> operating_points() const = 0;
-  /// Steady fuel power for an electrical output (for optimizers); false when infeasible.
-  virtual bool fuel_for(double elec_kw, double& fuel_kw) const = 0;
-  virtual double max_elec_kw() const = 0;
-  /// The start transient (warm-up) as step() models it; none by default.
-  virtual GensetStart start_transient() const { return {}; }
-  /// Counters for the summary (starts, warm-up time, ...).
-  virtual Json counters() const = 0;
-};
+// ---------------------------------------------------------------------------------------------
+// Battery
 
 struct BatteryStep {
   double power_kw = 0;  ///< terminal power delivered (+ discharge)
   double current_a = 0; ///< + discharge
   double voc_v = 0;
   double voltage_v = 0;
-  double loss_kw = 0;
-  double soc_pct = 0;  ///< after the step
-  double unmet_kw = 0; ///< requested power beyond the battery's limits (not delivered)
+  double loss_kw = 0;   ///< every loss inside the battery: power_kw + loss_kw is the chemical power
+  double soc_pct = 0;   ///< after the step
+  double unmet_kw = 0;  ///< requested power beyond the battery's limits (not delivered; + discharge side)
 };
 
 /// One-step SOC transitions from a fixed set of states, prepared once (see Battery::prepare_states).
@@ -181,28 +163,35 @@ public:
   virtual ~BatteryStepTable();
   /// soc_next[j] = predict(state first + j, power_kw, dt_s), limits applied, for j < count
   /// (first + count <= size()). Why a range: an optimiser can then work through the states in
-  /// cache-sized tiles.
+  /// cache-sized tiles. With `unmet_kw`, also the power beyond the limits per state (as step()'s
+  /// BatteryStep::unmet_kw; 0 within them).
   virtual void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next) const = 0;
+  virtual void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next,
+                    double* unmet_kw) const = 0;
   /// Every prepared state.
   void step(double power_kw, double dt_s, double* soc_next) const { step(power_kw, dt_s, 0, size(), soc_next); }
   virtual std::size_t size() const = 0;
 };
 
-/// Battery role. SOC follows eq. (8): dSOC = -Voc I dt / (3.6e6 C) * 100 %.
+/// Battery role. Energy-based models follow eq. (8): dSOC = -Voc I dt / (3.6e6 C) * 100 %.
 class Battery : public PluginBase {
 public:
-  static constexpr const char* kRole = "battery";
+  static constexpr const char* kRole = role_info(RoleId::battery).name;
   virtual void reset() = 0;  ///< back to the configured initial state
   virtual double soc_pct() const = 0;
   virtual double capacity_kwh() const = 0;
   /// Largest discharge (>= 0) and charge (>= 0) terminal power available now, kW.
   virtual double max_discharge_kw() const = 0;
   virtual double max_charge_kw() const = 0;
+  /// Open-circuit voltage now, V.
+  virtual double voc_v() const = 0;
   virtual BatteryStep step(double power_kw, double dt_s) = 0;
+  /// Stateless: what step() would do from `soc_pct` at rest (no history such as RC voltages).
+  virtual BatteryStep predict_step(double soc_pct, double power_kw, double dt_s) const = 0;
   /// Stateless prediction for optimizers: SOC after drawing `power_kw` for `dt_s` from `soc_pct`,
   /// with the battery's limits applied as step() applies them; returns false when the request was
-  /// beyond limits (soc_next is still the limited result).
-  virtual bool predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const = 0;
+  /// beyond limits (soc_next is still the limited result). The default uses predict_step().
+  virtual bool predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const;
   /// predict() for many states at once (optimisers' inner loop), limits applied; soc_next[i] is NaN
   /// only where soc_pct[i] is NaN. The default calls predict() per state; models may override it
   /// with faster code that gives the same results.
@@ -211,7 +200,128 @@ public:
   /// states that does not depend on the power (OCV, resistance, limits) is computed once. The
   /// default wraps predict_many(); the table must not outlive the battery.
   virtual std::unique_ptr<BatteryStepTable> prepare_states(const double* soc_pct, std::size_t n) const;
+  /// Counters for the summary (model-specific); none by default.
+  virtual Json summary() const { return Json::object(); }
 };
+
+// ---------------------------------------------------------------------------------------------
+// Powertrain: the architecture, its control space and its flows
+
+/// Capacities of the fixed-size arrays below (no allocation in the loop).
+constexpr std::size_t kMaxControls = 4;
+constexpr std::size_t kMaxLosses = 8;
+constexpr std::size_t kMaxChannels = 16;
+
+/// What the engine (if any) did in an interval; OBD schedulers and strategies read it.
+enum class EngineState : std::uint8_t {
+  off = 0,         ///< not turning by itself (unfired)
+  fired = 1,       ///< running without delivering power (start, warm-up, idle)
+  delivering = 2,  ///< running and delivering power (generating, driving)
+};
+const char* to_string(EngineState s);
+
+/// One control variable a powertrain offers its strategy.
+struct ControlVariable {
+  std::string name;                ///< e.g. "genset_cmd_kw", "torque_split", "gear"
+  std::string unit;                ///< "kW", "" (dimensionless), "gear"
+  double min = 0, max = 0;         ///< the admissible range
+  bool integer = false;            ///< only whole values (gears)
+  std::vector<double> candidates;  ///< the discrete set optimisers search by default, ascending
+  std::string help;
+};
+
+/// A control: one value per variable of the powertrain's control space, in its order.
+struct Control {
+  double value[kMaxControls] = {};
+};
+
+/// Everything a powertrain did (step) or would do (evaluate) in one interval.
+///   Balance, per interval, exact for every architecture:
+///     fuel_kw + battery_kw = wheel_kw + sum(loss_kw) + other_loads_kw
+/// where other_loads_kw is what the bus reported (accessories, OBD) and wheel_kw the power
+/// delivered at the wheels (negative: regenerated braking power taken in).
+struct Flows {
+  double fuel_kw = 0;            ///< fuel power (LHV basis), >= 0
+  double battery_kw = 0;         ///< terminal power drawn from the battery (+ discharge)
+  double wheel_kw = 0;           ///< power delivered at the wheels
+  double trace_miss_kw = 0;      ///< requested positive wheel power not delivered (>= 0)
+  double friction_brake_kw = 0;  ///< braking power not taken in (>= 0)
+  double other_loads_kw = 0;     ///< bus loads beside traction (accessories + OBD) included in battery_kw
+  double loss_kw[kMaxLosses] = {};       ///< named by Powertrain::loss_names()
+  double channel[kMaxChannels] = {};     ///< named by Powertrain::channel_names(); recorded only
+  EngineState engine = EngineState::off;
+  bool feasible = true;          ///< evaluate(): false when this control cannot be applied here
+  std::size_t mode_after = 0;    ///< the powertrain's discrete memory after the interval
+};
+
+/// What a powertrain may ask of the HV bus while it steps (the kernel implements it).
+class Bus {
+public:
+  virtual ~Bus();
+  /// Battery terminal power limits at its present state (>= 0), kW.
+  virtual double max_discharge_kw() = 0;
+  virtual double max_charge_kw() = 0;
+  /// Battery open-circuit voltage at its present state, V.
+  virtual double battery_voc_v() = 0;
+  /// The bus's other loads in this interval (accessories + OBD), kW, given what the engine does
+  /// in it. Call it exactly once per step, before using the limits for the drive.
+  virtual double other_loads_kw(EngineState engine) = 0;
+};
+
+/// Set once per run, before any step or evaluation.
+struct PowertrainRun {
+  double dt_s = 1;
+  const CycleTrace* trace = nullptr;  ///< resampled
+  const Demand* demand = nullptr;     ///< per interval, as the vehicle gave it
+  double accessory_kw = 0;            ///< constant accessory load the bus carries
+};
+
+/// Powertrain role: the architecture. It owns its components (motor, gen-set, engine, gearbox ...
+/// as nested plugin sections), declares its control space and the names of its losses and
+/// recorded channels, and turns (load, control) into flows.
+class Powertrain : public PluginBase {
+public:
+  static constexpr const char* kRole = role_info(RoleId::powertrain).name;
+  /// The control variables (may be empty: nothing to decide).
+  virtual std::vector<ControlVariable> control_space() const = 0;
+  /// The control used when the scenario has no strategy (and the start of every run).
+  virtual Control default_control() const { return {}; }
+  /// Loss terms, in Flows::loss_kw order (at most kMaxLosses), e.g. "motor", "gear": the summary
+  /// reports energy.losses.<name>_kwh, the time series <name>_loss_kw.
+  virtual std::vector<std::string> loss_names() const = 0;
+  /// Recorded channels, in Flows::channel order (at most kMaxChannels), with units in the names.
+  virtual std::vector<std::string> channel_names() const { return {}; }
+  /// False for powertrains without an HV battery (conventional).
+  virtual bool needs_battery() const { return true; }
+  /// Number of discrete memory states (engine off / warming up / running, ...); mode 0 is the
+  /// state at the start of a run.
+  virtual std::size_t modes() const { return 1; }
+  virtual std::string mode_name(std::size_t m) const { return "mode " + std::to_string(m); }
+  /// The mode in which control `c` runs steadily once any start transient is over.
+  virtual std::size_t running_mode(const Control& c) const { (void)c; return 0; }
+  /// Called once per run before reset(); may precompute per-interval quantities.
+  virtual void begin(const PowertrainRun& run) = 0;
+  /// Back to mode 0 and zero counters.
+  virtual void reset() = 0;
+  virtual std::size_t mode() const = 0;
+  /// Callers of evaluate() first announce the controls they will evaluate (after begin(), not
+  /// concurrently with evaluate()), so the powertrain can precompute what planning needs (the
+  /// traction load per interval, a gen-set's steady fuel per power).
+  virtual void plan_controls(const std::vector<Control>& controls) const { (void)controls; }
+  /// Planning (stateless, may be called from several threads at once): the flows of interval k
+  /// from mode `m` under control `c`, battery limits not applied (the battery applies them), the
+  /// bus's other loads being the accessories only. Flows::feasible says whether `c` is admissible.
+  virtual void evaluate(std::size_t k, std::size_t m, const Control& c, Flows& out) const = 0;
+  /// The run: applies `c` in interval k from the current mode within the bus's limits (demand it
+  /// cannot meet becomes trace miss), advances the mode. Must call bus.other_loads_kw() once.
+  /// `out` arrives default-initialised (every field 0, feasible).
+  virtual void step(std::size_t k, const Control& c, Bus& bus, Flows& out) = 0;
+  /// Counters and component facts for the summary.
+  virtual Json summary() const { return Json::object(); }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Strategy and OBD
 
 /// What a strategy sees each interval.
 struct StrategyInput {
@@ -219,57 +329,68 @@ struct StrategyInput {
   double time_s = 0;
   double dt_s = 1;
   double soc_pct = 0;
-  double speed_mps = 0;
-  double bus_load_kw = 0;  ///< traction + accessories + OBD, before gen-set (+ = drawn)
-  GensetState genset_state = GensetState::off;
+  double speed_mps = 0;       ///< mean speed of the interval
+  double accel_mps2 = 0;      ///< mean acceleration of the interval
+  double wheel_power_kw = 0;  ///< requested at the wheels (0 for measured electrical loads)
+  int gear = 0;               ///< prescribed by the cycle (0: none)
+  std::size_t powertrain_mode = 0;    ///< the powertrain's memory at the start of the interval
+  EngineState engine = EngineState::off;  ///< what the engine did in the previous interval
 };
 
 struct StrategyOutput {
-  GensetCommand genset;
+  Control control;
   int mode = 0;  ///< 0 charge depleting, 1 charge sustaining
 };
 
 class ObdScheduler;
 
-/// Read-only view of the plant and the whole trip, for strategies that plan ahead (DP).
+/// Read-only view of the plant and the whole trip, given to every strategy before the run.
 struct Plan {
   double dt_s = 1;
-  std::vector<double> time_s;       ///< interval start times
-  std::vector<double> bus_load_kw;  ///< load per interval before gen-set and OBD
-  std::vector<double> speed_mps;
-  const Genset* genset = nullptr;
-  const Battery* battery = nullptr;
-  const ObdScheduler* obd = nullptr;
+  std::size_t intervals = 0;
+  std::vector<double> time_s;  ///< interval start times
+  const Demand* demand = nullptr;
+  const Powertrain* powertrain = nullptr;
+  std::string powertrain_type;
+  std::vector<ControlVariable> controls;  ///< powertrain->control_space()
+  const Battery* battery = nullptr;       ///< nullptr without a battery
+  const ObdScheduler* obd = nullptr;      ///< nullptr without OBD
 };
 
 /// Energy-management strategy role.
 class Strategy : public PluginBase {
 public:
-  static constexpr const char* kRole = "strategy";
-  /// True for strategies that plan over the whole trip: only they get prepare() (building the
-  /// Plan costs a pass of the motor over the trip).
-  virtual bool plans_ahead() const { return false; }
-  /// Called once before the run with the whole trip when plans_ahead(); planners solve here.
-  /// May throw RuntimeError.
+  static constexpr const char* kRole = role_info(RoleId::strategy).name;
+  /// Called when the plant is built, with a Plan without the trip (no demand, 0 intervals): throw
+  /// ConfigError (key paths relative to the strategy's own section) when the powertrain does not
+  /// offer the controls this strategy commands; warn about controls it will not use.
+  virtual void check_plant(const Plan& plan) const { (void)plan; }
+  /// Called once before every run with the whole trip; planners solve here (may throw RuntimeError).
   virtual void prepare(const Plan& plan) { (void)plan; }
   virtual StrategyOutput decide(const StrategyInput& in) = 0;
   /// Strategy-specific results for the summary (e.g. DP predicted cost).
   virtual Json summary() const { return Json::object(); }
 };
 
-/// OBD scheduler role: diagnostic gen-set spins drawn from the HV bus.
+/// OBD scheduler role: diagnostic engine spins drawn from the HV bus.
 class ObdScheduler : public PluginBase {
 public:
-  static constexpr const char* kRole = "obd";
+  static constexpr const char* kRole = role_info(RoleId::obd).name;
   virtual void reset() = 0;
-  /// Bus power (kW, >= 0) drawn for OBD in the interval starting at `time_s`, given whether
-  /// the gen-set generated in it.
-  virtual double step(double time_s, double dt_s, bool generating) = 0;
-  /// Energy an OBD event would cost for a planning period of `period_s` without generation (kWh).
+  /// Bus power (kW, >= 0) drawn for OBD in the interval starting at `time_s`, given what the
+  /// engine does in it.
+  virtual double step(double time_s, double dt_s, EngineState engine) = 0;
+  /// Whether an interval in which the engine did `engine` counts as one in which it ran (so
+  /// needs no diagnostic spin), as step() judges it. For planners.
+  virtual bool counts_as_running(EngineState engine) const { return engine == EngineState::delivering; }
+  /// Energy an OBD event would cost for a planning period of `period_s` without running (kWh).
   virtual double planned_energy_kwh(double period_s) const = 0;
   virtual std::size_t events() const = 0;
   virtual double energy_kwh() const = 0;
 };
+
+// ---------------------------------------------------------------------------------------------
+// Results and reports
 
 /// Recorded per-interval channels of a run; names carry units ("soc_pct").
 class TimeSeries {
@@ -301,7 +422,7 @@ struct RunRecord {
 /// Report role: adds derived metrics (e.g. SAE J1711 / J2841) to the summary.
 class Report : public PluginBase {
 public:
-  static constexpr const char* kRole = "report";
+  static constexpr const char* kRole = role_info(RoleId::report).name;
   /// The summary key this report fills, e.g. "ec".
   virtual std::string key() const = 0;
   virtual Json compute(const RunRecord& run) const = 0;

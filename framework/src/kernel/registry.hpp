@@ -39,6 +39,8 @@ public:
   std::vector<std::string> types(const std::string& role = "") const;
   const std::vector<std::string>& searched_dirs() const { return dirs_; }
   const std::map<std::string, TypeInfo>& all() const { return types_; }
+  /// The kernel roles in loop order, then the component roles of the loaded types, sorted.
+  std::vector<std::string> roles() const;
 
 private:
   std::map<std::string, TypeInfo> types_;
@@ -46,7 +48,5 @@ private:
   std::vector<std::string> loaded_files_;
 };
 
-/// Known roles, in loop order.
-const std::vector<std::string>& known_roles();
 
 }  // namespace hevsim::kernel

@@ -45,7 +45,6 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
 struct SimulationParams {
   double time_step_s = 1.0;
   double accessory_load_kw = 0.0;
-  double max_regen_current_a = 0;  // 0 = no limit beyond the battery's own
 };
 const Spec<SimulationParams>& simulation_spec();
 

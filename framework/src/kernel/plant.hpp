@@ -1,0 +1,47 @@
+#pragma once
+// Kernel-private: the plugins of one scenario (the plant), built from a resolved scenario through
+// the one role list (kKernelRoles).
+#include "kernel/registry.hpp"
+#include "kernel/scenario.hpp"
+
+#include <hevsim/plugin.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hevsim::kernel {
+
+constexpr std::size_t kRoleCount = static_cast<std::size_t>(RoleId::count);
+
+/// Every plugin of one scenario, each owned with its library, by kernel role.
+struct Plant {
+  struct Part {
+    Owned<PluginBase> object;
+    std::string type;
+  };
+  SimulationParams sim;
+  std::array<std::vector<Part>, kRoleCount> parts;
+
+  const std::vector<Part>& of(RoleId id) const { return parts[static_cast<std::size_t>(id)]; }
+  template <class R>
+  R* one(RoleId id) const {
+    const auto& v = of(id);
+    return v.empty() ? nullptr : static_cast<R*>(v.front().object.get());
+  }
+  /// The type name of the (first) plugin of a role, "" when absent.
+  const std::string& type(RoleId id) const;
+
+  Cycle* cycle() const { return one<Cycle>(RoleId::cycle); }
+  Vehicle* vehicle() const { return one<Vehicle>(RoleId::vehicle); }
+  Powertrain* powertrain() const { return one<Powertrain>(RoleId::powertrain); }
+  Battery* battery() const { return one<Battery>(RoleId::battery); }
+  Strategy* strategy() const { return one<Strategy>(RoleId::strategy); }
+  ObdScheduler* obd() const { return one<ObdScheduler>(RoleId::obd); }
+};
+
+/// Creates every plugin of a resolved scenario; all creation errors are collected (ConfigError),
+/// plugin failures throw PluginError.
+Plant build_plant(const Value& resolved, const Registry& reg);
+
+}  // namespace hevsim::kernel

@@ -1,0 +1,167 @@
+#include "kernel/plant.hpp"
+
+#include "kernel/logging.hpp"
+#include "kernel/paths.hpp"
+
+namespace hevsim::kernel {
+namespace {
+
+bool same_mark(const Mark& a, const Mark& b) { return a.file == b.file && a.line == b.line && a.col == b.col; }
+
+/// The key path of a nested section inside its parent section ("segments[1]"), or "".
+std::string child_key(const Value* parent, const Value& child) {
+  if (!parent || !parent->is_map()) return "";
+  for (const auto& e : parent->entries()) {
+    if (e.value.is_map() && same_mark(e.value.mark(), child.mark())) return e.key;
+    if (e.value.is_sequence())
+      for (std::size_t i = 0; i < e.value.items().size(); ++i)
+        if (same_mark(e.value.items()[i].mark(), child.mark())) return e.key + "[" + std::to_string(i) + "]";
+  }
+  return "";
+}
+
+/// Gives a plugin's configuration diagnostics their full key path and, where the plugin could not
+/// know it, the scenario location of the key they name.
+ConfigError locate(const ConfigError& e, const Value& section, const std::string& path, const std::string& role) {
+  std::vector<Diagnostic> out;
+  for (Diagnostic d : e.diagnostics()) {
+    std::string rel = d.path;
+    if (rel == path || rel.rfind(path + ".", 0) == 0) {
+      rel = rel == path ? "" : rel.substr(path.size() + 1);
+    } else if (rel == role || rel.rfind(role + ".", 0) == 0) {
+      rel = rel == role ? "" : rel.substr(role.size() + 1);
+    }
+    d.path = join_path(path, rel);
+    if (d.mark.file.empty() || (d.mark.line == 0 && d.mark.file[0] != '/')) {
+      const std::string first = rel.substr(0, rel.find_first_of(".["));
+      const Value::Entry* entry = first.empty() ? nullptr : section.find_entry(first);
+      d.mark = entry ? entry->value.mark() : section.mark();
+    }
+    out.push_back(std::move(d));
+  }
+  return ConfigError(std::move(out));
+}
+
+class KernelContext final : public Context {
+public:
+  KernelContext(const Registry& reg, std::string name, double dt, std::string path = "", const Value* section = nullptr)
+      : reg_(reg), name_(std::move(name)), dt_(dt), path_(std::move(path)), section_(section) {}
+  Logger& log() override { return named_logger(name_); }
+  std::string data_dir() const override { return kernel::data_dir(); }
+  double time_step_s() const override { return dt_; }
+  /// Creates the section of `path` (top level) or, from a plugin's constructor, a nested one.
+  Owned<PluginBase> create_at(const std::string& role, const Value& section, const std::string& path) {
+    const Value* t = section.find("type");
+    if (!t) throw ConfigError(section.mark(), path, "missing 'type'");
+    const TypeInfo* ti = reg_.find(t->text());
+    if (!ti || ti->role != role)
+      throw ConfigError(t->mark(), join_path(path, "type"), "unknown " + role + " type '" + t->text() + "'");
+    KernelContext child(reg_, ti->type, dt_, path, &section);
+    std::unique_ptr<PluginBase> made;
+    try {
+      made = ti->create(section, child);
+    } catch (const ConfigError& e) {
+      throw locate(e, section, path, role);
+    } catch (const PluginError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw PluginError("plugin '" + ti->type + "' (" + ti->library + ") failed in its constructor: " + e.what());
+    } catch (...) {
+      throw PluginError("plugin '" + ti->type + "' (" + ti->library + ") failed in its constructor with a non-standard exception");
+    }
+    if (!made) throw PluginError("plugin '" + ti->type + "' returned no object");
+    return Owned<PluginBase>(made.release(), PluginDeleter{ti->library_handle});
+  }
+  Owned<PluginBase> create_any(const std::string& role, const Value& section) override {
+    std::string key = child_key(section_, section);
+    if (key.empty()) key = role;
+    return create_at(role, section, join_path(path_, key));
+  }
+
+private:
+  const Registry& reg_;
+  std::string name_;
+  double dt_;
+  std::string path_;
+  const Value* section_;
+};
+
+void make_part(const Registry& reg, double dt, const RoleInfo& role, const Value& section, const std::string& path,
+               std::vector<Plant::Part>& out, Diagnostics& diags) {
+  try {
+    KernelContext ctx(reg, "kernel", dt);
+    Plant::Part part;
+    part.object = ctx.create_at(role.name, section, path);
+    part.type = section.find("type")->text();
+    out.push_back(std::move(part));
+  } catch (const ConfigError& e) {
+    diags.merge(e);
+  }
+}
+
+}  // namespace
+
+const std::string& Plant::type(RoleId id) const {
+  static const std::string none;
+  const auto& v = of(id);
+  return v.empty() ? none : v.front().type;
+}
+
+Plant build_plant(const Value& resolved, const Registry& reg) {
+  Plant p;
+  p.sim = simulation_spec().bind(*resolved.find("simulation"));
+  Diagnostics diags;
+  const double dt = p.sim.time_step_s;
+  for (std::size_t r = 0; r < kRoleCount; ++r) {
+    const RoleInfo& role = kKernelRoles[r];
+    const Value* sec = resolved.find(role.key);
+    if (!sec) continue;
+    if (role.list) {
+      for (std::size_t i = 0; i < sec->items().size(); ++i)
+        make_part(reg, dt, role, sec->items()[i], std::string(role.key) + "[" + std::to_string(i) + "]", p.parts[r], diags);
+    } else {
+      make_part(reg, dt, role, *sec, role.key, p.parts[r], diags);
+    }
+  }
+  // What the built plugins need of each other (known only once they exist).
+  const Powertrain* pt = p.powertrain();
+  if (pt && pt->needs_battery() && !p.battery() && !resolved.find("battery"))
+    diags.error(resolved.mark(), "battery", "powertrain '" + p.type(RoleId::powertrain) + "' has an HV battery, so it needs a 'battery' section");
+  if (pt && !pt->needs_battery() && resolved.find("battery"))
+    diags.error(resolved.find("battery")->mark(), "battery",
+                "powertrain '" + p.type(RoleId::powertrain) + "' has no HV battery; remove the 'battery' section");
+  if (pt && pt->control_space().size() > kMaxControls)
+    diags.error(resolved.find("powertrain")->mark(), "powertrain",
+                "powertrain '" + p.type(RoleId::powertrain) + "' declares " + std::to_string(pt->control_space().size()) +
+                    " control variables; at most " + std::to_string(kMaxControls));
+  if (pt && pt->loss_names().size() > kMaxLosses)
+    diags.error(resolved.find("powertrain")->mark(), "powertrain", "powertrain '" + p.type(RoleId::powertrain) + "' declares more than " +
+                                                                       std::to_string(kMaxLosses) + " loss terms");
+  if (pt && p.strategy()) {
+    try {
+      Plan plan;
+      plan.dt_s = dt;
+      plan.powertrain = pt;
+      plan.powertrain_type = p.type(RoleId::powertrain);
+      plan.controls = pt->control_space();
+      plan.battery = p.battery();
+      plan.obd = p.obd();
+      p.strategy()->check_plant(plan);
+    } catch (const ConfigError& e) {
+      diags.merge(locate(e, *resolved.find("strategy"), "strategy", "strategy"));
+    }
+  }
+  diags.throw_if_any();
+  // Why a default OBD scheduler: summaries then always report OBD events for powertrain runs.
+  if (pt && !p.obd()) {
+    if (reg.find("obd.none")) {
+      Value sec = Value::map({});
+      sec.set("type", Value::scalar("obd.none", {}));
+      make_part(reg, dt, role_info(RoleId::obd), sec, "obd", p.parts[static_cast<std::size_t>(RoleId::obd)], diags);
+      diags.throw_if_any();
+    }
+  }
+  return p;
+}
+
+}  // namespace hevsim::kernel

@@ -1,0 +1,92 @@
+// Resampling a cycle trace to the scenario time step, and the drive-cycle analysis of Table 2.
+#include "kernel/runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hevsim::kernel {
+
+CycleTrace resample(const CycleTrace& in, double dt) {
+  CycleTrace out;
+  out.name = in.name;
+  if (in.size() < 2) throw RuntimeError("cycle '" + in.name + "' has fewer than two samples");
+  const double t0 = in.time_s.front(), t1 = in.time_s.back();
+  const std::size_t n = static_cast<std::size_t>(std::floor((t1 - t0) / dt + 1e-9)) + 1;
+  out.time_s.resize(n);
+  out.speed_mps.resize(n);
+  out.grade_rad.resize(n);
+  const bool gears = !in.gear.empty();
+  if (gears) out.gear.resize(n);
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = t0 + static_cast<double>(k) * dt;
+    while (j + 2 < in.size() && in.time_s[j + 1] <= t) ++j;
+    const double a = in.time_s[j], b = in.time_s[j + 1];
+    const double w = std::clamp((t - a) / (b - a), 0.0, 1.0);
+    out.time_s[k] = t - t0;
+    out.speed_mps[k] = in.speed_mps[j] + w * (in.speed_mps[j + 1] - in.speed_mps[j]);
+    const double ga = in.grade_rad.empty() ? 0.0 : in.grade_rad[j];
+    const double gb = in.grade_rad.empty() ? 0.0 : in.grade_rad[j + 1];
+    out.grade_rad[k] = ga + w * (gb - ga);
+    // Why the sample at or before t: a gear is held until the next sample prescribes another.
+    if (gears) out.gear[k] = w >= 1.0 - 1e-9 ? in.gear[j + 1] : in.gear[j];
+  }
+  for (const auto& part : in.parts) {
+    const double t = in.time_s[std::min(part.first_sample, in.size() - 1)] - t0;
+    const auto idx = static_cast<std::size_t>(std::llround(t / dt));
+    out.parts.push_back({part.label, std::min(idx, n - 1)});
+  }
+  return out;
+}
+
+Json cycle_analysis(const CycleTrace& trace, const Demand& d, double dt) {
+  Json j = Json::object();
+  const std::size_t n = trace.size();
+  double dist_m = 0, idle_s = 0, pos_j = 0, neg_j = 0, peak_w = -std::numeric_limits<double>::infinity(), vmax = 0;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    dist_m += 0.5 * (trace.speed_mps[k] + trace.speed_mps[k + 1]) * dt;
+    if (trace.speed_mps[k] == 0.0 && trace.speed_mps[k + 1] == 0.0) idle_s += dt;
+  }
+  for (double v : trace.speed_mps) vmax = std::max(vmax, v);
+  const bool have_wheel = d.wheel_power_kw.size() + 1 == n;
+  if (have_wheel)
+    for (double p : d.wheel_power_kw) {
+      const double w = p * 1000.0;
+      if (w > 0) pos_j += w * dt;
+      else neg_j += w * dt;
+      peak_w = std::max(peak_w, w);
+    }
+  const double duration = n ? trace.time_s.back() - trace.time_s.front() : 0.0;
+  const double km = dist_m / 1000.0;
+  j["distance_km"] = km;
+  j["duration_s"] = duration;
+  j["max_speed_kmh"] = vmax * 3.6;
+  j["idle_time_pct"] = duration > 0 ? 100.0 * idle_s / duration : 0.0;
+  if (have_wheel) {
+    j["positive_propulsion_energy_wh_per_km"] = km > 0 ? pos_j / 3600.0 / km : 0.0;
+    j["peak_power_kw"] = peak_w / 1000.0;
+    j["average_positive_power_kw"] = duration > 0 ? pos_j / duration / 1000.0 : 0.0;
+    j["negative_energy_wh_per_km"] = km > 0 ? neg_j / 3600.0 / km : 0.0;
+    j["positive_propulsion_energy_kwh"] = pos_j / 3.6e6;
+    j["negative_energy_kwh"] = neg_j / 3.6e6;
+  }
+  if (!trace.parts.empty()) {
+    Json parts = Json::array();
+    for (std::size_t i = 0; i < trace.parts.size(); ++i) {
+      const std::size_t a = trace.parts[i].first_sample;
+      const std::size_t b = i + 1 < trace.parts.size() ? trace.parts[i + 1].first_sample : n - 1;
+      double m = 0;
+      for (std::size_t k = a; k < b; ++k) m += 0.5 * (trace.speed_mps[k] + trace.speed_mps[k + 1]) * dt;
+      Json pj = Json::object();
+      pj["label"] = trace.parts[i].label;
+      pj["start_s"] = trace.time_s[a];
+      pj["distance_km"] = m / 1000.0;
+      parts.push_back(pj);
+    }
+    j["parts"] = parts;
+  }
+  return j;
+}
+
+}  // namespace hevsim::kernel

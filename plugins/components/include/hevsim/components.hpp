@@ -1,0 +1,137 @@
+#pragma once
+/// Component roles: the parts powertrain plugins build from nested sections of their own
+/// (`Context::create<Motor>(section)`). The kernel never calls these; they are contracts between
+/// plugin libraries, installed with the SDK so out-of-tree powertrains can reuse the shipped
+/// components. A component role is known to the registry through the plugins that declare types
+/// of it.
+#include <hevsim/json.hpp>
+#include <hevsim/roles.hpp>
+
+#include <cstddef>
+#include <vector>
+
+namespace hevsim {
+
+// ---------------------------------------------------------------------------------------------
+// Traction drive (motor behind a single-speed gear): series and battery-electric powertrains
+
+/// Result of converting a wheel power request through the traction drive for one interval.
+struct MotorStep {
+  double elec_kw = 0;            ///< electrical power into the drive (+ motoring, - regenerating)
+  double wheel_kw = 0;           ///< power delivered at the wheels (after limits)
+  double loss_kw = 0;            ///< motor + inverter losses
+  double gear_loss_kw = 0;       ///< gear losses
+  double shortfall_kw = 0;       ///< requested positive wheel power not delivered (trace miss)
+  double friction_brake_kw = 0;  ///< braking power not regenerated (>= 0)
+  double speed_rpm = 0;
+  double torque_nm = 0;
+};
+
+/// Traction motor role (single-speed drive). Balance, per call: elec = wheel + loss + gear_loss.
+class Motor : public PluginBase {
+public:
+  static constexpr const char* kRole = "motor";
+  /// `max_regen_kw` (>= 0): electrical power the bus can absorb now; `max_drive_kw` (>= 0):
+  /// electrical power the bus can supply now (the rest of a motoring request is trace miss).
+  virtual MotorStep step(double wheel_power_kw, double speed_mps, double max_regen_kw, double max_drive_kw) const = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Gen-set (engine + generator): series powertrains
+
+enum class GensetState { off = 0, warmup = 1, generating = 2 };
+inline const char* to_string(GensetState s) {
+  switch (s) {
+    case GensetState::off: return "off";
+    case GensetState::warmup: return "warmup";
+    case GensetState::generating: return "generating";
+  }
+  return "?";
+}
+
+/// What the powertrain asks of the gen-set for the next interval.
+struct GensetCommand {
+  bool on = false;
+  double elec_kw = 0;  ///< requested electrical output when generating
+};
+
+struct GensetStep {
+  GensetState state = GensetState::off;
+  double elec_kw = 0;  ///< net electrical power into the bus (negative while spinning the engine)
+  double fuel_kw = 0;  ///< fuel power (LHV basis)
+  double engine_speed_rpm = 0;
+  double engine_torque_nm = 0;
+  double engine_loss_kw = 0;
+  double generator_loss_kw = 0;
+  bool started = false;  ///< a start (crank) happened in this interval
+};
+
+/// A selectable steady operating point of a gen-set.
+struct GensetPoint {
+  double elec_kw = 0;
+  double fuel_kw = 0;
+  double engine_speed_rpm = 0;
+  double engine_torque_nm = 0;
+};
+
+/// What a start costs, for planners: after a start the set does not generate for `delay_s`, and
+/// meanwhile burns `fuel_kw` and draws `bus_kw` from the HV bus.
+struct GensetStart {
+  double delay_s = 0;
+  double fuel_kw = 0;
+  double bus_kw = 0;
+};
+
+/// Gen-set role (engine + generator). Stateful: start, warm-up, generating, shut-down.
+/// Balance, per step: fuel = elec + engine_loss + generator_loss.
+class Genset : public PluginBase {
+public:
+  static constexpr const char* kRole = "genset";
+  virtual void reset() = 0;
+  virtual GensetStep step(const GensetCommand& cmd, double dt_s) = 0;
+  virtual GensetState state() const = 0;
+  /// The operating points a strategy may choose from, by increasing electrical power.
+  virtual std::vector<GensetPoint> operating_points() const = 0;
+  /// Steady fuel power for an electrical output (for optimizers); false when infeasible.
+  virtual bool fuel_for(double elec_kw, double& fuel_kw) const = 0;
+  virtual double max_elec_kw() const = 0;
+  /// The start transient (warm-up) as step() models it; none by default.
+  virtual GensetStart start_transient() const { return {}; }
+  /// Counters for the summary (starts, warm-up time, ...).
+  virtual Json counters() const = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Shaft-level parts: parallel and conventional powertrains
+
+/// Electric machine on a shaft (both quadrants). Balance: elec = T w / 1000 + loss.
+class Machine : public PluginBase {
+public:
+  static constexpr const char* kRole = "machine";
+  /// Largest torque magnitude at shaft speed w (rad/s), N m, in both quadrants.
+  virtual double max_torque_nm(double w_rad_s) const = 0;
+  /// Electrical power (kW, + motoring) for torque T (N m, + motoring) at speed w; false when the
+  /// point is outside the machine's map or limits.
+  virtual bool electrical_kw(double w_rad_s, double torque_nm, double& elec_kw) const = 0;
+};
+
+/// Combustion engine on a shaft.
+class Engine : public PluginBase {
+public:
+  static constexpr const char* kRole = "engine";
+  /// Largest brake torque at speed w (rad/s), N m.
+  virtual double max_torque_nm(double w_rad_s) const = 0;
+  /// Torque needed to turn the unfired (coupled, fuel cut) engine at speed w, >= 0, N m.
+  virtual double drag_torque_nm(double w_rad_s) const = 0;
+  virtual double idle_speed_rad_s() const = 0;
+  virtual double max_speed_rad_s() const = 0;
+  virtual double inertia_kg_m2() const = 0;
+  /// Fuel power (kW, LHV) for brake torque T >= 0 at speed w; false when infeasible.
+  virtual bool fuel_kw(double w_rad_s, double torque_nm, double& fuel_kw) const = 0;
+  /// Fuel power while idling at idle speed without load, kW.
+  virtual double idle_fuel_kw() const = 0;
+  /// Fuel lower heating value, MJ/kg (= kJ/g), to report fuel mass.
+  virtual double fuel_lhv_mj_per_kg() const = 0;
+};
+
+}  // namespace hevsim

@@ -1,0 +1,1 @@
+hevsim_add_plugin(hevsim_powertrain SOURCES series.cpp)
