@@ -1,63 +1,67 @@
-// report.sae_j1711: CD/CS energy consumption (SAE J1711 structure) and the SAE J2841 utility
-// factor weighting of eq. (17), from the run's time series. Summary key "ec".
-//
-// Per interval k (length dt): distance d_k = speed_mps[k] dt (speed_mps is the interval mean).
-//   CD = intervals with mode_cs == 0, CS = intervals with mode_cs != 0.
-//   cd_range_km          = sum_CD d_k
-//   cd_dc_wh_per_km      = sum_CD battery_kw dt / cd_range   (net DC out: regen counted negative)
-//   cd_ac_wh_per_km      = cd_dc_wh_per_km / charger_efficiency
-//   cs_fuel_wh_per_km    = sum_CS fuel_kw dt / cs_distance
-//   cs_fuel_corrected    = (E_fuel,CS + E_batt,CS / eta_gs) / cs_distance, where E_batt,CS is the
-//                          net DC battery energy out over CS (negative when CS ended above its
-//                          entry SOC) and eta_gs = sum genset_elec_kw / sum fuel_kw over the steps
-//                          with fuel: fuel the gen-set would (not) have needed to make that energy.
-//   UF = UF(cd_range in miles), UF(d) = 1 - exp(-sum_i c_i (min(d/ND, 2))^i) (SAE J2841;
-//        coefficients and ND quoted in data/components/sae_j2841_uf.yaml from EPA OMEGA
-//        omega_model/policy/utility_factors.py; the clamp at 2 is OMEGA's).
-//   eq. (17): EC_UF = EC_CD UF + EC_CS (1 - UF), for fuel (CS corrected) and AC electricity (the
-//        CS electricity is zero after the correction); total = fuel + AC.
-#include <hevsim/plugin.hpp>
+// report.sae_j1711: CD/CS energy consumption (SAE J1711) weighted by the SAE J2841 utility factor
+// (paper eq. 17), from the run's time series. Summary key "ec". Two methods, both reported:
+//   ec.paper_trip_level  CD/CS split by the strategy's mode_cs, one UF at the CD distance
+//                        (what the paper's Table 3 appears to use);
+//   ec.cycle_by_cycle    J1711: per test cycle (the trace's parts), UF_i = UF(D_i) - UF(D_{i-1})
+//                        for the CD cycles (transition included), the CS test weighted by
+//                        1 - UF(D_n), the end of CD judged on each cycle's net energy change.
+// `method` chooses which one fills the headline keys (j1711::headline_keys()) at the top of "ec".
+// The arithmetic is in j1711_core.cpp; definitions and sources in docs/battery_strategy_ec.md.
+#include "j1711_core.hpp"
 
-#include <cmath>
-#include <vector>
+#include <hevsim/plugin.hpp>
 
 namespace {
 
-constexpr double kKmPerMile = 1.609344;
-
-struct UfCurve {
-  double nd_mi;
-  std::vector<double> c;
-};
-
-// data/components/sae_j2841_uf.yaml, curves.FUF and curves.MDIUF.
-const UfCurve kFuf{399.0, {10.52, -7.282, -26.37, 79.08, -77.36, 26.07}};
-const UfCurve kMdiuf{400.0, {13.1, -18.7, 5.22, 8.15, 3.53, -1.34, -4.01, -3.90, -1.15, 3.88}};
-
-double utility_factor(const UfCurve& u, double miles) {
-  if (!(miles > 0)) return 0.0;
-  const double x = std::min(2.0, miles / u.nd_mi);
-  double s = 0, xp = 1;
-  for (double ci : u.c) {
-    xp *= x;
-    s += ci * xp;
-  }
-  return 1.0 - std::exp(-s);
-}
+namespace j1711 = hevsim::j1711;
 
 class SaeJ1711 final : public hevsim::Report {
 public:
   struct Params {
+    std::string method;
+    std::string cycles_from;
     double charger_efficiency;
     std::string uf_curve;
+    double soc_correction_efficiency;
+    double cd_end_nec_pct;
+    double cs_nec_tolerance_pct;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.number("charger_efficiency", &Params::charger_efficiency, "", "AC-to-DC charging efficiency for AC electric consumption.")
+    s.choice("method", &Params::method, {"cycle_by_cycle", "paper_trip_level"},
+             "Which method fills the headline keys of \"ec\" (both are reported under ec.<method>).")
+        .def("cycle_by_cycle")
+        .reason("cycle_by_cycle is SAE J1711 as its public descriptions state it; the paper scenarios choose "
+                "paper_trip_level, the paper's reading (docs/battery_strategy_ec.md).");
+    s.choice("cycles_from", &Params::cycles_from, {"trace_parts", "whole_trip"},
+             "cycle_by_cycle: the test cycles are the trace's parts (laps of a cycle.composite, the segments of "
+             "cycle.standard eec) or the whole trip as one cycle.")
+        .def("trace_parts")
+        .reason("J1711 weights per test cycle; the trace's parts are the cycles hevsim knows. whole_trip suits a "
+                "one-lap CS test whose trace is split into segments.");
+    s.number("charger_efficiency", &Params::charger_efficiency, "",
+             "Wall (AC) to battery chemical energy efficiency: AC energy = chemical energy used / this.")
         .def(0.83).gt(0).le(1).reason("Paper section 2.5: a charging efficiency of 83 % was used.");
     s.choice("uf_curve", &Params::uf_curve, {"fuf", "mdiuf"}, "SAE J2841 curve: fleet UF (ND 399 mi) or multi-day individual UF (ND 400 mi).")
         .def("fuf")
         .reason("The paper cites J2841 without naming the curve; the fleet UF is J2841's curve for fleet-average consumption.");
+    s.number("soc_correction_efficiency", &Params::soc_correction_efficiency, "",
+             "Energy-to-fuel efficiency of the SOC correction (fuel = chemical energy / this); 0: the run's "
+             "sum(genset_elec_kw) / sum(fuel_kw) over intervals with fuel, an error where that column is absent.")
+        .def(0.0).ge(0).le(1)
+        .reason("The measured gen-set average is the series PHEV's own conversion; other architectures have no "
+                "such column and must state theirs. J1711-2023's standard S-factor was not available here.");
+    s.number("cd_end_nec_pct", &Params::cd_end_nec_pct, "%",
+             "cycle_by_cycle: a cycle with |NEC| <= this % of its fuel energy (of its positive tractive energy "
+             "when it burns no fuel) is charge sustaining and ends the CD test.")
+        .def(1.0).gt(0).le(100)
+        .reason("UNVERIFIED: J1711's end-of-test criterion (its section 3.9.1, named in 40 CFR 1066.501) was not "
+                "retrieved; 1 % is J1711-2010's CS tolerance (next parameter), used here for the end of CD too.");
+    s.number("cs_nec_tolerance_pct", &Params::cs_nec_tolerance_pct, "%",
+             "cycle_by_cycle: the CS test counts only when its |NEC| <= this % of its fuel energy.")
+        .def(1.0).gt(0).le(100)
+        .reason("SAE J1711-2010 required the CS NEC within 1 % of the fuel energy, per SAE paper 2026-01-0422's "
+                "abstract (a secondary source; the standard's text was not read).");
     return s;
   }
   SaeJ1711(const Params& p, hevsim::Context&) : p_(p) {}
@@ -67,91 +71,56 @@ public:
   hevsim::Json compute(const hevsim::RunRecord& run) const override {
     if (!run.series) throw hevsim::RuntimeError("report.sae_j1711: the run has no time series");
     const auto& ts = *run.series;
-    const char* need[] = {"mode_cs", "speed_mps", "battery_kw", "fuel_kw", "soc_pct", "genset_elec_kw"};
+    const char* need[] = {"mode_cs", "speed_mps", "battery_kw", "battery_loss_kw", "fuel_kw", "soc_pct"};
     for (const char* n : need)
       if (!ts.column(n))
         throw hevsim::RuntimeError(std::string("report.sae_j1711: the time series has no column '") + n +
-                                   "' (a powertrain run with battery, gen-set and strategy is needed)");
-    const auto& mode = *ts.column("mode_cs");
-    const auto& v = *ts.column("speed_mps");
-    const auto& pb = *ts.column("battery_kw");
-    const auto& pf = *ts.column("fuel_kw");
-    const auto& soc = *ts.column("soc_pct");
-    const auto& pg = *ts.column("genset_elec_kw");
-    const double dt = run.dt_s, h = dt / 3600.0;
-    const std::size_t n = ts.rows();
-
-    double soc0 = n ? soc[0] : 0.0;
+                                   "' (a powertrain run with a battery and a strategy is needed)");
+    j1711::TripView t;
+    t.n = ts.rows();
+    t.dt_s = run.dt_s;
+    t.mode_cs = ts.column("mode_cs")->data();
+    t.speed_mps = ts.column("speed_mps")->data();
+    t.battery_kw = ts.column("battery_kw")->data();
+    t.battery_loss_kw = ts.column("battery_loss_kw")->data();
+    t.fuel_kw = ts.column("fuel_kw")->data();
+    t.soc_pct = ts.column("soc_pct")->data();
+    if (const auto* g = ts.column("genset_elec_kw")) t.genset_elec_kw = g->data();
+    if (const auto* w = ts.column("wheel_power_kw")) t.wheel_power_kw = w->data();
+    t.initial_soc_pct = t.n ? t.soc_pct[0] : 0.0;
     if (run.summary)
-      if (const hevsim::Json* s0 = run.summary->find_path("soc.initial_pct")) soc0 = s0->number();
+      if (const hevsim::Json* s0 = run.summary->find_path("soc.initial_pct")) t.initial_soc_pct = s0->number();
+    std::vector<std::pair<std::string, std::size_t>> parts;
+    if (run.trace && p_.cycles_from == "trace_parts")
+      for (const auto& p : run.trace->parts) parts.emplace_back(p.label, p.first_sample);
+    t.cycles = j1711::cycles_from_parts(parts, t.n);
 
-    double cd_m = 0, cs_m = 0, cd_batt = 0, cs_batt = 0, cd_fuel = 0, cs_fuel = 0, gen_e = 0, fuel_e = 0;
-    long first_cs = -1;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double d = v[k] * dt;
-      if (pf[k] > 0) {
-        gen_e += pg[k] * h;
-        fuel_e += pf[k] * h;
-      }
-      if (mode[k] == 0) {
-        cd_m += d;
-        cd_batt += pb[k] * h;
-        cd_fuel += pf[k] * h;
-      } else {
-        if (first_cs < 0) first_cs = static_cast<long>(k);
-        cs_m += d;
-        cs_batt += pb[k] * h;
-        cs_fuel += pf[k] * h;
-      }
-    }
-    const double cd_km = cd_m / 1000.0, cs_km = cs_m / 1000.0;
-    const hevsim::Json null;
-    auto per_km = [&](double kwh, double km) { return km > 0 ? hevsim::Json(kwh * 1000.0 / km) : null; };
+    j1711::Settings s;
+    s.charger_efficiency = p_.charger_efficiency;
+    s.uf_curve = p_.uf_curve;
+    s.soc_correction_efficiency = p_.soc_correction_efficiency;
+    s.cd_end_nec_pct = p_.cd_end_nec_pct;
+    s.cs_nec_tolerance_pct = p_.cs_nec_tolerance_pct;
+    // Why both always: the two readings differ, and a report that shows only one hides by how much.
+    const hevsim::Json trip = j1711::paper_trip_level(t, s);
+    // Why no separate CS test yet: the kernel runs one scenario per report (see the docs).
+    hevsim::Json cbc = j1711::cycle_by_cycle(t, nullptr, s);
+    cbc["cycles_from"] = p_.cycles_from;
 
     hevsim::Json j = hevsim::Json::object();
-    j["distance_km"] = cd_km + cs_km;
-    j["cd_range_km"] = cd_km;
-    j["cd_range_mi"] = cd_km / kKmPerMile;
-    j["cd_battery_dc_kwh"] = cd_batt;
-    j["cd_dc_wh_per_km"] = per_km(cd_batt, cd_km);
-    j["cd_ac_wh_per_km"] = per_km(cd_batt / p_.charger_efficiency, cd_km);
-    j["cd_fuel_wh_per_km"] = per_km(cd_fuel, cd_km);
+    j["method"] = p_.method;
     j["charger_efficiency"] = p_.charger_efficiency;
-    j["cs_reached"] = first_cs >= 0;
-    j["cs_distance_km"] = cs_km;
-    j["cs_entry_soc_pct"] = first_cs < 0 ? null : hevsim::Json(first_cs == 0 ? soc0 : soc[static_cast<std::size_t>(first_cs) - 1]);
-    j["cs_final_soc_pct"] = first_cs < 0 ? null : hevsim::Json(soc[n - 1]);
-    j["cs_fuel_kwh"] = cs_fuel;
-    j["cs_battery_net_dc_kwh"] = cs_batt;
-    const double eta = fuel_e > 0 ? gen_e / fuel_e : 0.0;
-    j["genset_average_efficiency"] = fuel_e > 0 ? hevsim::Json(eta) : null;
-    j["cs_fuel_wh_per_km"] = per_km(cs_fuel, cs_km);
-    const double cs_fuel_corr = eta > 0 ? cs_fuel + cs_batt / eta : cs_fuel;
-    j["cs_fuel_corrected_kwh"] = cs_fuel_corr;
-    j["cs_fuel_corrected_wh_per_km"] = per_km(cs_fuel_corr, cs_km);
-    j["cs_correction_method"] =
-        "net CS battery DC energy divided by the run's average gen-set electric/fuel efficiency, added to CS fuel";
-
-    const UfCurve& curve = p_.uf_curve == "mdiuf" ? kMdiuf : kFuf;
-    const double uf = utility_factor(curve, cd_km / kKmPerMile);
     j["uf_curve"] = p_.uf_curve;
-    j["uf_nd_mi"] = curve.nd_mi;
-    j["utility_factor"] = uf;
-    // Why null without CS: the CS consumption is unknown, so eq. (17) cannot be evaluated.
-    if (first_cs >= 0 && cs_km > 0) {
-      const double cd_fuel_wpk = cd_km > 0 ? cd_fuel * 1000.0 / cd_km : 0.0;
-      const double cd_ac_wpk = cd_km > 0 ? cd_batt / p_.charger_efficiency * 1000.0 / cd_km : 0.0;
-      const double cs_fuel_wpk = cs_fuel_corr * 1000.0 / cs_km;
-      const double fuel_uf = cd_fuel_wpk * uf + cs_fuel_wpk * (1.0 - uf);
-      const double ac_uf = cd_ac_wpk * uf + 0.0 * (1.0 - uf);
-      j["uf_weighted_fuel_wh_per_km"] = fuel_uf;
-      j["uf_weighted_ac_wh_per_km"] = ac_uf;
-      j["uf_weighted_total_wh_per_km"] = fuel_uf + ac_uf;
-    } else {
-      j["uf_weighted_fuel_wh_per_km"] = null;
-      j["uf_weighted_ac_wh_per_km"] = null;
-      j["uf_weighted_total_wh_per_km"] = null;
-    }
+    j["uf_nd_mi"] = j1711::uf_curve(p_.uf_curve).nd_mi;
+    const double eta = j1711::genset_average_efficiency(t);
+    j["genset_average_efficiency"] = eta > 0 ? hevsim::Json(eta) : hevsim::Json();
+    double m = 0;
+    for (std::size_t k = 0; k < t.n; ++k) m += t.speed_mps[k] * t.dt_s;
+    j["distance_km"] = m / 1000.0;
+    const hevsim::Json& chosen = p_.method == "paper_trip_level" ? trip : cbc;
+    for (const std::string& k : j1711::headline_keys()) j[k] = *chosen.find(k);
+    j["paper_trip_level"] = trip;
+    j["cycle_by_cycle"] = cbc;
     return j;
   }
 
@@ -161,4 +130,5 @@ private:
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Report, SaeJ1711, "report.sae_j1711", "SAE J1711 CD/CS energy consumption with SAE J2841 utility factor (eq. 17)")
+HEVSIM_PLUGIN(hevsim::Report, SaeJ1711, "report.sae_j1711",
+              "SAE J1711 CD/CS energy consumption (cycle by cycle, and the paper's trip-level reading) with the SAE J2841 utility factor (eq. 17)")

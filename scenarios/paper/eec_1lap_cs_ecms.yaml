@@ -23,4 +23,7 @@ strategy:
 obd:
   type: obd.none
 reports:
-  - {type: report.sae_j1711, charger_efficiency: 0.83, uf_curve: fuf}
+  # method: the paper's trip-level reading of eq. (17) fills the headline keys (here CS only: UF = 0);
+  # ec.cycle_by_cycle (SAE J1711) is reported beside it, the lap as one CS test cycle (cycles_from:
+  # whole_trip; cycle.standard eec is split into its four segments).
+  - {type: report.sae_j1711, method: paper_trip_level, cycles_from: whole_trip, charger_efficiency: 0.83, uf_curve: fuf}

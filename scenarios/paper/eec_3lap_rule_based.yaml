@@ -31,4 +31,6 @@ strategy:
 obd:
   type: obd.none
 reports:
-  - {type: report.sae_j1711, charger_efficiency: 0.83, uf_curve: fuf}
+  # method: the paper's trip-level reading of eq. (17) fills the headline keys; ec.cycle_by_cycle (SAE J1711)
+  # is reported beside it (docs/battery_strategy_ec.md: here it has no whole CS cycle in the trip).
+  - {type: report.sae_j1711, method: paper_trip_level, charger_efficiency: 0.83, uf_curve: fuf}

@@ -1,4 +1,4 @@
-// Tests of battery.rint / battery.thevenin, strategy.rule_based, obd.*, report.sae_j1711.
+// Tests of battery.rint / battery.thevenin, strategy.rule_based, obd.* (report.sae_j1711: test_sae_j1711.cpp).
 #include "plugin_fixture.hpp"
 
 #include <catch2/catch.hpp>
@@ -298,105 +298,6 @@ TEST_CASE("obd.periodic_spin: events x event_energy, none in intervals with gene
   CHECK(n->events() == 0);
   CHECK(n->energy_kwh() == 0.0);
   CHECK_THROWS_AS(test::make<ObdScheduler>("{type: obd.periodic_spin, interval_s: 0}"), ConfigError);
-}
-
-namespace {
-
-struct Trip {
-  TimeSeries ts;
-  Json summary = Json::object();
-  RunRecord rec;
-  Trip(const std::vector<double>& mode, const std::vector<double>& v, const std::vector<double>& pb,
-       const std::vector<double>& pf, const std::vector<double>& pg, const std::vector<double>& soc) {
-    const std::vector<std::pair<const char*, const std::vector<double>*>> cols = {
-        {"mode_cs", &mode}, {"speed_mps", &v}, {"battery_kw", &pb}, {"fuel_kw", &pf}, {"genset_elec_kw", &pg}, {"soc_pct", &soc}};
-    for (const auto& c : cols) ts.data(ts.add_column(c.first)) = *c.second;
-    rec.series = &ts;
-    rec.dt_s = 1.0;
-    rec.summary = &summary;
-  }
-};
-
-double num(const Json& j, const char* key) {
-  const Json* v = j.find(key);
-  REQUIRE(v != nullptr);
-  REQUIRE(v->kind() == Json::Kind::number);
-  return v->number();
-}
-
-}  // namespace
-
-TEST_CASE("report.sae_j1711: utility factor against the J2841 check values", "[ec]") {
-  // data/components/sae_j2841_uf.yaml check_values_computed_here.
-  const double miles[] = {10, 20, 40, 60};
-  const double fuf[] = {0.2279, 0.3972, 0.6179, 0.7440};
-  const double mdiuf[] = {0.2709, 0.4561, 0.6767, 0.7912};
-  auto rf = test::make<Report>("{type: report.sae_j1711, uf_curve: fuf}");
-  auto rm = test::make<Report>("{type: report.sae_j1711, uf_curve: mdiuf}");
-  CHECK(rf->key() == "ec");
-  for (int i = 0; i < 4; ++i) {
-    // One CD interval covering the whole distance (dt = 1 s), one CS interval.
-    Trip trip({0, 1}, {miles[i] * 1609.344, 10}, {1, 0}, {0, 1}, {0, 0.3}, {50, 50});
-    const Json a = rf->compute(trip.rec), b = rm->compute(trip.rec);
-    CHECK(num(a, "cd_range_km") == Approx(miles[i] * 1.609344));
-    CHECK(num(a, "utility_factor") == Approx(fuf[i]).margin(1e-4));
-    CHECK(num(b, "utility_factor") == Approx(mdiuf[i]).margin(1e-4));
-    CHECK(num(a, "uf_nd_mi") == 399);
-    CHECK(num(b, "uf_nd_mi") == 400);
-  }
-}
-
-TEST_CASE("report.sae_j1711: formulas against a hand-computed synthetic trip", "[ec]") {
-  // dt = 1 s. CD: 3 intervals, 10+20+30 = 60 m, battery 10+20-5 = 25 kJ... (kW s). CS: 2 intervals,
-  // 20 m, battery 5-15 = -10 kW s, fuel 60 kW s, gen-set 20 kW s (efficiency 1/3).
-  Trip trip({0, 0, 0, 1, 1}, {10, 20, 30, 10, 10}, {10, 20, -5, 5, -15}, {0, 0, 0, 0, 60}, {0, 0, 0, 0, 20},
-            {50, 49, 48.5, 48.4, 48.6});
-  trip.summary["soc"]["initial_pct"] = 51.0;
-  auto r = test::make<Report>("{type: report.sae_j1711}");
-  const Json j = r->compute(trip.rec);
-  const double cd_wh = 25.0 / 3.6, cs_batt_wh = -10.0 / 3.6, cs_fuel_wh = 60.0 / 3.6;
-  CHECK(num(j, "cd_range_km") == Approx(0.06));
-  CHECK(num(j, "cs_distance_km") == Approx(0.02));
-  CHECK(num(j, "cd_dc_wh_per_km") == Approx(cd_wh / 0.06));              // 115.741
-  CHECK(num(j, "cd_ac_wh_per_km") == Approx(cd_wh / 0.83 / 0.06));       // 139.447
-  CHECK(num(j, "cs_fuel_wh_per_km") == Approx(cs_fuel_wh / 0.02));        // 833.333
-  CHECK(num(j, "genset_average_efficiency") == Approx(1.0 / 3.0));
-  const double corr = (cs_fuel_wh + cs_batt_wh * 3.0) / 0.02;             // 416.667
-  CHECK(num(j, "cs_fuel_corrected_wh_per_km") == Approx(corr));
-  CHECK(num(j, "cs_entry_soc_pct") == 48.5);
-  CHECK(num(j, "cs_final_soc_pct") == 48.6);
-  // FUF at 0.06 km, evaluated here independently from the yaml coefficients.
-  const double c[] = {10.52, -7.282, -26.37, 79.08, -77.36, 26.07};
-  const double x = 0.06 / 1.609344 / 399.0;
-  double s = 0;
-  for (int i = 0; i < 6; ++i) s += c[i] * std::pow(x, i + 1);
-  const double uf = 1 - std::exp(-s);
-  CHECK(num(j, "utility_factor") == Approx(uf).epsilon(1e-12));
-  CHECK(num(j, "uf_weighted_fuel_wh_per_km") == Approx(corr * (1 - uf)));
-  CHECK(num(j, "uf_weighted_ac_wh_per_km") == Approx(cd_wh / 0.83 / 0.06 * uf));
-  CHECK(num(j, "uf_weighted_total_wh_per_km") == Approx(corr * (1 - uf) + cd_wh / 0.83 / 0.06 * uf));
-
-  SECTION("CS from the first interval takes the run's initial SOC") {
-    Trip cs({1, 1}, {10, 10}, {1, 1}, {3, 3}, {1, 1}, {40, 39.9});
-    cs.summary["soc"]["initial_pct"] = 40.05;
-    const Json k = r->compute(cs.rec);
-    CHECK(num(k, "cs_entry_soc_pct") == 40.05);
-    CHECK(num(k, "utility_factor") == 0.0);
-    CHECK(num(k, "cd_range_km") == 0.0);
-  }
-  SECTION("no CS: the weighted values are null") {
-    Trip cd({0, 0}, {10, 10}, {1, 1}, {0, 0}, {0, 0}, {40, 39.9});
-    const Json k = r->compute(cd.rec);
-    CHECK(k.find("uf_weighted_total_wh_per_km")->kind() == Json::Kind::null);
-    CHECK(k.find("cs_entry_soc_pct")->kind() == Json::Kind::null);
-  }
-  SECTION("a series without the powertrain columns is a RuntimeError, not a crash") {
-    TimeSeries ts;
-    ts.data(ts.add_column("speed_mps")) = {1.0};
-    RunRecord rec;
-    rec.series = &ts;
-    CHECK_THROWS_AS(r->compute(rec), RuntimeError);
-  }
 }
 
 TEST_CASE("battery: invalid parameters give ConfigError", "[battery][config]") {

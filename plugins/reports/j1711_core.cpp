@@ -1,0 +1,321 @@
+// SAE J1711 / J2841 arithmetic of report.sae_j1711; see j1711_core.hpp for the per-interval
+// quantities and docs/battery_strategy_ec.md for the definitions and their sources.
+//
+// SOC correction (both methods): E_fuel,corrected = E_fuel + E_chem,out / eta, where E_chem,out is
+// the chemical energy the battery gave (negative when it gained) and eta the energy-to-fuel
+// efficiency: the run's sum(genset_elec_kw) / sum(fuel_kw) over intervals with fuel, or the
+// parameter soc_correction_efficiency when set. A run that ends at its start SOC has
+// E_chem,out = 0 and gets no correction, whatever its R I^2 losses.
+// AC electric energy = E_chem,out / charger_efficiency: what the wall delivers to restore it.
+#include "j1711_core.hpp"
+
+#include <hevsim/diagnostics.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hevsim::j1711 {
+
+namespace {
+
+// data/components/sae_j2841_uf.yaml, curves.FUF and curves.MDIUF (SAE J2841 as quoted by EPA OMEGA).
+const UfCurve kFuf{"fuf", 399.0, {10.52, -7.282, -26.37, 79.08, -77.36, 26.07}};
+const UfCurve kMdiuf{"mdiuf", 400.0, {13.1, -18.7, 5.22, 8.15, 3.53, -1.34, -4.01, -3.90, -1.15, 3.88}};
+
+Json per_km(double kwh, double km) { return km > 0 ? Json(kwh * 1000.0 / km) : Json(); }
+
+/// Energy sums over intervals [a, b).
+struct Sums {
+  double m = 0, fuel_kwh = 0, dc_kwh = 0, chem_kwh = 0, wheel_pos_kwh = 0;
+  bool any_cs = false;
+  double km() const { return m / 1000.0; }
+};
+
+Sums sum(const TripView& t, std::size_t a, std::size_t b) {
+  Sums s;
+  const double h = t.dt_s / 3600.0;
+  for (std::size_t k = a; k < b; ++k) {
+    s.m += t.speed_mps[k] * t.dt_s;
+    s.fuel_kwh += t.fuel_kw[k] * h;
+    s.dc_kwh += t.battery_kw[k] * h;
+    s.chem_kwh += (t.battery_kw[k] + t.battery_loss_kw[k]) * h;
+    if (t.wheel_power_kw) s.wheel_pos_kwh += std::max(t.wheel_power_kw[k], 0.0) * h;
+    s.any_cs = s.any_cs || t.mode_cs[k] != 0;
+  }
+  return s;
+}
+
+struct Conversion {
+  double eta;
+  const char* source;
+};
+
+/// The energy-to-fuel efficiency of the SOC correction for run `t`; throws when there is none.
+Conversion conversion(const TripView& t, const Settings& s, const std::string& what) {
+  if (s.soc_correction_efficiency > 0) return {s.soc_correction_efficiency, "parameter soc_correction_efficiency"};
+  const double eta = genset_average_efficiency(t);
+  if (eta > 0) return {eta, "genset_elec_kw / fuel_kw over the run's intervals with fuel"};
+  throw RuntimeError("report.sae_j1711: " + what +
+                     " needs an energy-to-fuel efficiency for its SOC correction, but the run has " +
+                     (t.genset_elec_kw ? "no positive gen-set output per fuel (sum genset_elec_kw / sum fuel_kw)"
+                                       : "no genset_elec_kw column") +
+                     "; set soc_correction_efficiency in the report section");
+}
+
+/// Eq. (17) for fuel and AC electricity; null without a CS consumption.
+void weighted(Json& j, bool have_cs, double fuel_cd_term, double ac_cd_term, double uf, double cs_fuel_wpk) {
+  if (!have_cs) {
+    j["uf_weighted_fuel_wh_per_km"] = Json();
+    j["uf_weighted_ac_wh_per_km"] = Json();
+    j["uf_weighted_total_wh_per_km"] = Json();
+    return;
+  }
+  // Why no CS electricity: the CS consumption is corrected to zero net energy change.
+  const double fuel = fuel_cd_term + cs_fuel_wpk * (1.0 - uf), ac = ac_cd_term;
+  j["uf_weighted_fuel_wh_per_km"] = fuel;
+  j["uf_weighted_ac_wh_per_km"] = ac;
+  j["uf_weighted_total_wh_per_km"] = fuel + ac;
+}
+
+}  // namespace
+
+const UfCurve& uf_curve(const std::string& name) { return name == "mdiuf" ? kMdiuf : kFuf; }
+
+double utility_factor(const UfCurve& u, double miles) {
+  if (!(miles > 0)) return 0.0;
+  const double x = std::min(2.0, miles / u.nd_mi);  // Why the clamp: OMEGA's utility_factors.py
+  double s = 0, xp = 1;
+  for (double ci : u.c) {
+    xp *= x;
+    s += ci * xp;
+  }
+  return 1.0 - std::exp(-s);
+}
+
+std::vector<TripView::Cycle> cycles_from_parts(const std::vector<std::pair<std::string, std::size_t>>& parts,
+                                               std::size_t n) {
+  std::vector<TripView::Cycle> out;
+  if (n == 0) return out;
+  std::vector<std::pair<std::string, std::size_t>> p;
+  for (const auto& q : parts) p.emplace_back(q.first, std::min(q.second, n));
+  if (p.empty()) p.emplace_back("whole trip", 0);
+  if (p.front().second > 0) p.insert(p.begin(), {"before " + p.front().first, 0});
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::size_t end = i + 1 < p.size() ? p[i + 1].second : n;
+    if (end > p[i].second) out.push_back({p[i].first, p[i].second, end});
+  }
+  return out;
+}
+
+const std::vector<std::string>& headline_keys() {
+  static const std::vector<std::string> k = {
+      "cd_range_km",          "cd_range_mi",       "utility_factor",      "cd_fuel_wh_per_km",
+      "cd_dc_wh_per_km",      "cd_ac_wh_per_km",   "cs_distance_km",      "cs_fuel_wh_per_km",
+      "cs_fuel_corrected_wh_per_km", "uf_weighted_fuel_wh_per_km", "uf_weighted_ac_wh_per_km",
+      "uf_weighted_total_wh_per_km"};
+  return k;
+}
+
+double genset_average_efficiency(const TripView& t) {
+  if (!t.genset_elec_kw) return -1;
+  double gen = 0, fuel = 0;
+  for (std::size_t k = 0; k < t.n; ++k)
+    if (t.fuel_kw[k] > 0) {
+      gen += t.genset_elec_kw[k];
+      fuel += t.fuel_kw[k];
+    }
+  return fuel > 0 ? gen / fuel : -1;
+}
+
+Json paper_trip_level(const TripView& t, const Settings& s) {
+  Sums cd, cs;
+  long first_cs = -1;
+  const double h = t.dt_s / 3600.0;
+  for (std::size_t k = 0; k < t.n; ++k) {
+    Sums& x = t.mode_cs[k] == 0 ? cd : cs;
+    if (t.mode_cs[k] != 0 && first_cs < 0) first_cs = static_cast<long>(k);
+    x.m += t.speed_mps[k] * t.dt_s;
+    x.fuel_kwh += t.fuel_kw[k] * h;
+    x.dc_kwh += t.battery_kw[k] * h;
+    x.chem_kwh += (t.battery_kw[k] + t.battery_loss_kw[k]) * h;
+  }
+  const double cd_km = cd.km(), cs_km = cs.km();
+  const double uf = utility_factor(uf_curve(s.uf_curve), cd_km / kKmPerMile);
+  Json j = Json::object();
+  j["cd_range_km"] = cd_km;
+  j["cd_range_mi"] = cd_km / kKmPerMile;
+  j["utility_factor"] = uf;
+  j["cd_fuel_kwh"] = cd.fuel_kwh;
+  j["cd_battery_dc_kwh"] = cd.dc_kwh;
+  j["cd_battery_chemical_kwh"] = cd.chem_kwh;
+  j["cd_fuel_wh_per_km"] = per_km(cd.fuel_kwh, cd_km);
+  j["cd_dc_wh_per_km"] = per_km(cd.dc_kwh, cd_km);
+  j["cd_ac_wh_per_km"] = per_km(cd.chem_kwh / s.charger_efficiency, cd_km);
+  const bool reached = first_cs >= 0;
+  j["cs_reached"] = reached;
+  j["cs_distance_km"] = cs_km;
+  const auto fcs = static_cast<std::size_t>(first_cs);
+  j["cs_entry_soc_pct"] = !reached ? Json() : Json(fcs == 0 ? t.initial_soc_pct : t.soc_pct[fcs - 1]);
+  j["cs_final_soc_pct"] = !reached ? Json() : Json(t.soc_pct[t.n - 1]);
+  j["cs_fuel_kwh"] = cs.fuel_kwh;
+  j["cs_battery_dc_kwh"] = cs.dc_kwh;
+  j["cs_battery_chemical_kwh"] = cs.chem_kwh;
+  j["cs_fuel_wh_per_km"] = per_km(cs.fuel_kwh, cs_km);
+  const bool have_cs = reached && cs_km > 0;
+  double cs_corr = cs.fuel_kwh;
+  if (have_cs) {
+    const Conversion c = conversion(t, s, "the CS part (paper_trip_level)");
+    cs_corr = cs.fuel_kwh + cs.chem_kwh / c.eta;
+    j["soc_correction_efficiency"] = c.eta;
+    j["soc_correction_efficiency_source"] = c.source;
+    j["cs_fuel_corrected_kwh"] = cs_corr;
+  } else {
+    j["soc_correction_efficiency"] = Json();
+    j["soc_correction_efficiency_source"] = Json();
+    j["cs_fuel_corrected_kwh"] = Json();
+  }
+  j["cs_fuel_corrected_wh_per_km"] = have_cs ? per_km(cs_corr, cs_km) : Json();
+  const double cd_fuel_wpk = cd_km > 0 ? cd.fuel_kwh * 1000.0 / cd_km : 0.0;
+  const double cd_ac_wpk = cd_km > 0 ? cd.chem_kwh / s.charger_efficiency * 1000.0 / cd_km : 0.0;
+  weighted(j, have_cs, cd_fuel_wpk * uf, cd_ac_wpk * uf, uf, have_cs ? cs_corr * 1000.0 / cs_km : 0.0);
+  return j;
+}
+
+namespace {
+
+/// One cycle's row of the per-cycle table; returns whether it meets the charge-sustaining criterion.
+bool cycle_row(const Sums& x, const TripView::Cycle& c, std::size_t index, const Settings& s, Json& row) {
+  const double nec = -x.chem_kwh;
+  const char* basis = x.fuel_kwh > 0 ? "fuel" : x.wheel_pos_kwh > 0 ? "tractive" : "none";
+  const double ref = x.fuel_kwh > 0 ? x.fuel_kwh : x.wheel_pos_kwh;
+  row = Json::object();
+  row["cycle"] = index + 1;
+  row["label"] = c.label;
+  row["first_interval"] = c.first;
+  row["intervals"] = c.end - c.first;
+  row["distance_km"] = x.km();
+  row["fuel_kwh"] = x.fuel_kwh;
+  row["battery_dc_kwh"] = x.dc_kwh;
+  row["battery_chemical_kwh"] = x.chem_kwh;
+  row["ac_kwh"] = x.chem_kwh / s.charger_efficiency;
+  row["fuel_wh_per_km"] = per_km(x.fuel_kwh, x.km());
+  row["dc_wh_per_km"] = per_km(x.dc_kwh, x.km());
+  row["ac_wh_per_km"] = per_km(x.chem_kwh / s.charger_efficiency, x.km());
+  row["nec_kwh"] = nec;
+  row["nec_basis"] = basis;
+  row["nec_basis_kwh"] = ref;
+  // Why a cycle without fuel or tractive energy never ends CD: it holds no driving to judge.
+  row["nec_pct"] = ref > 0 ? Json(100.0 * nec / ref) : Json();
+  return ref > 0 && std::fabs(100.0 * nec / ref) <= s.cd_end_nec_pct;
+}
+
+}  // namespace
+
+Json cycle_by_cycle(const TripView& t, const TripView* cs_test, const Settings& s) {
+  const UfCurve& u = uf_curve(s.uf_curve);
+  const std::size_t nc = t.cycles.size();
+  std::vector<Sums> sums(nc);
+  std::vector<Json> rows(nc);
+  std::size_t first_cs = nc;  // J1711: the first cycle meeting the criterion ends the CD test
+  for (std::size_t i = 0; i < nc; ++i) {
+    sums[i] = sum(t, t.cycles[i].first, t.cycles[i].end);
+    if (cycle_row(sums[i], t.cycles[i], i, s, rows[i]) && first_cs == nc) first_cs = i;
+  }
+  const std::size_t n_cd = first_cs;
+  // The transition cycle: the last CD cycle when CS cycles follow it or the strategy entered CS in it.
+  const bool has_transition = n_cd > 0 && (n_cd < nc || sums[n_cd - 1].any_cs);
+  double d_km = 0, uf_prev = 0, wf = 0, wdc = 0, wac = 0;
+  Json table = Json::array();
+  for (std::size_t i = 0; i < nc; ++i) {
+    d_km += sums[i].km();
+    Json& row = rows[i];
+    row["cumulative_distance_km"] = d_km;
+    if (i < n_cd) {
+      const double uf_d = utility_factor(u, d_km / kKmPerMile);
+      const double uf_i = uf_d - uf_prev;
+      uf_prev = uf_d;
+      row["phase"] = has_transition && i + 1 == n_cd ? "transition" : "cd";
+      row["uf_weight"] = uf_i;
+      // Why skip a cycle without distance: its UF weight is zero and its per-km figures undefined.
+      if (sums[i].km() > 0) {
+        wf += uf_i * sums[i].fuel_kwh * 1000.0 / sums[i].km();
+        wdc += uf_i * sums[i].dc_kwh * 1000.0 / sums[i].km();
+        wac += uf_i * sums[i].chem_kwh / s.charger_efficiency * 1000.0 / sums[i].km();
+      }
+    } else {
+      row["phase"] = "cs";
+      row["uf_weight"] = Json();
+    }
+    table.push_back(row);
+  }
+  double dn_km = 0;
+  for (std::size_t i = 0; i < n_cd; ++i) dn_km += sums[i].km();
+  const double uf_n = utility_factor(u, dn_km / kKmPerMile);
+
+  Json j = Json::object();
+  j["cd_end_nec_pct"] = s.cd_end_nec_pct;
+  j["cs_nec_tolerance_pct"] = s.cs_nec_tolerance_pct;
+  j["cycles"] = table;
+  j["cd_cycles"] = n_cd;
+  j["transition_cycle"] = has_transition ? Json(n_cd) : Json();
+  j["cd_range_km"] = dn_km;
+  j["cd_range_mi"] = dn_km / kKmPerMile;
+  j["utility_factor"] = uf_n;
+  // UF-weighted means over the CD cycles (sum_i UF_i EC_i / UF(D_n)).
+  j["cd_fuel_wh_per_km"] = uf_n > 0 ? Json(wf / uf_n) : Json();
+  j["cd_dc_wh_per_km"] = uf_n > 0 ? Json(wdc / uf_n) : Json();
+  j["cd_ac_wh_per_km"] = uf_n > 0 ? Json(wac / uf_n) : Json();
+
+  // The charge-sustaining test.
+  Sums cs;
+  const TripView* cs_run = nullptr;
+  Json test = Json::object();
+  if (cs_test) {
+    cs = sum(*cs_test, 0, cs_test->n);
+    cs_run = cs_test;
+    test["source"] = "separate_run";
+    test["cycles"] = cs_test->cycles.size();
+  } else if (first_cs < nc) {
+    cs = sum(t, t.cycles[first_cs].first, t.n);
+    cs_run = &t;
+    test["source"] = "same_trip";
+    test["cycles"] = nc - first_cs;
+  } else {
+    test["source"] = "none";
+    test["cycles"] = 0;
+  }
+  const bool have_test = cs_run && cs.km() > 0;
+  std::string status = have_test ? "ok" : "no_cs_test";
+  test["distance_km"] = cs.km();
+  test["fuel_kwh"] = cs.fuel_kwh;
+  test["battery_dc_kwh"] = cs.dc_kwh;
+  test["battery_chemical_kwh"] = cs.chem_kwh;
+  test["nec_kwh"] = -cs.chem_kwh;
+  const bool nec_defined = cs.fuel_kwh > 0;
+  test["nec_pct"] = nec_defined ? Json(-100.0 * cs.chem_kwh / cs.fuel_kwh) : Json();
+  const bool balanced = nec_defined && std::fabs(100.0 * cs.chem_kwh / cs.fuel_kwh) <= s.cs_nec_tolerance_pct;
+  test["nec_within_tolerance"] = balanced;
+  if (have_test && !balanced) status = "cs_test_not_charge_balanced";
+  double cs_corr_wpk = 0;
+  if (have_test) {
+    const Conversion c = conversion(*cs_run, s, "the CS test (cycle_by_cycle)");
+    const double corr = cs.fuel_kwh + cs.chem_kwh / c.eta;
+    cs_corr_wpk = corr * 1000.0 / cs.km();
+    test["soc_correction_efficiency"] = c.eta;
+    test["soc_correction_efficiency_source"] = c.source;
+    test["fuel_corrected_kwh"] = corr;
+  } else {
+    test["soc_correction_efficiency"] = Json();
+    test["soc_correction_efficiency_source"] = Json();
+    test["fuel_corrected_kwh"] = Json();
+  }
+  j["cs_test"] = test;
+  j["status"] = status;
+  j["cs_distance_km"] = have_test ? Json(cs.km()) : Json();
+  j["cs_fuel_wh_per_km"] = have_test ? per_km(cs.fuel_kwh, cs.km()) : Json();
+  j["cs_fuel_corrected_wh_per_km"] = have_test ? Json(cs_corr_wpk) : Json();
+  weighted(j, status == "ok", wf, wac, uf_n, cs_corr_wpk);
+  return j;
+}
+
+}  // namespace hevsim::j1711
