@@ -9,10 +9,9 @@
 // AC electric energy = E_chem,out / charger_efficiency: what the wall delivers to restore it.
 #include "j1711_core.hpp"
 
-#include <hevsim/diagnostics.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <hevsim/diagnostics.hpp>
 
 namespace hevsim::j1711 {
 
@@ -108,11 +107,18 @@ std::vector<TripView::Cycle> cycles_from_parts(const std::vector<std::pair<std::
 }
 
 const std::vector<std::string>& headline_keys() {
-  static const std::vector<std::string> k = {
-      "cd_range_km",          "cd_range_mi",       "utility_factor",      "cd_fuel_wh_per_km",
-      "cd_dc_wh_per_km",      "cd_ac_wh_per_km",   "cs_distance_km",      "cs_fuel_wh_per_km",
-      "cs_fuel_corrected_wh_per_km", "uf_weighted_fuel_wh_per_km", "uf_weighted_ac_wh_per_km",
-      "uf_weighted_total_wh_per_km"};
+  static const std::vector<std::string> k = {"cd_range_km",
+                                             "cd_range_mi",
+                                             "utility_factor",
+                                             "cd_fuel_wh_per_km",
+                                             "cd_dc_wh_per_km",
+                                             "cd_ac_wh_per_km",
+                                             "cs_distance_km",
+                                             "cs_fuel_wh_per_km",
+                                             "cs_fuel_corrected_wh_per_km",
+                                             "uf_weighted_fuel_wh_per_km",
+                                             "uf_weighted_ac_wh_per_km",
+                                             "uf_weighted_total_wh_per_km"};
   return k;
 }
 
@@ -209,6 +215,60 @@ bool cycle_row(const Sums& x, const TripView::Cycle& c, std::size_t index, const
   return ref > 0 && std::fabs(100.0 * nec / ref) <= s.cd_end_nec_pct;
 }
 
+struct CsTest {
+  Sums sums;
+  bool have = false;
+  std::string status;
+  double corrected_wpk = 0;
+  Json json = Json::object();
+};
+
+/// The charge-sustaining test: `separate` when given, else the trip's cycles from `first_cs` on.
+CsTest charge_sustaining_test(const TripView& t, std::size_t first_cs, const TripView* separate, const Settings& s) {
+  CsTest r;
+  Sums& cs = r.sums;
+  Json& test = r.json;
+  const TripView* cs_run = nullptr;
+  if (separate) {
+    cs = sum(*separate, 0, separate->n);
+    cs_run = separate;
+    test["source"] = "separate_run";
+    test["cycles"] = separate->cycles.size();
+  } else if (first_cs < t.cycles.size()) {
+    cs = sum(t, t.cycles[first_cs].first, t.n);
+    cs_run = &t;
+    test["source"] = "same_trip";
+    test["cycles"] = t.cycles.size() - first_cs;
+  } else {
+    test["source"] = "none";
+    test["cycles"] = 0;
+  }
+  r.have = cs_run && cs.km() > 0;
+  test["distance_km"] = cs.km();
+  test["fuel_kwh"] = cs.fuel_kwh;
+  test["battery_dc_kwh"] = cs.dc_kwh;
+  test["battery_chemical_kwh"] = cs.chem_kwh;
+  test["nec_kwh"] = -cs.chem_kwh;
+  const bool nec_defined = cs.fuel_kwh > 0;
+  test["nec_pct"] = nec_defined ? Json(-100.0 * cs.chem_kwh / cs.fuel_kwh) : Json();
+  const bool balanced = nec_defined && std::fabs(100.0 * cs.chem_kwh / cs.fuel_kwh) <= s.cs_nec_tolerance_pct;
+  test["nec_within_tolerance"] = balanced;
+  r.status = !r.have ? "no_cs_test" : balanced ? "ok" : "cs_test_not_charge_balanced";
+  if (r.have) {
+    const Conversion c = conversion(*cs_run, s, "the CS test (cycle_by_cycle)");
+    const double corr = cs.fuel_kwh + cs.chem_kwh / c.eta;
+    r.corrected_wpk = corr * 1000.0 / cs.km();
+    test["soc_correction_efficiency"] = c.eta;
+    test["soc_correction_efficiency_source"] = c.source;
+    test["fuel_corrected_kwh"] = corr;
+  } else {
+    test["soc_correction_efficiency"] = Json();
+    test["soc_correction_efficiency_source"] = Json();
+    test["fuel_corrected_kwh"] = Json();
+  }
+  return r;
+}
+
 }  // namespace
 
 Json cycle_by_cycle(const TripView& t, const TripView* cs_test, const Settings& s) {
@@ -266,55 +326,13 @@ Json cycle_by_cycle(const TripView& t, const TripView* cs_test, const Settings& 
   j["cd_dc_wh_per_km"] = uf_n > 0 ? Json(wdc / uf_n) : Json();
   j["cd_ac_wh_per_km"] = uf_n > 0 ? Json(wac / uf_n) : Json();
 
-  // The charge-sustaining test.
-  Sums cs;
-  const TripView* cs_run = nullptr;
-  Json test = Json::object();
-  if (cs_test) {
-    cs = sum(*cs_test, 0, cs_test->n);
-    cs_run = cs_test;
-    test["source"] = "separate_run";
-    test["cycles"] = cs_test->cycles.size();
-  } else if (first_cs < nc) {
-    cs = sum(t, t.cycles[first_cs].first, t.n);
-    cs_run = &t;
-    test["source"] = "same_trip";
-    test["cycles"] = nc - first_cs;
-  } else {
-    test["source"] = "none";
-    test["cycles"] = 0;
-  }
-  const bool have_test = cs_run && cs.km() > 0;
-  std::string status = have_test ? "ok" : "no_cs_test";
-  test["distance_km"] = cs.km();
-  test["fuel_kwh"] = cs.fuel_kwh;
-  test["battery_dc_kwh"] = cs.dc_kwh;
-  test["battery_chemical_kwh"] = cs.chem_kwh;
-  test["nec_kwh"] = -cs.chem_kwh;
-  const bool nec_defined = cs.fuel_kwh > 0;
-  test["nec_pct"] = nec_defined ? Json(-100.0 * cs.chem_kwh / cs.fuel_kwh) : Json();
-  const bool balanced = nec_defined && std::fabs(100.0 * cs.chem_kwh / cs.fuel_kwh) <= s.cs_nec_tolerance_pct;
-  test["nec_within_tolerance"] = balanced;
-  if (have_test && !balanced) status = "cs_test_not_charge_balanced";
-  double cs_corr_wpk = 0;
-  if (have_test) {
-    const Conversion c = conversion(*cs_run, s, "the CS test (cycle_by_cycle)");
-    const double corr = cs.fuel_kwh + cs.chem_kwh / c.eta;
-    cs_corr_wpk = corr * 1000.0 / cs.km();
-    test["soc_correction_efficiency"] = c.eta;
-    test["soc_correction_efficiency_source"] = c.source;
-    test["fuel_corrected_kwh"] = corr;
-  } else {
-    test["soc_correction_efficiency"] = Json();
-    test["soc_correction_efficiency_source"] = Json();
-    test["fuel_corrected_kwh"] = Json();
-  }
-  j["cs_test"] = test;
-  j["status"] = status;
-  j["cs_distance_km"] = have_test ? Json(cs.km()) : Json();
-  j["cs_fuel_wh_per_km"] = have_test ? per_km(cs.fuel_kwh, cs.km()) : Json();
-  j["cs_fuel_corrected_wh_per_km"] = have_test ? Json(cs_corr_wpk) : Json();
-  weighted(j, status == "ok", wf, wac, uf_n, cs_corr_wpk);
+  const CsTest cs = charge_sustaining_test(t, first_cs, cs_test, s);
+  j["cs_test"] = cs.json;
+  j["status"] = cs.status;
+  j["cs_distance_km"] = cs.have ? Json(cs.sums.km()) : Json();
+  j["cs_fuel_wh_per_km"] = cs.have ? per_km(cs.sums.fuel_kwh, cs.sums.km()) : Json();
+  j["cs_fuel_corrected_wh_per_km"] = cs.have ? Json(cs.corrected_wpk) : Json();
+  weighted(j, cs.status == "ok", wf, wac, uf_n, cs.corrected_wpk);
   return j;
 }
 

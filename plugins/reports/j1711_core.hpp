@@ -8,9 +8,8 @@
 // (DC) battery energy out battery_kw[k] dt; chemical battery energy out
 // (battery_kw[k] + battery_loss_kw[k]) dt = V_oc I dt (eq. 8: = -dSOC/100 C_batt). The net energy
 // change of the battery is NEC = -(chemical energy out).
-#include <hevsim/json.hpp>
-
 #include <cstddef>
+#include <hevsim/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,9 +37,9 @@ struct TripView {
   const double* fuel_kw = nullptr;
   const double* battery_kw = nullptr;
   const double* battery_loss_kw = nullptr;
-  const double* soc_pct = nullptr;          ///< after each interval
-  const double* genset_elec_kw = nullptr;   ///< may be null (architectures without the column)
-  const double* wheel_power_kw = nullptr;   ///< may be null: NEC basis of cycles without fuel
+  const double* soc_pct = nullptr;         ///< after each interval
+  const double* genset_elec_kw = nullptr;  ///< may be null (architectures without the column)
+  const double* wheel_power_kw = nullptr;  ///< may be null: NEC basis of cycles without fuel
   double initial_soc_pct = 0;
   /// Test cycles: consecutive interval ranges [first, end) covering [0, n).
   struct Cycle {

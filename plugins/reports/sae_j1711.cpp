@@ -7,16 +7,16 @@
 //                        1 - UF(D_n), the end of CD judged on each cycle's net energy change.
 // `method` chooses which one fills the headline keys (j1711::headline_keys()) at the top of "ec".
 // The arithmetic is in j1711_core.cpp; definitions and sources in docs/battery_strategy_ec.md.
-#include "j1711_core.hpp"
-
 #include <hevsim/plugin.hpp>
+
+#include "j1711_core.hpp"
 
 namespace {
 
 namespace j1711 = hevsim::j1711;
 
 class SaeJ1711 final : public hevsim::Report {
-public:
+ public:
   struct Params {
     std::string method;
     std::string cycles_from;
@@ -31,37 +31,54 @@ public:
     s.choice("method", &Params::method, {"cycle_by_cycle", "paper_trip_level"},
              "Which method fills the headline keys of \"ec\" (both are reported under ec.<method>).")
         .def("cycle_by_cycle")
-        .reason("cycle_by_cycle is SAE J1711 as its public descriptions state it; the paper scenarios choose "
-                "paper_trip_level, the paper's reading (docs/battery_strategy_ec.md).");
+        .reason(
+            "cycle_by_cycle is SAE J1711 as its public descriptions state it; the paper scenarios choose "
+            "paper_trip_level, the paper's reading (docs/battery_strategy_ec.md).");
     s.choice("cycles_from", &Params::cycles_from, {"trace_parts", "whole_trip"},
              "cycle_by_cycle: the test cycles are the trace's parts (laps of a cycle.composite, the segments of "
              "cycle.standard eec) or the whole trip as one cycle.")
         .def("trace_parts")
-        .reason("J1711 weights per test cycle; the trace's parts are the cycles hevsim knows. whole_trip suits a "
-                "one-lap CS test whose trace is split into segments.");
+        .reason(
+            "J1711 weights per test cycle; the trace's parts are the cycles hevsim knows. whole_trip suits a "
+            "one-lap CS test whose trace is split into segments.");
     s.number("charger_efficiency", &Params::charger_efficiency, "",
              "Wall (AC) to battery chemical energy efficiency: AC energy = chemical energy used / this.")
-        .def(0.83).gt(0).le(1).reason("Paper section 2.5: a charging efficiency of 83 % was used.");
-    s.choice("uf_curve", &Params::uf_curve, {"fuf", "mdiuf"}, "SAE J2841 curve: fleet UF (ND 399 mi) or multi-day individual UF (ND 400 mi).")
+        .def(0.83)
+        .gt(0)
+        .le(1)
+        .reason("Paper section 2.5: a charging efficiency of 83 % was used.");
+    s.choice("uf_curve", &Params::uf_curve, {"fuf", "mdiuf"},
+             "SAE J2841 curve: fleet UF (ND 399 mi) or multi-day individual UF (ND 400 mi).")
         .def("fuf")
-        .reason("The paper cites J2841 without naming the curve; the fleet UF is J2841's curve for fleet-average consumption.");
+        .reason(
+            "The paper cites J2841 without naming the curve; the fleet UF is J2841's curve for fleet-average "
+            "consumption.");
     s.number("soc_correction_efficiency", &Params::soc_correction_efficiency, "",
              "Energy-to-fuel efficiency of the SOC correction (fuel = chemical energy / this); 0: the run's "
              "sum(genset_elec_kw) / sum(fuel_kw) over intervals with fuel, an error where that column is absent.")
-        .def(0.0).ge(0).le(1)
-        .reason("The measured gen-set average is the series PHEV's own conversion; other architectures have no "
-                "such column and must state theirs. J1711-2023's standard S-factor was not available here.");
+        .def(0.0)
+        .ge(0)
+        .le(1)
+        .reason(
+            "The measured gen-set average is the series PHEV's own conversion; other architectures have no "
+            "such column and must state theirs. J1711-2023's standard S-factor was not available here.");
     s.number("cd_end_nec_pct", &Params::cd_end_nec_pct, "%",
              "cycle_by_cycle: a cycle with |NEC| <= this % of its fuel energy (of its positive tractive energy "
              "when it burns no fuel) is charge sustaining and ends the CD test.")
-        .def(1.0).gt(0).le(100)
-        .reason("UNVERIFIED: J1711's end-of-test criterion (its section 3.9.1, named in 40 CFR 1066.501) was not "
-                "retrieved; 1 % is J1711-2010's CS tolerance (next parameter), used here for the end of CD too.");
+        .def(1.0)
+        .gt(0)
+        .le(100)
+        .reason(
+            "UNVERIFIED: J1711's end-of-test criterion (its section 3.9.1, named in 40 CFR 1066.501) was not "
+            "retrieved; 1 % is J1711-2010's CS tolerance (next parameter), used here for the end of CD too.");
     s.number("cs_nec_tolerance_pct", &Params::cs_nec_tolerance_pct, "%",
              "cycle_by_cycle: the CS test counts only when its |NEC| <= this % of its fuel energy.")
-        .def(1.0).gt(0).le(100)
-        .reason("SAE J1711-2010 required the CS NEC within 1 % of the fuel energy, per SAE paper 2026-01-0422's "
-                "abstract (a secondary source; the standard's text was not read).");
+        .def(1.0)
+        .gt(0)
+        .le(100)
+        .reason(
+            "SAE J1711-2010 required the CS NEC within 1 % of the fuel energy, per SAE paper 2026-01-0422's "
+            "abstract (a secondary source; the standard's text was not read).");
     return s;
   }
   SaeJ1711(const Params& p, hevsim::Context&) : p_(p) {}
@@ -124,11 +141,12 @@ public:
     return j;
   }
 
-private:
+ private:
   Params p_;
 };
 
 }  // namespace
 
 HEVSIM_PLUGIN(hevsim::Report, SaeJ1711, "report.sae_j1711",
-              "SAE J1711 CD/CS energy consumption (cycle by cycle, and the paper's trip-level reading) with the SAE J2841 utility factor (eq. 17)")
+              "SAE J1711 CD/CS energy consumption (cycle by cycle, and the paper's trip-level reading) with the SAE "
+              "J2841 utility factor (eq. 17)")

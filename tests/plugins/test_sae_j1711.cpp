@@ -1,12 +1,11 @@
 // Tests of report.sae_j1711 on hand-built trips: every expectation is worked out here from the
 // definitions (docs/battery_strategy_ec.md) and the SAE J2841 coefficients quoted in
 // data/components/sae_j2841_uf.yaml, never by calling the report's own code.
-#include "plugin_fixture.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <vector>
+
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 
@@ -32,7 +31,8 @@ struct Trip {
   Trip(const std::vector<double>& mode, const std::vector<double>& v, const std::vector<double>& pb,
        const std::vector<double>& loss, const std::vector<double>& pf, const std::vector<double>& soc) {
     const std::vector<std::pair<const char*, const std::vector<double>*>> cols = {
-        {"mode_cs", &mode}, {"speed_mps", &v}, {"battery_kw", &pb}, {"battery_loss_kw", &loss}, {"fuel_kw", &pf}, {"soc_pct", &soc}};
+        {"mode_cs", &mode},         {"speed_mps", &v}, {"battery_kw", &pb},
+        {"battery_loss_kw", &loss}, {"fuel_kw", &pf},  {"soc_pct", &soc}};
     for (const auto& c : cols) ts.data(ts.add_column(c.first)) = *c.second;
     rec.series = &ts;
     rec.dt_s = 1.0;
@@ -60,7 +60,9 @@ double num(const Json& j, const std::string& path) {
 }
 bool is_null(const Json& j, const std::string& path) { return at(j, path).kind() == Json::Kind::null; }
 
-Owned<Report> report(const std::string& extra = "") { return test::make<Report>("{type: report.sae_j1711" + extra + "}"); }
+Owned<Report> report(const std::string& extra = "") {
+  return test::make<Report>("{type: report.sae_j1711" + extra + "}");
+}
 
 }  // namespace
 
@@ -99,11 +101,11 @@ TEST_CASE("report.sae_j1711: paper_trip_level against a hand-computed trip", "[e
   CHECK(at(j, "method").string() == "paper_trip_level");
   CHECK(num(j, "cd_range_km") == Approx(0.06));
   CHECK(num(j, "cs_distance_km") == Approx(0.02));
-  CHECK(num(j, "cd_dc_wh_per_km") == Approx(cd_dc_wh / 0.06));              // 115.741
-  CHECK(num(j, "cd_ac_wh_per_km") == Approx(cd_chem_wh / 0.83 / 0.06));     // 158.969: chemical, not DC
-  CHECK(num(j, "cs_fuel_wh_per_km") == Approx(cs_fuel_wh / 0.02));           // 833.333
+  CHECK(num(j, "cd_dc_wh_per_km") == Approx(cd_dc_wh / 0.06));           // 115.741
+  CHECK(num(j, "cd_ac_wh_per_km") == Approx(cd_chem_wh / 0.83 / 0.06));  // 158.969: chemical, not DC
+  CHECK(num(j, "cs_fuel_wh_per_km") == Approx(cs_fuel_wh / 0.02));       // 833.333
   CHECK(num(j, "genset_average_efficiency") == Approx(1.0 / 3.0));
-  const double corr = (cs_fuel_wh + cs_chem_wh * 3.0) / 0.02;                // 500.000 (DC basis: 416.667)
+  const double corr = (cs_fuel_wh + cs_chem_wh * 3.0) / 0.02;  // 500.000 (DC basis: 416.667)
   CHECK(num(j, "cs_fuel_corrected_wh_per_km") == Approx(corr));
   CHECK(num(j, "paper_trip_level.cs_battery_chemical_kwh") == Approx(-8.0 / 3600));
   CHECK(num(j, "paper_trip_level.cs_battery_dc_kwh") == Approx(-10.0 / 3600));
@@ -159,7 +161,8 @@ TEST_CASE("report.sae_j1711: a CS run that ends at its start SOC gets no SOC cor
   }
 }
 
-TEST_CASE("battery.rint: terminal power + loss is the chemical power -dSOC/100 C / dt the report uses", "[ec][battery]") {
+TEST_CASE("battery.rint: terminal power + loss is the chemical power -dSOC/100 C / dt the report uses",
+          "[ec][battery]") {
   auto b = test::make<Battery>(
       "{type: battery.rint, ocv_file: data/components/battery_lfp_sony_us26650_ocv.csv, "
       "rint_charge_file: data/components/battery_lfp_sony_us26650_rint_charge_ohm.csv, "
@@ -241,7 +244,8 @@ TEST_CASE("report.sae_j1711: cycle_by_cycle on a 3-cycle trip with hand-computed
 
   SECTION("paper_trip_level fills the headline keys when chosen") {
     const Json k = report(", method: paper_trip_level")->compute(trip.rec);
-    for (const char* key : {"cd_range_km", "utility_factor", "cs_fuel_corrected_wh_per_km", "uf_weighted_total_wh_per_km"})
+    for (const char* key :
+         {"cd_range_km", "utility_factor", "cs_fuel_corrected_wh_per_km", "uf_weighted_total_wh_per_km"})
       CHECK(num(k, key) == num(k, std::string("paper_trip_level.") + key));
     CHECK(num(k, "cycle_by_cycle.uf_weighted_total_wh_per_km") == Approx(fuel_uf + ac_uf).epsilon(1e-12));
   }

@@ -1,14 +1,12 @@
 // Unit tests of the SAE J1711 arithmetic behind report.sae_j1711 (plugins/reports/j1711_core.cpp),
 // fed directly: cycle splitting, the end-of-CD rule, and a CS test from a separate run, which the
 // kernel cannot hand to the plugin yet. Expectations are worked out here from the definitions.
-#include "reports/j1711_core.hpp"
-
-#include <hevsim/diagnostics.hpp>
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
+#include <hevsim/diagnostics.hpp>
 #include <vector>
+
+#include "reports/j1711_core.hpp"
 
 using namespace hevsim;
 
@@ -63,12 +61,14 @@ TEST_CASE("j1711: cycles from trace parts", "[ec][j1711]") {
   CHECK(j1711::cycles_from_parts(P{{"a", 0}}, 0).empty());
 }
 
-TEST_CASE("j1711: the first cycle that meets the criterion ends CD; later cycles are CS whatever their NEC", "[ec][j1711]") {
+TEST_CASE("j1711: the first cycle that meets the criterion ends CD; later cycles are CS whatever their NEC",
+          "[ec][j1711]") {
   // Five 1-interval cycles of 1 km (dt 1 s, 1000 m/s). Fuel 10 kW s each from cycle 2 on;
   // chemical energy out 5, 2, 0.05, 3, 0.05 kW s: NEC -50 % (no fuel: basis none here -> CD),
   // -20 %, -0.5 % (CS), -30 % (CS all the same: the CD test ended at cycle 3), -0.5 % (CS).
-  Channels ch{{1000, 1000, 1000, 1000, 1000}, {0, 1, 1, 1, 1}, {0, 10, 10, 10, 10}, {5, 2, 0.05, 3, 0.05},
-              {0, 0, 0, 0, 0}, {50, 49, 49, 48, 48}, {0, 3, 3, 3, 3}};
+  Channels ch{
+      {1000, 1000, 1000, 1000, 1000}, {0, 1, 1, 1, 1}, {0, 10, 10, 10, 10}, {5, 2, 0.05, 3, 0.05}, {0, 0, 0, 0, 0},
+      {50, 49, 49, 48, 48},           {0, 3, 3, 3, 3}};
   const auto t = ch.view({{"1", 0}, {"2", 1}, {"3", 2}, {"4", 3}, {"5", 4}});
   j1711::Settings s;
   const Json j = j1711::cycle_by_cycle(t, nullptr, s);
@@ -102,8 +102,8 @@ TEST_CASE("j1711: a separate CS test run replaces the trip's own CS cycles", "[e
   CHECK(at(j, "cs_test.soc_correction_efficiency").number() == Approx(0.3));
   const double mi = 2.0 / 1.609344, uf = fuf(mi);
   CHECK(at(j, "utility_factor").number() == Approx(uf).epsilon(1e-12));
-  const double cd_ac = 1440.0 / 3.6 / 0.83 / 2.0;                  // Wh/km
-  const double cs_corr = (7200.0 + (-36.0) / 0.3) / 3.6 / 3.0;     // Wh/km
+  const double cd_ac = 1440.0 / 3.6 / 0.83 / 2.0;               // Wh/km
+  const double cs_corr = (7200.0 + (-36.0) / 0.3) / 3.6 / 3.0;  // Wh/km
   CHECK(at(j, "cs_fuel_corrected_wh_per_km").number() == Approx(cs_corr));
   CHECK(at(j, "uf_weighted_ac_wh_per_km").number() == Approx(uf * cd_ac).epsilon(1e-12));
   CHECK(at(j, "uf_weighted_fuel_wh_per_km").number() == Approx((1 - uf) * cs_corr).epsilon(1e-12));
