@@ -38,6 +38,7 @@ add_compile_options(-Wall -Wextra)
 find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(HevsimPlugin)

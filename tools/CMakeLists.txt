@@ -1,4 +1,4 @@
-add_executable(hevsim hevsim/main.cpp)
+add_executable(hevsim hevsim/main.cpp hevsim/calibrate_cmd.cpp)
 target_link_libraries(hevsim PRIVATE hevsim_framework hevsim_kernel_headers)
 target_compile_definitions(hevsim PRIVATE HEVSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(hevsim PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" BUILD_WITH_INSTALL_RPATH ON)

@@ -16,6 +16,7 @@ const char* to_string(ParamKind k) {
     case ParamKind::string_list: return "string list";
     case ParamKind::section: return "section";
     case ParamKind::section_list: return "section list";
+    case ParamKind::group: return "group";
   }
   return "?";
 }

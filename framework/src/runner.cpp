@@ -348,6 +348,9 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
   meta["vehicle_type"] = p.vehicle_type;
   meta["vehicle_mass_kg"] = p.vehicle->mass_kg();
   s["scenario"] = meta;
+  call = "summary()";
+  Json vehicle_facts = p.vehicle->summary();
+  if (vehicle_facts.kind() == Json::Kind::object && !vehicle_facts.members().empty()) s["vehicle"] = vehicle_facts;
   s["cycle"] = cycle_analysis(r.trace, r.demand, dt);
 
   TimeSeries& ts = r.series;

@@ -257,8 +257,15 @@ struct Checker : SpecChecker {
   std::string path;
   Diagnostics* diags;
   void error(const std::string& key, const std::string& message) override {
-    const Value::Entry* e = section->find_entry(key);
-    const Mark m = e ? e->value.mark() : section->mark();
+    // A dotted key ("coefficients.a_n") names a key of a group; report at the deepest part found.
+    const Value* at = section;
+    Mark m = section->mark();
+    for (const auto& part : split_key_path(key)) {
+      const Value::Entry* e = at && at->is_map() ? at->find_entry(part) : nullptr;
+      if (!e) break;
+      m = e->value.mark();
+      at = &e->value;
+    }
     diags->error(m, join_path(path, key), message);
   }
 };
@@ -340,6 +347,15 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       }
       return v;
     }
+    case ParamKind::group: {
+      if (!v.is_map()) {
+        std::string keys;
+        for (const auto& q : p.group->params()) keys += (keys.empty() ? "" : ", ") + q.key;
+        diags.error(v.mark(), path, "expected a map {" + keys + "} (got " + v.describe() + ")");
+        return v;
+      }
+      return resolve_map(*p.group, v, path, reg, diags, false);
+    }
     case ParamKind::section:
       if (v.is_null()) return v;
       return resolve_section(v, p.role, path, reg, diags);
@@ -385,6 +401,7 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     const std::string ppath = join_path(path, p.key);
     const Value::Entry* e = in.is_map() ? in.find_entry(p.key) : nullptr;
     if (!e || (e->value.is_null() && p.kind != ParamKind::section)) {
+      if (p.optional) continue;  // left out: absent from the resolved scenario too
       if (!p.has_default) {
         diags.error(e ? e->value.mark() : in.mark(), ppath,
                     "missing required key '" + p.key + "'" + (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);

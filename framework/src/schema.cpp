@@ -93,6 +93,8 @@ Json nested_types(const std::string& role, const Registry* reg) {
   return any;
 }
 
+Json map_schema(const ParamSpec& spec, const std::string& type_const, const Registry* reg);
+
 Json param_schema(const ParamInfo& p, const Registry* reg) {
   Json j = Json::object();
   std::string desc = p.help;
@@ -133,6 +135,11 @@ Json param_schema(const ParamInfo& p, const Registry* reg) {
       j["anyOf"] = one;
       break;
     }
+    case ParamKind::group: {
+      const Json g = map_schema(*p.group, "", reg);
+      for (const auto& m : g.members()) j[m.first] = m.second;
+      break;
+    }
     case ParamKind::section_list: {
       // Lists replace on merge, so every item names its type.
       j["type"] = "array";
@@ -160,7 +167,7 @@ Json map_schema(const ParamSpec& spec, const std::string& type_const, const Regi
   }
   for (const auto& p : spec.params()) {
     props[p.key] = param_schema(p, reg);
-    if (!p.has_default) req.push_back(Json(p.key));
+    if (!p.has_default && !p.optional) req.push_back(Json(p.key));
   }
   j["properties"] = props;
   if (!req.elements().empty()) j["required"] = req;
@@ -261,6 +268,7 @@ std::map<std::string, std::string> all_schemas(const Registry& reg) {
 }
 
 static std::string default_text(const ParamInfo& p) {
+  if (p.optional) return "(optional)";
   if (!p.has_default) return "(required)";
   const Json d = default_json(p);
   if (d.kind() == Json::Kind::null) return "(none)";
@@ -269,13 +277,20 @@ static std::string default_text(const ParamInfo& p) {
   return s;
 }
 
+static void describe_params(std::ostringstream& os, const ParamSpec& spec, const std::string& indent, const std::string& prefix);
+
 std::string describe_text(const TypeInfo& t) {
   std::ostringstream os;
   os << t.type << " (" << t.role << "): " << t.help << "\n";
   os << "  library: " << t.library << "\n";
   if (t.spec.params().empty()) os << "  (no parameters)\n";
-  for (const auto& p : t.spec.params()) {
-    os << "  " << p.key << "  " << to_string(p.kind);
+  describe_params(os, t.spec, "  ", "");
+  return os.str();
+}
+
+static void describe_params(std::ostringstream& os, const ParamSpec& spec, const std::string& indent, const std::string& prefix) {
+  for (const auto& p : spec.params()) {
+    os << indent << prefix << p.key << "  " << to_string(p.kind);
     if (!p.unit.empty()) os << " [" << p.unit << "]";
     os << "  default " << default_text(p);
     const std::string r = range_text(p);
@@ -285,11 +300,13 @@ std::string describe_text(const TypeInfo& t) {
       for (const auto& c : p.choices) os << " " << c;
     }
     if (!p.role.empty()) os << "  role " << p.role;
-    os << "\n      " << p.help << "\n";
-    if (!p.reason.empty()) os << "      why this default: " << p.reason << "\n";
+    os << "\n" << indent << "    " << p.help << "\n";
+    if (!p.reason.empty()) os << indent << "    why this default: " << p.reason << "\n";
+    if (p.kind == ParamKind::group) describe_params(os, *p.group, indent + "  ", prefix + p.key + ".");
   }
-  return os.str();
 }
+
+static Json params_json(const ParamSpec& spec);
 
 Json describe_json(const TypeInfo& t) {
   Json j = Json::object();
@@ -297,13 +314,19 @@ Json describe_json(const TypeInfo& t) {
   j["role"] = t.role;
   j["help"] = t.help;
   j["library"] = t.library;
+  j["params"] = params_json(t.spec);
+  return j;
+}
+
+static Json params_json(const ParamSpec& spec) {
   Json params = Json::array();
-  for (const auto& p : t.spec.params()) {
+  for (const auto& p : spec.params()) {
     Json pj = Json::object();
     pj["key"] = p.key;
     pj["kind"] = to_string(p.kind);
     pj["unit"] = p.unit;
-    pj["required"] = !p.has_default;
+    pj["required"] = !p.has_default && !p.optional;
+    if (p.kind == ParamKind::group) pj["params"] = params_json(*p.group);
     if (p.has_default) pj["default"] = default_json(p);
     if (p.min) pj[p.min_exclusive ? "exclusive_min" : "min"] = *p.min;
     if (p.max) pj[p.max_exclusive ? "exclusive_max" : "max"] = *p.max;
@@ -317,9 +340,10 @@ Json describe_json(const TypeInfo& t) {
     if (!p.reason.empty()) pj["reason"] = p.reason;
     params.push_back(pj);
   }
-  j["params"] = params;
-  return j;
+  return params;
 }
+
+static void reference_rows(std::ostringstream& os, const ParamSpec& spec, const std::string& prefix);
 
 std::string reference_markdown(const Registry& reg) {
   std::ostringstream os;
@@ -341,20 +365,25 @@ std::string reference_markdown(const Registry& reg) {
         continue;
       }
       os << "| key | kind | unit | default | range | help |\n|---|---|---|---|---|---|\n";
-      for (const auto& p : t.spec.params()) {
-        std::string kind = to_string(p.kind);
-        if (!p.choices.empty()) {
-          kind += ":";
-          for (const auto& c : p.choices) kind += " `" + c + "`";
-        }
-        if (!p.role.empty()) kind += " (" + p.role + ")";
-        std::string d = default_text(p);
-        os << "| `" << p.key << "` | " << kind << " | " << p.unit << " | " << d << " | " << range_text(p) << " | " << p.help
-           << (p.reason.empty() ? "" : " Why: " + p.reason) << " |\n";
-      }
+      reference_rows(os, t.spec, "");
     }
   }
   return os.str();
+}
+
+static void reference_rows(std::ostringstream& os, const ParamSpec& spec, const std::string& prefix) {
+  for (const auto& p : spec.params()) {
+    std::string kind = to_string(p.kind);
+    if (!p.choices.empty()) {
+      kind += ":";
+      for (const auto& c : p.choices) kind += " `" + c + "`";
+    }
+    if (!p.role.empty()) kind += " (" + p.role + ")";
+    std::string d = default_text(p);
+    os << "| `" << prefix << p.key << "` | " << kind << " | " << p.unit << " | " << d << " | " << range_text(p) << " | " << p.help
+       << (p.reason.empty() ? "" : " Why: " + p.reason) << " |\n";
+    if (p.kind == ParamKind::group) reference_rows(os, *p.group, prefix + p.key + ".");
+  }
 }
 
 }  // namespace hevsim::kernel

@@ -91,7 +91,9 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
   CsvTable t;
   t.file = file;
   std::size_t li = 0;
-  while (li < lines.size() && is_blank(lines[li])) ++li;
+  // Why leading '#' lines only: a log can carry its provenance (e.g. SYNTHETIC) in its own header,
+  // while a '#' anywhere else is still a bad row.
+  while (li < lines.size() && (is_blank(lines[li]) || lines[li][0] == '#')) ++li;
   if (li == lines.size()) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a header row and data rows)");
   for (const auto& c : split(lines[li])) t.header.push_back(c.text);
   const std::size_t ncol = t.header.size();

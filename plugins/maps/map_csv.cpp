@@ -2,12 +2,14 @@
 // bilinear between nodes (exact at nodes), with ADVISOR-style axis scaling and optional mirroring
 // of the motoring quadrant for negative torque. See docs/components.md.
 //
-// Scaling: the stored grid (x_i, y_j) -> (x_scale * x_i, y_scale * y_j); the values are kept.
+// Scaling: the stored grid (x_i, y_j) -> (x_scale * x_i, y_scale * y_j); each value is multiplied
+// by value_scale (1 by default: the values are kept; `hevsim calibrate` fits it for a motor map).
 // For a speed x torque map this rescales a machine to a new rating: speed by x_scale, torque by
 // y_scale, hence power (T * omega) by x_scale * y_scale.
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -68,7 +70,7 @@ class CsvMap final : public hevsim::Map {
 public:
   struct Params {
     std::string file, quantity, out_of_range;
-    double x_scale, y_scale;
+    double x_scale, y_scale, value_scale;
     bool mirror_negative_y;
   };
   static hevsim::Spec<Params> spec() {
@@ -87,6 +89,10 @@ public:
     s.number("y_scale", &Params::y_scale, "", "Column-axis (torque) scale factor: stored y becomes y_scale * y.")
         .def(1.0).gt(0).le(1000)
         .reason("1 keeps the source map; power of a speed x torque map scales by x_scale * y_scale.");
+    s.number("value_scale", &Params::value_scale, "",
+             "Multiplies every value (an efficiency map scaled so that no value exceeds 1).")
+        .def(1.0).gt(0).le(10)
+        .reason("1 keeps the source map; `hevsim calibrate --fit motor_efficiency_scale` fits it from a test log.");
     s.boolean("mirror_negative_y", &Params::mirror_negative_y,
               "value(x, -y) = value(x, y) for a grid with no negative column-axis values (symmetric losses, "
               "as ADVISOR assumes for the generating quadrant).")
@@ -113,6 +119,14 @@ public:
               "mirroring needs a grid without negative column-axis values; this grid has its own negative "
               "quadrant (got " + g_.col_axis + " from " + format_number(g_.cols.front()) + ")");
     d.throw_if_any();
+    if (p.value_scale != 1.0) {
+      double top = 0;
+      for (double& v : g_.values) top = std::max(top, v *= p.value_scale);
+      if (p.quantity == "efficiency" && top > 1.0)
+        throw ConfigError(Mark{p.file, 1, 1}, "value_scale", "value_scale " + format_number(p.value_scale) +
+                          " lifts the largest efficiency to " + format_number(top) + " (> 1); it must be <= " +
+                          format_number(p.value_scale / top) + " for this map");
+    }
     for (double& x : g_.rows) x *= p.x_scale;
     for (double& y : g_.cols) y *= p.y_scale;
     xa_ = axis_from(g_.row_axis, g_.rows);

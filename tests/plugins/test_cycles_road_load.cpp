@@ -42,7 +42,7 @@ TEST_CASE("loader: a library without a manifest", "[loader]") {
   CHECK_THAT(load_error("no_manifest"), Catch::Contains("no hevsim manifest") && Catch::Contains("hevsim_add_plugin"));
 }
 TEST_CASE("loader: a library built for another ABI", "[loader]") {
-  CHECK_THAT(load_error("wrong_abi"), Catch::Contains("built for plugin ABI 999, this hevsim uses ABI 1"));
+  CHECK_THAT(load_error("wrong_abi"), Catch::Contains("built for plugin ABI 999, this hevsim uses ABI " + std::to_string(hevsim::kAbiVersion)));
 }
 TEST_CASE("loader: a library registering one type twice", "[loader]") {
   CHECK_THAT(load_error("twice"), Catch::Contains("registers type 'obd.fixture_twice' twice"));

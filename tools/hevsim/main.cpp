@@ -1,5 +1,6 @@
 // The hevsim command line: run, validate, plugins, schema. Exit codes: 0 ok, 1 runtime failure,
 // 2 configuration (or usage) error, 3 plugin load error.
+#include "calibrate_cmd.hpp"
 #include "kernel/logging.hpp"
 #include "kernel/matrix.hpp"
 #include "kernel/output.hpp"
@@ -39,6 +40,7 @@ const char* kUsage =
     "  plugins [list|describe TYPE|reference] [--json]\n"
     "                                 the loaded plugin types and their parameters\n"
     "  compare-cycle A B [--set ...]  Table 2 (wheel energy and power) of two scenarios side by side\n"
+    "  calibrate MODEL LOG --out DIR  fit road load or motor efficiency to a test log (hevsim calibrate --help)\n"
     "  schema [--out DIR]             write JSON Schemas (scenario + one per plugin type)\n"
     "  matrix run|list|validate|compare|merge ...\n"
     "                                 scenario matrices as regression suites (hevsim matrix --help)\n"
@@ -239,6 +241,7 @@ int cmd_schema(const Args& a) {
 int main(int argc, char** argv) {
   // `matrix` has its own options (framework/src/matrix.cpp).
   if (argc > 1 && std::string(argv[1]) == "matrix") return matrix_command(std::vector<std::string>(argv + 2, argv + argc));
+  if (argc > 1 && std::string(argv[1]) == "calibrate") return hevsim::cli::calibrate_command(std::vector<std::string>(argv + 2, argv + argc));
   Args a;
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];

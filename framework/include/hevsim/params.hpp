@@ -27,9 +27,12 @@ enum class ParamKind {
   string_list,   ///< std::vector<std::string>
   section,       ///< a nested plugin section `{type: role.name, ...}` (Value)
   section_list,  ///< a list of nested plugin sections (std::vector<Value>)
+  group,         ///< a nested map of parameters declared by their own spec (no `type`), e.g. `coefficients:`
 };
 
 const char* to_string(ParamKind k);
+
+class ParamSpec;
 
 /// The declaration of one parameter.
 struct ParamInfo {
@@ -48,6 +51,10 @@ struct ParamInfo {
   std::vector<std::string> choices;        ///< choice: the allowed words
   std::string role;                        ///< section kinds: the role nested plugins must have
   std::string reason;                      ///< why the default is what it is (modeling choice)
+  /// May be left out, and has no default: the field stays empty (std::optional) and the key is
+  /// absent from the resolved scenario. Cross-parameter rules say which combinations are allowed.
+  bool optional = false;
+  std::shared_ptr<const ParamSpec> group;  ///< group kind: the nested map's parameters
 };
 
 /// Reports a cross-parameter problem against the key it names.
@@ -141,6 +148,25 @@ public:
   /// A file path; relative paths are resolved against the file that names them.
   ParamBuilder path(const std::string& key, std::string P::*f, const std::string& help) {
     return bind_scalar(key, ParamKind::path, "", help, text_binder(f));
+  }
+  /// A number that may be left out (no default); absent leaves the field empty.
+  ParamBuilder optional_number(const std::string& key, std::optional<double> P::*f, const std::string& unit,
+                               const std::string& help) {
+    ParamInfo info{key, ParamKind::number, unit, help};
+    info.optional = true;
+    return ParamBuilder(add(std::move(info), [f](void* p, const Value& v) {
+      double d = 0;
+      v.parse_double(d);
+      static_cast<P*>(p)->*f = d;
+    }));
+  }
+  /// A nested map of parameters declared by `sub` (no `type` key), that may be left out.
+  template <class G>
+  ParamBuilder group(const std::string& key, std::optional<G> P::*f, const Spec<G>& sub, const std::string& help) {
+    ParamInfo info{key, ParamKind::group, "", help};
+    info.optional = true;
+    info.group = std::make_shared<Spec<G>>(sub);
+    return ParamBuilder(add(std::move(info), [f, sub](void* p, const Value& v) { static_cast<P*>(p)->*f = sub.bind(v); }));
   }
   ParamBuilder numbers(const std::string& key, std::vector<double> P::*f, const std::string& unit,
                        const std::string& help) {

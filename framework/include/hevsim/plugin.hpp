@@ -16,7 +16,8 @@
 namespace hevsim {
 
 /// Bumped whenever a public header changes layout or virtual tables.
-constexpr std::uint32_t kAbiVersion = 1;
+// 2: ParamInfo gained `optional` and `group` (nested parameter maps).
+constexpr std::uint32_t kAbiVersion = 2;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
 /// Deletes a plugin object, then releases the library that made it (held in `library`), so a

@@ -70,6 +70,8 @@ public:
   virtual double mass_kg() const = 0;
   /// Where this vehicle's Demand gives the load (decides whether a motor is needed).
   virtual LoadPoint load_point() const { return LoadPoint::wheel; }
+  /// Facts for summary.json's "vehicle" section (e.g. equivalent road-load coefficients); none by default.
+  virtual Json summary() const { return Json::object(); }
 };
 
 /// 2-D table role (efficiency or BSFC over speed and torque, ...).

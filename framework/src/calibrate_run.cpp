@@ -1,0 +1,282 @@
+// calibrate(): loads the model scenario and the log scenario, runs the fit of calibrate.cpp (road
+// load) or the efficiency-scale fit (motor), writes the fitted values into the resolved model,
+// validates it again through the plugin specs and computes the before / after Table 2 metrics.
+#include "kernel/calibrate.hpp"
+
+#include "kernel/runner.hpp"
+#include "kernel/scenario.hpp"
+#include "kernel/yaml_io.hpp"
+
+#include <hevsim/table.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+namespace hevsim::kernel {
+namespace {
+
+struct Loaded {
+  Value resolved;
+  Plant plant;
+  CycleTrace trace;
+  Demand demand;
+  double dt = 1;
+};
+
+Loaded build(const Value& resolved, const Registry& reg) {
+  Loaded l;
+  l.resolved = resolved;
+  l.plant = build_plant(resolved, reg);
+  l.dt = l.plant.sim.time_step_s;
+  l.trace = resample(l.plant.cycle->trace(), l.dt);
+  l.demand = l.plant.vehicle->demand(l.trace, l.dt);
+  return l;
+}
+
+Loaded load(const std::string& file, const std::vector<std::string>& sets, Registry& reg) {
+  Value root = load_scenario(file, sets);
+  for (const auto& dir : scenario_plugin_paths(root)) reg.load_dir(dir, true, file + ": plugin_paths");
+  Diagnostics diags;
+  Value resolved = resolve_scenario(root, reg, diags);
+  diags.throw_if_any();
+  return build(resolved, reg);
+}
+
+std::string yaml_number(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.12g", v);
+  return b;
+}
+void set_number(Value& sec, const std::string& key, double v) { sec.set(key, Value::scalar(yaml_number(v), sec.mark()), sec.mark()); }
+double number_at(const Value& sec, const std::string& key, double fallback) {
+  const Value* v = sec.find(key);
+  double d = fallback;
+  if (v) v->parse_double(d);
+  return d;
+}
+
+/// The motor section (top level today; under `powertrain:` once scenarios move there).
+Value* motor_section(Value& root) {
+  if (Value* m = root.find("motor")) return m;
+  if (Value* pt = root.find("powertrain")) return pt->find("motor");
+  return nullptr;
+}
+
+/// Validates the calibrated scenario again; values a plugin rejects make the fit infeasible.
+Value revalidate(const Value& calibrated, const Registry& reg) {
+  Diagnostics diags;
+  Value out = resolve_scenario(calibrated, reg, diags);
+  if (diags.size()) {
+    std::string msg;
+    for (const auto& d : diags.list()) msg += (msg.empty() ? "" : "; ") + d.path + ": " + d.message;
+    throw CalibrationError("the fitted values are outside what the plugins accept: " + msg);
+  }
+  return out;
+}
+
+void check_same_trace(const Loaded& model, const Loaded& log, const std::string& log_file) {
+  const auto& a = model.trace;
+  const auto& b = log.trace;
+  if (model.dt != log.dt)
+    throw std::invalid_argument("the log scenario's time step (" + format_number(log.dt) + " s) differs from the model's (" +
+                                format_number(model.dt) + " s)");
+  std::size_t bad = a.size() == b.size() ? a.size() : 0;
+  for (std::size_t k = 0; k < a.size() && k < b.size() && bad == a.size(); ++k)
+    if (std::fabs(a.time_s[k] - b.time_s[k]) > 1e-9 || std::fabs(a.speed_mps[k] - b.speed_mps[k]) > 1e-6) bad = k;
+  if (bad != a.size())
+    throw std::invalid_argument(log_file + ": the log scenario drives another cycle than the model (" + std::to_string(b.size()) +
+                                " samples vs " + std::to_string(a.size()) + ", first difference at sample " + std::to_string(bad) +
+                                "): give both the same cycle (the logged speed)");
+}
+
+std::vector<std::string> expand(const std::vector<std::string>& fit) {
+  std::vector<std::string> out;
+  for (const auto& f : fit) {
+    if (f == "abc") out.insert(out.end(), {"a_n", "b_n_per_mps", "c_n_per_mps2"});
+    else if (f == "physical") out.insert(out.end(), {"rotating_inertia_factor", "cd_a_m2", "crr"});
+    else out.push_back(f);
+  }
+  return out;
+}
+
+void fit_vehicle(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded* log,
+                 const std::vector<std::string>& names) {
+  if (model.plant.vehicle_type != "vehicle.road_load")
+    throw std::invalid_argument("road-load fits need a model whose vehicle is vehicle.road_load (got " + model.plant.vehicle_type + ")");
+  const Json vs = model.plant.vehicle->summary();
+  auto num = [&](const char* k) { const Json* j = vs.find(k); return j ? j->number() : 0.0; };
+  const Value& veh = *model.resolved.find("vehicle");
+  RoadLoadValues m;
+  m.mass_kg = num("mass_kg");
+  m.rotating_inertia_factor = num("rotating_inertia_factor");
+  m.air_density_kg_m3 = num("air_density_kg_m3");
+  m.gravity_m_s2 = num("gravity_m_s2");
+  m.a_n = num("a_n");
+  m.b_n_per_mps = num("b_n_per_mps");
+  m.c_n_per_mps2 = num("c_n_per_mps2");
+  m.cd_a_crr_form = !veh.find("coefficients");
+  m.cd_a_m2 = number_at(veh, "cd_a_m2", 0);
+  m.crr = number_at(veh, "crr", 0);
+  std::vector<RoadLoadSample> samples(model.demand.speed_mps.size());
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    samples[k].speed_mps = model.demand.speed_mps[k];
+    samples[k].accel_mps2 = model.demand.accel_mps2[k];
+    samples[k].grade_rad = 0.5 * (model.trace.grade_rad[k] + model.trace.grade_rad[k + 1]);
+    samples[k].power_w = log ? 1000.0 * log->demand.wheel_power_kw[k] : 0.0;
+  }
+  res.fit = fit_road_load(samples, m, names, req.coastdown, req.min_speed_mps);
+  Value& out = *res.calibrated.find("vehicle");
+  auto fitted = [&](const std::string& n, double held) {
+    for (const auto& p : res.fit.params)
+      if (p.name == n) return p.value;
+    return held;
+  };
+  auto named = [&](const char* n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+  const bool abc = named("a_n") || named("b_n_per_mps") || named("c_n_per_mps2");
+  const bool phys = named("cd_a_m2") || named("crr");
+  if (abc) {
+    out.erase("cd_a_m2");
+    out.erase("crr");
+    Value c = Value::map(out.mark());
+    c.set("units", Value::scalar("si", out.mark(), true), out.mark());
+    set_number(c, "a_n", fitted("a_n", m.a_n));
+    set_number(c, "b_n_per_mps", fitted("b_n_per_mps", m.b_n_per_mps));
+    set_number(c, "c_n_per_mps2", fitted("c_n_per_mps2", m.c_n_per_mps2));
+    out.set("coefficients", c, out.mark());
+  } else if (phys) {
+    out.erase("coefficients");
+    set_number(out, "cd_a_m2", fitted("cd_a_m2", m.cd_a_crr_form ? m.cd_a_m2 : 2.0 * m.c_n_per_mps2 / m.air_density_kg_m3));
+    set_number(out, "crr", fitted("crr", m.cd_a_crr_form ? m.crr : m.a_n / (m.mass_kg * m.gravity_m_s2)));
+  }
+  for (const auto& p : res.fit.params)
+    if (p.name == "rotating_inertia_factor") set_number(out, p.name, p.value);
+}
+
+void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded& log, const Registry& reg) {
+  Value* motor = motor_section(res.calibrated);
+  if (!model.plant.motor || !motor) throw std::invalid_argument("motor_efficiency_scale needs a model scenario with a motor section");
+  if (model.demand.at != LoadPoint::wheel) throw std::invalid_argument("motor_efficiency_scale needs a model vehicle that gives wheel power");
+  Value* map = motor->find("efficiency_map");
+  if (!map || !map->find("type") || map->find("type")->text() != "map.csv" || !map->find("file"))
+    throw std::invalid_argument("motor_efficiency_scale scales the motor's efficiency_map, which must be a map.csv section");
+  const Grid2D grid = read_grid_csv(map->find("file")->text(), map->mark(), "motor.efficiency_map.file");
+  const double top = *std::max_element(grid.values.begin(), grid.values.end());
+  const double s_before = number_at(*map, "value_scale", 1.0), s_max = 1.0 / top;
+  const double acc = log.demand.at == LoadPoint::bus ? model.plant.sim.accessory_load_kw : 0.0;
+  const std::size_t n = model.demand.wheel_power_kw.size();
+  std::vector<std::size_t> used;
+  std::vector<double> y;
+  for (std::size_t k = 0; k < n; ++k)
+    if (model.demand.speed_mps[k] > req.min_speed_mps && model.demand.wheel_power_kw[k] != 0.0) {
+      used.push_back(k);
+      y.push_back(log.demand.power_kw[k] - acc);
+    }
+  // The motor with its map scaled by s, built through the real specs (a scenario of motor only).
+  auto elec = [&](double s, bool all) {
+    Value tree = Value::map(res.calibrated.mark());
+    tree.set("simulation", *res.calibrated.find("simulation"));
+    Value mot = *motor;
+    set_number(*mot.find("efficiency_map"), "value_scale", s);
+    tree.set("motor", mot);
+    Plant p = build_plant(tree, reg);
+    std::vector<double> e;
+    const std::size_t count = all ? n : used.size();
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::size_t k = all ? i : used[i];
+      e.push_back(p.motor->step(model.demand.wheel_power_kw[k], model.demand.speed_mps[k], std::numeric_limits<double>::max()).elec_kw);
+    }
+    return e;
+  };
+  if (used.size() < 2) throw CalibrationError("only " + std::to_string(used.size()) + " intervals with the motor turning: too few to fit");
+  const ScalarFit f = fit_scalar([&](double s) { return elec(s, false); }, y, s_before, 1e-6, s_max);
+  FitReport& r = res.fit;
+  r.method = log.demand.at == LoadPoint::bus ? "bus" : "motor_electrical";
+  r.samples = used.size();
+  r.dof = used.size() - 1;
+  r.residual_unit = "kW";
+  auto rms = [&](double s) {
+    const auto e = elec(s, false);
+    double ss = 0;
+    for (std::size_t i = 0; i < e.size(); ++i) ss += (y[i] - e[i]) * (y[i] - e[i]);
+    return std::sqrt(ss / static_cast<double>(e.size()));
+  };
+  r.rms_before = rms(s_before);
+  r.rms_after = std::sqrt(f.rss / static_cast<double>(used.size()));
+  FittedParameter p;
+  p.name = "motor_efficiency_scale";
+  p.before = s_before;
+  p.value = f.value;
+  p.standard_error = f.standard_error;
+  p.lower = 1e-6;
+  p.upper = s_max;
+  p.at_bound = f.at_bound;
+  r.params.push_back(p);
+  if (f.at_bound)
+    r.notes.push_back("motor_efficiency_scale is at its bound " + format_number(f.value) + (f.value >= s_max ? " (the map's best point reaches efficiency 1)" : "") +
+                      "; no standard error is given for it");
+  if (acc > 0) r.notes.push_back("the bus log includes accessories: the model's accessory_load_kw (" + format_number(acc) + " kW) was subtracted");
+  set_number(*motor->find("efficiency_map"), "value_scale", f.value);
+  res.section_key = "motor";
+  res.table_quantity = "motor electrical power";
+  auto as_wheel = [&](std::vector<double> kw) { Demand d; d.wheel_power_kw = std::move(kw); return d; };
+  std::vector<double> meas(n);
+  for (std::size_t k = 0; k < n; ++k) meas[k] = log.demand.power_kw[k] - acc;
+  res.before = cycle_analysis(model.trace, as_wheel(elec(s_before, true)), model.dt);
+  res.after = cycle_analysis(model.trace, as_wheel(elec(f.value, true)), model.dt);
+  res.measured = cycle_analysis(model.trace, as_wheel(meas), model.dt);
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg) {
+  CalibrationResult res;
+  res.model_file = req.model_file;
+  res.log_file = req.log_file;
+  if (req.coastdown && !req.log_file.empty()) throw std::invalid_argument("--coastdown takes the speed trace from the model's cycle: give no log scenario");
+  if (!req.coastdown && req.log_file.empty()) throw std::invalid_argument("calibrate needs a log scenario (vehicle.measured), or --coastdown");
+  const Loaded model = load(req.model_file, req.sets, reg);
+  std::unique_ptr<Loaded> log;
+  if (!req.log_file.empty()) {
+    log = std::make_unique<Loaded>(load(req.log_file, {}, reg));
+    if (log->plant.vehicle_type != "vehicle.measured")
+      throw std::invalid_argument(req.log_file + ": the log scenario's vehicle must be vehicle.measured (got " + log->plant.vehicle_type + ")");
+    check_same_trace(model, *log, req.log_file);
+  }
+  const bool wheel_log = !log || log->demand.at == LoadPoint::wheel;
+  std::vector<std::string> names = expand(req.fit);
+  if (names.empty()) names = wheel_log ? expand({"abc"}) : std::vector<std::string>{"motor_efficiency_scale"};
+  const bool motor_fit = std::find(names.begin(), names.end(), "motor_efficiency_scale") != names.end();
+  if (motor_fit && names.size() > 1) throw std::invalid_argument("motor_efficiency_scale is fitted alone (from a motor electrical or bus log)");
+  if (motor_fit && wheel_log) throw std::invalid_argument("motor_efficiency_scale needs a motor_electrical or bus log (vehicle.measured load_point)");
+  if (!motor_fit && !wheel_log)
+    throw std::invalid_argument("road-load fits need a wheel-power log (load_point: wheel) or --coastdown; a " +
+                                std::string(log->demand.at == LoadPoint::bus ? "bus" : "motor_electrical") + " log fits motor_efficiency_scale");
+  res.calibrated = model.resolved;
+  if (motor_fit) {
+    fit_motor(res, req, model, *log, reg);
+    revalidate(res.calibrated, reg);
+    return res;
+  }
+  fit_vehicle(res, req, model, log.get(), names);
+  res.section_key = "vehicle";
+  res.table_quantity = "wheel power";
+  res.calibrated = revalidate(res.calibrated, reg);
+  Loaded after;
+  try {
+    after = build(res.calibrated, reg);
+  } catch (const ConfigError& e) {
+    std::string msg;
+    for (const auto& d : e.diagnostics()) msg += (msg.empty() ? "" : "; ") + d.path + ": " + d.message;
+    throw CalibrationError("the calibrated scenario does not build: " + msg);
+  }
+  res.vehicle_after = after.plant.vehicle->summary();
+  res.before = cycle_analysis(model.trace, model.demand, model.dt);
+  res.after = cycle_analysis(after.trace, after.demand, after.dt);
+  if (log) res.measured = cycle_analysis(log->trace, log->demand, log->dt);
+  return res;
+}
+
+}  // namespace hevsim::kernel
