@@ -88,6 +88,9 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
     if (!seen.insert(n).second) throw std::invalid_argument("fit parameter '" + n + "' given twice");
   }
   if (names.empty()) throw std::invalid_argument("nothing to fit");
+  if (coastdown && has(names, "rotating_inertia_factor"))
+    throw CalibrationError("rotating_inertia_factor (the mass factor) is not identifiable from a coast-down: 0 = m_i a + F_road(v) "
+                           "holds for any common scale of m_i and F_road; hold it at the scenario's value (the test mass) and fit the road load");
   const bool abc = has(names, "a_n") || has(names, "b_n_per_mps") || has(names, "c_n_per_mps2");
   const bool phys = has(names, "cd_a_m2") || has(names, "crr");
   if (abc && phys)
@@ -95,9 +98,6 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
   if (phys && !model.cd_a_crr_form && model.b_n_per_mps != 0)
     throw std::invalid_argument("the scenario's road load has B = " + format_number(model.b_n_per_mps) +
                                 " N/(m/s) and the CdA/Crr form has no B term: fit a_n, b_n_per_mps, c_n_per_mps2 instead");
-  if (coastdown && has(names, "rotating_inertia_factor"))
-    throw CalibrationError("rotating_inertia_factor (the mass factor) is not identifiable from a coast-down: 0 = m_i a + F_road(v) "
-                           "holds for any common scale of m_i and F_road; hold it at the scenario's value (the test mass) and fit the road load");
   const bool fit_i = has(names, "rotating_inertia_factor"), fit_a = has(names, "a_n") || has(names, "crr"),
              fit_b = has(names, "b_n_per_mps"), fit_c = has(names, "c_n_per_mps2") || has(names, "cd_a_m2");
   const double mg = model.mass_kg * model.gravity_m_s2;

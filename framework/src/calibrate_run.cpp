@@ -170,7 +170,9 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
   std::vector<std::size_t> used;
   std::vector<double> y;
   for (std::size_t k = 0; k < n; ++k)
-    if (model.demand.speed_mps[k] > req.min_speed_mps && model.demand.wheel_power_kw[k] != 0.0) {
+    // Why motoring only: while braking, the logged power depends on the vehicle's brake blending and
+    // the battery's acceptance, which the model does not know.
+    if (model.demand.speed_mps[k] > req.min_speed_mps && model.demand.wheel_power_kw[k] > 0.0) {
       used.push_back(k);
       y.push_back(log.demand.power_kw[k] - acc);
     }
@@ -217,6 +219,7 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
   if (f.at_bound)
     r.notes.push_back("motor_efficiency_scale is at its bound " + format_number(f.value) + (f.value >= s_max ? " (the map's best point reaches efficiency 1)" : "") +
                       "; no standard error is given for it");
+  r.notes.push_back("fitted on the motoring intervals (wheel power > 0): braking depends on brake blending the model does not know");
   if (acc > 0) r.notes.push_back("the bus log includes accessories: the model's accessory_load_kw (" + format_number(acc) + " kW) was subtracted");
   set_number(*motor->find("efficiency_map"), "value_scale", f.value);
   res.section_key = "motor";
