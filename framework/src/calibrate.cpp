@@ -121,6 +121,15 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
     speeds.insert(std::llround(v * 1e6));
   }
   const std::size_t n = d.y.size();
+  if (coastdown) {
+    // Why: a drive cycle fitted as a coast-down gives numbers, all wrong; a coast-down only slows.
+    std::size_t speeding_up = 0;
+    for (const auto& s : samples)
+      if (s.speed_mps > min_speed_mps && s.accel_mps2 > 0) ++speeding_up;
+    if (n > 0 && speeding_up * 10 > n)
+      throw CalibrationError("not a coast-down: " + std::to_string(speeding_up) + " of " + std::to_string(n) +
+                             " intervals accelerate (a coast-down has no tractive force, so it only slows down)");
+  }
   if (n <= names.size())
     throw CalibrationError("only " + std::to_string(n) + " usable intervals (speed > " + format_number(min_speed_mps) + " m/s) for " +
                            std::to_string(names.size()) + " parameters: the fit needs more than one interval per parameter");

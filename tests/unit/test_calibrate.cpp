@@ -206,6 +206,8 @@ TEST_CASE("calibrate: a coast-down (no tractive force) recovers A, B, C from the
   m.rotating_inertia_factor = 1.0;
   const FitReport r = fit_road_load(log, m, {"a_n", "b_n_per_mps", "c_n_per_mps2"}, true, 1.0);
   CHECK(r.method == "coastdown");
+  // A drive cycle is no coast-down: refused rather than fitted.
+  CHECK_THAT(fit_error(synthetic_log(4, 10.0), m, {"a_n", "b_n_per_mps", "c_n_per_mps2"}, true), Catch::Contains("not a coast-down"));
   CHECK(r.residual_unit == "N");
   const double truth[] = {kA, kB, kC};
   for (std::size_t j = 0; j < 3; ++j) {
