@@ -251,13 +251,22 @@ struct Checker : SpecChecker {
   std::string path;
   Diagnostics* diags;
   void error(const std::string& key, const std::string& message) override {
-    // "key" or "key[i]": the location of the value, or of its list item.
-    const std::size_t br = key.find('[');
-    const Value::Entry* e = section->find_entry(key.substr(0, br));
-    Mark m = e ? e->value.mark() : section->mark();
-    if (e && br != std::string::npos && e->value.is_sequence()) {
-      const std::size_t i = static_cast<std::size_t>(std::strtoull(key.c_str() + br + 1, nullptr, 10));
-      if (i < e->value.items().size()) m = e->value.items()[i].mark();
+    // A dotted key ("coefficients.a_n") names a key of a group, "key[i]" an item of a list: report
+    // at the deepest part found.
+    const Value* at = section;
+    Mark m = section->mark();
+    for (const auto& part : split_key_path(key)) {
+      const std::size_t br = part.find('[');
+      const Value::Entry* e = at && at->is_map() ? at->find_entry(part.substr(0, br)) : nullptr;
+      if (!e) break;
+      m = e->value.mark();
+      at = &e->value;
+      if (br != std::string::npos && at->is_sequence()) {
+        const std::size_t i = static_cast<std::size_t>(std::strtoull(part.c_str() + br + 1, nullptr, 10));
+        if (i >= at->items().size()) break;
+        at = &at->items()[i];
+        m = at->mark();
+      }
     }
     diags->error(m, join_path(path, key), message);
   }
@@ -340,6 +349,15 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       }
       return v;
     }
+    case ParamKind::group: {
+      if (!v.is_map()) {
+        std::string keys;
+        for (const auto& q : p.group->params()) keys += (keys.empty() ? "" : ", ") + q.key;
+        diags.error(v.mark(), path, "expected a map {" + keys + "} (got " + v.describe() + ")");
+        return v;
+      }
+      return resolve_map(*p.group, v, path, reg, diags, false);
+    }
     case ParamKind::section:
       if (v.is_null()) return v;
       return resolve_section(v, p.role, path, reg, diags);
@@ -385,6 +403,7 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     const std::string ppath = join_path(path, p.key);
     const Value::Entry* e = in.is_map() ? in.find_entry(p.key) : nullptr;
     if (!e || (e->value.is_null() && p.kind != ParamKind::section)) {
+      if (p.optional) continue;  // left out: absent from the resolved scenario too
       if (!p.has_default) {
         diags.error(e ? e->value.mark() : in.mark(), ppath,
                     "missing required key '" + p.key + "'" + (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
@@ -446,6 +465,19 @@ Value resolve_section(const Value& section, const std::string& role, const std::
 
 namespace {
 Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment);
+
+/// A fragment's section without `type` (parameters for whatever plugin the extending scenario
+/// names): the plugin sections nested in it (a motor) are validated by their own types.
+Value resolve_partial(const Value& section, const std::string& path, const Registry& reg, Diagnostics& diags) {
+  Value out = section;
+  for (auto& e : out.entries()) {
+    const Value* t = e.value.is_map() ? e.value.find("type") : nullptr;
+    const TypeInfo* ti = t && t->is_scalar() ? reg.find(t->text()) : nullptr;
+    if (ti) e.value = resolve_section(e.value, ti->role, join_path(path, e.key), reg, diags);
+    else if (e.value.is_map() && !t) e.value = resolve_partial(e.value, join_path(path, e.key), reg, diags);
+  }
+  return out;
+}
 }  // namespace
 
 Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment) {
@@ -527,7 +559,8 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
         seq.push_back(resolve_section(v.items()[i], k.role, k.key + "[" + std::to_string(i) + "]", reg, diags));
       out.set(k.key, seq, e->key_mark);
     } else {
-      out.set(k.key, resolve_section(v, k.role, k.key, reg, diags), e->key_mark);
+      if (fragment && v.is_map() && !v.find("type")) out.set(k.key, resolve_partial(v, k.key, reg, diags), e->key_mark);
+      else out.set(k.key, resolve_section(v, k.role, k.key, reg, diags), e->key_mark);
     }
   }
   if (!out.find("simulation")) out.set("simulation", resolve_map(simulation_spec(), Value::null(root.mark()), "simulation", reg, diags, false));

@@ -1,1 +1,1 @@
-hevsim_add_plugin(hevsim_powertrain SOURCES series.cpp)
+hevsim_add_plugin(hevsim_powertrain SOURCES series.cpp bev.cpp)

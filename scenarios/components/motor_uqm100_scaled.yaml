@@ -3,8 +3,8 @@
 # The Magna motor's map is not public; the UQM PowerPhase 100 (ADVISOR MC_PM100_UQM, see
 # data/components/PROVENANCE.md) stands in, scaled in speed so that 7.82:1 reaches 130 km/h.
 hevsim: 1
+# No powertrain type here: series (with genset_ci37_pm63.yaml) and battery-electric scenarios share it.
 powertrain:
-  type: powertrain.series   # the paper's architecture (section 2)
   motor:
     type: motor.map
     efficiency_map:

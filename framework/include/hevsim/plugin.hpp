@@ -16,6 +16,7 @@
 namespace hevsim {
 
 /// Bumped whenever a public header changes layout or virtual tables.
+// 2: the powertrain role and component roles; ParamInfo gained `optional` and `group` (nested parameter maps).
 constexpr std::uint32_t kAbiVersion = 2;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 

@@ -118,7 +118,7 @@ public:
   virtual double mass_kg() const = 0;
   /// Where this vehicle's Demand gives the load.
   virtual LoadPoint load_point() const { return LoadPoint::wheel; }
-  /// Vehicle facts for the summary (e.g. equivalent road-load coefficients); none by default.
+  /// Facts for summary.json's "vehicle" section (e.g. equivalent road-load coefficients); none by default.
   virtual Json summary() const { return Json::object(); }
 };
 
