@@ -39,7 +39,8 @@ Json EnergyLedger::summary(bool with_battery) const {
     e["battery_unmet_kwh"] = unmet_;
     e["battery_unmet_steps"] = static_cast<unsigned long>(unmet_steps_);
   }
-  const double residual = (fuel_ + chem_) - (wheel_ + sum + bloss_ + acc_ + obd_ - unmet_);
+  // Why no unmet term: a powertrain keeps within the bus's limits; power a battery refused shows here.
+  const double residual = (fuel_ + chem_) - (wheel_ + sum + bloss_ + acc_ + obd_);
   e["balance_residual_kwh"] = residual;
   e["throughput_kwh"] = throughput_;
   return e;

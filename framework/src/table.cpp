@@ -134,7 +134,8 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
   Grid2D g;
   g.file = file;
   std::size_t li = 0;
-  while (li < lines.size() && is_blank(lines[li])) ++li;
+  // Leading '#' lines are comments (provenance), as in read_csv_table.
+  while (li < lines.size() && (is_blank(lines[li]) || lines[li][0] == '#')) ++li;
   if (li == lines.size()) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a `row_axis\\column_axis` header)");
   const auto head = split(lines[li]);
   const int head_line = static_cast<int>(li + 1);

@@ -483,7 +483,227 @@ public:
       : EquivalentCircuit(p, p.r1_ohm, p.tau_s > 0 ? p.tau_s : p.r1_ohm * p.c1_f, ctx.time_step_s(), "battery") {}
 };
 
+// battery.table: a pack from pack-level tables over SOC (OCV, discharge and charge resistance),
+// charge counted (parallel_hev_example/MODEL.md):
+//   I_t = (V - sqrt(V^2 - 4 R P')) / (2 R) = 2 P' / (V + sqrt(V^2 - 4 R P')),  P' = 1000 P (+ discharge)
+//   I = c I_t, c = coulombic_efficiency_discharge when P > 0, coulombic_efficiency_charge else
+//   SOC(k+1) = SOC(k) - I dt / (3600 Q) * 100 %
+// Limits: I <= max_discharge_current_a, -I <= max_charge_current_a, P <= V^2 / (4 R) (the peak
+// power point), and the SOC window; a request beyond them is delivered up to the limit and the rest
+// reported as unmet (planners that treat it as infeasible see it through BatteryStep::unmet_kw).
+// Energy: the chemical power is V I; the loss V I - P = R I_t^2 + (c - 1) V I_t (resistive plus
+// coulombic), >= 0 in both directions. Tables are linear in SOC, extrapolated beyond their ends.
+class TableBattery final : public hevsim::Battery {
+public:
+  struct Params {
+    std::string file, soc_column, ocv_column, r_discharge_column, r_charge_column;
+    double capacity_ah, capacity_kwh, initial_soc_pct, coulombic_efficiency_charge, coulombic_efficiency_discharge,
+        max_discharge_current_a, max_charge_current_a, soc_min_pct, soc_max_pct;
+  };
+  static hevsim::Spec<Params> spec() {
+    hevsim::Spec<Params> s;
+    s.path("file", &Params::file, "Pack table CSV over SOC (fraction 0..1): OCV [V], discharge and charge resistance [ohm].");
+    s.string("soc_column", &Params::soc_column, "SOC column (fraction).").def("soc");
+    s.string("ocv_column", &Params::ocv_column, "Open-circuit voltage column [V].").def("ocv_v");
+    s.string("r_discharge_column", &Params::r_discharge_column, "Discharge resistance column [ohm].").def("r_discharge_ohm");
+    s.string("r_charge_column", &Params::r_charge_column, "Charge resistance column [ohm].").def("r_charge_ohm");
+    s.number("capacity_ah", &Params::capacity_ah, "Ah", "Charge capacity Q.").gt(0).le(1e5);
+    s.number("capacity_kwh", &Params::capacity_kwh, "kWh", "Energy capacity for reports; 0 = Q x OCV at 50 % SOC.")
+        .def(0.0).ge(0).le(1e4)
+        .reason("A charge-counted pack's energy is not a table entry; Q times the mid-SOC OCV is its nominal energy.");
+    s.number("initial_soc_pct", &Params::initial_soc_pct, "%", "SOC at the start of the run.").ge(0).le(100);
+    s.number("coulombic_efficiency_charge", &Params::coulombic_efficiency_charge, "", "Share of the charging current stored.")
+        .def(0.9).gt(0).le(1)
+        .reason("MODEL.md: c = 0.9 when charging.");
+    s.number("coulombic_efficiency_discharge", &Params::coulombic_efficiency_discharge, "", "Factor on the discharging current.")
+        .def(1.0).ge(1).le(2)
+        .reason("MODEL.md: c = 1 when discharging.");
+    s.number("max_discharge_current_a", &Params::max_discharge_current_a, "A", "Discharge current limit on I (> 0).")
+        .def(100.0).gt(0).le(1e5).reason("MODEL.md: I > 100 A is infeasible.");
+    s.number("max_charge_current_a", &Params::max_charge_current_a, "A", "Charge current limit on -I (> 0).")
+        .def(125.0).gt(0).le(1e5).reason("MODEL.md: -I > 125 A is infeasible.");
+    s.number("soc_min_pct", &Params::soc_min_pct, "%", "Physical SOC floor.").def(0.0).ge(0).le(100).reason("The table's range.");
+    s.number("soc_max_pct", &Params::soc_max_pct, "%", "Physical SOC ceiling.").def(100.0).ge(0).le(100).reason("The table's range.");
+    s.rule([](const Params& p, hevsim::SpecChecker& out) {
+      if (!(p.soc_min_pct < p.soc_max_pct))
+        out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
+      else if (p.initial_soc_pct < p.soc_min_pct || p.initial_soc_pct > p.soc_max_pct)
+        out.error("initial_soc_pct", "must lie within soc_min_pct .. soc_max_pct (got " + format_number(p.initial_soc_pct) + ")");
+    });
+    return s;
+  }
+
+  TableBattery(const Params& p, hevsim::Context& ctx) : p_(p), dt_(ctx.time_step_s()) {
+    const hevsim::CsvTable t = hevsim::read_csv_table(p.file, Mark{p.file, 0, 0}, "file");
+    auto col = [&](const std::string& name, const char* key) -> const std::vector<double>& {
+      const int i = t.index(name);
+      if (i < 0) throw ConfigError(Mark{p.file, 1, 1}, key, "no column '" + name + "' in the header");
+      return t.columns[static_cast<std::size_t>(i)];
+    };
+    soc_ = col(p.soc_column, "soc_column");
+    ocv_ = col(p.ocv_column, "ocv_column");
+    rd_ = col(p.r_discharge_column, "r_discharge_column");
+    rc_ = col(p.r_charge_column, "r_charge_column");
+    if (soc_.size() < 2) throw ConfigError(Mark{p.file, 1, 1}, "file", "needs at least two rows");
+    for (std::size_t r = 0; r < soc_.size(); ++r) {
+      const Mark m{p.file, t.lines[r], 1};
+      if (r > 0 && !(soc_[r] > soc_[r - 1])) throw ConfigError(m, "soc_column", "SOC must be strictly increasing (got " + format_number(soc_[r]) + ")");
+      if (!(ocv_[r] > 0)) throw ConfigError(m, "ocv_column", "OCV must be > 0 V (got " + format_number(ocv_[r]) + ")");
+      if (!(rd_[r] > 0) || !(rc_[r] > 0)) throw ConfigError(m, "r_discharge_column", "resistances must be > 0 ohm");
+    }
+    cap_kwh_ = p.capacity_kwh > 0 ? p.capacity_kwh : p.capacity_ah * table(ocv_, 0.5) / 1000.0;
+    reset();
+  }
+
+  void reset() override { soc_now_ = p_.initial_soc_pct; }
+  double soc_pct() const override { return soc_now_; }
+  double capacity_kwh() const override { return cap_kwh_; }
+  double voc_v() const override { return table(ocv_, soc_now_ / 100.0); }
+  double max_discharge_kw() const override { return std::max(0.0, solve(soc_now_, 1e18, dt_).power_kw); }
+  double max_charge_kw() const override { return std::max(0.0, -solve(soc_now_, -1e18, dt_).power_kw); }
+  hevsim::BatteryStep step(double power_kw, double dt_s) override {
+    const hevsim::BatteryStep b = solve(soc_now_, power_kw, dt_s);
+    soc_now_ = b.soc_pct;
+    return b;
+  }
+  hevsim::BatteryStep predict_step(double soc_pct, double power_kw, double dt_s) const override { return solve(soc_pct, power_kw, dt_s); }
+
+  hevsim::BatteryStep solve(double soc, double power_kw, double dt) const {
+    hevsim::BatteryStep b;
+    if (!std::isfinite(power_kw)) power_kw = 0;
+    const double f = soc / 100.0;
+    const double v = table(ocv_, f);
+    const bool dis = power_kw > 0;
+    const double r = table(dis ? rd_ : rc_, f);
+    const double c = dis ? p_.coulombic_efficiency_discharge : p_.coulombic_efficiency_charge;
+    const double pw = power_kw * 1000.0;
+    const double disc = v * v - 4.0 * r * pw;
+    double it = disc >= 0 ? 2.0 * pw / (v + std::sqrt(disc)) : v / (2.0 * r);  // beyond peak power: its current
+    const double q_as = p_.capacity_ah * 3600.0;  // A s per 100 % SOC
+    if (dis) {
+      double imax = p_.max_discharge_current_a / c;
+      if (dt > 0) imax = std::min(imax, std::max(0.0, soc - p_.soc_min_pct) / 100.0 * q_as / (c * dt));
+      it = std::min(it, imax);
+    } else {
+      double imax = p_.max_charge_current_a / c;
+      if (dt > 0) imax = std::min(imax, std::max(0.0, p_.soc_max_pct - soc) / 100.0 * q_as / (c * dt));
+      it = std::max(it, -imax);
+    }
+    const double i = c * it;
+    b.current_a = it;
+    b.voc_v = v;
+    b.voltage_v = v - r * it;
+    b.power_kw = (v * it - r * it * it) / 1000.0;
+    b.unmet_kw = power_kw - b.power_kw;
+    if (std::fabs(b.unmet_kw) < 1e-12 * std::max(1.0, std::fabs(power_kw))) b.unmet_kw = 0;
+    b.loss_kw = v * i / 1000.0 - b.power_kw;
+    b.soc_pct = soc - i * dt / q_as * 100.0;
+    return b;
+  }
+
+  hevsim::Json summary() const override {
+    hevsim::Json j = hevsim::Json::object();
+    j["capacity_ah"] = p_.capacity_ah;
+    return j;
+  }
+
+  std::unique_ptr<hevsim::BatteryStepTable> prepare_states(const double* soc, std::size_t n) const override;
+
+  /// The table look-ups of one state, for prepared steps.
+  void state(double soc, double& v, double& rd, double& rc) const {
+    const double f = soc / 100.0;
+    v = table(ocv_, f);
+    rd = table(rd_, f);
+    rc = table(rc_, f);
+  }
+  const Params& params() const { return p_; }
+
+private:
+  double table(const std::vector<double>& y, double f) const {
+    const std::size_t i = hevsim::find_interval(soc_, f);
+    return y[i] + (f - soc_[i]) / (soc_[i + 1] - soc_[i]) * (y[i + 1] - y[i]);
+  }
+  Params p_;
+  double dt_;
+  std::vector<double> soc_, ocv_, rd_, rc_;
+  double cap_kwh_ = 0, soc_now_ = 0;
+};
+
+// battery.table's states prepared once: OCV, 4 R and the SOC room per state; each step is solve()
+// without the look-ups, equal to it to round-off (products by 1/(c dt) and c dt / Q in place of the
+// divisions). Branch-free loops with AVX2 / AVX-512 clones, as the equivalent-circuit table above.
+HEVSIM_CLONES void table_step(std::size_t n, double pw, double c_dt_per_q, double inv_dt_c, double imax, double sign,
+                              const double* __restrict soc, const double* __restrict v, const double* __restrict r4,
+                              const double* __restrict room, double* __restrict out, double* __restrict delivered_w) {
+  const double two_pw = 2.0 * pw;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double disc = v[i] * v[i] - r4[i] * pw;
+    const double root = std::sqrt(disc > 0.0 ? disc : 0.0);
+    double it = disc >= 0.0 ? two_pw / (v[i] + root) : v[i] / (0.5 * r4[i]);
+    // sign +1 discharge: it <= lim; -1 charge: it >= -lim.
+    const double rl = room[i] * inv_dt_c;
+    const double lim = rl < imax ? rl : imax;
+    const double lims = sign * lim;
+    it = sign > 0 ? (lims < it ? lims : it) : (it < lims ? lims : it);
+    out[i] = soc[i] - it * c_dt_per_q;
+    delivered_w[i] = v[i] * it - 0.25 * r4[i] * it * it;
+  }
+}
+
+class TablePrepared final : public hevsim::BatteryStepTable {
+public:
+  TablePrepared(const TableBattery& b, const double* soc, std::size_t n)
+      : b_(b), soc_(soc, soc + n), v_(n), r4d_(n), r4c_(n), room_d_(n), room_c_(n) {
+    const auto& p = b.params();
+    const double q_as = p.capacity_ah * 3600.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double v = 0, rd = 1, rc = 1;
+      if (soc[i] == soc[i]) b.state(soc[i], v, rd, rc);
+      v_[i] = v;
+      r4d_[i] = 4.0 * rd;
+      r4c_[i] = 4.0 * rc;
+      room_d_[i] = std::max(0.0, soc[i] - p.soc_min_pct) / 100.0 * q_as;
+      room_c_[i] = std::max(0.0, p.soc_max_pct - soc[i]) / 100.0 * q_as;
+    }
+  }
+  std::size_t size() const override { return soc_.size(); }
+  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out) const override {
+    run(power_kw, dt, first, count, out, nullptr);
+  }
+  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out, double* unmet) const override {
+    run(power_kw, dt, first, count, out, unmet);
+  }
+
+private:
+  void run(double power_kw, double dt, std::size_t first, std::size_t count, double* out, double* unmet) const {
+    const auto& p = b_.params();
+    if (!std::isfinite(power_kw)) power_kw = 0;
+    const bool dis = power_kw > 0;
+    const double c = dis ? p.coulombic_efficiency_discharge : p.coulombic_efficiency_charge;
+    const double q_as = p.capacity_ah * 3600.0;
+    const double imax = (dis ? p.max_discharge_current_a : p.max_charge_current_a) / c;
+    thread_local std::vector<double> delivered;
+    delivered.resize(count);
+    const std::size_t f = first;
+    table_step(count, power_kw * 1000.0, c * dt / q_as * 100.0, dt > 0 ? 1.0 / (c * dt) : 1e300, imax, dis ? 1.0 : -1.0, &soc_[f],
+               &v_[f], dis ? &r4d_[f] : &r4c_[f], dis ? &room_d_[f] : &room_c_[f], out, delivered.data());
+    if (!unmet) return;
+    for (std::size_t j = 0; j < count; ++j) {
+      double u = power_kw - delivered[j] / 1000.0;
+      if (std::fabs(u) < 1e-12 * std::max(1.0, std::fabs(power_kw)) || !(soc_[f + j] == soc_[f + j])) u = 0;
+      unmet[j] = u;
+    }
+  }
+  const TableBattery& b_;
+  std::vector<double> soc_, v_, r4d_, r4c_, room_d_, room_c_;
+};
+
+std::unique_ptr<hevsim::BatteryStepTable> TableBattery::prepare_states(const double* soc, std::size_t n) const {
+  return std::make_unique<TablePrepared>(*this, soc, n);
+}
+
 }  // namespace
 
 HEVSIM_PLUGIN(hevsim::Battery, RintBattery, "battery.rint", "Internal-resistance pack, eq. (7)-(8): OCV(SOC) + R(SOC, T), current/voltage/SOC limits")
 HEVSIM_PLUGIN(hevsim::Battery, TheveninBattery, "battery.thevenin", "Thevenin pack: eq. (7)-(8) with one RC pair (R1, C1 or tau)")
+HEVSIM_PLUGIN(hevsim::Battery, TableBattery, "battery.table", "Pack tables over SOC (OCV, charge/discharge resistance), charge counted with coulombic efficiency")

@@ -17,6 +17,7 @@ using hevsim::Mark;
 /// `pause_s` of standstill is inserted first when > 0.
 void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::string& label) {
   if (seg.size() == 0) return;
+  const bool was_empty = out.time_s.empty();
   double offset = 0;
   std::size_t first = 0;
   if (!out.time_s.empty()) {
@@ -26,10 +27,12 @@ void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::s
         out.time_s.push_back(t_end + 1.0);
         out.speed_mps.push_back(0.0);
         out.grade_rad.push_back(out.grade_rad.back());
+        if (!out.gear.empty()) out.gear.push_back(out.gear.back());
       }
       out.time_s.push_back(out.time_s.back() + pause_s);
       out.speed_mps.push_back(0.0);
       out.grade_rad.push_back(out.grade_rad.back());
+      if (!out.gear.empty()) out.gear.push_back(out.gear.back());
     }
     const double te = out.time_s.back();
     if (seg.speed_mps.front() == out.speed_mps.back()) {
@@ -42,18 +45,22 @@ void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::s
   } else {
     offset = -seg.time_s.front();
   }
+  // Gears: kept only when every segment prescribes them (a mixed composite has none).
+  const bool gears = !seg.gear.empty() && (was_empty || !out.gear.empty());
   out.parts.push_back({label, out.time_s.empty() ? 0 : out.time_s.size() - (first ? 1 : 0)});
   for (std::size_t k = first; k < seg.size(); ++k) {
     out.time_s.push_back(seg.time_s[k] + offset);
     out.speed_mps.push_back(seg.speed_mps[k]);
     out.grade_rad.push_back(seg.grade_rad.empty() ? 0.0 : seg.grade_rad[k]);
+    if (gears) out.gear.push_back(seg.gear[k]);
   }
+  if (!gears) out.gear.clear();
 }
 
 /// Reads a speed trace; every problem is reported at its line in the CSV file.
 CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::string& key, const std::string& time_col,
                       const std::string& speed_col, const std::string& unit, const std::string& grade_col,
-                      const std::string& grade_unit) {
+                      const std::string& grade_unit, const std::string& gear_col = "") {
   const hevsim::CsvTable t = hevsim::read_csv_table(file, named_at, key);
   auto need = [&](const std::string& c) {
     const int i = t.index(c);
@@ -91,6 +98,18 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
   } else {
     tr.grade_rad.assign(tr.time_s.size(), 0.0);
   }
+  if (!gear_col.empty()) {
+    const std::size_t gi = need(gear_col);
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+      const double g = t.columns[gi][r];
+      if (!(g >= 1 && g <= 20 && g == std::floor(g))) {
+        d.error(Mark{file, t.lines[r], 1}, key, "gear must be a whole number 1 .. 20 (got " + hevsim::format_number(g) + ")");
+        if (d.size() >= 20) break;
+        continue;
+      }
+      tr.gear.push_back(static_cast<int>(g));
+    }
+  }
   d.throw_if_any();
   return tr;
 }
@@ -98,7 +117,7 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
 class CsvCycle final : public hevsim::Cycle {
 public:
   struct Params {
-    std::string file, time_column, speed_column, speed_unit, grade_column, grade_unit;
+    std::string file, time_column, speed_column, speed_unit, grade_column, grade_unit, gear_column;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -108,11 +127,13 @@ public:
     s.choice("speed_unit", &Params::speed_unit, {"mps", "kmh", "mph"}, "Unit of the speed column.").def("mps");
     s.string("grade_column", &Params::grade_column, "Optional road-grade column (\"\" for flat road).").def("");
     s.choice("grade_unit", &Params::grade_unit, {"pct", "deg", "rad"}, "Unit of the grade column (pct = 100 tan(alpha)).").def("pct");
+    s.string("gear_column", &Params::gear_column, "Optional column of prescribed gears 1, 2, ... (\"\" for none).").def("")
+        .reason("Most traces leave the gear to the vehicle; some (the Japanese 10-15 mode of the DP literature) prescribe it.");
     return s;
   }
   CsvCycle(const Params& p, hevsim::Context&) {
     trace_ = read_trace(p.file, Mark{p.file, 0, 0}, "cycle.file", p.time_column, p.speed_column, p.speed_unit, p.grade_column,
-                        p.grade_unit);
+                        p.grade_unit, p.gear_column);
   }
   CycleTrace trace() const override { return trace_; }
 
@@ -203,6 +224,6 @@ private:
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Cycle, CsvCycle, "cycle.csv", "Speed trace from a CSV file (time, speed, optional grade)")
+HEVSIM_PLUGIN(hevsim::Cycle, CsvCycle, "cycle.csv", "Speed trace from a CSV file (time, speed, optional grade and gear)")
 HEVSIM_PLUGIN(hevsim::Cycle, StandardCycle, "cycle.standard", "EPA drive cycles shipped with hevsim (UDDS, FTP-75, HWFET, US06, ...)")
 HEVSIM_PLUGIN(hevsim::Cycle, CompositeCycle, "cycle.composite", "Cycle segments in sequence, repeated for laps, with optional pauses")

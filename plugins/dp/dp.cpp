@@ -35,7 +35,7 @@ using hevsim::format_number;
 class DpStrategy final : public hevsim::Strategy {
 public:
   struct Params {
-    std::string scope, control_unit, terminal, controls_reading;
+    std::string scope, control_unit, terminal, terminal_reference, controls_reading, battery_limits;
     double cs_threshold_pct, soc_min_pct, soc_max_pct, soc_resolution_pct, decision_period_s, terminal_soc_pct,
         terminal_tolerance_pct, top_rule_margin_pct;
     std::vector<double> controls;
@@ -76,9 +76,20 @@ public:
     s.choice("terminal", &Params::terminal, {"at_least", "equal", "free"},
              "Terminal SOC constraint: at_least (SOC_N >= target), equal (|SOC_N - target| <= tolerance), free.")
         .def("at_least").reason("The paper's DP ends at the CS entry SOC (14.00 %): charge sustained, nothing extra stored.");
-    s.number("terminal_soc_pct", &Params::terminal_soc_pct, "%", "Terminal target; -1 = the SOC where the DP starts.")
+    s.number("terminal_soc_pct", &Params::terminal_soc_pct, "%", "Terminal target; -1 = the SOC that terminal_reference names.")
         .def(-1.0).ge(-1).le(100);
+    s.choice("terminal_reference", &Params::terminal_reference, {"cs_entry", "dp_start"},
+             "With terminal_soc_pct -1: the target is the SOC at CS entry (the first step below cs_threshold_pct, as the "
+             "rule-based and ECMS strategies report it) or where the DP starts (the next decision-period boundary).")
+        .def("cs_entry")
+        .reason("One reference for every strategy compared: the CS entry SOC, which the rule-based strategy reports and ECMS "
+                "steers back to; the DP start lies up to a decision period later and lower.");
     s.number("terminal_tolerance_pct", &Params::terminal_tolerance_pct, "%", "Tolerance of terminal: equal.").def(0.05).ge(0).le(100);
+    s.choice("battery_limits", &Params::battery_limits, {"clamp", "infeasible"},
+             "A decision that asks the battery beyond its limits: clamp (the battery delivers what it can, as in the run) or "
+             "infeasible (MODEL.md's problem statement for the parallel example).")
+        .def("clamp")
+        .reason("The run keeps within the limits by missing the trace; the plan follows the battery as it behaves.");
     s.boolean("model_start", &Params::model_start,
               "Plan with the powertrain's modes (a gen-set's start transient, warm-up): adds the mode to the state.")
         .def(true).reason("The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
@@ -157,9 +168,11 @@ public:
         cd_step(k);
       }
       cs_entry_ = k;
+      cs_entry_soc_ = soc;
       for (; k < n && k % spp_ != 0; ++k) cd_step(k);
     } else {
       cs_entry_ = 0;
+      cs_entry_soc_ = soc;
     }
     k0_ = k;
     start_soc_ = soc;
@@ -178,7 +191,9 @@ public:
     g.x0 = p_.soc_min_pct;
     g.dx = p_.soc_resolution_pct;
     g.n = static_cast<std::size_t>(std::floor((p_.soc_max_pct - p_.soc_min_pct) / g.dx + 1e-9)) + 1;
-    const double target = p_.terminal_soc_pct >= 0 ? p_.terminal_soc_pct : start_soc_;
+    const double target = p_.terminal_soc_pct >= 0              ? p_.terminal_soc_pct
+                          : p_.terminal_reference == "cs_entry" ? cs_entry_soc_
+                                                                : start_soc_;
     target_ = target;
     std::vector<double> grid_x(g.n);
     for (std::size_t i = 0; i < g.n; ++i) grid_x[i] = g.at(i);
@@ -195,11 +210,31 @@ public:
     // prediction, step by step. With `table`, the states are grid states first .. first + count - 1
     // and their first step uses the prepared table; the stage's later steps, off the grid, use
     // predict_many().
+    // With battery_limits infeasible, a step that asks the battery for more than it gives (or
+    // takes) makes the transition infeasible (NaN).
+    const bool strict = p_.battery_limits == "infeasible";
     auto advance = [&](const StageControl& sc, double* x, std::size_t count, const hevsim::BatteryStepTable* table, std::size_t first) {
       const double* pw = &powers_[sc.first_power];
+      thread_local std::vector<double> unmet;
       for (std::size_t j = 0; j < sc.steps; ++j) {
-        if (j == 0 && table) table->step(pw[0], dt_, first, count, x);
-        else batt.predict_many(x, count, pw[j], dt_, x);
+        if (j == 0 && table) {
+          if (!strict) {
+            table->step(pw[0], dt_, first, count, x);
+            continue;
+          }
+          unmet.resize(count);
+          table->step(pw[0], dt_, first, count, x, unmet.data());
+          for (std::size_t i = 0; i < count; ++i)
+            if (unmet[i] != 0.0) x[i] = std::nan("");
+        } else if (!strict) {
+          batt.predict_many(x, count, pw[j], dt_, x);
+        } else {
+          for (std::size_t i = 0; i < count; ++i) {
+            if (!(x[i] == x[i])) continue;
+            const hevsim::BatteryStep b = batt.predict_step(x[i], pw[j], dt_);
+            x[i] = b.unmet_kw != 0.0 ? std::nan("") : b.soc_pct;
+          }
+        }
       }
     };
     auto next_range = [&](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
@@ -321,7 +356,9 @@ public:
     j["dp_start_time_s"] = static_cast<double>(k0_) * dt_;
     j["dp_start_soc_pct"] = start_soc_;
     j["terminal"] = p_.terminal;
+    j["terminal_reference"] = p_.terminal_soc_pct >= 0 ? std::string("terminal_soc_pct") : p_.terminal_reference;
     j["terminal_target_pct"] = target_;
+    j["predicted_cs_entry_soc_pct"] = cs_entry_soc_;
     j["stages"] = static_cast<unsigned long>(stages_);
     j["soc_points"] = static_cast<unsigned long>(sol_.grid.n);
     j["modes"] = static_cast<unsigned long>(modes_);
@@ -532,7 +569,7 @@ private:
   const hevsim::ObdScheduler* obd_ = nullptr;
   std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0, start_mode_ = 0;
   long first_all_infeasible_ = -1, cs_actual_ = -1;
-  double dt_ = 1, start_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0, obd_kw_ = 0;
+  double dt_ = 1, start_soc_ = 0, cs_entry_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0, obd_kw_ = 0;
   std::vector<hevsim::Control> set_;
   std::vector<double> control_value_;
   std::string var_name_, var_unit_;

@@ -8,7 +8,8 @@
 // s0 = 0 takes the cheapest fuel per battery kW that any candidate offers (a series gen-set: the
 // fuel/electric ratio of its most efficient operating point).
 // Guards keep the window: below soc_low_pct the candidate that charges most is forced, above
-// soc_high_pct the one with the least fuel. Minimum engine on and off times are respected (on: the
+// soc_high_pct the one with the least fuel. Power a candidate would ask beyond the battery's present
+// discharge limit (trace miss in the run) costs unmet_cost per kW. Minimum engine on and off times are respected (on: the
 // candidate runs the engine). CD (scope cs_only) as in the rule-based strategy: the least-fuel
 // candidate until SOC < cs_threshold_pct, then CS for good.
 #include <hevsim/plugin.hpp>
@@ -25,7 +26,7 @@ public:
   struct Params {
     std::string scope;
     double cs_threshold_pct, soc_target_pct, soc_low_pct, soc_high_pct, s0, kp_per_pct, ki_per_pct_s, decision_period_s,
-        min_on_time_s, min_off_time_s;
+        min_on_time_s, min_off_time_s, unmet_cost;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -51,6 +52,11 @@ public:
         .reason("Paper: 10 s.");
     s.number("min_off_time_s", &Params::min_off_time_s, "s", "No on command within this time of the last off command.").def(10.0).ge(0)
         .reason("Paper: 10 s.");
+    s.number("unmet_cost", &Params::unmet_cost, "kW/kW",
+             "Fuel-power equivalent of each kW a candidate would ask beyond the battery's present discharge limit (then trace miss).")
+        .def(100.0).ge(0).le(1e6)
+        .reason("Far above any gen-set's fuel per electric kW (about 4 at 26 % efficiency): the candidate that keeps the "
+                "trace wins whenever one does; finite, so that a peak no candidate can carry still has a choice.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_low_pct < p.soc_high_pct))
         out.error("soc_low_pct", "must be below soc_high_pct = " + format_number(p.soc_high_pct) + " (got " + format_number(p.soc_low_pct) + ")");
@@ -81,11 +87,13 @@ public:
       // Equivalent power of each admissible candidate in steady operation (ties: the earlier one).
       std::size_t best = set_.size(), most_charge = set_.size();
       double hbest = kInf, pmin = kInf;
+      // What the battery can give now: a candidate asking more would miss the trace by the rest.
+      const double pmax = battery_ ? battery_->max_discharge_kw() : kInf;
       for (std::size_t u = 0; u < set_.size(); ++u) {
         hevsim::Flows f;
         pt_->evaluate(in.step, pt_->running_mode(set_[u]), set_[u], f);
         if (!f.feasible) continue;
-        const double h = f.fuel_kw + s * f.battery_kw;
+        const double h = f.fuel_kw + s * f.battery_kw + (f.battery_kw > pmax ? p_.unmet_cost * (f.battery_kw - pmax) : 0.0);
         if (h < hbest) {
           hbest = h;
           best = u;
@@ -119,6 +127,7 @@ public:
 
   void prepare(const hevsim::Plan& plan) override {
     pt_ = plan.powertrain;
+    battery_ = plan.battery;
     set_ = candidates(plan.controls);
     if (set_.empty()) throw hevsim::RuntimeError("strategy.ecms: powertrain '" + plan.powertrain_type + "' offers no control to decide");
     pt_->plan_controls(set_);
@@ -212,6 +221,7 @@ private:
   }
   Params p_;
   const hevsim::Powertrain* pt_ = nullptr;
+  const hevsim::Battery* battery_ = nullptr;
   std::vector<hevsim::Control> set_;
   std::vector<bool> engine_on_;
   double s0_ = 0, integral_ = 0, next_decision_ = -1e18, last_change_ = -1e18, target_ = 0, entry_time_ = -1, s_min_ = 0, s_max_ = 0;

@@ -1,1 +1,1 @@
-hevsim_add_plugin(hevsim_powertrain SOURCES series.cpp bev.cpp)
+hevsim_add_plugin(hevsim_powertrain SOURCES series.cpp bev.cpp parallel.cpp conventional.cpp)

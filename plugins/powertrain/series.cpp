@@ -80,7 +80,6 @@ public:
     genset_->reset();
     mode_ = 0;
     warmed_ = 0;
-    gen_prev_ = 0;
     e_trac_ = e_regen_ = e_gen_ = 0;
   }
   std::size_t mode() const override { return mode_; }
@@ -127,28 +126,8 @@ public:
     const hevsim::Demand& d = *run_.demand;
     const double t = (*trace_time_)[k];
     const double acc = run_.accessory_kw;
-    hevsim::MotorStep m;
-    double traction = 0;
-    if (d.at == hevsim::LoadPoint::wheel) {
-      // Why only when braking: the cap matters only for regeneration, and the battery's charge
-      // limit costs a battery solve.
-      double regen_cap = 0;
-      if (d.wheel_power_kw[k] < 0) {
-        regen_cap = bus.max_charge_kw();
-        const double voc = p_.max_regen_current_a > 0 ? bus.battery_voc_v() : 0.0;
-        if (voc > 0) regen_cap = std::min(regen_cap, p_.max_regen_current_a * voc / 1000.0);
-        regen_cap = std::max(0.0, regen_cap + acc - std::max(0.0, gen_prev_));
-      }
-      m = drive(k, d.wheel_power_kw[k], d.speed_mps[k], regen_cap, kNoCap);
-      hevsim::check_finite(m.elec_kw, motor_type_, k, t, "electrical power");
-      traction = m.elec_kw;
-      out.wheel_kw = m.wheel_kw;
-    } else {
-      // A measured electrical load: it is what the traction drive (or the bus) takes; booked at
-      // the wheel side of the balance.
-      traction = d.power_kw[k];
-      out.wheel_kw = traction;
-    }
+    // The gen-set first: what it delivers in this interval, and whether it runs, decide the bus's
+    // other loads (OBD) and the headroom left for the drive.
     hevsim::GensetCommand cmd;
     cmd.on = c.value[0] > 0;
     cmd.elec_kw = cmd.on ? c.value[0] : 0.0;
@@ -160,6 +139,32 @@ public:
                                        : g.state == GensetState::warmup   ? hevsim::EngineState::fired
                                                                           : hevsim::EngineState::off;
     const double other = bus.other_loads_kw(engine);
+    hevsim::MotorStep m;
+    double traction = 0;
+    if (d.at == hevsim::LoadPoint::wheel) {
+      // The bus's present headroom: regeneration may charge the battery up to its limit plus what
+      // the other loads take minus what the gen-set delivers; motoring may draw the battery's
+      // limit plus the gen-set's output minus the other loads. Demand beyond it is trace miss, not
+      // power from nowhere. Why asked only in the direction used: each limit costs a battery solve.
+      double regen_cap = 0, drive_cap = 0;
+      if (d.wheel_power_kw[k] < 0) {
+        double charge = bus.max_charge_kw();
+        const double voc = p_.max_regen_current_a > 0 ? bus.battery_voc_v() : 0.0;
+        if (voc > 0) charge = std::min(charge, p_.max_regen_current_a * voc / 1000.0);
+        regen_cap = std::max(0.0, charge + other - g.elec_kw);
+      } else if (d.wheel_power_kw[k] > 0) {
+        drive_cap = std::max(0.0, bus.max_discharge_kw() + g.elec_kw - other);
+      }
+      m = drive(k, d.wheel_power_kw[k], d.speed_mps[k], regen_cap, drive_cap);
+      hevsim::check_finite(m.elec_kw, motor_type_, k, t, "electrical power");
+      traction = m.elec_kw;
+      out.wheel_kw = m.wheel_kw;
+    } else {
+      // A measured electrical load is imposed: it is what the traction drive (or the bus) takes,
+      // booked at the wheel side of the balance; beyond the battery's limits it shows as unmet.
+      traction = d.power_kw[k];
+      out.wheel_kw = traction;
+    }
     out.battery_kw = traction + other - g.elec_kw;
     out.other_loads_kw = other;
     out.fuel_kw = g.fuel_kw;
@@ -192,7 +197,6 @@ public:
       mode_ = 1 + warmed_;
     }
     out.mode_after = mode_;
-    gen_prev_ = g.elec_kw;
     const double h = dt_ / 3600.0;
     if (traction < 0) e_regen_ -= traction * h;
     else e_trac_ += traction * h;
@@ -261,7 +265,7 @@ private:
   const std::vector<double>* trace_time_ = nullptr;
   mutable std::vector<double> plan_load_;  // filled by plan_controls(), before any evaluate()
   std::size_t mode_ = 0, warmed_ = 0;
-  double gen_prev_ = 0, e_trac_ = 0, e_regen_ = 0, e_gen_ = 0;
+  double e_trac_ = 0, e_regen_ = 0, e_gen_ = 0;
 };
 
 }  // namespace

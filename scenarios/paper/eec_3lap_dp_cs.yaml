@@ -32,7 +32,8 @@ strategy:
   controls_reading: "0 + 0.294:0.051:0.567 (six values) = seven options; points above the stand-in gen-set's 26.5 kW are dropped"
   top_rule: true             # paper eq. 14
   terminal: at_least         # paper: DP ends at the CS entry SOC
-  terminal_soc_pct: -1       # = SOC where the DP starts
+  terminal_soc_pct: -1       # = the CS entry SOC (terminal_reference: cs_entry), the reference every strategy is judged from
+  terminal_reference: cs_entry
 obd:
   type: obd.none
 reports:

@@ -58,18 +58,26 @@ n=$((n + 1))
 if [ $rc -ne 1 ] || [ -e "$work/out_nan" ] || ! grep -qF "plugin 'vehicle.fixture_nan' at step 7 (t = 7 s): wheel power is not finite (got nan)" "$work/stderr"; then
   fail=$((fail + 1)); echo "FAIL vehicle_nan: rc=$rc"; sed 's/^/    | /' "$work/stderr"
 fi
-# A request beyond a working battery's limits is not a fault: the run completes (exit 0) and
-# reports the power it could not deliver (energy.battery_unmet_kwh > 0, battery_unmet_steps).
+# A working battery's limits bind: not a fault. The powertrain keeps within them (the bus's
+# headroom), so the demand it cannot carry is trace miss, nothing is unmet, and the energy balance
+# still closes: fuel + chemical = wheel + losses + accessories + OBD (run exit 0).
 # An impossible battery configuration is a configuration error instead (exit 2; see
 # tests/fixtures/scenarios/invalid/battery_*.yaml).
 n=$((n + 1))
+"$HEVSIM" run "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml" --out "$work/base_limits" -q 2>"$work/stderr" &&
 "$HEVSIM" run "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml" --out "$work/unmet" -q \
   --set battery.max_discharge_current_a=60 2>"$work/stderr"; rc=$?
-if [ $rc -ne 0 ] || ! python3 - "$work/unmet/summary.json" <<'PY'
+if [ $rc -ne 0 ] || ! python3 - "$work/base_limits/summary.json" "$work/unmet/summary.json" <<'PY'
 import json, sys
-e = json.load(open(sys.argv[1]))["energy"]
-assert e["battery_unmet_kwh"] > 0 and e["battery_unmet_steps"] > 0, e
+a = json.load(open(sys.argv[1]))["energy"]
+e = json.load(open(sys.argv[2]))["energy"]
+assert e["battery_unmet_kwh"] == 0 and e["battery_unmet_steps"] == 0, e
+assert e["trace_miss_kwh"] > a["trace_miss_kwh"] + 0.5, (a["trace_miss_kwh"], e["trace_miss_kwh"])
+losses = sum(v for v in e["losses"].values())
+lhs = e["fuel_kwh"] + e["battery_chemical_net_kwh"]
+rhs = e["wheel_net_kwh"] + losses + e["accessory_kwh"] + e["obd_kwh"]
+assert abs(lhs - rhs) < 1e-9 * e["throughput_kwh"], (lhs, rhs)
 PY
-then fail=$((fail + 1)); echo "FAIL battery_beyond_limits: rc=$rc"; sed 's/^/    | /' "$work/stderr"; fi
+then fail=$((fail + 1)); echo "FAIL battery_limits_bind: rc=$rc"; sed 's/^/    | /' "$work/stderr"; fi
 echo "$((n - fail)) passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -9,17 +9,6 @@
 using namespace hevsim;
 
 namespace {
-std::vector<std::string> powertrain_scenarios() {
-  std::vector<std::string> out;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper")) {
-    if (e.path().extension() != ".yaml") continue;
-    const std::string rel = std::filesystem::relative(e.path(), HEVSIM_SOURCE_DIR).string();
-    Value root = kernel::load_scenario(e.path().string(), {});
-    if (root.find("battery")) out.push_back(rel);
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 const std::vector<double>& col(const kernel::RunResult& r, const char* name) {
   const std::vector<double>* c = r.series.column(name);
   REQUIRE(c != nullptr);
@@ -27,29 +16,7 @@ const std::vector<double>& col(const kernel::RunResult& r, const char* name) {
 }
 }  // namespace
 
-TEST_CASE("energy balance closes on every shipped powertrain scenario", "[powertrain][balance]") {
-  const auto files = powertrain_scenarios();
-  REQUIRE(!files.empty());
-  for (const auto& f : files) {
-    INFO(f);
-    const auto r = test::run_scenario(f);
-    const double residual = r.summary.find_path("energy.balance_residual_kwh")->number();
-    const double throughput = r.summary.find_path("energy.throughput_kwh")->number();
-    CHECK(throughput > 1.0);
-    CHECK(std::fabs(residual) < 1e-9 * throughput);
-    // Independent re-summation from the time series: fuel + chemical = wheel + losses + acc + obd - unmet.
-    const double dt = r.summary.find_path("scenario.time_step_s")->number();
-    const auto& fuel = col(r, "fuel_kw");
-    double lhs = 0, rhs = 0;
-    for (std::size_t k = 0; k < fuel.size(); ++k) {
-      lhs += (fuel[k] + col(r, "battery_kw")[k] + col(r, "battery_loss_kw")[k]) * dt;
-      rhs += (col(r, "wheel_delivered_kw")[k] + col(r, "motor_loss_kw")[k] + col(r, "gear_loss_kw")[k] + col(r, "engine_loss_kw")[k] +
-              col(r, "generator_loss_kw")[k] + col(r, "battery_loss_kw")[k] + col(r, "accessory_kw")[k] + col(r, "obd_kw")[k] -
-              col(r, "battery_unmet_kw")[k]) * dt;
-    }
-    CHECK(std::fabs(lhs - rhs) < 1e-9 * throughput * 3600);
-  }
-}
+// The energy balance of every shipped scenario: tests/plugins/test_architectures.cpp.
 
 TEST_CASE("SOC follows eq. (8) from the logged Voc and current", "[powertrain][soc]") {
   const auto r = test::run_scenario("scenarios/paper/eec_3lap_rule_based.yaml");

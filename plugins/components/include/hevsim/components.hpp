@@ -113,6 +113,8 @@ public:
   /// Electrical power (kW, + motoring) for torque T (N m, + motoring) at speed w; false when the
   /// point is outside the machine's map or limits.
   virtual bool electrical_kw(double w_rad_s, double torque_nm, double& elec_kw) const = 0;
+  /// Rotor inertia, kg m^2.
+  virtual double inertia_kg_m2() const { return 0.0; }
 };
 
 /// Combustion engine on a shaft.

@@ -1,0 +1,105 @@
+#pragma once
+// A multi-speed gearbox shared by powertrain.parallel and powertrain.conventional (plugin-internal).
+//   wheel:  w_v = v / r_w, T_v = r_w F
+//   shaft:  w = i(g) w_v;  T_g = T_v / i / eta_g when T_v > 0, T_v / i * eta_g otherwise
+//   the shaft's acceleration (for the rotating inertias): i(g) a / r_w
+// The ratios include the final drive. The gear of an interval comes from the cycle (a prescribed
+// gear column), from a shift schedule on shaft speed (upshift above, downshift below, with
+// hysteresis), or from the strategy (a control variable).
+#include <hevsim/plugin.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace hevsim_powertrain {
+
+struct GearboxParams {
+  std::vector<double> gear_ratios;
+  double gear_efficiency = 0.95, wheel_radius_m = 0.3, upshift_shaft_speed_rad_s = 0, downshift_shaft_speed_rad_s = 0;
+  std::string gear_source;
+};
+
+template <class P>
+void declare_gearbox(hevsim::Spec<P>& s, const char* default_source, const char* source_reason) {
+  s.numbers("gear_ratios", &P::gear_ratios, "", "Overall ratio of each gear, final drive included (gear 1 first).")
+      .def(std::vector<double>{17, 9.6, 6.3, 4.6, 3.7, 3.5})
+      .gt(0).min_items(1)
+      .reason("parallel_hev_example/MODEL.md: 17, 9.6, 6.3, 4.6, 3.7, 3.5.");
+  s.number("gear_efficiency", &P::gear_efficiency, "", "Gearbox efficiency, both directions.").def(0.95).gt(0).le(1)
+      .reason("MODEL.md: 0.95.");
+  s.number("wheel_radius_m", &P::wheel_radius_m, "m", "Wheel radius.").def(0.3).gt(0).le(2).reason("MODEL.md: 0.3 m.");
+  s.choice("gear_source", &P::gear_source, {"cycle", "schedule", "control"},
+           "cycle: the cycle's prescribed gear; schedule: shift on shaft speed; control: the strategy chooses (a control variable).")
+      .def(default_source)
+      .reason(source_reason);
+  s.number("upshift_shaft_speed_rad_s", &P::upshift_shaft_speed_rad_s, "rad/s", "Schedule: shift up when the shaft would turn faster.")
+      .def(300.0).gt(0).le(5000)
+      .reason("A shift point near the example engine's best efficiency (MODEL.md's table peaks at 224-392 rad/s).");
+  s.number("downshift_shaft_speed_rad_s", &P::downshift_shaft_speed_rad_s, "rad/s", "Schedule: shift down when the shaft would turn slower.")
+      .def(150.0).ge(0).le(5000)
+      .reason("Above the example engine's 100 rad/s idle speed, with hysteresis to the upshift speed.");
+  s.rule([](const P& p, hevsim::SpecChecker& out) {
+    if (!(p.downshift_shaft_speed_rad_s < p.upshift_shaft_speed_rad_s))
+      out.error("downshift_shaft_speed_rad_s", "must be below upshift_shaft_speed_rad_s = " + hevsim::format_number(p.upshift_shaft_speed_rad_s) +
+                                                   " (got " + hevsim::format_number(p.downshift_shaft_speed_rad_s) + ")");
+  });
+}
+
+/// Per interval: the gear the cycle or the schedule gives (0 where the strategy chooses).
+inline std::vector<int> plan_gears(const GearboxParams& g, const hevsim::Demand& d, const std::string& who) {
+  const std::size_t n = d.speed_mps.size();
+  const int top = static_cast<int>(g.gear_ratios.size());
+  std::vector<int> out(n, 0);
+  if (g.gear_source == "control") return out;
+  if (g.gear_source == "cycle") {
+    if (d.gear.size() != n)
+      throw hevsim::RuntimeError(who + ": gear_source cycle, but the cycle prescribes no gears (cycle.csv gear_column)");
+    for (std::size_t k = 0; k < n; ++k) {
+      if (d.gear[k] < 1 || d.gear[k] > top)
+        throw hevsim::RuntimeError(who + ": the cycle prescribes gear " + std::to_string(d.gear[k]) + " at interval " + std::to_string(k) +
+                                   "; the gearbox has " + std::to_string(top));
+      out[k] = d.gear[k];
+    }
+    return out;
+  }
+  int gear = 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double wv = d.speed_mps[k] / g.wheel_radius_m;
+    while (gear < top && wv * g.gear_ratios[static_cast<std::size_t>(gear)] > g.upshift_shaft_speed_rad_s) ++gear;
+    while (gear > 1 && wv * g.gear_ratios[static_cast<std::size_t>(gear - 1)] < g.downshift_shaft_speed_rad_s) --gear;
+    if (wv == 0.0) gear = 1;
+    out[k] = gear;
+  }
+  return out;
+}
+
+/// The gearbox side of one interval in gear g.
+struct ShaftLoad {
+  double w = 0;       ///< shaft speed, rad/s
+  double dw = 0;      ///< shaft acceleration, rad/s^2
+  double tg = 0;      ///< torque the gearbox asks of the shaft, N m
+  double wheel_kw = 0;  ///< requested wheel power
+};
+
+inline ShaftLoad shaft_load(const GearboxParams& g, int gear, double v, double a, double force_n) {
+  ShaftLoad s;
+  const double i = g.gear_ratios[static_cast<std::size_t>(gear - 1)];
+  const double wv = v / g.wheel_radius_m;
+  const double tv = g.wheel_radius_m * force_n;
+  s.w = i * wv;
+  s.dw = i * a / g.wheel_radius_m;
+  s.tg = tv > 0 ? tv / i / g.gear_efficiency : tv / i * g.gear_efficiency;
+  s.wheel_kw = tv * wv / 1000.0;
+  return s;
+}
+
+/// Delivered wheel power and gear loss when the shaft gives the gearbox torque `tg` at w.
+inline void gear_out(const GearboxParams& g, double tg, double w, double& wheel_kw, double& loss_kw) {
+  const double shaft_kw = tg * w / 1000.0;
+  wheel_kw = tg > 0 ? shaft_kw * g.gear_efficiency : shaft_kw / g.gear_efficiency;
+  loss_kw = shaft_kw - wheel_kw;
+}
+
+}  // namespace hevsim_powertrain

@@ -1,0 +1,1 @@
+hevsim_add_plugin(hevsim_shaft SOURCES shaft.cpp)
