@@ -73,5 +73,32 @@ env -u HEVSIM_PLUGIN_PATH "$p/bin/hevsim" validate "$SRC/examples/out_of_tree_st
 cmake --install "$ex/build" --prefix "$p" >/dev/null 2>&1 && [ -f "$p/lib/hevsim/plugins/libhevsim_thermostat.so" ] &&
   env -u HEVSIM_PLUGIN_PATH "$p/bin/hevsim" plugins list | grep -q strategy.thermostat_ramp && ok ||
   bad "the installed example plugin is not found in <prefix>/lib/hevsim/plugins"
+# A new architecture without a kernel rebuild: the out-of-tree fuel-cell powertrain, built against
+# the installed SDK (it reuses the shipped motor component) and run with the shipped strategy.dp.
+fc=$work/fuel_cell
+cp -r "$SRC/examples/out_of_tree_powertrain" "$fc"
+if cmake -S "$fc" -B "$fc/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$p" >"$work/fc_configure.log" 2>&1 &&
+   cmake --build "$fc/build" -j2 >"$work/fc_build.log" 2>&1; then
+  ok
+else
+  cat "$work/fc_configure.log" "$work/fc_build.log" | tail -40; bad "the out-of-tree powertrain does not build against the installed SDK"
+fi
+if HEVSIM_PLUGIN_PATH="$fc/build" "$p/bin/hevsim" run "$SRC/examples/out_of_tree_powertrain/fuel_cell_eec_dp.yaml" --out "$work/fc_run" -q \
+     >"$work/fc_run.log" 2>&1; then
+  /usr/bin/python3 - "$work/fc_run/summary.json" <<'PY' && ok || bad "fuel-cell DP run results"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["powertrain"]["type"] == "powertrain.fuel_cell", s["powertrain"]
+st = s["strategy"]
+assert st["type"] == "strategy.dp" and st["solved"] and st["control_variable"] == "fc_power_kw", st
+e = s["energy"]
+assert abs(e["balance_residual_kwh"]) < 1e-9 * e["throughput_kwh"], e
+assert s["soc"]["final_pct"] >= s["soc"]["initial_pct"] - 0.1, s["soc"]
+assert e["fuel_kwh"] > 0 and s["fuel"]["fuel_g"] > 0
+print(f"fuel-cell DP: {s['fuel']['fuel_g']:.1f} g H2, SOC {s['soc']['initial_pct']} -> {s['soc']['final_pct']:.2f} %")
+PY
+else
+  cat "$work/fc_run.log"; bad "the out-of-tree powertrain's scenario does not run with strategy.dp"
+fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
