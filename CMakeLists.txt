@@ -38,6 +38,7 @@ add_compile_options(-Wall -Wextra)
 find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # reading results files (framework/src/matrix_results.cpp)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(HevsimPlugin)

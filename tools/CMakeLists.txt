@@ -1,5 +1,7 @@
-add_executable(hevsim hevsim/main.cpp)
-target_link_libraries(hevsim PRIVATE hevsim_framework hevsim_kernel_headers)
+find_package(CLI11 CONFIG REQUIRED)
+# The command lines live here (hevsim, hevsim matrix); the framework holds the library parts.
+add_executable(hevsim hevsim/main.cpp hevsim/matrix_cli.cpp)
+target_link_libraries(hevsim PRIVATE hevsim_framework hevsim_kernel_headers CLI11::CLI11)
 target_compile_definitions(hevsim PRIVATE HEVSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(hevsim PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" BUILD_WITH_INSTALL_RPATH ON)
 install(TARGETS hevsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,4 +1,5 @@
 #include <hevsim/diagnostics.hpp>
+#include <hevsim/text.hpp>
 
 #include <algorithm>
 #include <sstream>
@@ -15,9 +16,11 @@ std::string Mark::str() const {
 }
 
 std::string Diagnostic::str() const {
-  std::string s = mark.str() + ": error: ";
-  if (!path.empty()) s += path + ": ";
-  return s + message;
+  // Why the excerpts: paths are built from keys of the file being read, which may be anything
+  // (long, with terminal control bytes); messages quote values the same way (hevsim::excerpt).
+  std::string s = excerpt(mark.str(), 4096) + ": error: ";
+  if (!path.empty()) s += excerpt(path, 160) + ": ";
+  return s + excerpt(message, 2000);
 }
 
 static std::string join_all(const std::vector<Diagnostic>& d) {

@@ -1,6 +1,9 @@
 #include <hevsim/json.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -41,9 +44,23 @@ void Json::push_back(Json v) {
   elements_.push_back(std::move(v));
 }
 
+// Why the UTF-8 check: a name taken from a file (a cycle file's stem, a scenario name) may hold
+// any bytes; JSON must be UTF-8, so each byte that does not start a well-formed sequence is
+// written as U+FFFD.
 static void escape(std::string& out, const std::string& s) {
   out += '"';
-  for (unsigned char c : s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x80) {
+      const std::size_t n = utf8_sequence_length(s, i);
+      if (n == 0) {
+        out += "\\ufffd";
+      } else {
+        out.append(s, i, n);
+        i += n - 1;
+      }
+      continue;
+    }
     switch (c) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
@@ -55,6 +72,8 @@ static void escape(std::string& out, const std::string& s) {
           char buf[8];
           std::snprintf(buf, sizeof buf, "\\u%04x", c);
           out += buf;
+        } else if (c == 0x7f) {
+          out += "\\u007f";
         } else {
           out += static_cast<char>(c);
         }
@@ -123,6 +142,7 @@ namespace {
 struct Parser {
   const std::string& s;
   std::size_t i = 0;
+  std::size_t depth = 0;
   [[noreturn]] void fail(const char* what) {
     throw std::runtime_error(std::string("JSON parse error at offset ") + std::to_string(i) + ": " + what);
   }
@@ -154,6 +174,8 @@ struct Parser {
           case 'f': out += '\f'; break;
           case 'u': {
             if (i + 4 > s.size()) fail("bad \\u escape");
+            for (std::size_t k = i; k < i + 4; ++k)
+              if (!std::isxdigit(static_cast<unsigned char>(s[k]))) fail("bad \\u escape");
             unsigned cp = static_cast<unsigned>(std::stoul(s.substr(i, 4), nullptr, 16));
             i += 4;
             if (cp < 0x80) out += static_cast<char>(cp);
@@ -175,6 +197,12 @@ struct Parser {
     ws();
     if (i >= s.size()) fail("unexpected end");
     char c = s[i];
+    if ((c == '{' || c == '[') && ++depth > limits::kJsonDepth) fail("nested too deeply");
+    struct Leave {
+      std::size_t& d;
+      bool on;
+      ~Leave() { if (on) --d; }
+    } leave{depth, c == '{' || c == '['};
     if (c == '{') {
       ++i;
       Json o = Json::object();

@@ -1,6 +1,8 @@
 #include "kernel/runner.hpp"
 
 #include "kernel/paths.hpp"
+#include "kernel/run_checks.hpp"
+#include "kernel/plausibility.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -205,7 +207,7 @@ CycleTrace resample(const CycleTrace& in, double dt) {
   out.name = in.name;
   if (in.size() < 2) throw RuntimeError("cycle '" + in.name + "' has fewer than two samples");
   const double t0 = in.time_s.front(), t1 = in.time_s.back();
-  const std::size_t n = static_cast<std::size_t>(std::floor((t1 - t0) / dt + 1e-9)) + 1;
+  const std::size_t n = checked_interval_count(t1 - t0, dt) + 1;  // limits::kRunIntervals
   out.time_s.resize(n);
   out.speed_mps.resize(n);
   out.grade_rad.resize(n);
@@ -652,6 +654,7 @@ RunResult run_plant_inner(Plant& p, const std::string& scenario_name) {
     Json rj = p.reports[i]->compute(rec);
     s[p.reports[i]->key()] = rj;
   }
+  s["warnings"] = plausibility_warnings(s, r.trace);  // implausible inputs and results (kernel/plausibility.hpp)
   return r;
   } catch (const OutputFault&) {
     throw;

@@ -3,13 +3,16 @@
 #include "kernel/paths.hpp"
 #include "kernel/yaml_io.hpp"
 
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
+
 #include <algorithm>
-#include <cerrno>
+#include <atomic>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
+#include <cstdlib>
 #include <sstream>
+#include <unordered_map>
 
 namespace hevsim::kernel {
 
@@ -65,25 +68,50 @@ void deep_merge(Value& base, const Value& over) {
     base = over;
     return;
   }
+  // Why an index: a key lookup per key of `over` made merging two maps of 100k keys quadratic.
+  std::unordered_map<std::string, std::size_t> at;
+  for (std::size_t i = 0; i < base.entries().size(); ++i) at.emplace(base.entries()[i].key, i);
   for (const auto& e : over.entries()) {
-    Value* b = base.find(e.key);
-    if (b && b->is_map() && e.value.is_map()) {
-      deep_merge(*b, e.value);
+    auto it = at.find(e.key);
+    if (it == at.end()) {
+      at.emplace(e.key, base.entries().size());
+      Mark km = e.key_mark;
+      if (km.file.empty() && km.line == 0) km = e.value.mark();
+      base.entries().push_back(Value::Entry{e.key, std::move(km), e.value});
+      continue;
+    }
+    Value::Entry& b = base.entries()[it->second];
+    if (b.value.is_map() && e.value.is_map()) {
+      deep_merge(b.value, e.value);
     } else {
-      base.set(e.key, e.value, e.key_mark);
+      b.value = e.value;
+      if (e.key_mark.line > 0) b.key_mark = e.key_mark;
     }
   }
 }
 
 namespace {
 
-Value load_recursive(const std::string& file, std::vector<std::string>& stack, const Mark& from) {
+struct ExtendsState {
+  std::vector<std::string> stack;  ///< the chain being read (absolute files)
+  std::size_t files_read = 0;      ///< every file read, for the fan-out limit
+};
+
+// Why the recursion is safe: its depth is the extends chain, at most limits::kExtendsDepth.
+Value load_recursive(const std::string& file, ExtendsState& st, const Mark& from) {
   const std::string abs = absolute(file);
+  std::vector<std::string>& stack = st.stack;
   if (std::find(stack.begin(), stack.end(), abs) != stack.end()) {
     std::string chain;
     for (const auto& s : stack) chain += s + " -> ";
     throw ConfigError(from, "extends", "extends cycle: " + chain + abs);
   }
+  if (stack.size() >= limits::kExtendsDepth)
+    throw ConfigError(from, "extends", "extends chain longer than " + std::to_string(limits::kExtendsDepth) +
+                                           " files (from " + stack.front() + ")");
+  if (++st.files_read > limits::kExtendsFiles)
+    throw ConfigError(from, "extends", "more than " + std::to_string(limits::kExtendsFiles) +
+                                           " files read through extends (a file counts each time it is extended)");
   Value root;
   try {
     root = load_yaml_file(abs);
@@ -106,7 +134,7 @@ Value load_recursive(const std::string& file, std::vector<std::string>& stack, c
   Value merged = Value::map(root.mark());
   for (const Value* b : bases) {
     if (!b->is_scalar()) throw ConfigError(b->mark(), "extends", "expected a file name (got " + b->describe() + ")");
-    Value base = load_recursive(resolve_path(b->text(), parent_dir(abs)), stack, b->mark());
+    Value base = load_recursive(resolve_path(b->text(), parent_dir(abs)), st, b->mark());
     deep_merge(merged, base);
   }
   stack.pop_back();
@@ -198,12 +226,24 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
 }
 
 Value load_scenario(const std::string& file, const std::vector<std::string>& sets) {
-  std::vector<std::string> stack;
-  Value root = load_recursive(file, stack, Mark{file, 0, 0});
+  ExtendsState st;
+  Value root = load_recursive(file, st, Mark{file, 0, 0});
   Diagnostics diags;
   for (const auto& s : sets) apply_set(root, s, diags);
   diags.throw_if_any();
   return root;
+}
+
+namespace {
+std::atomic<bool> g_allow_scenario_plugins{false};
+}
+
+void allow_scenario_plugins(bool allow) { g_allow_scenario_plugins = allow; }
+
+bool scenario_plugins_allowed() {
+  if (g_allow_scenario_plugins) return true;
+  const char* env = std::getenv("HEVSIM_ALLOW_SCENARIO_PLUGINS");
+  return env && std::string(env) == "1";
 }
 
 std::vector<std::string> scenario_plugin_paths(const Value& root) {
@@ -212,6 +252,16 @@ std::vector<std::string> scenario_plugin_paths(const Value& root) {
   if (!pp || !pp->is_sequence()) return out;
   for (const auto& it : pp->items())
     if (it.is_scalar()) out.push_back(resolve_path(it.text(), parent_dir(it.mark().file.empty() ? "." : it.mark().file)));
+  // Why refused by default: loading a library runs its code (constructors run before hevsim can
+  // check anything), and people validate and run scenario files they were sent.
+  if (!out.empty() && !scenario_plugins_allowed()) {
+    const Value::Entry* e = root.find_entry("plugin_paths");
+    throw ConfigError(e ? e->key_mark : pp->mark(), "plugin_paths",
+                      "not loaded: plugin_paths makes hevsim run the code of every library in '" + excerpt(out.front(), 200) +
+                          "'" + (out.size() > 1 ? " (and " + std::to_string(out.size() - 1) + " more folders)" : "") +
+                          "; if you trust it, pass --allow-plugin-paths (or set HEVSIM_ALLOW_SCENARIO_PLUGINS=1), or "
+                          "name the folder in HEVSIM_PLUGIN_PATH");
+  }
   return out;
 }
 
@@ -236,13 +286,13 @@ void check_range(const ParamInfo& p, double d, const Value& v, const std::string
   if (p.min) {
     const bool bad = p.min_exclusive ? !(d > *p.min) : !(d >= *p.min);
     if (bad) {
-      diags.error(v.mark(), path, std::string("must be ") + (p.min_exclusive ? "> " : ">= ") + fmt_num(*p.min) + " (got " + v.text() + ")");
+      diags.error(v.mark(), path, std::string("must be ") + (p.min_exclusive ? "> " : ">= ") + fmt_num(*p.min) + " (got " + v.describe() + ")");
       return;
     }
   }
   if (p.max) {
     const bool bad = p.max_exclusive ? !(d < *p.max) : !(d <= *p.max);
-    if (bad) diags.error(v.mark(), path, std::string("must be ") + (p.max_exclusive ? "< " : "<= ") + fmt_num(*p.max) + " (got " + v.text() + ")");
+    if (bad) diags.error(v.mark(), path, std::string("must be ") + (p.max_exclusive ? "< " : "<= ") + fmt_num(*p.max) + " (got " + v.describe() + ")");
   }
 }
 
@@ -298,7 +348,7 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       }
       if (std::find(p.choices.begin(), p.choices.end(), v.text()) == p.choices.end()) {
         const std::string dym = did_you_mean(v.text(), p.choices);
-        diags.error(v.mark(), path, "unknown value '" + v.text() + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
+        diags.error(v.mark(), path, "unknown value '" + excerpt(v.text()) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
                                         "; expected one of: " + joined(p.choices));
       }
       return v;
@@ -310,13 +360,9 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       }
       Value r = Value::scalar(resolve_path(v.text(), base_dir_of(v)), v.mark(), true);
       // Why here: a missing file is reported where the scenario names it, before anything runs.
-      std::error_code ec;
-      if (std::filesystem::is_directory(r.text(), ec)) {
-        diags.error(v.mark(), path, "'" + r.text() + "' is a directory, not a file");
-        return r;
-      }
-      std::ifstream probe(r.text());
-      if (!probe) diags.error(v.mark(), path, "cannot open file '" + r.text() + "' (" + std::strerror(errno) + ")");
+      // Why not an open(): a FIFO would block it; only regular files within the limit pass.
+      const std::string err = check_regular_file(r.text(), limits::kDataFileBytes, "data files");
+      if (!err.empty()) diags.error(v.mark(), path, err);
       return r;
     }
     case ParamKind::number_list:
@@ -374,7 +420,7 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     if (allow_type_key && e.key == "type") continue;
     if (!spec.find(e.key)) {
       const std::string dym = did_you_mean(e.key, known);
-      std::string msg = "unknown key '" + e.key + "'";
+      std::string msg = "unknown key '" + excerpt(e.key, 64) + "'";
       if (!dym.empty()) msg += " (did you mean '" + dym + "'?)";
       else if (!known.empty()) msg += "; known keys: " + joined(known);
       else msg += "; this section takes no parameters";
@@ -418,7 +464,7 @@ Value resolve_section(const Value& section, const std::string& role, const std::
   const TypeInfo* ti = reg.find(t->text());
   if (!ti || ti->role != role) {
     const std::string dym = did_you_mean(t->text(), known);
-    std::string msg = "unknown " + role + " type '" + t->text() + "'";
+    std::string msg = "unknown " + role + " type '" + excerpt(t->text(), 64) + "'";
     if (ti) msg += " (it is a " + ti->role + " type)";
     if (!dym.empty()) msg += " (did you mean '" + dym + "'?)";
     msg += "; known: " + (known.empty() ? std::string("(none loaded)") : joined(known));
@@ -455,7 +501,7 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
   for (const auto& e : root.entries()) {
     if (std::find(known.begin(), known.end(), e.key) == known.end()) {
       const std::string dym = did_you_mean(e.key, known);
-      diags.error(e.key_mark, e.key, "unknown top-level key '" + e.key + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
+      diags.error(e.key_mark, e.key, "unknown top-level key '" + excerpt(e.key, 64) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
                                          "; known: " + joined(known));
     }
   }

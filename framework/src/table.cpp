@@ -1,13 +1,12 @@
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
 #include <hevsim/table.hpp>
+#include <hevsim/text.hpp>
 #include <hevsim/value.hpp>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <map>
 
 namespace hevsim {
 
@@ -15,6 +14,15 @@ int CsvTable::index(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return static_cast<int>(i);
   return -1;
+}
+
+std::string CsvTable::columns_text() const {
+  std::string s;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (i == 12 || s.size() > 200) return s + ", ... (" + std::to_string(header.size()) + " columns)";
+    s += (s.empty() ? "" : ", ") + excerpt(header[i]);
+  }
+  return s;
 }
 
 namespace {
@@ -46,38 +54,68 @@ std::vector<Cell> split(const std::string& line) {
   return cells;
 }
 
-std::string show(const std::string& s) {
-  std::string out;
-  for (unsigned char c : s.substr(0, 40)) {
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    }
-  }
-  return out;
-}
+// Why an excerpt: a scenario may name any readable file as a cycle or a map; the messages about
+// it quote at most a short piece of the offending cell.
+std::string show(const std::string& s) { return excerpt(s); }
 
-std::vector<std::string> read_lines(const std::string& file, const Mark& named_at, const std::string& key_path) {
-  // Why: a directory opens as a stream and then reads as nothing ("file is empty").
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec))
-    throw ConfigError(named_at, key_path, "'" + file + "' is a directory, not a file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError(named_at, key_path, "cannot open file '" + file + "' (" + std::strerror(errno) + ")");
-  std::vector<std::string> lines;
-  std::string line;
-  while (std::getline(in, line)) {
+/// The lines of a data file, one at a time (a file of short rows would take far more memory as a
+/// vector of strings than as its text).
+class Lines {
+public:
+  Lines(const std::string& file, const Mark& named_at, const std::string& key_path) {
+    std::string err;
+    if (!read_regular_file(file, limits::kDataFileBytes, "data files", text_, err)) throw ConfigError(named_at, key_path, err);
+    if (text_.size() >= 2 && ((text_[0] == '\xff' && text_[1] == '\xfe') || (text_[0] == '\xfe' && text_[1] == '\xff')))
+      throw ConfigError(Mark{file, 1, 1}, key_path, "file is UTF-16 encoded (byte-order mark FF FE or FE FF); save it as UTF-8");
+    // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first header cell.
+    if (text_.compare(0, 3, "\xef\xbb\xbf") == 0) pos_ = 3;
+  }
+  /// The next line (without its line end) and its 1-based number; false at the end.
+  bool next(std::string& line, int& ln) {
+    if (pos_ >= text_.size()) return false;
+    std::size_t eol = text_.find('\n', pos_);
+    if (eol == std::string::npos) eol = text_.size();
+    line.assign(text_, pos_, eol - pos_);
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(line);
+    pos_ = eol + 1;
+    ln = ++line_;
+    return true;
   }
-  if (in.bad()) throw ConfigError(named_at, key_path, "cannot read file '" + file + "'");
-  return lines;
+  /// The next line that is not blank.
+  bool next_filled(std::string& line, int& ln) {
+    while (next(line, ln))
+      if (line.find_first_not_of(" \t\r") != std::string::npos) return true;
+    return false;
+  }
+
+private:
+  std::string text_;
+  std::size_t pos_ = 0;
+  int line_ = 0;
+};
+
+/// Rejects a header naming one column twice (which one would a plugin read?).
+void check_unique_header(const std::vector<Cell>& head, std::size_t first, const std::string& file, int line,
+                         const std::string& key_path) {
+  std::map<std::string, std::size_t> seen;
+  Diagnostics d;
+  for (std::size_t c = first; c < head.size(); ++c) {
+    auto ins = seen.emplace(head[c].text, c);
+    if (!ins.second)
+      d.error(Mark{file, line, head[c].col}, key_path,
+              "column '" + show(head[c].text) + "' appears twice in the header (columns " + std::to_string(ins.first->second + 1) +
+                  " and " + std::to_string(c + 1) + ")");
+  }
+  d.throw_if_any();
 }
 
-bool is_blank(const std::string& s) { return s.find_first_not_of(" \t\r") == std::string::npos; }
+/// Stops a reader after limits::kDataFileDiagnostics problems, saying so.
+bool enough(Diagnostics& d, const std::string& file, int line, const std::string& key_path) {
+  if (d.size() < limits::kDataFileDiagnostics) return false;
+  d.error(Mark{file, line, 1}, key_path,
+          "stopped after " + std::to_string(limits::kDataFileDiagnostics) + " problems in this file; is it the file meant?");
+  return true;
+}
 
 bool parse_number(const std::string& text, double& out) {
   Value v = Value::scalar(text, {});
@@ -87,27 +125,27 @@ bool parse_number(const std::string& text, double& out) {
 }  // namespace
 
 CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std::string& key_path) {
-  const auto lines = read_lines(file, named_at, key_path);
+  Lines lines(file, named_at, key_path);
   CsvTable t;
   t.file = file;
-  std::size_t li = 0;
-  while (li < lines.size() && is_blank(lines[li])) ++li;
-  if (li == lines.size()) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a header row and data rows)");
-  for (const auto& c : split(lines[li])) t.header.push_back(c.text);
+  std::string line;
+  int ln = 0;
+  if (!lines.next_filled(line, ln)) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a header row and data rows)");
+  const auto head_cells = split(line);
+  for (const auto& c : head_cells) t.header.push_back(c.text);
   const std::size_t ncol = t.header.size();
   for (std::size_t c = 0; c < ncol; ++c)
     if (t.header[c].empty() || t.header[c].find('\0') != std::string::npos)
-      throw ConfigError(Mark{file, static_cast<int>(li + 1), 1}, key_path, "header cell " + std::to_string(c + 1) + " is empty or not text");
+      throw ConfigError(Mark{file, ln, 1}, key_path, "header cell " + std::to_string(c + 1) + " is empty or not text");
+  check_unique_header(head_cells, 0, file, ln, key_path);
   t.columns.assign(ncol, {});
   Diagnostics diags;
-  for (++li; li < lines.size(); ++li) {
-    if (is_blank(lines[li])) continue;
-    const int ln = static_cast<int>(li + 1);
-    const auto cells = split(lines[li]);
+  while (lines.next_filled(line, ln)) {
+    const auto cells = split(line);
     if (cells.size() != ncol) {
       diags.error(Mark{file, ln, 1}, key_path,
                   "row has " + std::to_string(cells.size()) + " cells, header has " + std::to_string(ncol));
-      if (diags.size() >= 20) break;
+      if (enough(diags, file, ln, key_path)) break;
       continue;
     }
     for (std::size_t c = 0; c < ncol; ++c) {
@@ -120,7 +158,7 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
       t.columns[c].push_back(d);
     }
     t.lines.push_back(ln);
-    if (diags.size() >= 20) break;
+    if (enough(diags, file, ln, key_path)) break;
   }
   diags.throw_if_any();
   if (t.lines.empty()) throw ConfigError(Mark{file, 1, 1}, key_path, "file has a header but no data rows");
@@ -128,14 +166,14 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
 }
 
 Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::string& key_path) {
-  const auto lines = read_lines(file, named_at, key_path);
+  Lines lines(file, named_at, key_path);
   Grid2D g;
   g.file = file;
-  std::size_t li = 0;
-  while (li < lines.size() && is_blank(lines[li])) ++li;
-  if (li == lines.size()) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a `row_axis\\column_axis` header)");
-  const auto head = split(lines[li]);
-  const int head_line = static_cast<int>(li + 1);
+  std::string line;
+  int ln = 0;
+  if (!lines.next_filled(line, ln)) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a `row_axis\\column_axis` header)");
+  const auto head = split(line);
+  const int head_line = ln;
   const std::size_t bs = head[0].text.find('\\');
   if (bs == std::string::npos || head.size() < 3)
     throw ConfigError(Mark{file, head_line, 1}, key_path,
@@ -143,6 +181,7 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
                           show(head[0].text) + "')");
   g.row_axis = head[0].text.substr(0, bs);
   g.col_axis = head[0].text.substr(bs + 1);
+  // (A repeated column-axis value is caught below: the axis must be strictly increasing.)
   Diagnostics diags;
   for (std::size_t c = 1; c < head.size(); ++c) {
     double d = 0;
@@ -154,14 +193,12 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
   for (std::size_t c = 1; c < g.cols.size(); ++c)
     if (!(g.cols[c] > g.cols[c - 1]))
       diags.error(Mark{file, head_line, head[c + 1].col}, key_path,
-                  "column axis '" + g.col_axis + "' is not strictly increasing (got " + head[c + 1].text + " after " + head[c].text + ")");
-  std::vector<int> row_lines;
-  for (++li; li < lines.size(); ++li) {
-    if (is_blank(lines[li])) continue;
-    const int ln = static_cast<int>(li + 1);
-    const auto cells = split(lines[li]);
+                  "column axis '" + show(g.col_axis) + "' is not strictly increasing (got " + show(head[c + 1].text) + " after " + show(head[c].text) + ")");
+  while (lines.next_filled(line, ln)) {
+    const auto cells = split(line);
     if (cells.size() != head.size()) {
       diags.error(Mark{file, ln, 1}, key_path, "row has " + std::to_string(cells.size()) + " cells, header has " + std::to_string(head.size()));
+      if (enough(diags, file, ln, key_path)) break;
       continue;
     }
     for (std::size_t c = 0; c < cells.size(); ++c) {
@@ -175,8 +212,8 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
     }
     if (!g.rows.empty() && g.rows.size() >= 2 && !(g.rows.back() > g.rows[g.rows.size() - 2]) && std::isfinite(g.rows.back()))
       diags.error(Mark{file, ln, cells[0].col}, key_path,
-                  "row axis '" + g.row_axis + "' is not strictly increasing (got " + cells[0].text + ")");
-    if (diags.size() >= 20) break;
+                  "row axis '" + show(g.row_axis) + "' is not strictly increasing (got " + show(cells[0].text) + ")");
+    if (enough(diags, file, ln, key_path)) break;
   }
   diags.throw_if_any();
   if (g.rows.size() < 2) throw ConfigError(Mark{file, head_line, 1}, key_path, "a grid needs at least two rows");

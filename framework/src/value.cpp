@@ -1,5 +1,7 @@
 #include <hevsim/value.hpp>
 
+#include <hevsim/text.hpp>
+
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -144,7 +146,8 @@ std::vector<std::string> Value::keys() const {
 std::string Value::describe() const {
   switch (kind_) {
     case Kind::null: return "null";
-    case Kind::scalar: return quoted_ ? "\"" + text_ + "\"" : text_;
+    // Why an excerpt: the text may be a whole file named where a scenario was expected.
+    case Kind::scalar: return quoted_ ? "\"" + excerpt(text_) + "\"" : excerpt(text_);
     case Kind::sequence: return "a list";
     case Kind::map: return "a map";
   }

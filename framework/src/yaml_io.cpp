@@ -1,12 +1,16 @@
 #include "kernel/yaml_io.hpp"
 
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
+
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
-#include <cerrno>
+#include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 namespace hevsim::kernel {
 namespace {
@@ -16,14 +20,26 @@ Mark mark_of(const YAML::Mark& m, const std::string& file, int line_offset, int 
   return Mark{file, m.line + 1 + line_offset, m.column + 1 + (m.line == 0 ? col_offset : 0)};
 }
 
+/// yaml-cpp's node graph -> Value tree, within the node and depth limits. Why limits here: an
+/// alias is a reference in yaml-cpp's graph but a copy in the Value tree, so `&a [*a]` nests
+/// forever and nested anchors expand a small file exponentially.
 struct Converter {
   std::string file;
   int line_offset = 0;
   int col_offset = 0;
   Diagnostics diags;
+  std::size_t nodes = 0;
 
-  Value convert(const YAML::Node& n, const std::string& path) {
+  Value convert(const YAML::Node& n, const std::string& path, std::size_t depth) {
     const Mark mk = mark_of(n.Mark(), file, line_offset, col_offset);
+    const auto short_path = [&] { return path.size() > 60 ? path.substr(0, 60) + "..." : path; };
+    if (++nodes > limits::kYamlNodes)
+      throw ConfigError(mk, short_path(), "more than " + std::to_string(limits::kYamlNodes) +
+                                      " YAML nodes (each use of an alias counts its whole anchored value); a scenario "
+                                      "or matrix file needs far fewer");
+    if (depth > limits::kYamlDepth)
+      throw ConfigError(mk, short_path(), "maps and lists nested more than " + std::to_string(limits::kYamlDepth) +
+                                      " levels deep (an alias inside its own anchor, `&a [*a]`, nests forever)");
     switch (n.Type()) {
       case YAML::NodeType::Null:
       case YAML::NodeType::Undefined: return Value::null(mk);
@@ -31,7 +47,7 @@ struct Converter {
         const std::string& tag = n.Tag();
         const bool quoted = tag == "!";
         if (!quoted && !tag.empty() && tag != "?")
-          diags.error(mk, path, "YAML tags are not supported (got '" + tag + "')");
+          diags.error(mk, path, "YAML tags are not supported (got '" + excerpt(tag) + "')");
         if (!quoted && (n.Scalar() == "~" || n.Scalar() == "null" || n.Scalar() == "Null" || n.Scalar() == "NULL"))
           return Value::null(mk);
         return Value::scalar(n.Scalar(), mk, quoted);
@@ -39,11 +55,13 @@ struct Converter {
       case YAML::NodeType::Sequence: {
         Value seq = Value::sequence(mk);
         std::size_t i = 0;
-        for (const auto& item : n) seq.push_back(convert(item, path + "[" + std::to_string(i++) + "]"));
+        for (const auto& item : n) seq.push_back(convert(item, path + "[" + std::to_string(i++) + "]", depth + 1));
         return seq;
       }
       case YAML::NodeType::Map: {
         Value map = Value::map(mk);
+        // Why an index: a linear duplicate search made a map of 100k keys take a minute.
+        std::unordered_map<std::string, std::size_t> index;
         for (auto it = n.begin(); it != n.end(); ++it) {
           // Why a copy: yaml-cpp's iterator hands out a temporary pair; a reference to its `first`
           // dangles after this statement (ASan: stack-use-after-scope).
@@ -59,11 +77,14 @@ struct Converter {
             diags.error(km, child, "YAML merge keys ('<<') are not supported; use 'extends:'");
             continue;
           }
-          if (const Value::Entry* prev = map.find_entry(key)) {
-            diags.error(km, child, "duplicate key '" + key + "' (first defined at " + prev->key_mark.str() + ")");
+          auto seen = index.find(key);
+          if (seen != index.end()) {
+            diags.error(km, child, "duplicate key '" + excerpt(key, 64) + "' (first defined at " +
+                                       map.entries()[seen->second].key_mark.str() + ")");
             continue;
           }
-          Value v = convert(it->second, child);
+          Value v = convert(it->second, child, depth + 1);
+          index.emplace(key, map.entries().size());
           map.entries().push_back(Value::Entry{key, km, std::move(v)});
         }
         return map;
@@ -73,17 +94,108 @@ struct Converter {
   }
 };
 
+/// 1-based line and column of byte offset `at` in `text`.
+std::pair<int, int> line_col(const std::string& text, std::size_t at) {
+  int line = 1, col = 1;
+  for (std::size_t i = 0; i < at && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else if ((static_cast<unsigned char>(text[i]) & 0xC0u) != 0x80u) {
+      ++col;  // columns count characters, not UTF-8 continuation bytes
+    }
+  }
+  return {line, col};
+}
+
+/// Problems of the raw text, before yaml-cpp sees it: NUL bytes, UTF-16/32, invalid UTF-8.
+void check_text(const std::string& text, const std::string& file, int line_offset, int col_offset) {
+  auto at = [&](std::size_t off) {
+    const auto lc = line_col(text, off);
+    return Mark{file, lc.first + line_offset, lc.second + (lc.first == 1 ? col_offset : 0)};
+  };
+  if (text.size() > limits::kYamlFileBytes)
+    throw ConfigError(at(0), "", "YAML text of " + format_bytes(static_cast<double>(text.size())) + ", more than the limit of " +
+                                     format_bytes(static_cast<double>(limits::kYamlFileBytes)));
+  if (text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') || (text[0] == '\xfe' && text[1] == '\xff')))
+    throw ConfigError(at(0), "", "file is UTF-16 encoded (byte-order mark FF FE or FE FF); save it as UTF-8");
+  if (text.find('\0') != std::string::npos) throw ConfigError(at(0), "", "file is not text (contains NUL bytes)");
+  std::size_t bad = 0;
+  if (!is_valid_utf8(text, &bad))
+    throw ConfigError(at(bad), "", "not valid UTF-8 (byte " + excerpt(text.substr(bad, 1)) + "); YAML files are UTF-8 text");
+}
+
+/// The first tab in the indentation of a line at or before `last_line` (1-based within `text`):
+/// yaml-cpp reports those as "illegal map value" or "illegal tab", often a line late.
+bool find_indent_tab(const std::string& text, int last_line, int& line, int& col) {
+  int ln = 1;
+  std::size_t i = 0;
+  while (i < text.size() && ln <= last_line) {
+    std::size_t c = i;
+    while (c < text.size() && (text[c] == ' ' || text[c] == '\t')) {
+      if (text[c] == '\t') {
+        const std::size_t eol = text.find('\n', c);
+        const std::string rest = text.substr(c, eol == std::string::npos ? std::string::npos : eol - c);
+        // A tab on a line that holds nothing else (or only a comment) does not indent anything.
+        if (rest.find_first_not_of(" \t\r") != std::string::npos && rest[rest.find_first_not_of(" \t\r")] != '#') {
+          line = ln;
+          col = static_cast<int>(c - i) + 1;
+          return true;
+        }
+        break;
+      }
+      ++c;
+    }
+    const std::size_t eol = text.find('\n', i);
+    if (eol == std::string::npos) break;
+    i = eol + 1;
+    ++ln;
+  }
+  return false;
+}
+
+/// Line (1-based) of the `---` or `...` marker that ends the first document before `before_line`.
+int document_marker_line(const std::string& text, int before_line) {
+  std::istringstream is(text);
+  std::string l;
+  int ln = 0, found = 0;
+  bool content = false;
+  while (std::getline(is, l) && ln < before_line) {
+    ++ln;
+    const bool marker = (l.rfind("---", 0) == 0 || l.rfind("...", 0) == 0) &&
+                        (l.size() == 3 || l[3] == ' ' || l[3] == '\t' || l[3] == '\r');
+    if (marker && content) return ln;
+    if (marker) found = ln;
+    if (!marker && l.find_first_not_of(" \t\r") != std::string::npos && l[l.find_first_not_of(" \t\r")] != '#') content = true;
+  }
+  return found ? found : before_line;
+}
+
 Value parse(const std::string& text, const std::string& file, int line_offset, int col_offset) {
-  YAML::Node root;
+  check_text(text, file, line_offset, col_offset);
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::Load(text);
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw ConfigError(mark_of(e.mark, file, line_offset, col_offset), "",
+                      "maps and lists nested more than " + std::to_string(limits::kYamlDepth) + " levels deep");
   } catch (const YAML::Exception& e) {
     Mark m = mark_of(e.mark, file, line_offset, col_offset);
-    std::string msg = e.msg;
-    throw ConfigError(m, "", "YAML syntax error: " + msg);
+    int tl = 0, tc = 0;
+    if (find_indent_tab(text, e.mark.line + 1, tl, tc))
+      throw ConfigError(Mark{file, tl + line_offset, tc + (tl == 1 ? col_offset : 0)}, "",
+                        "tab character in indentation (YAML indents with spaces only)");
+    throw ConfigError(m, "", "YAML syntax error: " + e.msg);
   }
-  Converter c{file, line_offset, col_offset, {}};
-  Value v = c.convert(root, "");
+  if (docs.size() > 1) {
+    const int second = docs[1].Mark().line >= 0 ? docs[1].Mark().line + 1 : 1 << 30;
+    const int ln = document_marker_line(text, second);
+    throw ConfigError(Mark{file, ln + line_offset, 1}, "",
+                      "a second YAML document begins here; hevsim reads one document per file (remove the '---' "
+                      "or split the file)");
+  }
+  Converter c{file, line_offset, col_offset, {}, 0};
+  Value v = docs.empty() ? Value::null(Mark{file, 1 + line_offset, 1}) : c.convert(docs[0], "", 0);
   c.diags.throw_if_any();
   return v;
 }
@@ -91,14 +203,9 @@ Value parse(const std::string& text, const std::string& file, int line_offset, i
 }  // namespace
 
 Value load_yaml_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ConfigError(Mark{path, 0, 0}, "", "is a directory, not a YAML file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(Mark{path, 0, 0}, "", std::string("cannot open file (") + std::strerror(errno) + ")");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw ConfigError(Mark{path, 1, 1}, "", "file is not text (contains NUL bytes)");
+  std::string text, err;
+  if (!read_regular_file(path, limits::kYamlFileBytes, "YAML files", text, err, false))
+    throw ConfigError(Mark{path, 0, 0}, "", err);
   Value v = parse(text, path, 0, 0);
   if (v.is_null()) throw ConfigError(Mark{path, 1, 1}, "", "file is empty (expected a YAML map)");
   return v;
@@ -116,8 +223,11 @@ bool needs_quotes(const std::string& s) {
   if (std::strchr(" -?", s[0]) || s.back() == ' ') return true;
   for (char c : s)
     if (std::strchr(special, c) || c == '\n' || c == '\t') return true;
-  static const char* words[] = {"true", "false", "yes", "no", "on", "off", "null", "~", "y", "n",
-                                "True", "False", "Yes", "No", "On", "Off", "Null", "NULL", "TRUE", "FALSE"};
+  // Why this list: YAML 1.1 readers (PyYAML) read these plain words as booleans, null or (`=`) a
+  // value key; `<<` is a merge key.
+  static const char* words[] = {"true", "false", "yes", "no", "on", "off", "null", "~", "y", "n", "Y", "N",
+                                "True", "False", "Yes", "No", "On", "Off", "Null", "NULL", "TRUE", "FALSE",
+                                "YES", "NO", "ON", "OFF", "=", "<<"};
   for (const char* w : words)
     if (s == w) return true;
   // Anything that looks numeric must be quoted to stay a string.
@@ -134,9 +244,31 @@ std::string quote(const std::string& s) {
     if (c == '"' || c == '\\') out += '\\';
     if (c == '\n') { out += "\\n"; continue; }
     if (c == '\t') { out += "\\t"; continue; }
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned char>(c));
+      out += buf;
+      continue;
+    }
     out += c;
   }
   return out + "\"";
+}
+
+/// A number as written in the scenario, rewritten (same digits, same value) so that YAML 1.1
+/// readers (PyYAML) and YAML 1.2 readers both read a float: a digit before the point, a point,
+/// a signed exponent. `1e+01` -> `1.0e+01`, `1e-4` -> `1.0e-4`, `-.5` -> `-0.5`, `2E3` -> `2.0e+3`.
+/// Integers stay as they are. Why: PyYAML reads `1e+01` and `1e-4` as strings.
+std::string yaml_number(const std::string& t) {
+  if (t.find_first_of(".eE") == std::string::npos) return t;
+  const std::size_t e = t.find_first_of("eE");
+  std::string mant = t.substr(0, e), exp = e == std::string::npos ? "" : t.substr(e + 1);
+  std::size_t sign = (!mant.empty() && (mant[0] == '-' || mant[0] == '+')) ? 1 : 0;
+  if (mant.size() > sign && mant[sign] == '.') mant.insert(sign, "0");
+  if (mant.find('.') == std::string::npos) mant += ".0";
+  if (e == std::string::npos) return mant;
+  if (exp.empty() || (exp[0] != '+' && exp[0] != '-')) exp.insert(0, "+");
+  return mant + "e" + exp;
 }
 
 std::string scalar_text(const Value& v) {
@@ -145,7 +277,8 @@ std::string scalar_text(const Value& v) {
     // A plain scalar that parses as a number or boolean is emitted bare so it reads back the same.
     double d;
     bool b;
-    if (!v.quoted() && (v.parse_double(d) || v.parse_bool(b))) return v.text();
+    if (!v.quoted() && v.parse_double(d)) return yaml_number(v.text());
+    if (!v.quoted() && v.parse_bool(b)) return v.text();
     return quote(v.text());
   }
   return v.text();

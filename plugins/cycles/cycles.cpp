@@ -1,5 +1,6 @@
 // Drive-cycle plugins: cycle.csv (a speed trace file), cycle.standard (the EPA traces shipped in
 // data/cycles, see data/cycles/PROVENANCE.md) and cycle.composite (segments, laps, pauses).
+#include <hevsim/limits.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
 
@@ -58,9 +59,7 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
   auto need = [&](const std::string& c) {
     const int i = t.index(c);
     if (i < 0) {
-      std::string have;
-      for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
-      throw ConfigError(Mark{file, 1, 1}, key, "no column '" + c + "' in the header (columns: " + have + ")");
+      throw ConfigError(Mark{file, 1, 1}, key, "no column '" + c + "' in the header (columns: " + t.columns_text() + ")");
     }
     return static_cast<std::size_t>(i);
   };
@@ -185,6 +184,15 @@ public:
   CompositeCycle(const Params& p, hevsim::Context& ctx) {
     std::vector<CycleTrace> segs;
     for (const auto& sec : p.segments) segs.push_back(ctx.create<hevsim::Cycle>(sec)->trace());
+    // Sizes checked before anything is appended: nested composites multiply their laps.
+    double per_lap = 0;
+    for (const auto& seg : segs) per_lap += static_cast<double>(seg.size()) + 2;  // + pause samples
+    const double total = per_lap * p.laps;
+    if (total > static_cast<double>(hevsim::limits::kTraceSamples))
+      throw ConfigError(Mark{}, "laps",
+                        std::to_string(p.laps) + " laps of " + std::to_string(static_cast<unsigned long long>(per_lap)) +
+                            " samples make a trace of " + hevsim::format_number(total) + " samples, more than the limit of " +
+                            std::to_string(hevsim::limits::kTraceSamples));
     trace_.name = "composite";
     for (int lap = 0; lap < p.laps; ++lap)
       for (const auto& seg : segs) {

@@ -13,6 +13,8 @@
 // After the backward pass the policy drives the ordinary forward simulation.
 #include "dp_core.hpp"
 
+#include <hevsim/limits.hpp>
+#include <hevsim/plant_check.hpp>
 #include <hevsim/plugin.hpp>
 
 #include <algorithm>
@@ -27,7 +29,7 @@ using namespace hevsim_dp;
 
 using hevsim::format_number;
 
-class DpStrategy final : public hevsim::Strategy {
+class DpStrategy final : public hevsim::Strategy, public hevsim::PlantCheck {
 public:
   struct Params {
     std::string scope, control_unit, terminal, controls_reading;
@@ -76,6 +78,12 @@ public:
       if (!(p.soc_min_pct < p.soc_max_pct))
         out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
       if (p.controls.size() > 250) out.error("controls", "at most 250 controls (got " + std::to_string(p.controls.size()) + ")");
+      // Grid size before anything is allocated (the stages are checked in check_plant()).
+      if (p.soc_min_pct < p.soc_max_pct && (p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct + 1 > hevsim::limits::kDpSocPoints)
+        out.error("soc_resolution_pct", "gives " + format_number(std::floor((p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct) + 1) +
+                                            " SOC points on " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
+                                            " %, more than the limit of " + std::to_string(hevsim::limits::kDpSocPoints) + " (got " +
+                                            format_number(p.soc_resolution_pct) + ")");
       if (p.terminal_soc_pct >= 0 && (p.terminal_soc_pct < p.soc_min_pct || p.terminal_soc_pct > p.soc_max_pct))
         out.error("terminal_soc_pct", "must lie in the SOC window " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
                                           " (got " + format_number(p.terminal_soc_pct) + ")");
@@ -93,6 +101,45 @@ public:
   }
 
   bool plans_ahead() const override { return true; }
+
+  // --- plant check (input-validation helper, issue 13): separate from the solver on purpose ---
+  /// Before the run: each control the gen-set cannot deliver (prepare() drops it) is reported with
+  /// its reason, and a grid of SOC points x stages x modes beyond limits::kDpGridPoints is refused.
+  void check_plant(const hevsim::PlantView& plant, hevsim::PlantReport& report) const override {
+    if (!plant.genset || !plant.battery) return;
+    const hevsim::Genset& gen = *plant.genset;
+    const double cap = plant.battery->capacity_kwh(), period_h = p_.decision_period_s / 3600.0;
+    std::size_t kept_on = 0, asked_on = 0;
+    for (std::size_t i = 0; i < p_.controls.size(); ++i) {
+      const double u = p_.controls[i];
+      const double pw = p_.control_unit == "dsoc_pct" ? u / 100.0 * cap / period_h : u;
+      double f = 0;
+      asked_on += pw > 0;
+      if (pw <= 0 || gen.fuel_for(pw, f)) {
+        kept_on += pw > 0;
+        continue;
+      }
+      const std::string what = p_.control_unit == "dsoc_pct"
+                                   ? format_number(u) + " % of " + format_number(cap) + " kWh per " + format_number(p_.decision_period_s) +
+                                         " s = " + format_number(pw) + " kW"
+                                   : format_number(pw) + " kW";
+      report.warning("controls[" + std::to_string(i) + "]",
+                     "control " + what + " is above the gen-set's " + format_number(gen.max_elec_kw()) + " kW; the DP drops it");
+    }
+    if (asked_on > 0 && kept_on == 0)
+      report.warning("controls", "every control above 0 is dropped, so the DP can only keep the gen-set off" +
+                                     std::string(p_.control_unit == "dsoc_pct" ? " (dsoc_pct controls scale with 1 / decision_period_s)" : ""));
+    const double points = std::floor((p_.soc_max_pct - p_.soc_min_pct) / p_.soc_resolution_pct + 1e-9) + 1;
+    const double stages = std::ceil(static_cast<double>(plant.intervals) * plant.dt_s / p_.decision_period_s);
+    const hevsim::GensetStart st = p_.model_start ? gen.start_transient() : hevsim::GensetStart{};
+    const bool transient = st.delay_s > 0 || st.fuel_kw > 0 || st.bus_kw > 0;
+    const double modes = !transient ? 1.0 : st.delay_s > p_.decision_period_s ? std::ceil(st.delay_s / p_.decision_period_s - 1e-9) + 1 : 2.0;
+    if (points * stages * modes > static_cast<double>(hevsim::limits::kDpGridPoints))
+      report.error("soc_resolution_pct", format_number(points) + " SOC points x " + format_number(stages) + " stages x " + format_number(modes) +
+                                             " gen-set modes = " + format_number(points * stages * modes) + " grid points, more than the limit of " +
+                                             std::to_string(hevsim::limits::kDpGridPoints) + " (a coarser soc_resolution_pct or a longer decision_period_s)");
+  }
+  // --- end of plant check ---
 
   void prepare(const hevsim::Plan& plan) override {
     const auto t0 = std::chrono::steady_clock::now();

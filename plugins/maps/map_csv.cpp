@@ -5,12 +5,13 @@
 // Scaling: the stored grid (x_i, y_j) -> (x_scale * x_i, y_scale * y_j); the values are kept.
 // For a speed x torque map this rescales a machine to a new rating: speed by x_scale, torque by
 // y_scale, hence power (T * omega) by x_scale * y_scale.
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
 
 #include <atomic>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 namespace {
@@ -38,7 +39,10 @@ hevsim::Map::Axis axis_from(const std::string& header, const std::vector<double>
 /// Line and 1-based character column of data cell (r, c) (c = 0 is the first value after the
 /// row-axis cell), counting lines the way read_grid_csv does (blank lines skipped).
 Mark cell_mark(const std::string& file, std::size_t r, std::size_t c) {
-  std::ifstream in(file);
+  std::string text, err;
+  // Why the checked reader: the file was read once already, but may have been replaced since.
+  if (!hevsim::read_regular_file(file, hevsim::limits::kDataFileBytes, "data files", text, err)) return Mark{file, 0, 0};
+  std::istringstream in(text);
   std::string line;
   int ln = 0;
   bool header_seen = false;

@@ -52,9 +52,7 @@ public:
     auto need = [&](const std::string& c) {
       const int i = t.index(c);
       if (i < 0) {
-        std::string have;
-        for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
-        throw ConfigError(Mark{p.file, 1, 1}, "vehicle.file", "no column '" + c + "' in the log (columns: " + have + ")");
+        throw ConfigError(Mark{p.file, 1, 1}, "vehicle.file", "no column '" + c + "' in the log (columns: " + t.columns_text() + ")");
       }
       return static_cast<std::size_t>(i);
     };

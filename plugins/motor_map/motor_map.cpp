@@ -70,10 +70,8 @@ public:
     const hevsim::CsvTable t = hevsim::read_csv_table(p.torque_limits_file, Mark{p.torque_limits_file, 0, 0}, "torque_limits_file");
     const int si = t.index(p.speed_column), ti = t.index(p.torque_column);
     if (si < 0 || ti < 0) {
-      std::string have;
-      for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
       throw ConfigError(Mark{p.torque_limits_file, 1, 1}, si < 0 ? "speed_column" : "torque_column",
-                        "no column '" + (si < 0 ? p.speed_column : p.torque_column) + "' in the header (got " + have + ")");
+                        "no column '" + (si < 0 ? p.speed_column : p.torque_column) + "' in the header (got " + t.columns_text() + ")");
     }
     lim_n_ = t.columns[si];
     lim_t_ = t.columns[ti];

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Broken plugin libraries give their own clear error and exit 3 through the CLI; a good
-# out-of-tree plugin loads through HEVSIM_PLUGIN_PATH and through plugin_paths.
+# out-of-tree plugin loads through HEVSIM_PLUGIN_PATH and through plugin_paths (with the opt-in).
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
 bad=$BUILD/tests/bad_plugins
@@ -28,7 +28,7 @@ plugin_paths: [$bad/throws]
 cycle: {type: cycle.standard, name: udds}
 vehicle: {type: vehicle.fixture_throws}
 EOS
-check throws 3 "failed in its constructor: fixture constructor failure" "$HEVSIM" run "$work/throws.yaml" --out "$work/o_throws"
+check throws 3 "failed in its constructor: fixture constructor failure" "$HEVSIM" run "$work/throws.yaml" --allow-plugin-paths --out "$work/o_throws"
 [ -e "$work/o_throws" ] && { fail=$((fail + 1)); echo "FAIL throws: output left"; }
 cat >"$work/good.yaml" <<EOS
 hevsim: 1
@@ -36,7 +36,10 @@ plugin_paths: [$bad/good]
 cycle: {type: cycle.standard, name: udds}
 vehicle: {type: vehicle.fixture_constant, power_kw: 2}
 EOS
-check good_plugin_paths 0 "ok" "$HEVSIM" validate "$work/good.yaml"
+check good_plugin_paths 0 "ok" "$HEVSIM" validate "$work/good.yaml" --allow-plugin-paths
+check good_plugin_paths_env 0 "ok" env HEVSIM_ALLOW_SCENARIO_PLUGINS=1 "$HEVSIM" validate "$work/good.yaml"
+# Without the opt-in a scenario's plugin_paths load nothing (tests/integration/security.sh has more).
+check plugin_paths_refused 2 "pass --allow-plugin-paths (or set HEVSIM_ALLOW_SCENARIO_PLUGINS=1)" "$HEVSIM" validate "$work/good.yaml"
 check good_env 0 "vehicle.fixture_constant" env HEVSIM_PLUGIN_PATH=$bad/good "$HEVSIM" plugins list
 echo "$((n - fail)) passed, $fail failed"
 [ "$fail" -eq 0 ]

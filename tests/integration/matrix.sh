@@ -64,7 +64,7 @@ cases:
   - {id: bad-cycle-file, cycle: {type: cycle.csv, file: bad_cycle.csv}}
 metrics: [cycle.distance_km]
 EOS
-"$HEVSIM" matrix run "$work/failing.yaml" --out "$work/f" --jobs 2 2>"$work/err"; rc=$?
+"$HEVSIM" matrix run "$work/failing.yaml" --allow-plugin-paths --out "$work/f" --jobs 2 2>"$work/err"; rc=$?
 ok "failed cases: exit 1" '[ $rc -eq 1 ]'
 ok "all 5 cases in the results" '[ $(python3 -c "import json;print(len(json.load(open(\"$work/f/results.json\"))[\"cases\"]))") -eq 5 ]'
 ok "run-time failure recorded with its error" 'grep -q "^bad_step-7__name-udds,failed,.*not finite" "$work/f/results.csv"'
@@ -72,7 +72,7 @@ ok "creation failure (bad cycle file) recorded" 'grep -q "^bad-cycle-file,failed
 ok "the other cases ran" '[ $(grep -c "^bad_step-100000__name-[a-z]*,ok," "$work/f/results.csv") -eq 2 ] && [ -s "$work/f/cases/bad_step-100000__name-hwfet/summary.json" ]'
 ok "failed cases leave no run directory" '[ ! -e "$work/f/cases/bad_step-7__name-udds" ] && [ -z "$(ls -A "$work/f/cases" | grep "^\.")" ]'
 ok "plain progress lines without a terminal" 'grep -q "^matrix: \[[0-9]*/5\] ok " "$work/err" && grep -q "FAILED bad_step-7__name-udds" "$work/err"'
-"$HEVSIM" matrix run "$work/failing.yaml" --out "$work/f" 2>"$work/err"; rc=$?
+"$HEVSIM" matrix run "$work/failing.yaml" --allow-plugin-paths --out "$work/f" 2>"$work/err"; rc=$?
 ok "refuses a non-empty --out without --resume" '[ $rc -eq 2 ] && grep -q "pass --resume" "$work/err"'
 
 # ---- a slower matrix for jobs / kill / shards -----------------------------------------------

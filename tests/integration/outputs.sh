@@ -20,7 +20,7 @@ ok "no temporary folders left" '[ -z "$(ls -A "$work" | grep "^\.")" ]'
 "$HEVSIM" run "$scen" --out "$work/b" --set vehicle.mass_kg=2100 -q
 ok "--set changes the result" '! cmp -s "$work/a/summary.json" "$work/b/summary.json" && grep -q "mass_kg: 2100" "$work/b/scenario.resolved.yaml"'
 nan_vehicle_scenario "$work/nan.yaml"
-"$HEVSIM" run "$work/nan.yaml" --out "$work/c" 2>"$work/err"; rc=$?
+"$HEVSIM" run "$work/nan.yaml" --allow-plugin-paths --out "$work/c" 2>"$work/err"; rc=$?
 ok "NaN from a plugin: exit 1 naming plugin, step, value" '[ $rc -eq 1 ] && grep -q "plugin .vehicle.fixture_nan. at step 7" "$work/err" && grep -q "not finite" "$work/err"'
 ok "failed run leaves no output" '[ ! -e "$work/c" ] && [ -z "$(ls -A "$work" | grep "^\.c")" ]'
 # --out never clobbers by accident.
@@ -36,7 +36,7 @@ mkdir "$work/emptydir"
 ok "an existing empty --out is used" '[ $rc -eq 0 ] && [ -s "$work/emptydir/summary.json" ]'
 # A failing run with --force leaves the old results untouched.
 cp "$work/a/summary.json" "$work/a_summary.before"
-"$HEVSIM" run "$work/nan.yaml" --out "$work/a" --force -q 2>/dev/null; rc=$?
+"$HEVSIM" run "$work/nan.yaml" --allow-plugin-paths --out "$work/a" --force -q 2>/dev/null; rc=$?
 ok "failed --force run keeps the old DIR" '[ $rc -eq 1 ] && cmp -s "$work/a/summary.json" "$work/a_summary.before" && [ -s "$work/a/timeseries.csv" ]'
 # Runs killed (SIGKILL) at many moments: DIR is absent or whole, never partial; an old DIR under
 # --force stays whole; a stale temporary folder does not stop the next run.

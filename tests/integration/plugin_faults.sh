@@ -28,7 +28,7 @@ check() {
   local name=$1 sec=$2 how=$3 step=$4; shift 4
   n=$((n + 1))
   wrap "$name" "$sec" "$how" "$step"
-  "$HEVSIM" run "$work/$name.yaml" --out "$work/out_$name" >"$work/stdout" 2>"$work/stderr"
+  "$HEVSIM" run "$work/$name.yaml" --allow-plugin-paths --out "$work/out_$name" >"$work/stdout" 2>"$work/stderr"
   local rc=$? problems=""
   [ "$rc" -eq 1 ] || problems+=" exit=$rc (want 1);"
   [ -e "$work/out_$name" ] && problems+=" output directory was created;"
@@ -52,7 +52,7 @@ check motor_throws motor throw 9 "plugin 'motor.fixture_bad' at step 9 (t = 9 s)
 # A vehicle (outside the step loop's plugins) with NaN wheel power.
 nan_vehicle_scenario "$work/nan.yaml"
 n=$((n + 1))
-"$HEVSIM" run "$work/nan.yaml" --out "$work/out_nan" 2>"$work/stderr"; rc=$?
+"$HEVSIM" run "$work/nan.yaml" --allow-plugin-paths --out "$work/out_nan" 2>"$work/stderr"; rc=$?
 if [ $rc -ne 1 ] || [ -e "$work/out_nan" ] || ! grep -qF "plugin 'vehicle.fixture_nan' at step 7 (t = 7 s): wheel power is not finite (got nan)" "$work/stderr"; then
   fail=$((fail + 1)); echo "FAIL vehicle_nan: rc=$rc"; sed 's/^/    | /' "$work/stderr"
 fi

@@ -1,76 +1,80 @@
-// The hevsim command line: run, validate, plugins, schema. Exit codes: 0 ok, 1 runtime failure,
-// 2 configuration (or usage) error, 3 plugin load error.
+// The hevsim command line: run, validate, plugins, compare-cycle, schema, matrix (matrix_cli.cpp).
+// Exit codes: 0 ok, 1 runtime failure, 2 configuration (or usage) error, 3 plugin load error.
+#include "cli.hpp"
+
 #include "kernel/logging.hpp"
-#include "kernel/matrix.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
+#include "kernel/run_checks.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/schema.hpp"
 #include "kernel/yaml_io.hpp"
 
+#include <hevsim/limits.hpp>
 #include <hevsim/logger.hpp>
+#include <hevsim/text.hpp>
 
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include <spawn.h>
+#include <sys/wait.h>
+
+extern char** environ;
+
 namespace fs = std::filesystem;
 using namespace hevsim;
 using namespace hevsim::kernel;
 
-namespace {
+namespace hevsim::cli {
 
-constexpr int kOk = 0, kRuntime = 1, kConfig = 2, kPlugin = 3;
+void print_diags(const std::vector<Diagnostic>& d, const char* what) {
+  const std::size_t shown = std::min(d.size(), limits::kPrintedDiagnostics);
+  for (std::size_t i = 0; i < shown; ++i) std::cerr << d[i].str() << "\n";
+  if (d.size() > shown) std::cerr << "... and " << d.size() - shown << " more errors not shown\n";
+  std::cerr << d.size() << (d.size() == 1 ? " error" : " errors") << "; " << what << "\n";
+}
 
-const char* kUsage =
-    "usage: hevsim <command> [options]\n"
-    "  run SCENARIO --out DIR [--set key.path=value]... [--force] [--plot]\n"
-    "                                 simulate; writes DIR/summary.json, timeseries.csv, scenario.resolved.yaml\n"
-    "  validate SCENARIO [--set ...] [--fragment]\n"
-    "                                 check a scenario (and load its data files) without running it;\n"
-    "                                 --fragment checks a component file that scenarios extend\n"
-    "  plugins [list|describe TYPE|reference] [--json]\n"
-    "                                 the loaded plugin types and their parameters\n"
-    "  compare-cycle A B [--set ...]  Table 2 (wheel energy and power) of two scenarios side by side\n"
-    "  schema [--out DIR]             write JSON Schemas (scenario + one per plugin type)\n"
-    "  matrix run|list|validate|compare|merge ...\n"
-    "                                 scenario matrices as regression suites (hevsim matrix --help)\n"
-    "  --version\n"
-    "common options: -v / -vv more logging, -q errors only\n"
-    "exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 plugin load error\n";
+void add_verbosity(CLI::App& sub, Verbosity& out) {
+  sub.add_flag("-v", out.v, "more logging (-vv: debug)");
+  sub.add_flag("-q", out.q, "errors only");
+}
 
-struct Args {
-  std::string command;
-  std::vector<std::string> positional;
-  std::vector<std::string> sets;
-  std::string out;
-  bool force = false, json = false, plot = false, fragment = false;
-  int verbosity = 0;
-};
-
-int usage_error(const std::string& msg) {
-  std::cerr << "hevsim: error: " << msg << "\n" << kUsage;
+int usage_error(const std::string& prefix, const std::string& message, const std::string& help_of) {
+  std::cerr << prefix << ": error: " << message << "\nrun '" << help_of << " --help' for the options\n";
   return kConfig;
 }
 
-void print_diags(const std::vector<Diagnostic>& d) {
-  for (const auto& x : d) std::cerr << x.str() << "\n";
-  std::cerr << d.size() << (d.size() == 1 ? " error" : " errors") << "; nothing was run\n";
-}
+}  // namespace hevsim::cli
+
+namespace {
+
+using namespace hevsim::cli;
+
+struct Args {
+  std::string scenario, out, type;
+  std::vector<std::string> scenarios, sets;
+  bool force = false, json = false, plot = false, fragment = false, allow_plugins = false;
+  Verbosity verb;
+};
 
 std::string scenario_name(const Value& resolved, const std::string& file) {
   if (const Value* n = resolved.find("name")) return n->text();
   return fs::path(file).stem().string();
 }
 
-/// Loads, extends, applies --set, loads plugin_paths, validates. Returns the resolved scenario.
+/// Loads, extends, applies --set, loads plugin_paths (if allowed), validates.
 Value prepare(Registry& reg, const std::string& file, const std::vector<std::string>& sets, bool fragment = false) {
   Value root = load_scenario(file, sets);
   for (const auto& dir : scenario_plugin_paths(root)) reg.load_dir(dir, true, file + ": plugin_paths");
@@ -80,10 +84,30 @@ Value prepare(Registry& reg, const std::string& file, const std::vector<std::str
   return resolved;
 }
 
+/// Starts hevsim-plot without a shell (an --out path is passed as one argument, whatever it holds)
+/// and waits for it; false when it could not run or failed.
+bool run_plotter(const std::string& tool, const std::string& dir, bool quiet) {
+  std::vector<std::string> args = {tool, dir, "--out", dir};
+  if (quiet) args.push_back("-q");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return false;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+void print_warnings(const std::vector<Diagnostic>& w, const Verbosity& verb) {
+  if (verb.level() < 0) return;
+  for (const auto& d : w) std::cerr << warning_text(d) << "\n";
+}
+
 int cmd_run(const Args& a, bool validate_only) {
-  if (a.positional.size() != 1) return usage_error(std::string(validate_only ? "validate" : "run") + " takes one SCENARIO file");
-  if (!validate_only && a.out.empty()) return usage_error("run needs --out DIR");
-  const std::string file = a.positional[0];
+  if (!validate_only && a.out.empty()) return usage_error("hevsim", "run needs --out DIR", "hevsim run");
+  const std::string& file = a.scenario;
   const auto t0 = std::chrono::steady_clock::now();
   Registry reg;
   reg.load_default();
@@ -102,12 +126,18 @@ int cmd_run(const Args& a, bool validate_only) {
     }
   }
   Plant plant = build_plant(resolved, reg);
+  const std::vector<Diagnostic> warnings = check_plant(plant, resolved, validate_only);
+  print_warnings(warnings, a.verb);
   if (validate_only) {
-    std::cout << file << ": ok\n";
+    std::cout << file << ": ok" << (warnings.empty() ? "" : " (" + std::to_string(warnings.size()) + " warnings)") << "\n";
     return kOk;
   }
   const std::string name = scenario_name(resolved, file);
   RunResult r = run_plant(plant, name);
+  if (a.verb.level() >= 0)
+    if (const Json* ws = r.summary.find("warnings"))
+      for (const auto& w : ws->elements()) std::cerr << "hevsim: warning: " << excerpt(w.find("message")->string(), 2000) << "\n";
+  add_warnings(r.summary, warnings);
   AtomicDir out(a.out, a.force);
   std::string header = "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
                        "Source: " + absolute(file) + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
@@ -123,25 +153,23 @@ int cmd_run(const Args& a, bool validate_only) {
     if (!fs::exists(tool)) {
       std::cerr << "hevsim: --plot: plotting tool not found at " << tool
                 << " (cmake --install puts it beside hevsim; the build copies tools/hevsim-plot there)\n";
-    } else {
-      const std::string cmd = "'" + tool + "' '" + absolute(a.out) + "' --out '" + absolute(a.out) + "'" + (a.verbosity < 0 ? " -q" : "");
-      if (std::system(cmd.c_str()) != 0)
-        std::cerr << "hevsim: --plot failed; plots need Python 3 with matplotlib (Debian/Ubuntu: sudo apt-get install "
-                     "python3-matplotlib; elsewhere: python3 -m pip install matplotlib); the results are written\n";
+    } else if (!run_plotter(tool, absolute(a.out), a.verb.level() < 0)) {
+      std::cerr << "hevsim: --plot failed; plots need Python 3 with matplotlib (Debian/Ubuntu: sudo apt-get install "
+                   "python3-matplotlib; elsewhere: python3 -m pip install matplotlib); the results are written\n";
     }
   }
   return kOk;
 }
 
 int cmd_compare_cycle(const Args& a) {
-  if (a.positional.size() != 2) return usage_error("compare-cycle takes two SCENARIO files");
   Registry reg;
   reg.load_default();
   Json res[2];
   for (int i = 0; i < 2; ++i) {
-    Value resolved = prepare(reg, a.positional[static_cast<std::size_t>(i)], a.sets);
+    Value resolved = prepare(reg, a.scenarios[static_cast<std::size_t>(i)], a.sets);
     Plant plant = build_plant(resolved, reg);
-    res[i] = run_plant(plant, a.positional[static_cast<std::size_t>(i)]).summary;
+    check_plant(plant, resolved, false);
+    res[i] = run_plant(plant, a.scenarios[static_cast<std::size_t>(i)]).summary;
   }
   struct Row {
     const char* key;
@@ -156,7 +184,7 @@ int cmd_compare_cycle(const Args& a) {
                       {"distance_km", "Distance", "km"},
                       {"duration_s", "Duration", "s"}};
   std::printf("%-28s %-6s %14s %14s %10s\n", "Table 2 (at the wheels)", "unit", "A", "B", "B vs A");
-  std::printf("%-28s %-6s %14s %14s %10s\n", "", "", fs::path(a.positional[0]).stem().c_str(), fs::path(a.positional[1]).stem().c_str(), "");
+  std::printf("%-28s %-6s %14s %14s %10s\n", "", "", fs::path(a.scenarios[0]).stem().c_str(), fs::path(a.scenarios[1]).stem().c_str(), "");
   for (const auto& r : rows) {
     const Json* x = res[0].find_path(std::string("cycle.") + r.key);
     const Json* y = res[1].find_path(std::string("cycle.") + r.key);
@@ -172,49 +200,46 @@ int cmd_compare_cycle(const Args& a) {
   return kOk;
 }
 
-int cmd_plugins(const Args& a) {
+int cmd_plugins_list(const Args& a) {
   Registry reg;
   reg.load_default();
-  const std::string sub = a.positional.empty() ? "list" : a.positional[0];
-  if (sub == "list") {
-    if (a.json) {
-      Json arr = Json::array();
-      for (const auto& kv : reg.all()) {
-        Json j = Json::object();
-        j["type"] = kv.first;
-        j["role"] = kv.second.role;
-        j["help"] = kv.second.help;
-        j["library"] = kv.second.library;
-        arr.push_back(j);
-      }
-      std::cout << arr.dump(2);
-      return kOk;
+  if (a.json) {
+    Json arr = Json::array();
+    for (const auto& kv : reg.all()) {
+      Json j = Json::object();
+      j["type"] = kv.first;
+      j["role"] = kv.second.role;
+      j["help"] = kv.second.help;
+      j["library"] = kv.second.library;
+      arr.push_back(j);
     }
-    for (const auto& role : known_roles()) {
-      for (const auto& t : reg.types(role)) {
-        const TypeInfo* ti = reg.find(t);
-        std::printf("%-24s %s\n", t.c_str(), ti->help.c_str());
-      }
-    }
+    std::cout << arr.dump(2);
     return kOk;
   }
-  if (sub == "describe") {
-    if (a.positional.size() != 2) return usage_error("plugins describe takes one TYPE");
-    const TypeInfo* ti = reg.find(a.positional[1]);
-    if (!ti) {
-      const std::string dym = did_you_mean(a.positional[1], reg.types());
-      std::cerr << "hevsim: error: unknown plugin type '" << a.positional[1] << "'"
-                << (dym.empty() ? "" : " (did you mean '" + dym + "'?)") << "\n";
-      return kConfig;
-    }
-    std::cout << (a.json ? describe_json(*ti).dump(2) : describe_text(*ti));
-    return kOk;
+  for (const auto& role : known_roles())
+    for (const auto& t : reg.types(role)) std::printf("%-24s %s\n", t.c_str(), reg.find(t)->help.c_str());
+  return kOk;
+}
+
+int cmd_plugins_describe(const Args& a) {
+  Registry reg;
+  reg.load_default();
+  const TypeInfo* ti = reg.find(a.type);
+  if (!ti) {
+    const std::string dym = did_you_mean(a.type, reg.types());
+    std::cerr << "hevsim: error: unknown plugin type '" << excerpt(a.type, 64) << "'"
+              << (dym.empty() ? "" : " (did you mean '" + dym + "'?)") << "\n";
+    return kConfig;
   }
-  if (sub == "reference") {
-    std::cout << reference_markdown(reg);
-    return kOk;
-  }
-  return usage_error("unknown plugins subcommand '" + sub + "'");
+  std::cout << (a.json ? describe_json(*ti).dump(2) : describe_text(*ti));
+  return kOk;
+}
+
+int cmd_plugins_reference() {
+  Registry reg;
+  reg.load_default();
+  std::cout << reference_markdown(reg);
+  return kOk;
 }
 
 int cmd_schema(const Args& a) {
@@ -234,54 +259,13 @@ int cmd_schema(const Args& a) {
   return kOk;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  // `matrix` has its own options (framework/src/matrix.cpp).
-  if (argc > 1 && std::string(argv[1]) == "matrix") return matrix_command(std::vector<std::string>(argv + 2, argv + argc));
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto value = [&](const char* opt) -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(std::string(opt) + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (s == "--out" || s == "-o") a.out = value("--out");
-      else if (s.rfind("--out=", 0) == 0) a.out = s.substr(6);
-      else if (s == "--set") a.sets.push_back(value("--set"));
-      else if (s.rfind("--set=", 0) == 0) a.sets.push_back(s.substr(6));
-      else if (s == "--force") a.force = true;
-      else if (s == "--json") a.json = true;
-      else if (s == "--plot") a.plot = true;
-      else if (s == "--fragment") a.fragment = true;
-      else if (s == "-v") a.verbosity = std::max(a.verbosity, 1);
-      else if (s == "-vv") a.verbosity = 2;
-      else if (s == "-q") a.verbosity = -1;
-      else if (s == "-h" || s == "--help" || s == "help") {
-        std::cout << kUsage;
-        return kOk;
-      } else if (s == "--version") {
-        std::cout << "hevsim " HEVSIM_VERSION " (plugin ABI " << kAbiVersion << ")\n";
-        return kOk;
-      } else if (!s.empty() && s[0] == '-') return usage_error("unknown option '" + s + "'");
-      else if (a.command.empty()) a.command = s;
-      else a.positional.push_back(s);
-    } catch (const std::invalid_argument& e) {
-      return usage_error(e.what());
-    }
-  }
-  set_log_level(a.verbosity);
+/// Runs `work`, turning the kernel's exceptions into messages and exit codes.
+template <class F>
+int guarded(F work) {
   try {
-    if (a.command == "run") return cmd_run(a, false);
-    if (a.command == "validate") return cmd_run(a, true);
-    if (a.command == "plugins") return cmd_plugins(a);
-    if (a.command == "schema") return cmd_schema(a);
-    if (a.command == "compare-cycle") return cmd_compare_cycle(a);
-    if (a.command.empty()) return usage_error("no command given");
-    return usage_error("unknown command '" + a.command + "'");
+    return work();
   } catch (const ConfigError& e) {
-    print_diags(e.diagnostics());
+    print_diags(e.diagnostics(), "nothing was run");
     return kConfig;
   } catch (const PluginError& e) {
     std::cerr << "hevsim: plugin error: " << e.what() << "\n";
@@ -296,4 +280,96 @@ int main(int argc, char** argv) {
     std::cerr << "hevsim: run failed: " << e.what() << "\n";
     return kRuntime;
   }
+}
+
+void add_scenario_options(CLI::App& sub, Args& a) {
+  sub.add_option("--set", a.sets, "override one key: key.path=value (YAML value; repeatable)")->allow_extra_args(false);
+  sub.add_flag("--allow-plugin-paths", a.allow_plugins,
+               "load the plugin libraries the scenario's plugin_paths name (this runs their code: only for scenarios you trust)");
+  add_verbosity(sub, a.verb);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  CLI::App app{"Energy management of plug-in hybrid vehicles: scenarios of plugins, run and compared.", "hevsim"};
+  app.footer("exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 plugin load error\n"
+             "every command has --help");
+  app.set_version_flag("--version", std::string("hevsim " HEVSIM_VERSION " (plugin ABI ") + std::to_string(kAbiVersion) + ")");
+  app.require_subcommand(0, 1);
+
+  CLI::App* run = app.add_subcommand("run", "simulate; writes DIR/summary.json, timeseries.csv, scenario.resolved.yaml");
+  run->add_option("scenario", a.scenario, "scenario file")->required();
+  run->add_option("--out,-o", a.out, "output folder (new or empty; --force replaces a previous hevsim output)");
+  run->add_flag("--force", a.force, "replace --out if it is a previous hevsim output");
+  run->add_flag("--plot", a.plot, "render plots into DIR with hevsim-plot (needs Python 3 + matplotlib)");
+  add_scenario_options(*run, a);
+  CLI::App* val = app.add_subcommand("validate", "check a scenario (and load its data files) without running it");
+  val->add_option("scenario", a.scenario, "scenario file")->required();
+  val->add_flag("--fragment", a.fragment, "check a component file that scenarios extend");
+  add_scenario_options(*val, a);
+  CLI::App* plugins = app.add_subcommand("plugins", "the loaded plugin types and their parameters (default: list)");
+  plugins->require_subcommand(0, 1);
+  plugins->add_flag("--json", a.json, "as JSON");
+  add_verbosity(*plugins, a.verb);
+  CLI::App* plist = plugins->add_subcommand("list", "every plugin type with its help");
+  plist->add_flag("--json", a.json, "as JSON");
+  add_verbosity(*plist, a.verb);
+  CLI::App* pdesc = plugins->add_subcommand("describe", "the parameters of one type");
+  pdesc->add_option("type", a.type, "plugin type, e.g. strategy.dp")->required();
+  pdesc->add_flag("--json", a.json, "as JSON");
+  add_verbosity(*pdesc, a.verb);
+  CLI::App* pref = plugins->add_subcommand("reference", "the Markdown parameter reference (docs/reference.md)");
+  add_verbosity(*pref, a.verb);
+  CLI::App* cc = app.add_subcommand("compare-cycle", "Table 2 (wheel energy and power) of two scenarios side by side");
+  cc->add_option("scenarios", a.scenarios, "two scenario files")->required()->expected(2);
+  add_scenario_options(*cc, a);
+  CLI::App* schema = app.add_subcommand("schema", "write JSON Schemas (scenario + one per plugin type)");
+  schema->add_option("--out,-o", a.out, "folder (default: print the scenario schema)");
+  add_verbosity(*schema, a.verb);
+  CLI::App* matrix = add_matrix_cli(app);
+  CLI::App* help = app.add_subcommand("help", "this help");
+
+  // Why checked first: CLI11 reports an unknown word as "a subcommand is required" or an extra
+  // argument; say what it is.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string cmd = argv[1];
+    std::vector<std::string> names;
+    for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(s->get_name());
+    if (std::find(names.begin(), names.end(), cmd) == names.end()) {
+      const std::string dym = did_you_mean(cmd, names);
+      return usage_error("hevsim", "unknown command '" + excerpt(cmd, 64) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"),
+                         "hevsim");
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version
+  } catch (const CLI::ParseError& e) {
+    std::string where = "hevsim";
+    for (const CLI::App* s = &app; s && !s->get_subcommands().empty();) {
+      s = s->get_subcommands().front();
+      where += " " + s->get_name();
+    }
+    return usage_error("hevsim", e.what(), where);
+  }
+  if (*help) {
+    std::cout << app.help();
+    return kOk;
+  }
+  if (app.get_subcommands().empty()) return usage_error("hevsim", "no command given", "hevsim");
+  set_log_level(a.verb.level());
+  allow_scenario_plugins(a.allow_plugins);
+  if (*matrix) return run_matrix_cli(*matrix);
+  return guarded([&] {
+    if (*run) return cmd_run(a, false);
+    if (*val) return cmd_run(a, true);
+    if (*cc) return cmd_compare_cycle(a);
+    if (*schema) return cmd_schema(a);
+    if (*pdesc) return cmd_plugins_describe(a);
+    if (*pref) return cmd_plugins_reference();
+    return cmd_plugins_list(a);
+  });
 }

@@ -17,11 +17,16 @@ struct CsvTable {
   std::size_t rows() const { return lines.size(); }
   /// Index of a column, or -1.
   int index(const std::string& name) const;
+  /// The header for a message ("time_s, speed_mps"): each name a short excerpt, at most a dozen.
+  std::string columns_text() const;
 };
 
-/// Reads `file` (already resolved). A missing or unreadable file is reported at `named_at`
-/// (the scenario key that names it); bad content is reported at its own line and column.
-/// Rejects empty files, ragged rows, cells that are not finite decimal numbers.
+/// Reads `file` (already resolved). A missing or unreadable file, or one that is not a regular
+/// file of at most limits::kDataFileBytes, is reported at `named_at` (the scenario key that names
+/// it); bad content is reported at its own line and column, quoting at most a short excerpt, and
+/// the reader stops after limits::kDataFileDiagnostics problems. Accepts a UTF-8 byte-order mark;
+/// rejects UTF-16, empty files, a column named twice, ragged rows, cells that are not finite
+/// decimal numbers.
 CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std::string& key_path);
 
 /// A matrix CSV in the `row_axis\column_axis` layout: first header cell names both axes, the

@@ -58,7 +58,8 @@ public:
   bool erase(const std::string& key);
   std::vector<std::string> keys() const;
 
-  /// Short human description for diagnostics: the scalar text, or "a map", "a list", "null".
+  /// Short human description for diagnostics: the scalar text (a short printable excerpt, see
+  /// hevsim::excerpt), or "a map", "a list", "null".
   std::string describe() const;
 
 private:

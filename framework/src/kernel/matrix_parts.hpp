@@ -1,0 +1,56 @@
+#pragma once
+// Kernel-private, shared by the matrix sources: a matrix file as read (matrix.cpp) before its
+// cases are built (matrix_cases.cpp). Everything else uses kernel/matrix.hpp.
+#include "kernel/matrix.hpp"
+
+#include <hevsim/diagnostics.hpp>
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace hevsim::kernel {
+
+struct MatrixAxis {
+  std::string key;
+  Mark key_mark;
+  std::vector<Value> values;
+  std::vector<std::string> texts;  ///< flow_text of each value
+  int dim = -1;                    ///< the dimension (zip group) the axis moves with
+};
+
+/// One `exclude:` rule: (axis index, value text) pairs that must all match.
+struct MatrixRule {
+  std::vector<std::pair<int, std::string>> match;
+  Mark mark;
+};
+
+struct MatrixFile {
+  std::string file;  ///< as given
+  std::string dir;   ///< absolute folder of the file (overrides' relative paths start there)
+  Value root;
+  std::string base;  ///< absolute default base scenario ("" when the file names none)
+  std::vector<MatrixAxis> axes;
+  std::vector<std::vector<int>> dims;  ///< axis indexes moving together: zip groups, then single axes
+  std::vector<int> dim_order;          ///< dimensions in the order of their first axis in the file
+  std::vector<MatrixRule> rules;
+  std::vector<std::string> metrics;
+  std::vector<Mark> metric_marks;
+  Tolerance default_tolerance{0.0, 1e-9};
+  std::map<std::string, Tolerance> tolerances;
+};
+
+/// Reads the file's keys (version, base, axes, zip, exclude, metrics, tolerances); problems go to
+/// `d`. Throws ConfigError only when the file cannot be read as a YAML map.
+MatrixFile read_matrix_file(const std::string& file, Diagnostics& d);
+
+/// The absolute scenario file `v` names (relative to `dir`); a problem goes to `d` at `path`.
+std::string matrix_scenario_file(const Value& v, const std::string& dir, const std::string& path, Diagnostics& d);
+
+/// The cases of a matrix: the axes' product (zip groups together, exclusions dropped), then the
+/// explicit `cases:`, each with its id; sorted by id. Sizes are checked before the expansion
+/// (limits::kMatrixCases).
+std::vector<MatrixCase> build_cases(const MatrixFile& mf, Diagnostics& d);
+
+}  // namespace hevsim::kernel

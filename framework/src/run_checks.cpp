@@ -1,0 +1,133 @@
+// Checks of a built plant before it runs; see kernel/run_checks.hpp.
+#include "kernel/run_checks.hpp"
+
+#include "kernel/plausibility.hpp"
+
+#include <hevsim/limits.hpp>
+#include <hevsim/plant_check.hpp>
+#include <hevsim/text.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+namespace hevsim::kernel {
+namespace {
+
+/// The value (or, missing that, the section) a key path inside `section` names: "controls[2]".
+Mark mark_in(const Value& section, const std::string& key) {
+  const std::string first = key.substr(0, key.find_first_of(".["));
+  const Value::Entry* e = first.empty() ? nullptr : section.find_entry(first);
+  if (!e) return section.mark();
+  const std::size_t br = key.find('[');
+  if (br != std::string::npos && e->value.is_sequence()) {
+    const std::size_t i = static_cast<std::size_t>(std::atol(key.c_str() + br + 1));
+    if (i < e->value.items().size()) return e->value.items()[i].mark();
+  }
+  return e->value.mark();
+}
+
+class Report final : public PlantReport {
+public:
+  Report(const Value& section, std::string path, Diagnostics& errors, std::vector<Diagnostic>& warnings)
+      : section_(section), path_(std::move(path)), errors_(errors), warnings_(warnings) {}
+  void error(const std::string& key, const std::string& message) override {
+    errors_.error(mark_in(section_, key), join_path(path_, key), message);
+  }
+  void warning(const std::string& key, const std::string& message) override {
+    warnings_.push_back(Diagnostic{mark_in(section_, key), join_path(path_, key), message});
+  }
+
+private:
+  const Value& section_;
+  std::string path_;
+  Diagnostics& errors_;
+  std::vector<Diagnostic>& warnings_;
+};
+
+}  // namespace
+
+std::size_t checked_interval_count(double duration_s, double dt_s) {
+  const double q = std::floor(duration_s / dt_s + 1e-9);
+  if (!(q >= 0) || !(q <= static_cast<double>(limits::kRunIntervals)))
+    throw RuntimeError("a trip of " + format_number(duration_s) + " s at time steps of " + format_number(dt_s) + " s is " +
+                       format_number(q) + " intervals, more than the limit of " + std::to_string(limits::kRunIntervals));
+  return static_cast<std::size_t>(q);
+}
+
+std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool trace_plausibility) {
+  Diagnostics errors;
+  std::vector<Diagnostic> warnings;
+  const double dt = p.sim.time_step_s;
+  const CycleTrace trace = p.cycle->trace();
+  const double duration = trace.size() >= 2 ? trace.time_s.back() - trace.time_s.front() : 0.0;
+  const double q = std::floor(duration / dt + 1e-9);
+  const Value* sim = resolved.find("simulation");
+  const Value* step = sim ? sim->find("time_step_s") : nullptr;
+  if (!(q <= static_cast<double>(limits::kRunIntervals)))
+    errors.error(step ? step->mark() : resolved.mark(), "simulation.time_step_s",
+                 "the cycle's " + format_number(duration) + " s in steps of " + format_number(dt) + " s make " +
+                     format_number(q) + " intervals, more than the limit of " + std::to_string(limits::kRunIntervals) +
+                     " (choose a longer time_step_s)");
+  PlantView view;
+  view.genset = p.genset.get();
+  view.battery = p.battery.get();
+  view.obd = p.obd.get();
+  view.dt_s = dt;
+  view.duration_s = duration;
+  view.intervals = q <= static_cast<double>(limits::kRunIntervals) ? static_cast<std::size_t>(q) : 0;
+  auto run_check = [&](const PluginBase* obj, const char* key) {
+    const auto* pc = dynamic_cast<const PlantCheck*>(obj);
+    const Value* sec = resolved.find(key);
+    if (!pc || !sec || view.intervals == 0) return;
+    Report rep(*sec, key, errors, warnings);
+    try {
+      pc->check_plant(view, rep);
+    } catch (const std::exception& e) {
+      errors.error(sec->mark(), key, std::string("checking the plant failed: ") + e.what());
+    }
+  };
+  run_check(p.cycle.get(), "cycle");
+  run_check(p.vehicle.get(), "vehicle");
+  run_check(p.motor.get(), "motor");
+  run_check(p.genset.get(), "genset");
+  run_check(p.battery.get(), "battery");
+  run_check(p.strategy.get(), "strategy");
+  run_check(p.obd.get(), "obd");
+  errors.throw_if_any();
+  const Value* cyc = resolved.find("cycle");
+  if (trace_plausibility)
+    for (const auto& w : trace_warnings(trace)) warnings.push_back(Diagnostic{cyc ? cyc->mark() : resolved.mark(), "cycle", w.second});
+  return warnings;
+}
+
+std::string warning_text(const Diagnostic& d) {
+  std::string s = excerpt(d.mark.str(), 4096) + ": warning: ";
+  if (!d.path.empty()) s += excerpt(d.path, 160) + ": ";
+  return s + excerpt(d.message, 2000);
+}
+
+void add_warnings(Json& summary, const std::vector<Diagnostic>& warnings) {
+  if (warnings.empty()) return;
+  const Json* old = summary.find("warnings");
+  std::set<std::string> seen;
+  Json arr = Json::array();
+  for (const auto& w : warnings) {
+    const std::string msg = w.path.empty() ? w.message : w.path + ": " + w.message;
+    if (!seen.insert(w.message).second) continue;
+    Json j = Json::object();
+    j["check"] = "plant_check";
+    j["message"] = msg;
+    arr.push_back(j);
+  }
+  if (old)
+    for (const auto& j : old->elements()) {
+      const Json* m = j.find("message");
+      bool dup = false;
+      for (const auto& w : warnings) dup = dup || (m && m->string().find(w.message) != std::string::npos);
+      if (!dup) arr.push_back(j);
+    }
+  summary["warnings"] = arr;
+}
+
+}  // namespace hevsim::kernel

@@ -1,0 +1,37 @@
+#pragma once
+// Shared by the command lines of tools/hevsim (main.cpp: hevsim, matrix_cli.cpp: hevsim matrix).
+#include <hevsim/diagnostics.hpp>
+
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace hevsim::cli {
+
+constexpr int kOk = 0, kRuntime = 1, kConfig = 2, kPlugin = 3;
+
+/// Prints diagnostics compiler-style, at most limits::kPrintedDiagnostics of them and then how
+/// many more, and the count ("3 errors; nothing was run").
+void print_diags(const std::vector<Diagnostic>& d, const char* what);
+
+/// Logging level of a subcommand: -v / -vv more, -q errors only.
+struct Verbosity {
+  int v = 0;
+  bool q = false;
+  int level() const { return q ? -1 : v; }
+};
+/// Adds -v (repeatable) and -q to a subcommand.
+void add_verbosity(CLI::App& sub, Verbosity& out);
+
+/// "hevsim: error: MESSAGE" and a pointer to the subcommand's --help; returns kConfig.
+int usage_error(const std::string& prefix, const std::string& message, const std::string& help_of);
+
+/// hevsim matrix: registers the subcommand and its own subcommands on `app`; run_matrix_cli()
+/// executes whichever was chosen (after app.parse()).
+CLI::App* add_matrix_cli(CLI::App& app);
+int run_matrix_cli(CLI::App& matrix);
+
+}  // namespace hevsim::cli
