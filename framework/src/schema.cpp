@@ -2,7 +2,10 @@
 
 #include "kernel/scenario.hpp"
 
+#include <algorithm>
+#include <map>
 #include <sstream>
+#include <vector>
 
 namespace hevsim::kernel {
 namespace {
@@ -18,6 +21,50 @@ Json override_without_type() {
   req["required"] = rl;
   partial["not"] = req;
   return partial;
+}
+
+Json param_schema(const ParamInfo& p, const Registry* reg);
+
+/// An override of an extended section of `role` (no `type`: its parameters merge into the base's
+/// section): every key some plugin of the role declares, each with its schema (anyOf when the
+/// plugins declare it differently), nothing else. Why: without it an editor accepts any typo in
+/// an override section. Without `reg` (or types), any object without `type`.
+Json role_override(const std::string& role, const Registry* reg) {
+  // Sections nest (motor -> map); beyond three levels an override stays generic, so a role that
+  // nests itself cannot recurse forever.
+  static int depth = 0;
+  if (!reg || reg->types(role).empty() || depth > 2) return override_without_type();
+  ++depth;
+  std::map<std::string, std::vector<Json>> keys;
+  std::vector<std::string> order;
+  for (const auto& type : reg->types(role))
+    for (const auto& p : reg->find(type)->spec.params()) {
+      Json ps = param_schema(p, reg);
+      auto& alts = keys[p.key];
+      if (alts.empty()) order.push_back(p.key);
+      bool seen = false;
+      for (const auto& a : alts) seen = seen || a.dump(0) == ps.dump(0);
+      if (!seen) alts.push_back(ps);
+    }
+  --depth;
+  Json j = override_without_type();
+  Json props = Json::object();
+  std::sort(order.begin(), order.end());
+  for (const auto& k : order) {
+    const auto& alts = keys[k];
+    if (alts.size() == 1) {
+      props[k] = alts.front();
+    } else {
+      Json any = Json::array();
+      for (const auto& a : alts) any.push_back(a);
+      Json one = Json::object();
+      one["anyOf"] = any;
+      props[k] = one;
+    }
+  }
+  j["properties"] = props;
+  j["additionalProperties"] = false;
+  return j;
 }
 
 Json default_json(const ParamInfo& p) {
@@ -68,12 +115,16 @@ Json section_ref(const std::string& role) {
 // The alternatives for a section of `role` nested in a plugin section: a $ref per registered type
 // (relative to plugins/, where the referring schema lives); a generic {type: role.*} object when no
 // type of the role is loaded.
+// Why a file-level setting: plugin schemas refer to their siblings in plugins/; the scenario
+// schema, one folder up, inlines override sections whose nested refs need the "plugins/" prefix.
+std::string g_ref_prefix;
+
 Json nested_types(const std::string& role, const Registry* reg) {
   Json any = Json::array();
   if (reg)
     for (const auto& type : reg->types(role)) {
       Json ref = Json::object();
-      ref["$ref"] = type + ".schema.json";
+      ref["$ref"] = g_ref_prefix + type + ".schema.json";
       any.push_back(ref);
     }
   if (any.elements().empty()) {
@@ -126,7 +177,7 @@ Json param_schema(const ParamInfo& p, const Registry* reg) {
       // A nested section: one of its role's plugin schemas (beside this file in plugins/), an
       // override without type (merged into an extended scenario's section), or null.
       Json one = nested_types(p.role, reg);
-      one.push_back(override_without_type());
+      one.push_back(role_override(p.role, reg));
       Json nul = Json::object();
       nul["type"] = "null";
       one.push_back(nul);
@@ -199,8 +250,11 @@ Json scenario_schema(const Registry& reg) {
     }
     // Why the last alternative: a scenario that `extends` another may override parameters of a
     // section without repeating its type.
-    Json partial = override_without_type();
-    partial["description"] = "An override of an extended section (no type: parameters merge into the base's).";
+    g_ref_prefix = "plugins/";
+    Json partial = role_override(role, &reg);
+    g_ref_prefix.clear();
+    partial["description"] = "An override of an extended " + role + " section (no type: parameters merge into the base's; any key a " +
+                             role + " plugin declares).";
     any.push_back(partial);
     Json d = Json::object();
     d["description"] = "A " + role + " section: {type: " + role + ".<name>, ...}";

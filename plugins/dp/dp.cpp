@@ -109,6 +109,7 @@ public:
     if (!plant.genset || !plant.battery) return;
     const hevsim::Genset& gen = *plant.genset;
     const double cap = plant.battery->capacity_kwh(), period_h = p_.decision_period_s / 3600.0;
+    const auto r2 = [](double x) { return format_number(std::round(x * 100) / 100); };
     std::size_t kept_on = 0, asked_on = 0;
     for (std::size_t i = 0; i < p_.controls.size(); ++i) {
       const double u = p_.controls[i];
@@ -120,11 +121,11 @@ public:
         continue;
       }
       const std::string what = p_.control_unit == "dsoc_pct"
-                                   ? format_number(u) + " % of " + format_number(cap) + " kWh per " + format_number(p_.decision_period_s) +
-                                         " s = " + format_number(pw) + " kW"
-                                   : format_number(pw) + " kW";
+                                   ? format_number(u) + " % of " + r2(cap) + " kWh per " + format_number(p_.decision_period_s) +
+                                         " s = " + r2(pw) + " kW"
+                                   : r2(pw) + " kW";
       report.warning("controls[" + std::to_string(i) + "]",
-                     "control " + what + " is above the gen-set's " + format_number(gen.max_elec_kw()) + " kW; the DP drops it");
+                     "control " + what + " is above the gen-set's " + r2(gen.max_elec_kw()) + " kW; the DP drops it");
     }
     if (asked_on > 0 && kept_on == 0)
       report.warning("controls", "every control above 0 is dropped, so the DP can only keep the gen-set off" +

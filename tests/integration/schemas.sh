@@ -75,6 +75,21 @@ for what, eff, should_fail in cases:
     if bool(errs) != should_fail:
         bad += 1
         print(f"FAIL schema {'accepts' if should_fail else 'rejects'} {what}: " + "; ".join(e.message[:200] for e in errs[:3]))
+# Override sections (no type, merged into an extended scenario's section) take only the keys some
+# plugin of their role declares, with those keys' types.
+def top(doc):
+    return list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(dict({"hevsim": 1}, **doc)))
+overrides = [("a valid battery override", {"battery": {"initial_soc_pct": 90}}, False),
+             ("a typo in a battery override", {"battery": {"initial_soc_pcT": 90}}, True),
+             ("a wrong type in a battery override", {"battery": {"initial_soc_pct": "high"}}, True),
+             ("a key of another role in a strategy override", {"strategy": {"mass_kg": 2}}, True),
+             ("a valid strategy override (a key of one strategy type)", {"strategy": {"soc_resolution_pct": 0.02}}, False),
+             ("a typo in a nested override", {"motor": {"efficiency_map": {"fille": "x.csv"}}}, True)]
+for what, doc, should_fail in overrides:
+    errs = top(doc)
+    if bool(errs) != should_fail:
+        bad += 1
+        print(f"FAIL schema {'accepts' if should_fail else 'rejects'} {what}: " + "; ".join(e.message[:200] for e in errs[:3]))
 seg = {"hevsim": 1, "cycle": {"type": "cycle.composite", "segments": [{"type": "cycle.standard", "name": "nope"}]}}
 if not list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(seg)):
     bad += 1

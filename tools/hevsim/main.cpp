@@ -129,7 +129,7 @@ int cmd_run(const Args& a, bool validate_only) {
   const std::vector<Diagnostic> warnings = check_plant(plant, resolved, validate_only);
   print_warnings(warnings, a.verb);
   if (validate_only) {
-    std::cout << file << ": ok" << (warnings.empty() ? "" : " (" + std::to_string(warnings.size()) + " warnings)") << "\n";
+    std::cout << file << ": ok" << (warnings.empty() ? "" : " (" + std::to_string(warnings.size()) + (warnings.size() == 1 ? " warning)" : " warnings)")) << "\n";
     return kOk;
   }
   const std::string name = scenario_name(resolved, file);
