@@ -58,6 +58,17 @@ std::vector<Cell> split(const std::string& line) {
 // it quote at most a short piece of the offending cell.
 std::string show(const std::string& s) { return excerpt(s); }
 
+/// " (got 'excerpt')" for the first bad cell of a file, "" for the others: the messages locate
+/// every problem, but a file that is not what it was said to be is not printed row by row.
+struct Quote {
+  bool used = false;
+  std::string operator()(const std::string& cell) {
+    if (used) return "";
+    used = true;
+    return " (got '" + show(cell) + "')";
+  }
+};
+
 /// The lines of a data file, one at a time (a file of short rows would take far more memory as a
 /// vector of strings than as its text).
 class Lines {
@@ -140,6 +151,7 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
   check_unique_header(head_cells, 0, file, ln, key_path);
   t.columns.assign(ncol, {});
   Diagnostics diags;
+  Quote quote;
   while (lines.next_filled(line, ln)) {
     const auto cells = split(line);
     if (cells.size() != ncol) {
@@ -152,7 +164,7 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
       double d = 0;
       if (!parse_number(cells[c].text, d)) {
         diags.error(Mark{file, ln, cells[c].col}, key_path,
-                    "column '" + show(t.header[c]) + "': not a finite number (got '" + show(cells[c].text) + "')");
+                    "column '" + show(t.header[c]) + "': not a finite number" + quote(cells[c].text));
         continue;
       }
       t.columns[c].push_back(d);
@@ -183,6 +195,7 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
   g.col_axis = head[0].text.substr(bs + 1);
   // (A repeated column-axis value is caught below: the axis must be strictly increasing.)
   Diagnostics diags;
+  Quote quote;
   for (std::size_t c = 1; c < head.size(); ++c) {
     double d = 0;
     if (!parse_number(head[c].text, d))
@@ -204,7 +217,7 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
     for (std::size_t c = 0; c < cells.size(); ++c) {
       double d = 0;
       if (!parse_number(cells[c].text, d)) {
-        diags.error(Mark{file, ln, cells[c].col}, key_path, "not a finite number (got '" + show(cells[c].text) + "')");
+        diags.error(Mark{file, ln, cells[c].col}, key_path, "not a finite number" + quote(cells[c].text));
         d = std::nan("");
       }
       if (c == 0) g.rows.push_back(d);
