@@ -257,6 +257,7 @@ void check_metrics(const Matrix& m, const Json& summary, const std::string& id) 
 
 struct CaseResult {
   std::string error;
+  std::vector<std::string> warnings;  ///< the plant check's, kept for a run that then fails
   std::optional<CaseOutput> output;
   double seconds = 0;
 };
@@ -268,6 +269,7 @@ CaseResult run_case(const Matrix& m, const MatrixCase& c, const Value& res, cons
   try {
     Plant plant = build_plant(res, reg);
     const std::vector<Diagnostic> warnings = check_plant(plant, res, false);
+    for (const auto& w : warnings) cr.warnings.push_back(w.path.empty() ? w.message : w.path + ": " + w.message);
     const Value* nm = res.find("name");
     RunResult r = run_plant(plant, nm ? nm->text() : fs::path(c.base).stem().string());
     r.summary["scenario"]["file"] = c.base;
@@ -423,6 +425,11 @@ int run_matrix(const MatrixRunOptions& o) {
       } catch (const std::exception& e) {
         err = e.what();
       }
+    }
+    if (!cr.output && !cr.warnings.empty()) {
+      Json w = Json::array();
+      for (const auto& x : cr.warnings) w.push_back(x);
+      row["warnings"] = w;
     }
     row["status"] = err.empty() ? "ok" : "failed";
     row["error"] = err;
