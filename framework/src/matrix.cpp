@@ -6,6 +6,8 @@
 #include "kernel/paths.hpp"
 #include "kernel/yaml_io.hpp"
 
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
 #include <hevsim/text.hpp>
 
 #include <algorithm>
@@ -229,7 +231,8 @@ std::string matrix_scenario_file(const Value& v, const std::string& dir, const s
   }
   const std::string abs = resolve_path(v.text(), dir);
   std::error_code ec;
-  if (!fs::is_regular_file(abs, ec)) d.error(v.mark(), path, "scenario file not found: " + excerpt(abs, 300));
+  if (!fs::exists(abs, ec)) d.error(v.mark(), path, "scenario file not found: " + excerpt(abs, 300));
+  else if (const std::string err = check_regular_file(abs, limits::kYamlFileBytes, "YAML files"); !err.empty()) d.error(v.mark(), path, err);
   return abs;
 }
 
