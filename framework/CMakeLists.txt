@@ -1,7 +1,7 @@
 add_library(hevsim_framework SHARED
   src/diagnostics.cpp src/value.cpp src/params.cpp src/json.cpp src/roles.cpp src/table.cpp
   src/files.cpp src/text.cpp src/logging.cpp src/yaml_io.cpp src/paths.cpp src/registry.cpp src/scenario.cpp src/schema.cpp
-  src/runner.cpp src/output.cpp src/matrix.cpp src/matrix_cases.cpp src/matrix_run.cpp src/matrix_results.cpp
+  src/runner.cpp src/output.cpp src/matrix.cpp src/matrix_cases.cpp src/matrix_run.cpp src/matrix_case_files.cpp src/matrix_results.cpp src/matrix_compare.cpp
   src/plant_check_api.cpp src/run_checks.cpp src/plausibility.cpp)
 add_library(hevsim::framework ALIAS hevsim_framework)
 target_include_directories(hevsim_framework

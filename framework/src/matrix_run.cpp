@@ -1,6 +1,6 @@
 // Scenario matrices, part 3: validating every case, then running them on a thread pool with
 // resume and shards. A first case runs alone to check the metric paths before the rest.
-#include "kernel/matrix.hpp"
+#include "kernel/matrix_parts.hpp"
 
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
@@ -78,152 +78,6 @@ private:
   std::chrono::steady_clock::time_point t0_;
 };
 
-
-// ---- inputs and outputs of one case ------------------------------------------------------------
-
-std::uint64_t fnv1a64(const char* p, std::size_t n, std::uint64_t h = 14695981039346656037ull) {
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<unsigned char>(p[i])) * 1099511628211ull;
-  return h;
-}
-
-std::string hex16(std::uint64_t h) {
-  char b[24];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
-
-/// Content hash and size of a regular file, read in pieces (a time series may be large); false
-/// when it is not one.
-bool hash_file(const fs::path& p, std::string& hash, std::uintmax_t& bytes) {
-  std::error_code ec;
-  if (fs::symlink_status(p, ec).type() != fs::file_type::regular) return false;
-  const int fd = ::open(p.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return false;
-  std::uint64_t h = 14695981039346656037ull;
-  bytes = 0;
-  char buf[1 << 16];
-  ssize_t n;
-  while ((n = ::read(fd, buf, sizeof buf)) > 0) {
-    h = fnv1a64(buf, static_cast<std::size_t>(n), h);
-    bytes += static_cast<std::uintmax_t>(n);
-  }
-  ::close(fd);
-  if (n < 0) return false;
-  hash = hex16(h);
-  return true;
-}
-
-/// The data files a resolved section names (its path parameters, and those of nested sections).
-void data_files(const Value& section, const Registry& reg, std::vector<std::string>& out) {
-  if (!section.is_map()) return;
-  const Value* t = section.find("type");
-  const TypeInfo* ti = t && t->is_scalar() ? reg.find(t->text()) : nullptr;
-  if (!ti) return;
-  for (const auto& p : ti->spec.params()) {
-    const Value* v = section.find(p.key);
-    if (!v) continue;
-    if (p.kind == ParamKind::path && v->is_scalar()) out.push_back(v->text());
-    if (p.kind == ParamKind::section) data_files(*v, reg, out);
-    if (p.kind == ParamKind::section_list && v->is_sequence())
-      for (const auto& it : v->items()) data_files(it, reg, out);
-  }
-}
-
-/// What a case's results depend on: its resolved scenario (extended files merged in) and the
-/// content of every data file it names. Recorded in case.json; --resume reruns on a change.
-std::string input_hash(const Value& resolved, const Registry& reg) {
-  const std::string text = emit_yaml(resolved);
-  std::uint64_t h = fnv1a64(text.data(), text.size());
-  std::vector<std::string> files;
-  for (const auto& e : resolved.entries()) {
-    if (e.value.is_map()) data_files(e.value, reg, files);
-    if (e.value.is_sequence())
-      for (const auto& it : e.value.items()) data_files(it, reg, files);
-  }
-  for (const auto& f : files) {
-    std::string content, err;
-    h = fnv1a64(f.data(), f.size() + 1, h);  // the name and its terminating NUL
-    if (read_regular_file(f, limits::kDataFileBytes, "data files", content, err)) h = fnv1a64(content.data(), content.size(), h);
-    else h = fnv1a64(err.data(), err.size(), h);
-  }
-  return hex16(h);
-}
-
-const char* const kCaseFiles[] = {"scenario.resolved.yaml", "timeseries.csv", "summary.json"};
-
-/// The outputs of one case before they are written.
-struct CaseOutput {
-  std::map<std::string, std::string> files;  ///< name -> content
-  Json summary;
-  double seconds = 0;
-};
-
-CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, RunResult& r, double secs) {
-  CaseOutput o;
-  const std::string header = "Fully resolved scenario written by hevsim matrix: every default filled in, paths absolute.\n"
-                             "Matrix: " + absolute(m.file) + ", case " + c.id + "\nSource: " + c.base +
-                             "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
-  o.files["scenario.resolved.yaml"] = emit_yaml(res, header);
-  o.files["timeseries.csv"] = timeseries_csv(r.series);
-  o.files["summary.json"] = r.summary.dump(2);
-  o.summary = r.summary;
-  o.seconds = secs;
-  return o;
-}
-
-/// Writes the case folder atomically; case.json records the inputs' hash and each file's size and
-/// hash, so --resume can tell a whole folder from a damaged or stale one.
-void write_case(const fs::path& dir, const MatrixCase& c, const CaseOutput& o, const std::string& in_hash) {
-  AtomicDir out(dir.string(), true);
-  Json files = Json::object();
-  for (const char* name : kCaseFiles) {
-    const std::string& content = o.files.at(name);
-    out.write(name, content);
-    Json f = Json::object();
-    f["bytes"] = static_cast<unsigned long long>(content.size());
-    f["fnv1a64"] = hex16(fnv1a64(content.data(), content.size()));
-    files[name] = f;
-  }
-  Json cj = Json::object();
-  cj["id"] = c.id;
-  cj["base"] = c.base;
-  cj["overrides"] = overrides_json(c);
-  cj["input_hash"] = in_hash;
-  cj["files"] = files;
-  cj["seconds"] = o.seconds;
-  out.write("case.json", cj.dump(2));
-  out.commit();
-}
-
-/// A case folder --resume may keep: a hevsim output of this case, with these inputs, every file
-/// whole. Returns its summary.
-std::optional<Json> complete_case(const fs::path& dir, const MatrixCase& c, const std::string& in_hash, double& seconds) {
-  if (!is_hevsim_output(dir.string())) return std::nullopt;
-  try {
-    const Json cj = read_json_file((dir / "case.json").string(), "case files");
-    const Json* id = cj.find("id");
-    const Json* base = cj.find("base");
-    const Json* ov = cj.find("overrides");
-    const Json* ih = cj.find("input_hash");
-    const Json* files = cj.find("files");
-    if (!id || !base || !ov || !ih || !files || id->string() != c.id || base->string() != c.base ||
-        ov->dump(0) != overrides_json(c).dump(0) || ih->string() != in_hash)
-      return std::nullopt;
-    for (const char* name : kCaseFiles) {
-      const Json* f = files->find(name);
-      const Json* b = f ? f->find("bytes") : nullptr;
-      const Json* h = f ? f->find("fnv1a64") : nullptr;
-      std::string hash;
-      std::uintmax_t bytes = 0;
-      if (!b || !h || !hash_file(dir / name, hash, bytes) || static_cast<double>(bytes) != b->number() || hash != h->string())
-        return std::nullopt;
-    }
-    if (const Json* s = cj.find("seconds")) seconds = s->number();
-    return read_json_file((dir / "summary.json").string(), "summary files");
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
 
 /// Every numeric key path of a summary ("energy.fuel_kwh"), for "did you mean".
 void number_paths(const Json& j, const std::string& prefix, std::vector<std::string>& out) {
@@ -342,16 +196,13 @@ int list_matrix(const std::string& file, bool validate) {
   return 0;
 }
 
-int run_matrix(const MatrixRunOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Matrix m = load_matrix(o.matrix);
-  Registry reg;
-  reg.load_default();
-  // Validation loads every case's plugin_paths, so the registry is complete (and then read-only).
-  const std::vector<Value> resolved = validate_cases(m, reg);
+namespace {
 
+/// An output folder `run` may use: new, empty, or (with --resume) a hevsim matrix output. True
+/// when it holds earlier results.
+bool check_matrix_out(const MatrixRunOptions& o) {
   std::error_code ec;
-  const fs::path out(o.out), cases_dir = out / "cases";
+  const fs::path out(o.out);
   if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw std::invalid_argument("output path '" + o.out + "' exists and is not a directory");
   const bool existing = fs::exists(out, ec) && !fs::is_empty(out, ec);
   if (existing && !o.resume)
@@ -359,51 +210,103 @@ int run_matrix(const MatrixRunOptions& o) {
   if (existing && !is_hevsim_output(o.out))
     throw std::invalid_argument("output directory '" + o.out + "' is not a hevsim output (it has no " + kOutputMarker +
                                 " marker); --resume continues only a folder hevsim wrote");
+  return existing;
+}
 
-  std::vector<std::size_t> mine;
-  for (std::size_t i = 0; i < m.cases.size(); ++i)
-    if (static_cast<int>(i % static_cast<std::size_t>(o.shard_n)) == o.shard_k) mine.push_back(i);
-  std::vector<Json> rows(mine.size());
-  std::vector<std::string> hashes(mine.size());
-  std::vector<std::size_t> pending;
+/// The cases of one shard: their rows, input hashes, which are kept from an earlier run (with
+/// --resume) and which must run, and a summary to check the metrics on.
+struct ShardPlan {
+  std::vector<std::size_t> mine;  ///< case indexes of this shard
+  std::vector<Json> rows;
+  std::vector<std::string> hashes;
+  std::vector<std::size_t> pending;  ///< indexes into `mine` still to run
   std::size_t resumed = 0;
   std::optional<Json> probe;
   std::string probe_id;
-  for (std::size_t j = 0; j < mine.size(); ++j) {
-    const MatrixCase& c = m.cases[mine[j]];
-    rows[j] = make_row(c, m.metrics);
-    hashes[j] = input_hash(resolved[mine[j]], reg);
+};
+
+ShardPlan plan_shard(const Matrix& m, const MatrixRunOptions& o, const std::vector<Value>& resolved, const Registry& reg,
+                     bool existing) {
+  ShardPlan sp;
+  for (std::size_t i = 0; i < m.cases.size(); ++i)
+    if (static_cast<int>(i % static_cast<std::size_t>(o.shard_n)) == o.shard_k) sp.mine.push_back(i);
+  sp.rows.resize(sp.mine.size());
+  sp.hashes.resize(sp.mine.size());
+  const fs::path cases_dir = fs::path(o.out) / "cases";
+  for (std::size_t j = 0; j < sp.mine.size(); ++j) {
+    const MatrixCase& c = m.cases[sp.mine[j]];
+    sp.rows[j] = make_row(c, m.metrics);
+    sp.hashes[j] = input_hash(resolved[sp.mine[j]], reg);
     double secs = 0;
-    if (existing) {
-      if (std::optional<Json> summary = complete_case(cases_dir / c.id, c, hashes[j], secs)) {
-        const std::string err = fill_metrics(rows[j], *summary, m.metrics);
-        rows[j]["status"] = err.empty() ? "ok" : "failed";
-        rows[j]["error"] = err;
-        rows[j]["seconds"] = secs;
-        ++resumed;
-        if (!probe) {
-          probe = *summary;
-          probe_id = c.id;
-        }
-        continue;
-      }
+    std::optional<Json> summary = existing ? complete_case(cases_dir / c.id, c, sp.hashes[j], secs) : std::nullopt;
+    if (!summary) {
+      sp.pending.push_back(j);
+      continue;
     }
-    pending.push_back(j);
+    const std::string err = fill_metrics(sp.rows[j], *summary, m.metrics);
+    sp.rows[j]["status"] = err.empty() ? "ok" : "failed";
+    sp.rows[j]["error"] = err;
+    sp.rows[j]["seconds"] = secs;
+    ++sp.resumed;
+    if (!sp.probe) {
+      sp.probe = std::move(summary);
+      sp.probe_id = c.id;
+    }
   }
+  return sp;
+}
+
+/// Records a case's result in its row and writes its folder (also when a metric is missing: the
+/// run succeeded and its outputs show why).
+void finish_case(const Matrix& m, const MatrixCase& c, const fs::path& cases_dir, Json& row, CaseResult& cr,
+                 const std::string& in_hash, Progress& progress) {
+  std::string err = cr.error;
+  if (cr.output) {
+    err = fill_metrics(row, cr.output->summary, m.metrics);
+    try {
+      write_case(cases_dir / c.id, c, *cr.output, in_hash);
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+  } else if (!cr.warnings.empty()) {
+    Json w = Json::array();
+    for (const auto& x : cr.warnings) w.push_back(x);
+    row["warnings"] = w;
+  }
+  row["status"] = err.empty() ? "ok" : "failed";
+  row["error"] = err;
+  row["seconds"] = cr.seconds;
+  const Json* w = row.find("warnings");
+  progress.done(c.id, err.empty(), cr.seconds, err, w ? w->elements().size() : 0);
+}
+
+}  // namespace
+
+int run_matrix(const MatrixRunOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Matrix m = load_matrix(o.matrix);
+  Registry reg;
+  reg.load_default();
+  // Validation loads every case's plugin_paths, so the registry is complete (and then read-only).
+  const std::vector<Value> resolved = validate_cases(m, reg);
+  const bool existing = check_matrix_out(o);
+  ShardPlan sp = plan_shard(m, o, resolved, reg, existing);
 
   // The metric paths, checked on one case before the others run (and before anything is written).
   const auto r0 = std::chrono::steady_clock::now();
   std::optional<CaseResult> first;
   if (!m.metrics.empty()) {
-    if (probe) {
-      check_metrics(m, *probe, probe_id);
-    } else if (!pending.empty()) {
-      const std::size_t j = pending.front();
-      first = run_case(m, m.cases[mine[j]], resolved[mine[j]], reg);
-      if (first->output) check_metrics(m, first->output->summary, m.cases[mine[j]].id);
+    if (sp.probe) {
+      check_metrics(m, *sp.probe, sp.probe_id);
+    } else if (!sp.pending.empty()) {
+      const std::size_t i = sp.mine[sp.pending.front()];
+      first = run_case(m, m.cases[i], resolved[i], reg);
+      if (first->output) check_metrics(m, first->output->summary, m.cases[i].id);
     }
   }
 
+  std::error_code ec;
+  const fs::path out(o.out), cases_dir = out / "cases";
   fs::create_directories(cases_dir, ec);
   if (ec) throw std::invalid_argument("cannot create '" + cases_dir.string() + "': " + ec.message());
   if (!is_hevsim_output(o.out)) write_file_atomic((out / kOutputMarker).string(), output_marker_text("hevsim matrix run"));
@@ -412,47 +315,26 @@ int run_matrix(const MatrixRunOptions& o) {
   remove_stale_temporaries(o.out, "results.json");
   remove_stale_temporaries(o.out, "results.csv");
 
-  Progress progress(pending.size(), o.quiet);
+  Progress progress(sp.pending.size(), o.quiet);
   auto finish = [&](std::size_t j, CaseResult& cr) {
-    const MatrixCase& c = m.cases[mine[j]];
-    Json& row = rows[j];
-    std::string err = cr.error;
-    if (cr.output) {
-      err = fill_metrics(row, cr.output->summary, m.metrics);
-      // Why written even when a metric is missing: the run succeeded; its outputs show why.
-      try {
-        write_case(cases_dir / c.id, c, *cr.output, hashes[j]);
-      } catch (const std::exception& e) {
-        err = e.what();
-      }
-    }
-    if (!cr.output && !cr.warnings.empty()) {
-      Json w = Json::array();
-      for (const auto& x : cr.warnings) w.push_back(x);
-      row["warnings"] = w;
-    }
-    row["status"] = err.empty() ? "ok" : "failed";
-    row["error"] = err;
-    row["seconds"] = cr.seconds;
-    const Json* w = row.find("warnings");
-    progress.done(c.id, err.empty(), cr.seconds, err, w ? w->elements().size() : 0);
+    finish_case(m, m.cases[sp.mine[j]], cases_dir, sp.rows[j], cr, sp.hashes[j], progress);
   };
   std::size_t start = 0;
   if (first) {
-    finish(pending.front(), *first);
+    finish(sp.pending.front(), *first);
     start = 1;
   }
   std::atomic<std::size_t> next{start};
   auto worker = [&] {
     for (;;) {
       const std::size_t p = next.fetch_add(1);
-      if (p >= pending.size()) return;
-      const std::size_t j = pending[p];
-      CaseResult cr = run_case(m, m.cases[mine[j]], resolved[mine[j]], reg);
+      if (p >= sp.pending.size()) return;
+      const std::size_t j = sp.pending[p];
+      CaseResult cr = run_case(m, m.cases[sp.mine[j]], resolved[sp.mine[j]], reg);
       finish(j, cr);
     }
   };
-  const std::size_t left = pending.size() - std::min(start, pending.size());
+  const std::size_t left = sp.pending.size() - std::min(start, sp.pending.size());
   const std::size_t nthreads = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)), std::max<std::size_t>(1, left));
   std::vector<std::thread> pool;
   for (std::size_t t = 0; t + 1 < nthreads; ++t) pool.emplace_back(worker);
@@ -462,13 +344,13 @@ int run_matrix(const MatrixRunOptions& o) {
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string shard = o.sharded ? std::to_string(o.shard_k) + "/" + std::to_string(o.shard_n) : "all";
-  const Json results = results_json(m, rows, shard, wall, run_s);
+  const Json results = results_json(m, sp.rows, shard, wall, run_s);
   write_results(o.out, results);
   const std::size_t failed = static_cast<std::size_t>(results.find("counts")->find("failed")->number());
   const std::size_t warned = static_cast<std::size_t>(results.find("counts")->find("with_warnings")->number());
   char secs[32];
   std::snprintf(secs, sizeof secs, "%.2f", wall);
-  std::cerr << "matrix: " << rows.size() << " cases (" << resumed << " resumed), " << rows.size() - failed << " ok, " << failed
+  std::cerr << "matrix: " << sp.rows.size() << " cases (" << sp.resumed << " resumed), " << sp.rows.size() - failed << " ok, " << failed
             << " failed" << (warned ? ", " + std::to_string(warned) + " with warnings" : "") << ", " << secs << " s -> " << o.out
             << "/results.csv\n";
   return failed ? 1 : 0;

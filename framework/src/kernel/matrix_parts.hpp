@@ -2,10 +2,13 @@
 // Kernel-private, shared by the matrix sources: a matrix file as read (matrix.cpp) before its
 // cases are built (matrix_cases.cpp). Everything else uses kernel/matrix.hpp.
 #include "kernel/matrix.hpp"
+#include "kernel/runner.hpp"
 
 #include <hevsim/diagnostics.hpp>
 
+#include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,5 +55,27 @@ std::string matrix_scenario_file(const Value& v, const std::string& dir, const s
 /// explicit `cases:`, each with its id; sorted by id. Sizes are checked before the expansion
 /// (limits::kMatrixCases).
 std::vector<MatrixCase> build_cases(const MatrixFile& mf, Diagnostics& d);
+
+/// What a case's results depend on: its resolved scenario (extended files merged in) and the
+/// content of every data file it names. Recorded in case.json; --resume reruns on a change.
+std::string input_hash(const Value& resolved, const Registry& reg);
+
+/// The outputs of one case before they are written.
+struct CaseOutput {
+  std::map<std::string, std::string> files;  ///< name -> content
+  Json summary;
+  double seconds = 0;
+};
+
+CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, RunResult& r, double secs);
+
+/// Writes the case folder atomically; case.json records the inputs' hash and each file's size and
+/// hash, so --resume can tell a whole folder from a damaged or stale one.
+void write_case(const std::filesystem::path& dir, const MatrixCase& c, const CaseOutput& o, const std::string& in_hash);
+
+/// A case folder --resume may keep: a hevsim output of this case, with these inputs, every file
+/// whole. Returns its summary (and the recorded seconds).
+std::optional<Json> complete_case(const std::filesystem::path& dir, const MatrixCase& c, const std::string& in_hash,
+                                  double& seconds);
 
 }  // namespace hevsim::kernel
