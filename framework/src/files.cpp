@@ -1,12 +1,11 @@
-#include <hevsim/files.hpp>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
+#include <hevsim/files.hpp>
 
 namespace hevsim {
 namespace {
@@ -35,7 +34,8 @@ std::string too_big(const std::string& path, double bytes, std::size_t max_bytes
 }
 
 std::string cannot(const char* verb, const std::string& path, int err) {
-  return std::string("cannot ") + verb + " file " + (path.empty() ? "" : "'" + path + "' ") + "(" + std::strerror(err) + ")";
+  return std::string("cannot ") + verb + " file " + (path.empty() ? "" : "'" + path + "' ") + "(" + std::strerror(err) +
+         ")";
 }
 
 /// Opens `path` without blocking (O_NONBLOCK: opening a FIFO with no writer would wait forever)
@@ -77,10 +77,14 @@ int open_checked(const std::string& path, std::size_t max_bytes, const std::stri
 
 std::string format_bytes(double b) {
   char buf[32];
-  if (b < 1024) std::snprintf(buf, sizeof buf, "%.0f B", b);
-  else if (b < 1024.0 * 1024) std::snprintf(buf, sizeof buf, "%.3g KiB", b / 1024);
-  else if (b < 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.3g MiB", b / (1024.0 * 1024));
-  else std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
+  if (b < 1024)
+    std::snprintf(buf, sizeof buf, "%.0f B", b);
+  else if (b < 1024.0 * 1024)
+    std::snprintf(buf, sizeof buf, "%.3g KiB", b / 1024);
+  else if (b < 1024.0 * 1024 * 1024)
+    std::snprintf(buf, sizeof buf, "%.3g MiB", b / (1024.0 * 1024));
+  else
+    std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
   return buf;
 }
 
@@ -114,7 +118,8 @@ bool read_regular_file(const std::string& path, std::size_t max_bytes, const std
   return true;
 }
 
-std::string check_regular_file(const std::string& path, std::size_t max_bytes, const std::string& what, bool name_path) {
+std::string check_regular_file(const std::string& path, std::size_t max_bytes, const std::string& what,
+                               bool name_path) {
   std::string error;
   off_t size = 0;
   const int fd = open_checked(path, max_bytes, what, error, size, name_path);

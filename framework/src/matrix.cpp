@@ -1,19 +1,17 @@
 // Scenario matrices, part 1: the reader of a matrix file (keys, axes, zip groups, exclusion
 // rules, metrics, tolerances). The cases are built in matrix_cases.cpp, run in matrix_run.cpp,
 // their results written and read in matrix_results.cpp. Format: docs/matrix.md.
-#include "kernel/matrix_parts.hpp"
-
-#include "kernel/paths.hpp"
-#include "kernel/yaml_io.hpp"
-
-#include <hevsim/files.hpp>
-#include <hevsim/limits.hpp>
-#include <hevsim/text.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 #include <set>
+
+#include "kernel/matrix_parts.hpp"
+#include "kernel/paths.hpp"
+#include "kernel/yaml_io.hpp"
 
 namespace fs = std::filesystem;
 
@@ -21,15 +19,16 @@ namespace hevsim::kernel {
 namespace {
 
 const std::vector<std::string>& matrix_keys() {
-  static const std::vector<std::string> k = {"hevsim_matrix", "name", "description", "base", "axes",
-                                             "zip",           "exclude", "cases",    "metrics", "tolerances"};
+  static const std::vector<std::string> k = {"hevsim_matrix", "name",    "description", "base",    "axes",
+                                             "zip",           "exclude", "cases",       "metrics", "tolerances"};
   return k;
 }
 
 bool plain_scalar_ok(const std::string& t) {
   if (t.empty()) return false;
   for (char c : t)
-    if (c == ',' || c == '{' || c == '}' || c == '[' || c == ']' || c == '#' || c == '"' || c == '\'' || c == '\n') return false;
+    if (c == ',' || c == '{' || c == '}' || c == '[' || c == ']' || c == '#' || c == '"' || c == '\'' || c == '\n')
+      return false;
   if (t.find(": ") != std::string::npos || t.back() == ':' || t.front() == ' ' || t.back() == ' ') return false;
   const char f = t.front();
   return !(f == '&' || f == '*' || f == '!' || f == '|' || f == '>' || f == '%' || f == '@' || f == '`' || f == '?' ||
@@ -40,7 +39,10 @@ std::string quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') { out += "\\n"; continue; }
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
     out += c;
   }
   return out + "\"";
@@ -67,8 +69,10 @@ void read_axes(MatrixFile& mf, Diagnostics& d) {
     std::set<std::string> seen;
     for (const auto& v : a.values) {
       a.texts.push_back(flow_text(v));
-      if (v.is_sequence() || v.is_null()) d.error(v.mark(), path, "axis values are scalars or flow maps (got " + v.describe() + ")");
-      else if (!seen.insert(a.texts.back()).second) d.error(v.mark(), path, "value listed twice (got " + excerpt(a.texts.back()) + ")");
+      if (v.is_sequence() || v.is_null())
+        d.error(v.mark(), path, "axis values are scalars or flow maps (got " + v.describe() + ")");
+      else if (!seen.insert(a.texts.back()).second)
+        d.error(v.mark(), path, "value listed twice (got " + excerpt(a.texts.back()) + ")");
       if (e.key == "base") matrix_scenario_file(v, mf.dir, path, d);
     }
     mf.axes.push_back(std::move(a));
@@ -92,7 +96,8 @@ void unknown_axis(const MatrixFile& mf, Diagnostics& d, const Mark& mk, const st
 void read_zip(MatrixFile& mf, Diagnostics& d) {
   auto& axes = mf.axes;
   if (const Value* z = mf.root.find("zip")) {
-    if (!z->is_sequence()) d.error(z->mark(), "zip", "expected a list of groups of axis names (got " + z->describe() + ")");
+    if (!z->is_sequence())
+      d.error(z->mark(), "zip", "expected a list of groups of axis names (got " + z->describe() + ")");
     else
       for (std::size_t gi = 0; gi < z->items().size(); ++gi) {
         const Value& g = z->items()[gi];
@@ -104,12 +109,19 @@ void read_zip(MatrixFile& mf, Diagnostics& d) {
         std::vector<int> group;
         for (const auto& k : g.items()) {
           const int ai = k.is_scalar() ? axis_index(mf, k.text()) : -1;
-          if (ai < 0) { unknown_axis(mf, d, k.mark(), path, k.is_scalar() ? k.text() : k.describe()); continue; }
-          if (axes[ai].dim >= 0) { d.error(k.mark(), path, "axis '" + k.text() + "' is already in a zip group"); continue; }
+          if (ai < 0) {
+            unknown_axis(mf, d, k.mark(), path, k.is_scalar() ? k.text() : k.describe());
+            continue;
+          }
+          if (axes[ai].dim >= 0) {
+            d.error(k.mark(), path, "axis '" + k.text() + "' is already in a zip group");
+            continue;
+          }
           if (!group.empty() && axes[ai].values.size() != axes[group.front()].values.size())
-            d.error(k.mark(), path, "zipped axes need equal lengths ('" + axes[group.front()].key + "' has " +
-                                        std::to_string(axes[group.front()].values.size()) + " values, '" + k.text() + "' has " +
-                                        std::to_string(axes[ai].values.size()) + ")");
+            d.error(k.mark(), path,
+                    "zipped axes need equal lengths ('" + axes[group.front()].key + "' has " +
+                        std::to_string(axes[group.front()].values.size()) + " values, '" + k.text() + "' has " +
+                        std::to_string(axes[ai].values.size()) + ")");
           axes[ai].dim = static_cast<int>(mf.dims.size());
           group.push_back(ai);
         }
@@ -149,11 +161,15 @@ void read_exclude(MatrixFile& mf, Diagnostics& d) {
     rule.mark = r.mark();
     for (const auto& e : r.entries()) {
       const int ai = axis_index(mf, e.key);
-      if (ai < 0) { unknown_axis(mf, d, e.key_mark, path + "." + e.key, e.key); continue; }
+      if (ai < 0) {
+        unknown_axis(mf, d, e.key_mark, path + "." + e.key, e.key);
+        continue;
+      }
       const std::string t = flow_text(e.value);
       const auto& texts = mf.axes[static_cast<std::size_t>(ai)].texts;
       if (std::find(texts.begin(), texts.end(), t) == texts.end())
-        d.error(e.value.mark(), path + "." + e.key, "not one of the axis values, so the rule never matches (got " + excerpt(t) + ")");
+        d.error(e.value.mark(), path + "." + e.key,
+                "not one of the axis values, so the rule never matches (got " + excerpt(t) + ")");
       rule.match.emplace_back(ai, t);
     }
     mf.rules.push_back(rule);
@@ -162,11 +178,15 @@ void read_exclude(MatrixFile& mf, Diagnostics& d) {
 
 void read_metrics(MatrixFile& mf, Diagnostics& d) {
   if (const Value* ms = mf.root.find("metrics")) {
-    if (!ms->is_sequence()) d.error(ms->mark(), "metrics", "expected a list of summary key paths (got " + ms->describe() + ")");
+    if (!ms->is_sequence())
+      d.error(ms->mark(), "metrics", "expected a list of summary key paths (got " + ms->describe() + ")");
     else
       for (const auto& it : ms->items()) {
-        if (!it.is_scalar() || it.text().empty()) d.error(it.mark(), "metrics", "expected a summary key path like cycle.distance_km (got " + it.describe() + ")");
-        else if (std::find(mf.metrics.begin(), mf.metrics.end(), it.text()) != mf.metrics.end()) d.error(it.mark(), "metrics", "listed twice (got " + it.describe() + ")");
+        if (!it.is_scalar() || it.text().empty())
+          d.error(it.mark(), "metrics",
+                  "expected a summary key path like cycle.distance_km (got " + it.describe() + ")");
+        else if (std::find(mf.metrics.begin(), mf.metrics.end(), it.text()) != mf.metrics.end())
+          d.error(it.mark(), "metrics", "listed twice (got " + it.describe() + ")");
         else {
           mf.metrics.push_back(it.text());
           mf.metric_marks.push_back(it.mark());
@@ -193,13 +213,17 @@ void read_metrics(MatrixFile& mf, Diagnostics& d) {
     Tolerance t;
     for (const auto& te : e.value.entries()) {
       double x = 0;
-      if (te.key != "abs" && te.key != "rel") d.error(te.key_mark, path + "." + te.key, "unknown key (expected abs or rel)");
+      if (te.key != "abs" && te.key != "rel")
+        d.error(te.key_mark, path + "." + te.key, "unknown key (expected abs or rel)");
       else if (!te.value.parse_double(x) || !(x >= 0) || !std::isfinite(x))
         d.error(te.value.mark(), path + "." + te.key, "expected a number >= 0 (got " + te.value.describe() + ")");
-      else (te.key == "abs" ? t.abs : t.rel) = x;
+      else
+        (te.key == "abs" ? t.abs : t.rel) = x;
     }
-    if (e.key == "default") mf.default_tolerance = t;
-    else mf.tolerances[e.key] = t;
+    if (e.key == "default")
+      mf.default_tolerance = t;
+    else
+      mf.tolerances[e.key] = t;
   }
 }
 
@@ -207,8 +231,10 @@ void read_metrics(MatrixFile& mf, Diagnostics& d) {
 
 std::string flow_text(const Value& v) {
   switch (v.kind()) {
-    case Value::Kind::null: return "null";
-    case Value::Kind::scalar: return (v.quoted() || !plain_scalar_ok(v.text())) ? quote(v.text()) : v.text();
+    case Value::Kind::null:
+      return "null";
+    case Value::Kind::scalar:
+      return (v.quoted() || !plain_scalar_ok(v.text())) ? quote(v.text()) : v.text();
     case Value::Kind::sequence: {
       std::string s = "[";
       for (std::size_t i = 0; i < v.items().size(); ++i) s += (i ? ", " : "") + flow_text(v.items()[i]);
@@ -231,8 +257,10 @@ std::string matrix_scenario_file(const Value& v, const std::string& dir, const s
   }
   const std::string abs = resolve_path(v.text(), dir);
   std::error_code ec;
-  if (!fs::exists(abs, ec)) d.error(v.mark(), path, "scenario file not found: " + excerpt(abs, 300));
-  else if (const std::string err = check_regular_file(abs, limits::kYamlFileBytes, "YAML files"); !err.empty()) d.error(v.mark(), path, err);
+  if (!fs::exists(abs, ec))
+    d.error(v.mark(), path, "scenario file not found: " + excerpt(abs, 300));
+  else if (const std::string err = check_regular_file(abs, limits::kYamlFileBytes, "YAML files"); !err.empty())
+    d.error(v.mark(), path, err);
   return abs;
 }
 
@@ -250,9 +278,11 @@ MatrixFile read_matrix_file(const std::string& file, Diagnostics& d) {
     }
   const Value* ver = root.find("hevsim_matrix");
   std::int64_t vnum = 0;
-  if (!ver) d.error(root.mark(), "hevsim_matrix", "missing format version (add `hevsim_matrix: 1`)");
+  if (!ver)
+    d.error(root.mark(), "hevsim_matrix", "missing format version (add `hevsim_matrix: 1`)");
   else if (!ver->parse_int(vnum) || vnum != kMatrixFormatVersion)
-    d.error(ver->mark(), "hevsim_matrix", "unsupported matrix format version (got " + ver->describe() + ", expected 1)");
+    d.error(ver->mark(), "hevsim_matrix",
+            "unsupported matrix format version (got " + ver->describe() + ", expected 1)");
   if (const Value* b = root.find("base")) mf.base = matrix_scenario_file(*b, mf.dir, "base", d);
   read_axes(mf, d);
   read_zip(mf, d);

@@ -1,20 +1,18 @@
 // Scenario matrices, part 3b: the files of one case. What a case depends on (its input hash),
 // writing its folder with each file's size and hash, and telling a whole folder of the same case
 // and inputs (which --resume keeps) from a stale or damaged one.
-#include "kernel/matrix_parts.hpp"
-
-#include "kernel/output.hpp"
-#include "kernel/paths.hpp"
-#include "kernel/yaml_io.hpp"
-
-#include <hevsim/files.hpp>
-#include <hevsim/limits.hpp>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
 
-#include <fcntl.h>
-#include <unistd.h>
+#include "kernel/matrix_parts.hpp"
+#include "kernel/output.hpp"
+#include "kernel/paths.hpp"
+#include "kernel/yaml_io.hpp"
 
 namespace fs = std::filesystem;
 
@@ -87,17 +85,21 @@ std::string input_hash(const Value& resolved, const Registry& reg) {
   for (const auto& f : files) {
     std::string content, err;
     h = fnv1a64(f.data(), f.size() + 1, h);  // the name and its terminating NUL
-    if (read_regular_file(f, limits::kDataFileBytes, "data files", content, err)) h = fnv1a64(content.data(), content.size(), h);
-    else h = fnv1a64(err.data(), err.size(), h);
+    if (read_regular_file(f, limits::kDataFileBytes, "data files", content, err))
+      h = fnv1a64(content.data(), content.size(), h);
+    else
+      h = fnv1a64(err.data(), err.size(), h);
   }
   return hex16(h);
 }
 
 CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, RunResult& r, double secs) {
   CaseOutput o;
-  const std::string header = "Fully resolved scenario written by hevsim matrix: every default filled in, paths absolute.\n"
-                             "Matrix: " + absolute(m.file) + ", case " + c.id + "\nSource: " + c.base +
-                             "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
+  const std::string header =
+      "Fully resolved scenario written by hevsim matrix: every default filled in, paths absolute.\n"
+      "Matrix: " +
+      absolute(m.file) + ", case " + c.id + "\nSource: " + c.base +
+      "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
   o.files["scenario.resolved.yaml"] = emit_yaml(res, header);
   o.files["timeseries.csv"] = timeseries_csv(r.series);
   o.files["summary.json"] = r.summary.dump(2);
@@ -132,7 +134,8 @@ void write_case(const fs::path& dir, const MatrixCase& c, const CaseOutput& o, c
 
 /// A case folder --resume may keep: a hevsim output of this case, with these inputs, every file
 /// whole. Returns its summary.
-std::optional<Json> complete_case(const fs::path& dir, const MatrixCase& c, const std::string& in_hash, double& seconds) {
+std::optional<Json> complete_case(const fs::path& dir, const MatrixCase& c, const std::string& in_hash,
+                                  double& seconds) {
   if (!is_hevsim_output(dir.string())) return std::nullopt;
   try {
     const Json cj = read_json_file((dir / "case.json").string(), "case files");
@@ -150,7 +153,8 @@ std::optional<Json> complete_case(const fs::path& dir, const MatrixCase& c, cons
       const Json* h = f ? f->find("fnv1a64") : nullptr;
       std::string hash;
       std::uintmax_t bytes = 0;
-      if (!b || !h || !hash_file(dir / name, hash, bytes) || static_cast<double>(bytes) != b->number() || hash != h->string())
+      if (!b || !h || !hash_file(dir / name, hash, bytes) || static_cast<double>(bytes) != b->number() ||
+          hash != h->string())
         return std::nullopt;
     }
     if (const Json* s = cj.find("seconds")) seconds = s->number();

@@ -1,17 +1,15 @@
 // Scenario matrices, part 2: the cases of a matrix file (the axes' product with zip groups and
 // exclusions, explicit cases), their ids, and each case's scenario (base + overrides).
-#include "kernel/matrix_parts.hpp"
-
-#include "kernel/paths.hpp"
-#include "kernel/scenario.hpp"
-
-#include <hevsim/limits.hpp>
-#include <hevsim/text.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 #include <set>
+
+#include "kernel/matrix_parts.hpp"
+#include "kernel/paths.hpp"
+#include "kernel/scenario.hpp"
 
 namespace fs = std::filesystem;
 
@@ -65,13 +63,16 @@ std::vector<MatrixCase> expand(const MatrixFile& mf, Diagnostics& d) {
     if (!excluded) {
       MatrixCase c;
       c.mark = axes[0].values[at[0]].mark();
-      for (std::size_t i = 0; i < axes.size(); ++i) c.overrides.push_back({axes[i].key, axes[i].values[at[i]], axes[i].texts[at[i]]});
+      for (std::size_t i = 0; i < axes.size(); ++i)
+        c.overrides.push_back({axes[i].key, axes[i].values[at[i]], axes[i].texts[at[i]]});
       cases.push_back(std::move(c));
     }
     int k = static_cast<int>(mf.dim_order.size()) - 1;
     for (; k >= 0; --k) {
       const int dm = mf.dim_order[static_cast<std::size_t>(k)];
-      if (++idx[static_cast<std::size_t>(dm)] < axes[static_cast<std::size_t>(mf.dims[static_cast<std::size_t>(dm)].front())].values.size()) break;
+      if (++idx[static_cast<std::size_t>(dm)] <
+          axes[static_cast<std::size_t>(mf.dims[static_cast<std::size_t>(dm)].front())].values.size())
+        break;
       idx[static_cast<std::size_t>(dm)] = 0;
     }
     if (k < 0) break;
@@ -82,7 +83,8 @@ std::vector<MatrixCase> expand(const MatrixFile& mf, Diagnostics& d) {
 }
 
 /// The explicit `cases:` (appended to `cases`, their `id:` values to `ids`).
-void explicit_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase>& cases, std::vector<std::string>& ids) {
+void explicit_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase>& cases,
+                    std::vector<std::string>& ids) {
   const Value* cs = mf.root.find("cases");
   if (!cs) return;
   if (!cs->is_sequence()) {
@@ -102,12 +104,16 @@ void explicit_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase
     for (const auto& e : cv.entries()) {
       if (e.key == "id") {
         if (!e.value.is_scalar() || !valid_case_id(e.value.text()))
-          d.error(e.value.mark(), path + ".id", "an id is letters, digits and . _ - +, starting with a letter or digit, at most 200 characters (got " + e.value.describe() + ")");
+          d.error(
+              e.value.mark(), path + ".id",
+              "an id is letters, digits and . _ - +, starting with a letter or digit, at most 200 characters (got " +
+                  e.value.describe() + ")");
         id = e.value.text();
         continue;
       }
       if (e.value.is_sequence() || e.value.is_null())
-        d.error(e.value.mark(), path + "." + e.key, "override values are scalars or flow maps (got " + e.value.describe() + ")");
+        d.error(e.value.mark(), path + "." + e.key,
+                "override values are scalars or flow maps (got " + e.value.describe() + ")");
       if (e.key == "base") matrix_scenario_file(e.value, mf.dir, path + ".base", d);
       c.overrides.push_back({e.key, e.value, flow_text(e.value)});
     }
@@ -118,7 +124,8 @@ void explicit_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase
 
 /// Ids: short key names (last path part) unless two keys share one; values as slugs. A `base`
 /// value is named by its file stem unless two bases share a stem. An explicit id wins.
-void name_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase>& cases, const std::vector<std::string>& explicit_ids) {
+void name_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase>& cases,
+                const std::vector<std::string>& explicit_ids) {
   std::set<std::string> keys, base_texts;
   for (const auto& c : cases)
     for (const auto& o : c.overrides) {
@@ -158,8 +165,9 @@ void name_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase>& c
       if (o.key == "base") c.base = resolve_path(o.value.text(), mf.dir);
     auto ins = id_at.emplace(id, i);
     if (!ins.second)
-      d.error(c.mark, "cases", "case id '" + id + "' is also the id of the case at " + cases[ins.first->second].mark.str() +
-                                   " (the overrides are the same; give one an `id:` or drop it)");
+      d.error(c.mark, "cases",
+              "case id '" + id + "' is also the id of the case at " + cases[ins.first->second].mark.str() +
+                  " (the overrides are the same; give one an `id:` or drop it)");
   }
 }
 
@@ -201,7 +209,8 @@ std::vector<MatrixCase> build_cases(const MatrixFile& mf, Diagnostics& d) {
     const Value* ax = mf.root.find("axes");
     d.error(ax ? ax->mark() : mf.root.mark(), ax ? "axes" : "cases",
             "the matrix makes " + format_number(n) + " cases (" + (shape.empty() ? "" : "axes " + shape + ", ") +
-                format_number(explicit_n) + " explicit), more than the limit of " + std::to_string(limits::kMatrixCases));
+                format_number(explicit_n) + " explicit), more than the limit of " +
+                std::to_string(limits::kMatrixCases));
     return cases;
   }
   if (!mf.axes.empty() && d.empty()) cases = expand(mf, d);
@@ -252,10 +261,15 @@ Value resolve_case(const MatrixCase& c, Registry& reg, Diagnostics& diags) {
     for (const auto& p : split_key_path(o->key)) {
       Value* next = nullptr;
       std::int64_t ix = -1;
-      if (cur->is_map()) next = cur->find(p);
-      else if (cur->is_sequence() && Value::scalar(p, {}).parse_int(ix) && ix >= 0 && static_cast<std::size_t>(ix) < cur->items().size())
+      if (cur->is_map())
+        next = cur->find(p);
+      else if (cur->is_sequence() && Value::scalar(p, {}).parse_int(ix) && ix >= 0 &&
+               static_cast<std::size_t>(ix) < cur->items().size())
         next = &cur->items()[static_cast<std::size_t>(ix)];
-      if (!next) { cur = nullptr; break; }
+      if (!next) {
+        cur = nullptr;
+        break;
+      }
       cur = next;
     }
     if (cur) *cur = o->value;

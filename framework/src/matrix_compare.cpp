@@ -1,19 +1,17 @@
 // Scenario matrices, part 5: comparing results with a baseline, merging shard outputs. Both read
 // results files through read_results() (matrix_results.cpp): validated, within limits.
-#include "kernel/matrix.hpp"
-
-#include "kernel/output.hpp"
-
-#include <hevsim/text.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <hevsim/text.hpp>
 #include <iostream>
 #include <map>
 #include <stdexcept>
 
-#include <unistd.h>
+#include "kernel/matrix.hpp"
+#include "kernel/output.hpp"
 
 namespace fs = std::filesystem;
 
@@ -38,9 +36,10 @@ std::string g6(double x) {
   return b;
 }
 
-void line(const std::string& c, const std::string& mt, const std::string& b, const std::string& r, const std::string& dl,
-          const std::string& rel, const std::string& v) {
-  std::printf("%-40s %-42s %14s %14s %12s %9s %s\n", c.c_str(), mt.c_str(), b.c_str(), r.c_str(), dl.c_str(), rel.c_str(), v.c_str());
+void line(const std::string& c, const std::string& mt, const std::string& b, const std::string& r,
+          const std::string& dl, const std::string& rel, const std::string& v) {
+  std::printf("%-40s %-42s %14s %14s %12s %9s %s\n", c.c_str(), mt.c_str(), b.c_str(), r.c_str(), dl.c_str(),
+              rel.c_str(), v.c_str());
 }
 
 }  // namespace
@@ -48,7 +47,8 @@ void line(const std::string& c, const std::string& mt, const std::string& b, con
 int compare_results(const std::string& results, const std::string& baseline, bool update) {
   const Json res = read_results(results);
   std::error_code ec;
-  const bool have_base = fs::exists(baseline, ec) && (!fs::is_directory(baseline, ec) || fs::exists(fs::path(baseline) / "results.json", ec));
+  const bool have_base = fs::exists(baseline, ec) &&
+                         (!fs::is_directory(baseline, ec) || fs::exists(fs::path(baseline) / "results.json", ec));
   std::string base_file = baseline;
   if (fs::is_directory(baseline, ec)) base_file = (fs::path(baseline) / "results.json").string();
   if (!have_base && !update)
@@ -72,7 +72,9 @@ int compare_results(const std::string& results, const std::string& baseline, boo
       ++compared;
       const std::string bs = kv.second->find("status")->string(), rs = it->second->find("status")->string();
       if (bs != rs) {
-        line(id, "status", bs, rs, "-", "-", "REGRESSION: status changed" + (rs == "failed" ? " (" + excerpt(it->second->find("error")->string(), 200) + ")" : ""));
+        line(id, "status", bs, rs, "-", "-",
+             "REGRESSION: status changed" +
+                 (rs == "failed" ? " (" + excerpt(it->second->find("error")->string(), 200) + ")" : ""));
         ++regressions;
       }
       const Json* bm = kv.second->find("metrics");
@@ -83,7 +85,8 @@ int compare_results(const std::string& results, const std::string& baseline, boo
         const bool rnum = rv && rv->kind() == Json::Kind::number;
         if (!bnum && !rnum) continue;
         if (bnum != rnum) {
-          line(id, mk.first, bnum ? g6(mk.second.number()) : "-", rnum ? g6(rv->number()) : "-", "-", "-", "REGRESSION: metric missing");
+          line(id, mk.first, bnum ? g6(mk.second.number()) : "-", rnum ? g6(rv->number()) : "-", "-", "-",
+               "REGRESSION: metric missing");
           ++regressions;
           continue;
         }
@@ -101,7 +104,8 @@ int compare_results(const std::string& results, const std::string& baseline, boo
     }
     for (const auto& kv : rmap)
       if (!bmap.count(kv.first)) line(kv.first, "-", "-", "-", "-", "-", "new case (not in the baseline)");
-    std::printf("compare: %zu cases compared, %zu metric values moved, %zu regressions\n", compared, moved, regressions);
+    std::printf("compare: %zu cases compared, %zu metric values moved, %zu regressions\n", compared, moved,
+                regressions);
   }
   if (update) {
     const fs::path bp(base_file);
@@ -127,7 +131,8 @@ void copy_case_dir(const fs::path& from, const fs::path& to) {
   for (const auto& e : fs::directory_iterator(from)) {
     const fs::file_type t = fs::symlink_status(e.path()).type();
     if (t != fs::file_type::regular)
-      throw std::invalid_argument("'" + e.path().string() + "' is not a regular file; merge copies only the files hevsim writes");
+      throw std::invalid_argument("'" + e.path().string() +
+                                  "' is not a regular file; merge copies only the files hevsim writes");
     fs::copy_file(e.path(), tmp / e.path().filename());
   }
   fs::remove_all(to, ec);
@@ -142,7 +147,8 @@ int merge_results(const std::string& out, const std::vector<std::string>& dirs) 
   // Why no emptiness rule: Slurm runs merge into the folder that holds the shards and logs. Merge
   // replaces only case folders that are hevsim outputs, and results files only in a hevsim output.
   std::error_code fe;
-  if (fs::exists(out, fe) && !fs::is_directory(out, fe)) throw std::invalid_argument("output path '" + out + "' exists and is not a directory");
+  if (fs::exists(out, fe) && !fs::is_directory(out, fe))
+    throw std::invalid_argument("output path '" + out + "' exists and is not a directory");
   if (!is_hevsim_output(out))
     for (const char* f : {"results.json", "results.csv"})
       if (fs::exists(fs::path(out) / f, fe))
@@ -152,7 +158,8 @@ int merge_results(const std::string& out, const std::vector<std::string>& dirs) 
   for (std::size_t i = 1; i < parts.size(); ++i)
     for (const char* k : {"matrix", "case_ids", "metrics", "tolerances"})
       if (parts[i].find(k)->dump(0) != first.find(k)->dump(0))
-        throw std::invalid_argument(dirs[i] + ": '" + k + "' differs from " + dirs[0] + "'s: not shards of one matrix run");
+        throw std::invalid_argument(dirs[i] + ": '" + k + "' differs from " + dirs[0] +
+                                    "'s: not shards of one matrix run");
   std::map<std::string, std::pair<Json, std::size_t>> rows;
   double wall = 0, run = 0;  // timing of the slowest shard
   for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -163,24 +170,29 @@ int merge_results(const std::string& out, const std::vector<std::string>& dirs) 
     for (const auto& r : parts[i].find("cases")->elements()) {
       const std::string id = r.find("id")->string();
       if (!rows.emplace(id, std::make_pair(r, i)).second)
-        throw std::invalid_argument("case '" + id + "' is in more than one of the merged outputs (" + dirs[rows[id].second] + ", " + dirs[i] + ")");
+        throw std::invalid_argument("case '" + id + "' is in more than one of the merged outputs (" +
+                                    dirs[rows[id].second] + ", " + dirs[i] + ")");
     }
   }
   std::vector<std::string> missing;
   std::vector<Json> ordered;
   for (const auto& idj : first.find("case_ids")->elements()) {
     auto it = rows.find(idj.string());
-    if (it == rows.end()) missing.push_back(idj.string());
-    else ordered.push_back(it->second.first);
+    if (it == rows.end())
+      missing.push_back(idj.string());
+    else
+      ordered.push_back(it->second.first);
   }
   if (!missing.empty()) {
-    std::cerr << "hevsim matrix: error: merge is incomplete: " << missing.size() << " of " << first.find("case_ids")->elements().size()
-              << " cases are in none of the outputs (first: " << missing[0] << "); is a shard missing?\n";
+    std::cerr << "hevsim matrix: error: merge is incomplete: " << missing.size() << " of "
+              << first.find("case_ids")->elements().size() << " cases are in none of the outputs (first: " << missing[0]
+              << "); is a shard missing?\n";
     return 1;
   }
   std::error_code ec;
   fs::create_directories(fs::path(out) / "cases", ec);
-  if (!is_hevsim_output(out)) write_file_atomic((fs::path(out) / kOutputMarker).string(), output_marker_text("hevsim matrix merge"));
+  if (!is_hevsim_output(out))
+    write_file_atomic((fs::path(out) / kOutputMarker).string(), output_marker_text("hevsim matrix merge"));
   for (const auto& r : ordered) {
     const std::string id = r.find("id")->string();  // validated: a plain folder name
     const fs::path src = fs::path(dirs[rows[id].second]) / "cases" / id;
@@ -191,7 +203,8 @@ int merge_results(const std::string& out, const std::vector<std::string>& dirs) 
   }
   Json merged = Json::object();
   for (const auto& kv : first.members()) {
-    if (kv.first == "shard") merged["shard"] = "all";
+    if (kv.first == "shard")
+      merged["shard"] = "all";
     else if (kv.first == "cases") {
       Json arr = Json::array();
       std::size_t ok = 0, warned = 0;
@@ -218,7 +231,8 @@ int merge_results(const std::string& out, const std::vector<std::string>& dirs) 
   }
   write_results(out, merged);
   const std::size_t failed = static_cast<std::size_t>(merged.find("counts")->find("failed")->number());
-  std::cerr << "matrix: merged " << parts.size() << " outputs, " << ordered.size() << " cases (" << failed << " failed) -> " << out << "\n";
+  std::cerr << "matrix: merged " << parts.size() << " outputs, " << ordered.size() << " cases (" << failed
+            << " failed) -> " << out << "\n";
   return failed ? 1 : 0;
 }
 

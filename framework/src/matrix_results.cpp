@@ -1,25 +1,22 @@
 // Scenario matrices, part 4: results files. Written with hevsim::Json (results.json, results.csv);
 // read back with nlohmann-json (compare, merge, resume) within size and depth limits, and
 // validated field by field, so a damaged or hostile file is an error naming what is wrong.
-#include "kernel/matrix.hpp"
-
-#include "kernel/output.hpp"
-
-#include <hevsim/files.hpp>
-#include <hevsim/limits.hpp>
-#include <hevsim/text.hpp>
-
-#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
 
-#include <unistd.h>
+#include "kernel/matrix.hpp"
+#include "kernel/output.hpp"
 
 namespace fs = std::filesystem;
 
@@ -43,12 +40,16 @@ std::string csv_cell(const std::string& s) {
 
 Json from_nlohmann(const nlohmann::ordered_json& j) {
   switch (j.type()) {
-    case nlohmann::ordered_json::value_t::null: return Json();
-    case nlohmann::ordered_json::value_t::boolean: return Json(j.get<bool>());
+    case nlohmann::ordered_json::value_t::null:
+      return Json();
+    case nlohmann::ordered_json::value_t::boolean:
+      return Json(j.get<bool>());
     case nlohmann::ordered_json::value_t::number_integer:
     case nlohmann::ordered_json::value_t::number_unsigned:
-    case nlohmann::ordered_json::value_t::number_float: return Json(j.get<double>());
-    case nlohmann::ordered_json::value_t::string: return Json(j.get<std::string>());
+    case nlohmann::ordered_json::value_t::number_float:
+      return Json(j.get<double>());
+    case nlohmann::ordered_json::value_t::string:
+      return Json(j.get<std::string>());
     case nlohmann::ordered_json::value_t::array: {
       Json a = Json::array();
       for (const auto& x : j) a.push_back(from_nlohmann(x));
@@ -59,7 +60,8 @@ Json from_nlohmann(const nlohmann::ordered_json& j) {
       for (auto it = j.begin(); it != j.end(); ++it) o[it.key()] = from_nlohmann(it.value());
       return o;
     }
-    default: return Json();
+    default:
+      return Json();
   }
 }
 
@@ -68,8 +70,8 @@ struct BadResults : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-const nlohmann::ordered_json& need(const nlohmann::ordered_json& o, const std::string& key, const std::string& where, nlohmann::ordered_json::value_t t,
-                           const char* what) {
+const nlohmann::ordered_json& need(const nlohmann::ordered_json& o, const std::string& key, const std::string& where,
+                                   nlohmann::ordered_json::value_t t, const char* what) {
   auto it = o.find(key);
   if (it == o.end()) throw BadResults(where + "missing '" + key + "' (" + what + ")");
   const bool ok = t == nlohmann::ordered_json::value_t::number_float ? it->is_number() : it->type() == t;
@@ -102,8 +104,10 @@ void validate_results(const nlohmann::ordered_json& j) {
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const auto& x = ids[i];
     if (!x.is_string() || !valid_case_id(x.get<std::string>()))
-      throw BadResults("case_ids[" + std::to_string(i) + "] is not a case id (letters, digits and . _ - +, at most 200)");
-    if (!all_ids.insert(x.get<std::string>()).second) throw BadResults("case_ids[" + std::to_string(i) + "] is listed twice");
+      throw BadResults("case_ids[" + std::to_string(i) +
+                       "] is not a case id (letters, digits and . _ - +, at most 200)");
+    if (!all_ids.insert(x.get<std::string>()).second)
+      throw BadResults("case_ids[" + std::to_string(i) + "] is listed twice");
   }
   for (std::size_t i = 0; i < metrics.size(); ++i) {
     if (!metrics[i].is_string() || metrics[i].get<std::string>().empty())
@@ -113,18 +117,22 @@ void validate_results(const nlohmann::ordered_json& j) {
   if (tols.contains("default")) check_tolerance(tols["default"], "tolerances.default");
   if (tols.contains("metrics")) {
     if (!tols["metrics"].is_object()) throw BadResults("tolerances.metrics is not an object");
-    for (auto it = tols["metrics"].begin(); it != tols["metrics"].end(); ++it) check_tolerance(it.value(), "tolerances.metrics." + excerpt(it.key(), 64));
+    for (auto it = tols["metrics"].begin(); it != tols["metrics"].end(); ++it)
+      check_tolerance(it.value(), "tolerances.metrics." + excerpt(it.key(), 64));
   }
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string where = "cases[" + std::to_string(i) + "]: ";
     const auto& r = cases[i];
     if (!r.is_object()) throw BadResults(where + "a case row is not an object");
     const std::string id = need(r, "id", where, vt::string, "the case id, a string").get<std::string>();
-    if (!valid_case_id(id)) throw BadResults(where + "id '" + excerpt(id, 64) + "' is not a case id (letters, digits and . _ - +, at most 200)");
+    if (!valid_case_id(id))
+      throw BadResults(where + "id '" + excerpt(id, 64) +
+                       "' is not a case id (letters, digits and . _ - +, at most 200)");
     if (!all_ids.count(id)) throw BadResults(where + "id '" + id + "' is not in case_ids");
     if (!row_ids.insert(id).second) throw BadResults(where + "case '" + id + "' appears twice");
     const std::string st = need(r, "status", where, vt::string, "ok or failed").get<std::string>();
-    if (st != "ok" && st != "failed") throw BadResults(where + "status is not ok or failed (got '" + excerpt(st) + "')");
+    if (st != "ok" && st != "failed")
+      throw BadResults(where + "status is not ok or failed (got '" + excerpt(st) + "')");
     need(r, "error", where, vt::string, "a string");
     const auto& ov = need(r, "overrides", where, vt::object, "an object key -> value text");
     for (auto it = ov.begin(); it != ov.end(); ++it)
@@ -133,7 +141,8 @@ void validate_results(const nlohmann::ordered_json& j) {
     for (const auto& m : metric_names) {
       auto it = mv.find(m);
       if (it == mv.end()) throw BadResults(where + "metrics has no '" + excerpt(m, 80) + "'");
-      if (!it->is_number() && !it->is_null()) throw BadResults(where + "metrics." + excerpt(m, 80) + " is not a number or null");
+      if (!it->is_number() && !it->is_null())
+        throw BadResults(where + "metrics." + excerpt(m, 80) + " is not a number or null");
     }
     if (r.contains("seconds") && !r["seconds"].is_number()) throw BadResults(where + "'seconds' is not a number");
     if (r.contains("warnings")) {
@@ -143,8 +152,8 @@ void validate_results(const nlohmann::ordered_json& j) {
     }
   }
   if (shard.get<std::string>() == "all" && row_ids.size() != all_ids.size())
-    throw BadResults("an unsharded result must hold every case of case_ids: " + std::to_string(row_ids.size()) + " of " +
-                     std::to_string(all_ids.size()) + " rows");
+    throw BadResults("an unsharded result must hold every case of case_ids: " + std::to_string(row_ids.size()) +
+                     " of " + std::to_string(all_ids.size()) + " rows");
   if (all_ids.empty()) throw BadResults("the results hold no cases");
 }
 
@@ -234,7 +243,8 @@ std::string results_csv(const std::vector<std::string>& metrics, const std::vect
       s += "," + (v ? num_text(*v) : "");
     }
     std::string ov;
-    for (const auto& kv : r.find("overrides")->members()) ov += (ov.empty() ? "" : ";") + kv.first + "=" + kv.second.string();
+    for (const auto& kv : r.find("overrides")->members())
+      ov += (ov.empty() ? "" : ";") + kv.first + "=" + kv.second.string();
     const Json* w = r.find("warnings");
     const std::size_t nw = w ? w->elements().size() : 0;
     s += "," + csv_cell(ov) + "," + csv_cell(r.find("error")->string()) + "," + std::to_string(nw) + "," +
@@ -258,7 +268,8 @@ Json read_json_file(const std::string& file, const std::string& what) {
   // Why a callback: it sees the nesting depth before a deep value is built.
   const auto depth_guard = [&](int depth, nlohmann::ordered_json::parse_event_t, nlohmann::ordered_json&) {
     if (depth > static_cast<int>(limits::kJsonDepth))
-      throw std::invalid_argument(file + ": JSON nested more than " + std::to_string(limits::kJsonDepth) + " levels deep");
+      throw std::invalid_argument(file + ": JSON nested more than " + std::to_string(limits::kJsonDepth) +
+                                  " levels deep");
     return true;
   };
   try {

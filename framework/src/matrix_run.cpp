@@ -1,31 +1,29 @@
 // Scenario matrices, part 3: validating every case, then running them on a thread pool with
 // resume and shards. A first case runs alone to check the metric paths before the rest.
-#include "kernel/matrix_parts.hpp"
-
-#include "kernel/output.hpp"
-#include "kernel/paths.hpp"
-#include "kernel/run_checks.hpp"
-#include "kernel/runner.hpp"
-#include "kernel/scenario.hpp"
-#include "kernel/yaml_io.hpp"
-
-#include <hevsim/files.hpp>
-#include <hevsim/limits.hpp>
-#include <hevsim/text.hpp>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 #include <iostream>
 #include <mutex>
 #include <optional>
 #include <set>
 #include <thread>
 
-#include <fcntl.h>
-#include <unistd.h>
+#include "kernel/matrix_parts.hpp"
+#include "kernel/output.hpp"
+#include "kernel/paths.hpp"
+#include "kernel/run_checks.hpp"
+#include "kernel/runner.hpp"
+#include "kernel/scenario.hpp"
+#include "kernel/yaml_io.hpp"
 
 namespace fs = std::filesystem;
 
@@ -34,16 +32,18 @@ namespace {
 
 std::string fmt_s(double s) {
   char b[32];
-  if (s < 60) std::snprintf(b, sizeof b, "%.0fs", s);
-  else std::snprintf(b, sizeof b, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  if (s < 60)
+    std::snprintf(b, sizeof b, "%.0fs", s);
+  else
+    std::snprintf(b, sizeof b, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
   return b;
 }
 
 /// Progress on stderr: a bar with ETA on a terminal, one plain line per case otherwise.
 class Progress {
-public:
-  Progress(std::size_t total, bool quiet) : total_(total), quiet_(quiet), tty_(::isatty(fileno(stderr)) == 1),
-                                            t0_(std::chrono::steady_clock::now()) {}
+ public:
+  Progress(std::size_t total, bool quiet)
+      : total_(total), quiet_(quiet), tty_(::isatty(fileno(stderr)) == 1), t0_(std::chrono::steady_clock::now()) {}
   void done(const std::string& id, bool ok, double secs, const std::string& err, std::size_t warnings) {
     std::lock_guard<std::mutex> lock(mu_);
     ++n_;
@@ -63,28 +63,31 @@ public:
       if (n_ == total_) std::fprintf(stderr, "\n");
     } else {
       if (ok)
-        std::fprintf(stderr, "matrix: [%zu/%zu] ok %s (%.2f s%s) ETA %s\n", n_, total_, id.c_str(), secs,
-                     warnings ? (", " + std::to_string(warnings) + (warnings == 1 ? " warning" : " warnings")).c_str() : "",
-                     fmt_s(eta).c_str());
-      else std::fprintf(stderr, "matrix: [%zu/%zu] FAILED %s: %s\n", n_, total_, id.c_str(), excerpt(err, 2000).c_str());
+        std::fprintf(
+            stderr, "matrix: [%zu/%zu] ok %s (%.2f s%s) ETA %s\n", n_, total_, id.c_str(), secs,
+            warnings ? (", " + std::to_string(warnings) + (warnings == 1 ? " warning" : " warnings")).c_str() : "",
+            fmt_s(eta).c_str());
+      else
+        std::fprintf(stderr, "matrix: [%zu/%zu] FAILED %s: %s\n", n_, total_, id.c_str(), excerpt(err, 2000).c_str());
     }
     std::fflush(stderr);
   }
 
-private:
+ private:
   std::mutex mu_;
   std::size_t total_, n_ = 0, failed_ = 0;
   bool quiet_, tty_;
   std::chrono::steady_clock::time_point t0_;
 };
 
-
 /// Every numeric key path of a summary ("energy.fuel_kwh"), for "did you mean".
 void number_paths(const Json& j, const std::string& prefix, std::vector<std::string>& out) {
   for (const auto& kv : j.members()) {
     const std::string p = prefix.empty() ? kv.first : prefix + "." + kv.first;
-    if (kv.second.kind() == Json::Kind::number) out.push_back(p);
-    else if (kv.second.is_object()) number_paths(kv.second, p, out);
+    if (kv.second.kind() == Json::Kind::number)
+      out.push_back(p);
+    else if (kv.second.is_object())
+      number_paths(kv.second, p, out);
   }
 }
 
@@ -100,11 +103,13 @@ void check_metrics(const Matrix& m, const Json& summary, const std::string& id) 
     if (v && v->kind() == Json::Kind::number) continue;
     const std::string dym = did_you_mean(m.metrics[i], paths);
     if (!dym.empty())
-      d.error(m.metric_marks[i], "metrics", "'" + excerpt(m.metrics[i], 80) + "' is not a number in the summary of case " + id +
-                                                " (did you mean '" + dym + "'?)");
+      d.error(m.metric_marks[i], "metrics",
+              "'" + excerpt(m.metrics[i], 80) + "' is not a number in the summary of case " + id + " (did you mean '" +
+                  dym + "'?)");
     else
-      std::cerr << m.metric_marks[i].str() << ": warning: metrics: '" << excerpt(m.metrics[i], 80) << "' is not in the summary of case "
-                << id << "; cases without it are recorded as failed (their folders are kept)\n";
+      std::cerr << m.metric_marks[i].str() << ": warning: metrics: '" << excerpt(m.metrics[i], 80)
+                << "' is not in the summary of case " << id
+                << "; cases without it are recorded as failed (their folders are kept)\n";
   }
   d.throw_if_any();
 }
@@ -170,15 +175,18 @@ std::vector<Value> validate_cases(const Matrix& m, Registry& reg) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     Diagnostic x = out[i];
     const auto& ids = in_cases[i];
-    if (ids.size() == 1) x.message += " [case " + ids[0] + "]";
-    else if (ids.size() == m.cases.size()) x.message += " [all " + std::to_string(ids.size()) + " cases]";
-    else x.message += " [cases " + ids[0] + ", " + ids[1] + (ids.size() > 2 ? " and " + std::to_string(ids.size() - 2) + " more" : "") + "]";
+    if (ids.size() == 1)
+      x.message += " [case " + ids[0] + "]";
+    else if (ids.size() == m.cases.size())
+      x.message += " [all " + std::to_string(ids.size()) + " cases]";
+    else
+      x.message += " [cases " + ids[0] + ", " + ids[1] +
+                   (ids.size() > 2 ? " and " + std::to_string(ids.size() - 2) + " more" : "") + "]";
     all.add(x);
   }
   all.throw_if_any();
   return resolved;
 }
-
 
 int list_matrix(const std::string& file, bool validate) {
   const Matrix m = load_matrix(file);
@@ -203,10 +211,12 @@ namespace {
 bool check_matrix_out(const MatrixRunOptions& o) {
   std::error_code ec;
   const fs::path out(o.out);
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw std::invalid_argument("output path '" + o.out + "' exists and is not a directory");
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw std::invalid_argument("output path '" + o.out + "' exists and is not a directory");
   const bool existing = fs::exists(out, ec) && !fs::is_empty(out, ec);
   if (existing && !o.resume)
-    throw std::invalid_argument("output directory '" + o.out + "' exists and is not empty; pass --resume to continue it or choose another");
+    throw std::invalid_argument("output directory '" + o.out +
+                                "' exists and is not empty; pass --resume to continue it or choose another");
   if (existing && !is_hevsim_output(o.out))
     throw std::invalid_argument("output directory '" + o.out + "' is not a hevsim output (it has no " + kOutputMarker +
                                 " marker); --resume continues only a folder hevsim wrote");
@@ -225,8 +235,8 @@ struct ShardPlan {
   std::string probe_id;
 };
 
-ShardPlan plan_shard(const Matrix& m, const MatrixRunOptions& o, const std::vector<Value>& resolved, const Registry& reg,
-                     bool existing) {
+ShardPlan plan_shard(const Matrix& m, const MatrixRunOptions& o, const std::vector<Value>& resolved,
+                     const Registry& reg, bool existing) {
   ShardPlan sp;
   for (std::size_t i = 0; i < m.cases.size(); ++i)
     if (static_cast<int>(i % static_cast<std::size_t>(o.shard_n)) == o.shard_k) sp.mine.push_back(i);
@@ -309,7 +319,8 @@ int run_matrix(const MatrixRunOptions& o) {
   const fs::path out(o.out), cases_dir = out / "cases";
   fs::create_directories(cases_dir, ec);
   if (ec) throw std::invalid_argument("cannot create '" + cases_dir.string() + "': " + ec.message());
-  if (!is_hevsim_output(o.out)) write_file_atomic((out / kOutputMarker).string(), output_marker_text("hevsim matrix run"));
+  if (!is_hevsim_output(o.out))
+    write_file_atomic((out / kOutputMarker).string(), output_marker_text("hevsim matrix run"));
   // Temporaries of killed runs (the case folders themselves appear only whole).
   remove_stale_temporaries(cases_dir.string());
   remove_stale_temporaries(o.out, "results.json");
@@ -335,7 +346,8 @@ int run_matrix(const MatrixRunOptions& o) {
     }
   };
   const std::size_t left = sp.pending.size() - std::min(start, sp.pending.size());
-  const std::size_t nthreads = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)), std::max<std::size_t>(1, left));
+  const std::size_t nthreads =
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)), std::max<std::size_t>(1, left));
   std::vector<std::thread> pool;
   for (std::size_t t = 0; t + 1 < nthreads; ++t) pool.emplace_back(worker);
   worker();
@@ -350,9 +362,9 @@ int run_matrix(const MatrixRunOptions& o) {
   const std::size_t warned = static_cast<std::size_t>(results.find("counts")->find("with_warnings")->number());
   char secs[32];
   std::snprintf(secs, sizeof secs, "%.2f", wall);
-  std::cerr << "matrix: " << sp.rows.size() << " cases (" << sp.resumed << " resumed), " << sp.rows.size() - failed << " ok, " << failed
-            << " failed" << (warned ? ", " + std::to_string(warned) + " with warnings" : "") << ", " << secs << " s -> " << o.out
-            << "/results.csv\n";
+  std::cerr << "matrix: " << sp.rows.size() << " cases (" << sp.resumed << " resumed), " << sp.rows.size() - failed
+            << " ok, " << failed << " failed" << (warned ? ", " + std::to_string(warned) + " with warnings" : "")
+            << ", " << secs << " s -> " << o.out << "/results.csv\n";
   return failed ? 1 : 0;
 }
 

@@ -1,6 +1,6 @@
 #include "kernel/output.hpp"
 
-#include <hevsim/files.hpp>
+#include <unistd.h>
 
 #include <cerrno>
 #include <csignal>
@@ -8,11 +8,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <hevsim/files.hpp>
 #include <random>
 #include <stdexcept>
 #include <system_error>
-
-#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -30,14 +29,13 @@ std::string host_name() {
   return h;
 }
 
-bool all_digits(const std::string& s) {
-  return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
-}
+bool all_digits(const std::string& s) { return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos; }
 
 /// Parses "PID-N" (the unique suffix); false when it is not one.
 bool parse_suffix(const std::string& s, long& pid) {
   const std::size_t dash = s.find('-');
-  if (dash == std::string::npos || !all_digits(s.substr(0, dash)) || !all_digits(s.substr(dash + 1)) || dash > 9) return false;
+  if (dash == std::string::npos || !all_digits(s.substr(0, dash)) || !all_digits(s.substr(dash + 1)) || dash > 9)
+    return false;
   pid = std::stol(s.substr(0, dash));
   return pid > 0;
 }
@@ -72,7 +70,8 @@ std::string check_output_dir(const std::string& final_dir, bool force) {
     if (!fs::is_directory(final_dir, ec)) return "output path '" + final_dir + "' exists and is not a directory";
     if (!fs::is_empty(final_dir, ec)) {
       if (!force)
-        return "output directory '" + final_dir + "' exists and is not empty; choose another or pass --force to replace it";
+        return "output directory '" + final_dir +
+               "' exists and is not empty; choose another or pass --force to replace it";
       if (!is_hevsim_output(final_dir))
         return "output directory '" + final_dir + "' is not a hevsim output (it has no " + kOutputMarker +
                " marker), so --force will not replace it; choose another --out or remove it yourself";
@@ -113,7 +112,8 @@ void remove_stale_temporaries(const std::string& dir, const std::string& name) {
   }
 }
 
-AtomicDir::AtomicDir(const std::string& final_dir, bool force) : final_(fs::absolute(final_dir).lexically_normal().string()), force_(force) {
+AtomicDir::AtomicDir(const std::string& final_dir, bool force)
+    : final_(fs::absolute(final_dir).lexically_normal().string()), force_(force) {
   if (!final_.empty() && final_.back() == '/') final_.pop_back();
   const std::string err = check_output_dir(final_, force);
   if (!err.empty()) throw std::invalid_argument(err);
@@ -180,7 +180,8 @@ void AtomicDir::commit() {
       if (ec) throw std::runtime_error("cannot move old output '" + final_ + "' aside: " + ec.message());
     } else {
       committed_ = true;  // Why: the message points at the results; the destructor must keep them
-      throw std::runtime_error("output directory '" + final_ + "' appeared during the run; results left in '" + tmp_ + "'");
+      throw std::runtime_error("output directory '" + final_ + "' appeared during the run; results left in '" + tmp_ +
+                               "'");
     }
   }
   fs::rename(tmp_, final_, ec);

@@ -1,15 +1,14 @@
 // Checks of a built plant before it runs; see kernel/run_checks.hpp.
 #include "kernel/run_checks.hpp"
 
-#include "kernel/plausibility.hpp"
-
+#include <cmath>
+#include <cstdlib>
 #include <hevsim/limits.hpp>
 #include <hevsim/plant_check.hpp>
 #include <hevsim/text.hpp>
-
-#include <cmath>
-#include <cstdlib>
 #include <set>
+
+#include "kernel/plausibility.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -28,7 +27,7 @@ Mark mark_in(const Value& section, const std::string& key) {
 }
 
 class Report final : public PlantReport {
-public:
+ public:
   Report(const Value& section, std::string path, Diagnostics& errors, std::vector<Diagnostic>& warnings)
       : section_(section), path_(std::move(path)), errors_(errors), warnings_(warnings) {}
   void error(const std::string& key, const std::string& message) override {
@@ -38,7 +37,7 @@ public:
     warnings_.push_back(Diagnostic{mark_in(section_, key), join_path(path_, key), message});
   }
 
-private:
+ private:
   const Value& section_;
   std::string path_;
   Diagnostics& errors_;
@@ -50,8 +49,9 @@ private:
 std::size_t checked_interval_count(double duration_s, double dt_s) {
   const double q = std::floor(duration_s / dt_s + 1e-9);
   if (!(q >= 0) || !(q <= static_cast<double>(limits::kRunIntervals)))
-    throw RuntimeError("a trip of " + format_number(duration_s) + " s at time steps of " + format_number(dt_s) + " s is " +
-                       format_number(q) + " intervals, more than the limit of " + std::to_string(limits::kRunIntervals));
+    throw RuntimeError("a trip of " + format_number(duration_s) + " s at time steps of " + format_number(dt_s) +
+                       " s is " + format_number(q) + " intervals, more than the limit of " +
+                       std::to_string(limits::kRunIntervals));
   return static_cast<std::size_t>(q);
 }
 
@@ -97,7 +97,8 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   errors.throw_if_any();
   const Value* cyc = resolved.find("cycle");
   if (trace_plausibility)
-    for (const auto& w : trace_warnings(trace)) warnings.push_back(Diagnostic{cyc ? cyc->mark() : resolved.mark(), "cycle", w.second});
+    for (const auto& w : trace_warnings(trace))
+      warnings.push_back(Diagnostic{cyc ? cyc->mark() : resolved.mark(), "cycle", w.second});
   return warnings;
 }
 

@@ -1,6 +1,5 @@
-#include <hevsim/text.hpp>
-
 #include <cstdio>
+#include <hevsim/text.hpp>
 
 namespace hevsim {
 
@@ -10,17 +9,24 @@ std::size_t utf8_sequence_length(const std::string& s, std::size_t i) {
   if (c < 0x80) return 1;
   std::size_t len = 0;
   unsigned cp = 0;
-  if (c >= 0xC2 && c <= 0xDF) { len = 2; cp = c & 0x1Fu; }
-  else if (c >= 0xE0 && c <= 0xEF) { len = 3; cp = c & 0x0Fu; }
-  else if (c >= 0xF0 && c <= 0xF4) { len = 4; cp = c & 0x07u; }
-  else return 0;  // continuation byte, overlong lead (C0, C1) or above U+10FFFF (F5..FF)
+  if (c >= 0xC2 && c <= 0xDF) {
+    len = 2;
+    cp = c & 0x1Fu;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    len = 3;
+    cp = c & 0x0Fu;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    len = 4;
+    cp = c & 0x07u;
+  } else
+    return 0;  // continuation byte, overlong lead (C0, C1) or above U+10FFFF (F5..FF)
   if (i + len > s.size()) return 0;
   for (std::size_t k = 1; k < len; ++k) {
     if ((at(i + k) & 0xC0u) != 0x80u) return 0;
     cp = (cp << 6) | (at(i + k) & 0x3Fu);
   }
   if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF))) return 0;  // overlong / too big
-  if (cp >= 0xD800 && cp <= 0xDFFF) return 0;                                                 // UTF-16 surrogate
+  if (cp >= 0xD800 && cp <= 0xDFFF) return 0;                                               // UTF-16 surrogate
   return len;
 }
 
@@ -42,7 +48,8 @@ namespace {
 bool invisible(const std::string& s, std::size_t i, std::size_t n) {
   const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[i + k]); };
   if (n == 2) return b(0) == 0xC2 && b(1) < 0xA0;
-  if (n == 3 && b(0) == 0xE2) return (b(1) == 0x80 && b(2) >= 0xAA && b(2) <= 0xAE) || (b(1) == 0x81 && b(2) >= 0xA6 && b(2) <= 0xA9);
+  if (n == 3 && b(0) == 0xE2)
+    return (b(1) == 0x80 && b(2) >= 0xAA && b(2) <= 0xAE) || (b(1) == 0x81 && b(2) >= 0xA6 && b(2) <= 0xA9);
   return false;
 }
 }  // namespace

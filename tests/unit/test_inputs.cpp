@@ -1,29 +1,26 @@
 // Hostile and careless inputs (issue 13): the bounded readers, excerpts of untrusted text, UTF-8,
 // numbers YAML 1.1 readers agree on, the size checks, results-file validation, plausibility.
-#include "kernel/matrix.hpp"
-#include "kernel/output.hpp"
-#include "kernel/plausibility.hpp"
-#include "kernel/run_checks.hpp"
-#include "kernel/scenario.hpp"
-#include "kernel/yaml_io.hpp"
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <hevsim/files.hpp>
 #include <hevsim/json.hpp>
 #include <hevsim/limits.hpp>
 #include <hevsim/table.hpp>
 #include <hevsim/text.hpp>
 
-#include <catch2/catch.hpp>
-
-#include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <functional>
-
-#include <sys/wait.h>
-
-#include <sys/stat.h>
-#include <unistd.h>
+#include "kernel/matrix.hpp"
+#include "kernel/output.hpp"
+#include "kernel/plausibility.hpp"
+#include "kernel/run_checks.hpp"
+#include "kernel/scenario.hpp"
+#include "kernel/yaml_io.hpp"
 
 using namespace hevsim;
 using namespace hevsim::kernel;
@@ -57,10 +54,11 @@ std::string first_message(const std::function<void()>& f) {
 TEST_CASE("excerpt: short, printable, whole UTF-8 characters", "[inputs]") {
   CHECK(excerpt("abc") == "abc");
   CHECK(excerpt(std::string(30, 'x'), 24) == std::string(24, 'x') + "...");
-  CHECK(excerpt("a\x1b[2Jb") == "a\\x1b[2Jb");   // a terminal escape is shown, not sent
+  CHECK(excerpt("a\x1b[2Jb") == "a\\x1b[2Jb");     // a terminal escape is shown, not sent
   CHECK(excerpt("caf\xc3\xa9") == "caf\xc3\xa9");  // valid UTF-8 kept
   CHECK(excerpt("caf\xe9") == "caf\\xe9");         // invalid byte escaped
-  CHECK(excerpt("\xe2\x80\xae" "abc") == "\\xe2\\x80\\xaeabc");  // U+202E (right-to-left override) escaped
+  CHECK(excerpt("\xe2\x80\xae"
+                "abc") == "\\xe2\\x80\\xaeabc");                           // U+202E (right-to-left override) escaped
   CHECK(excerpt("\xc3\xa9\xc3\xa9\xc3\xa9", 2) == "\xc3\xa9\xc3\xa9...");  // counts characters, not bytes
   CHECK(Value::scalar(std::string(5000, 'k'), {}).describe().size() == limits::kExcerptChars + 3);
 }
@@ -75,12 +73,14 @@ TEST_CASE("UTF-8 validation: overlong forms, surrogates, beyond U+10FFFF, trunca
   CHECK_FALSE(is_valid_utf8("\xf4\x90\x80\x80"));  // U+110000
   CHECK_FALSE(is_valid_utf8("ab\xe2\x82", &at));   // cut short
   CHECK(at == 2);
-  CHECK_FALSE(is_valid_utf8("\x80"));              // a lone continuation byte
+  CHECK_FALSE(is_valid_utf8("\x80"));  // a lone continuation byte
 }
 
 TEST_CASE("JSON output stays valid UTF-8 whatever a name holds", "[inputs][json]") {
   Json j = Json::object();
-  j["name"] = std::string("ab\xff\xfe" "c\xc3\xa9\x7f");
+  j["name"] = std::string(
+      "ab\xff\xfe"
+      "c\xc3\xa9\x7f");
   CHECK(j.dump(0) == "{\"name\":\"ab\\ufffd\\ufffdc\xc3\xa9\\u007f\"}");
   CHECK(is_valid_utf8(j.dump(0)));
   CHECK_THROWS(Json::parse(std::string(1000, '[') + std::string(1000, ']')));
@@ -89,7 +89,8 @@ TEST_CASE("JSON output stays valid UTF-8 whatever a name holds", "[inputs][json]
 }
 
 TEST_CASE("YAML: node count and nesting depth are bounded, aliases included", "[inputs][yaml]") {
-  CHECK(first_message([] { parse_yaml_text("a: &x [*x]\n", "r.yaml"); }).find("nested more than 64 levels deep") != std::string::npos);
+  CHECK(first_message([] { parse_yaml_text("a: &x [*x]\n", "r.yaml"); }).find("nested more than 64 levels deep") !=
+        std::string::npos);
   std::string bomb = "l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
   for (int i = 1; i < 5; ++i) {
     bomb += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [";
@@ -98,7 +99,8 @@ TEST_CASE("YAML: node count and nesting depth are bounded, aliases included", "[
   }
   // Level i expands to 1 + 10 (1 + 10 (...)) nodes: 11, 111, 1111, 11111, 111111 for l0 .. l4;
   // beyond 100000 only with the last line.
-  CHECK(first_message([&] { parse_yaml_text(bomb, "b.yaml"); }).find("more than 100000 YAML nodes") != std::string::npos);
+  CHECK(first_message([&] { parse_yaml_text(bomb, "b.yaml"); }).find("more than 100000 YAML nodes") !=
+        std::string::npos);
   const std::string three = bomb.substr(0, bomb.rfind("l4:"));
   CHECK_NOTHROW(parse_yaml_text(three, "b3.yaml"));  // 1 + 11 + 111 + 1111 + 11111 = 12345 nodes
   std::string deep = "a: " + std::string(64, '[') + std::string(64, ']') + "\n";
@@ -109,14 +111,16 @@ TEST_CASE("YAML: node count and nesting depth are bounded, aliases included", "[
 
 TEST_CASE("YAML: one document, tabs located, UTF-8 and NUL checked", "[inputs][yaml]") {
   CHECK(first_message([] { parse_yaml_text("a: 1\n---\nb: 2\n", "m.yaml"); }) ==
-        "m.yaml:2:1: error: a second YAML document begins here; hevsim reads one document per file (remove the '---' or split the file)");
+        "m.yaml:2:1: error: a second YAML document begins here; hevsim reads one document per file (remove the '---' "
+        "or split the file)");
   CHECK_NOTHROW(parse_yaml_text("---\na: 1\n...\n", "one.yaml"));  // markers around one document are fine
   CHECK(first_message([] { parse_yaml_text("a:\n  b: 1\n \tc: 2\n", "t.yaml"); }) ==
         "t.yaml:3:2: error: tab character in indentation (YAML indents with spaces only)");
   CHECK_NOTHROW(parse_yaml_text("a: [1,\n\t2]\n", "flow.yaml"));  // a tab inside a flow is no indentation
   CHECK(first_message([] { parse_yaml_text("a: 1\nb: caf\xe9\n", "l.yaml"); }) ==
         "l.yaml:2:7: error: not valid UTF-8 (byte \\xe9); YAML files are UTF-8 text");
-  CHECK(first_message([] { parse_yaml_text(std::string("a: 1\0", 5), "n.yaml"); }) == "n.yaml:1:1: error: file is not text (contains NUL bytes)");
+  CHECK(first_message([] { parse_yaml_text(std::string("a: 1\0", 5), "n.yaml"); }) ==
+        "n.yaml:1:1: error: file is not text (contains NUL bytes)");
 }
 
 TEST_CASE("YAML: numbers are written so that YAML 1.1 and 1.2 readers read the same float", "[inputs][yaml]") {
@@ -167,14 +171,15 @@ TEST_CASE("files: only regular files within the limit, never blocking", "[inputs
   CHECK(out == "0123456789");
   CHECK_FALSE(read_regular_file(f, 9, "data files", out, err));
   CHECK(err == "'" + f + "' is 10 B, more than the limit of 9 B for data files");
-  CHECK(check_regular_file((tmp_dir() / "none").string(), 9, "x") == "cannot open file '" + (tmp_dir() / "none").string() +
-                                                                        "' (No such file or directory)");
+  CHECK(check_regular_file((tmp_dir() / "none").string(), 9, "x") ==
+        "cannot open file '" + (tmp_dir() / "none").string() + "' (No such file or directory)");
   CHECK(format_bytes(64.0 * 1024 * 1024) == "64 MiB");
   CHECK(format_bytes(1536) == "1.5 KiB");
 }
 
 TEST_CASE("CSV: byte-order mark accepted, a column named twice rejected, content quoted once", "[inputs][table]") {
-  const CsvTable t = read_csv_table(write("bom.csv", "\xef\xbb\xbftime_s,speed_mps\r\n0,0\r\n1,2\r\n"), Mark{"s.yaml", 1, 1}, "cycle.file");
+  const CsvTable t = read_csv_table(write("bom.csv", "\xef\xbb\xbftime_s,speed_mps\r\n0,0\r\n1,2\r\n"),
+                                    Mark{"s.yaml", 1, 1}, "cycle.file");
   CHECK(t.header == std::vector<std::string>{"time_s", "speed_mps"});
   CHECK(t.columns[1] == std::vector<double>{0, 2});
   const std::string dup = write("dup.csv", "time_s,speed_mps,time_s\n0,0,0\n");
@@ -193,8 +198,9 @@ TEST_CASE("CSV: byte-order mark accepted, a column named twice rejected, content
     CHECK(d[1].message == "column 'time_s': not a finite number");  // located, not quoted
     CHECK(d.back().message == "stopped after 10 problems in this file; is it the file meant?");
   }
-  CHECK(read_csv_table(write("cols.csv", "a,b,c,d,e,f,g,h,i,j,k,l,m,n\n1,2,3,4,5,6,7,8,9,10,11,12,13,14\n"), Mark{}, "x").columns_text() ==
-        "a, b, c, d, e, f, g, h, i, j, k, l, ... (14 columns)");
+  CHECK(
+      read_csv_table(write("cols.csv", "a,b,c,d,e,f,g,h,i,j,k,l,m,n\n1,2,3,4,5,6,7,8,9,10,11,12,13,14\n"), Mark{}, "x")
+          .columns_text() == "a, b, c, d, e, f, g, h, i, j, k, l, ... (14 columns)");
 }
 
 TEST_CASE("the run size is checked before anything is allocated", "[inputs][runner]") {
@@ -212,13 +218,14 @@ TEST_CASE("matrix: the product is refused before it is expanded; ids stay folder
   for (int i = 0; i < 10; ++i) axes += "  vehicle.k" + std::to_string(i) + ": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]\n";
   write("base.yaml", "hevsim: 1\n");
   const std::string m = write("big.yaml", axes);
-  CHECK(first_message([&] { load_matrix(m); }) ==
-        m + ":4:3: error: axes: the matrix makes 1e+10 cases (axes 10 x 10 x 10 x 10 x 10 x 10 x 10 x 10 x 10 x 10, 0 explicit), more "
-            "than the limit of 10000");
+  CHECK(first_message([&] { load_matrix(m); }) == m + ":4:3: error: axes: the matrix makes 1e+10 cases (axes 10 x 10 x "
+                                                      "10 x 10 x 10 x 10 x 10 x 10 x 10 x 10, 0 explicit), more "
+                                                      "than the limit of 10000");
   CHECK(valid_case_id("mass_kg-2100__name-udds"));
   CHECK(valid_case_id(std::string(200, 'a')));
   CHECK_FALSE(valid_case_id(std::string(201, 'a')));
-  for (const char* bad : {"../../x", "a/b", "/etc", ".hidden", "", "a b", "-x", "a\\b"}) CHECK_FALSE(valid_case_id(bad));
+  for (const char* bad : {"../../x", "a/b", "/etc", ".hidden", "", "a b", "-x", "a\\b"})
+    CHECK_FALSE(valid_case_id(bad));
 }
 
 TEST_CASE("results files are validated field by field", "[inputs][matrix]") {
@@ -242,9 +249,11 @@ TEST_CASE("results files are validated field by field", "[inputs][matrix]") {
     }
     return std::string("accepted");
   };
-  CHECK(refused("{\"cases\": [{}]}") == ": not a hevsim matrix results file: missing 'hevsim_matrix_results' (the format version 1)");
+  CHECK(refused("{\"cases\": [{}]}") ==
+        ": not a hevsim matrix results file: missing 'hevsim_matrix_results' (the format version 1)");
   std::string text = good.dump(0);
-  CHECK(refused(text.replace(text.find("\"case-1\""), 8, "\"../x\"")) == ": not a hevsim matrix results file: case_ids[0] is not a case id (letters, digits and . _ - +, at most 200)");
+  CHECK(refused(text.replace(text.find("\"case-1\""), 8, "\"../x\"")) ==
+        ": not a hevsim matrix results file: case_ids[0] is not a case id (letters, digits and . _ - +, at most 200)");
   CHECK(refused(std::string(100, '[')) == ": not a hevsim matrix results file: JSON nested more than 64 levels deep");
 }
 
@@ -278,7 +287,8 @@ TEST_CASE("plausibility: a km/h trace read as m/s is flagged, a real one is not"
   const Json r = plausibility_warnings(s, udds_like);
   REQUIRE(r.elements().size() == 1);
   CHECK(r.elements()[0].find("check")->string() == "trace_miss");
-  CHECK(r.elements()[0].find("message")->string().find("(10 % of the propulsion energy asked for") != std::string::npos);
+  CHECK(r.elements()[0].find("message")->string().find("(10 % of the propulsion energy asked for") !=
+        std::string::npos);
 }
 
 TEST_CASE("outputs: --force only on a marked folder; stale temporaries of dead processes removed", "[inputs][output]") {

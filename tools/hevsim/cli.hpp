@@ -1,7 +1,6 @@
 #pragma once
 // Shared by the command lines of tools/hevsim (main.cpp: hevsim, matrix_cli.cpp: hevsim matrix).
 #include <hevsim/diagnostics.hpp>
-
 #include <string>
 #include <vector>
 

@@ -1,35 +1,32 @@
 // The hevsim command line: run, validate, plugins, compare-cycle, schema, matrix (matrix_cli.cpp).
 // Exit codes: 0 ok, 1 runtime failure, 2 configuration (or usage) error, 3 plugin load error.
-#include "cli.hpp"
-
-#include "kernel/logging.hpp"
-#include "kernel/output.hpp"
-#include "kernel/paths.hpp"
-#include "kernel/run_checks.hpp"
-#include "kernel/registry.hpp"
-#include "kernel/runner.hpp"
-#include "kernel/scenario.hpp"
-#include "kernel/schema.hpp"
-#include "kernel/yaml_io.hpp"
-
-#include <hevsim/limits.hpp>
-#include <hevsim/logger.hpp>
-#include <hevsim/text.hpp>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <hevsim/limits.hpp>
+#include <hevsim/logger.hpp>
+#include <hevsim/text.hpp>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include <spawn.h>
-#include <sys/wait.h>
+#include "cli.hpp"
+#include "kernel/logging.hpp"
+#include "kernel/output.hpp"
+#include "kernel/paths.hpp"
+#include "kernel/registry.hpp"
+#include "kernel/run_checks.hpp"
+#include "kernel/runner.hpp"
+#include "kernel/scenario.hpp"
+#include "kernel/schema.hpp"
+#include "kernel/yaml_io.hpp"
 
 extern char** environ;
 
@@ -129,25 +126,33 @@ int cmd_run(const Args& a, bool validate_only) {
   const std::vector<Diagnostic> warnings = check_plant(plant, resolved, validate_only);
   print_warnings(warnings, a.verb);
   if (validate_only) {
-    std::cout << file << ": ok" << (warnings.empty() ? "" : " (" + std::to_string(warnings.size()) + (warnings.size() == 1 ? " warning)" : " warnings)")) << "\n";
+    std::cout << file << ": ok"
+              << (warnings.empty()
+                      ? ""
+                      : " (" + std::to_string(warnings.size()) + (warnings.size() == 1 ? " warning)" : " warnings)"))
+              << "\n";
     return kOk;
   }
   const std::string name = scenario_name(resolved, file);
   RunResult r = run_plant(plant, name);
   if (a.verb.level() >= 0)
     if (const Json* ws = r.summary.find("warnings"))
-      for (const auto& w : ws->elements()) std::cerr << "hevsim: warning: " << excerpt(w.find("message")->string(), 2000) << "\n";
+      for (const auto& w : ws->elements())
+        std::cerr << "hevsim: warning: " << excerpt(w.find("message")->string(), 2000) << "\n";
   add_warnings(r.summary, warnings);
   AtomicDir out(a.out, a.force);
-  std::string header = "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
-                       "Source: " + absolute(file) + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
+  std::string header =
+      "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
+      "Source: " +
+      absolute(file) + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
   out.write("scenario.resolved.yaml", emit_yaml(resolved, header));
   out.write("timeseries.csv", timeseries_csv(r.series));
   r.summary["scenario"]["file"] = absolute(file);
   out.write("summary.json", r.summary.dump(2));
   out.commit();
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(r.series.rows()) + " rows, " + std::to_string(ms) + " ms)");
+  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(r.series.rows()) + " rows, " +
+                              std::to_string(ms) + " ms)");
   if (a.plot) {
     const std::string tool = (fs::path(executable_dir()) / "hevsim-plot").string();
     if (!fs::exists(tool)) {
@@ -184,7 +189,8 @@ int cmd_compare_cycle(const Args& a) {
                       {"distance_km", "Distance", "km"},
                       {"duration_s", "Duration", "s"}};
   std::printf("%-28s %-6s %14s %14s %10s\n", "Table 2 (at the wheels)", "unit", "A", "B", "B vs A");
-  std::printf("%-28s %-6s %14s %14s %10s\n", "", "", fs::path(a.scenarios[0]).stem().c_str(), fs::path(a.scenarios[1]).stem().c_str(), "");
+  std::printf("%-28s %-6s %14s %14s %10s\n", "", "", fs::path(a.scenarios[0]).stem().c_str(),
+              fs::path(a.scenarios[1]).stem().c_str(), "");
   for (const auto& r : rows) {
     const Json* x = res[0].find_path(std::string("cycle.") + r.key);
     const Json* y = res[1].find_path(std::string("cycle.") + r.key);
@@ -285,7 +291,8 @@ int guarded(F work) {
 void add_scenario_options(CLI::App& sub, Args& a) {
   sub.add_option("--set", a.sets, "override one key: key.path=value (YAML value; repeatable)")->allow_extra_args(false);
   sub.add_flag("--allow-plugin-paths", a.allow_plugins,
-               "load the plugin libraries the scenario's plugin_paths name (this runs their code: only for scenarios you trust)");
+               "load the plugin libraries the scenario's plugin_paths name (this runs their code: only for scenarios "
+               "you trust)");
   add_verbosity(sub, a.verb);
 }
 
@@ -294,12 +301,15 @@ void add_scenario_options(CLI::App& sub, Args& a) {
 int main(int argc, char** argv) {
   Args a;
   CLI::App app{"Energy management of plug-in hybrid vehicles: scenarios of plugins, run and compared.", "hevsim"};
-  app.footer("exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 plugin load error\n"
-             "every command has --help");
-  app.set_version_flag("--version", std::string("hevsim " HEVSIM_VERSION " (plugin ABI ") + std::to_string(kAbiVersion) + ")");
+  app.footer(
+      "exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 plugin load error\n"
+      "every command has --help");
+  app.set_version_flag("--version",
+                       std::string("hevsim " HEVSIM_VERSION " (plugin ABI ") + std::to_string(kAbiVersion) + ")");
   app.require_subcommand(0, 1);
 
-  CLI::App* run = app.add_subcommand("run", "simulate; writes DIR/summary.json, timeseries.csv, scenario.resolved.yaml");
+  CLI::App* run =
+      app.add_subcommand("run", "simulate; writes DIR/summary.json, timeseries.csv, scenario.resolved.yaml");
   run->add_option("scenario", a.scenario, "scenario file")->required();
   run->add_option("--out,-o", a.out, "output folder (new or empty; --force replaces a previous hevsim output)");
   run->add_flag("--force", a.force, "replace --out if it is a previous hevsim output");
@@ -339,8 +349,10 @@ int main(int argc, char** argv) {
     for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(s->get_name());
     if (std::find(names.begin(), names.end(), cmd) == names.end()) {
       const std::string dym = did_you_mean(cmd, names);
-      return usage_error("hevsim", "unknown command '" + excerpt(cmd, 64) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"),
-                         "hevsim");
+      return usage_error(
+          "hevsim",
+          "unknown command '" + excerpt(cmd, 64) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"),
+          "hevsim");
     }
   }
   try {

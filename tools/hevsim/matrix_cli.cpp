@@ -1,15 +1,13 @@
 // The `hevsim matrix` command line (run, list, validate, compare, merge); the work is done by the
 // framework's matrix library (framework/src/matrix*.cpp, docs/matrix.md).
-#include "cli.hpp"
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
 
+#include "cli.hpp"
 #include "kernel/logging.hpp"
 #include "kernel/matrix.hpp"
 #include "kernel/scenario.hpp"
-
-#include <CLI/CLI.hpp>
-
-#include <iostream>
-#include <memory>
 
 namespace hevsim::cli {
 namespace {
@@ -47,24 +45,28 @@ CLI::App* add_matrix_cli(CLI::App& app) {
   CLI::App* m = app.add_subcommand("matrix", "scenario matrices as regression suites (docs/matrix.md)");
   m->require_subcommand(1);
   m->footer("exit codes: 0 ok, 1 failed cases or a regression, 2 configuration error, 3 plugin load error");
-  CLI::App* run = m->add_subcommand("run", "validate every case, check the metrics on a first case, then run them all; writes "
-                                           "DIR/cases/<id>/, DIR/results.csv and DIR/results.json");
+  CLI::App* run = m->add_subcommand("run",
+                                    "validate every case, check the metrics on a first case, then run them all; writes "
+                                    "DIR/cases/<id>/, DIR/results.csv and DIR/results.json");
   run->add_option("matrix", a.run.matrix, "matrix file")->required();
   run->add_option("--out,-o", a.run.out, "output folder (new or empty; with --resume a previous hevsim matrix output)");
   run->add_option("--jobs,-j", a.run.jobs, "cases run at once (threads)")->check(CLI::Range(1, 4096));
   run->add_flag("--resume", a.run.resume, "keep the case folders whose inputs and files are unchanged; run the rest");
   run->add_option("--shard", a.shard, "K/N: run every N-th case of the sorted ids starting at K (0 <= K < N)");
-  run->add_flag("--allow-plugin-paths", a.allow_plugins, "load the plugin libraries the scenarios' plugin_paths name (runs their code)");
+  run->add_flag("--allow-plugin-paths", a.allow_plugins,
+                "load the plugin libraries the scenarios' plugin_paths name (runs their code)");
   add_verbosity(*run, a.verb);
   CLI::App* list = m->add_subcommand("list", "print the case ids and their overrides");
   list->add_option("matrix", a.file, "matrix file")->required();
   add_verbosity(*list, a.verb);
   CLI::App* val = m->add_subcommand("validate", "validate every case without running");
   val->add_option("matrix", a.file, "matrix file")->required();
-  val->add_flag("--allow-plugin-paths", a.allow_plugins, "load the plugin libraries the scenarios' plugin_paths name (runs their code)");
+  val->add_flag("--allow-plugin-paths", a.allow_plugins,
+                "load the plugin libraries the scenarios' plugin_paths name (runs their code)");
   add_verbosity(*val, a.verb);
-  CLI::App* cmp = m->add_subcommand("compare", "compare two results.json (or folders holding one) within the recorded tolerances; "
-                                               "exit 1 on a regression");
+  CLI::App* cmp = m->add_subcommand("compare",
+                                    "compare two results.json (or folders holding one) within the recorded tolerances; "
+                                    "exit 1 on a regression");
   cmp->add_option("results", a.results, "results.json or its folder")->required();
   cmp->add_option("baseline", a.baseline, "baseline results.json or its folder")->required();
   cmp->add_flag("--update-baseline", a.update, "rewrite BASELINE from RESULTS (without timing)");
@@ -85,7 +87,8 @@ int run_matrix_cli(CLI::App& m) {
       if (a.run.out.empty()) return usage_error("hevsim matrix", "run needs --out DIR", "hevsim matrix run");
       if (!a.shard.empty()) {
         if (!parse_shard(a.shard, a.run.shard_k, a.run.shard_n))
-          return usage_error("hevsim matrix", "--shard needs K/N with 0 <= K < N (got " + a.shard + ")", "hevsim matrix run");
+          return usage_error("hevsim matrix", "--shard needs K/N with 0 <= K < N (got " + a.shard + ")",
+                             "hevsim matrix run");
         a.run.sharded = true;
       }
       a.run.quiet = a.verb.q;

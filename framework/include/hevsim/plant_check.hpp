@@ -3,9 +3,8 @@
 /// also derives from PlantCheck gets check_plant() once every plugin of the scenario is built: by
 /// `hevsim validate`, before `hevsim run` and before each matrix case. Example: strategy.dp says
 /// which of its controls the gen-set cannot deliver, and refuses a grid too large to solve.
-#include <hevsim/roles.hpp>
-
 #include <cstddef>
+#include <hevsim/roles.hpp>
 #include <string>
 
 namespace hevsim {
@@ -23,7 +22,7 @@ struct PlantView {
 /// Where a plant check reports. `key` names a parameter of the plugin's own section ("controls",
 /// "controls[2]"); the kernel adds the section path and the scenario location.
 class PlantReport {
-public:
+ public:
   virtual ~PlantReport();
   /// A configuration error: exit 2, nothing runs.
   virtual void error(const std::string& key, const std::string& message) = 0;
@@ -33,7 +32,7 @@ public:
 
 /// Mix-in for plugin classes: `class DpStrategy final : public Strategy, public PlantCheck`.
 class PlantCheck {
-public:
+ public:
   virtual ~PlantCheck();
   virtual void check_plant(const PlantView& plant, PlantReport& report) const = 0;
 };

@@ -1,8 +1,7 @@
 #pragma once
 /// Untrusted text in messages and outputs: short printable excerpts, UTF-8 checks.
-#include <hevsim/limits.hpp>
-
 #include <cstddef>
+#include <hevsim/limits.hpp>
 #include <string>
 
 namespace hevsim {

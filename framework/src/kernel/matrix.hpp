@@ -4,14 +4,13 @@
 // matrix_cases.cpp (its cases and ids), matrix_run.cpp (validating, running, resuming),
 // matrix_results.cpp (results files: writing, reading, compare, merge). The command line is
 // tools/hevsim/matrix_cli.cpp.
-#include "kernel/registry.hpp"
-
 #include <hevsim/json.hpp>
 #include <hevsim/value.hpp>
-
 #include <map>
 #include <string>
 #include <vector>
+
+#include "kernel/registry.hpp"
 
 namespace hevsim::kernel {
 
@@ -38,8 +37,8 @@ struct Tolerance {
 };
 
 struct Matrix {
-  std::string file;   ///< as given
-  std::string base;   ///< absolute default base scenario
+  std::string file;               ///< as given
+  std::string base;               ///< absolute default base scenario
   std::vector<MatrixCase> cases;  ///< sorted by id
   std::vector<std::string> metrics;
   std::vector<Mark> metric_marks;  ///< where each metric is listed

@@ -1,17 +1,16 @@
 #pragma once
 // Kernel-private, shared by the matrix sources: a matrix file as read (matrix.cpp) before its
 // cases are built (matrix_cases.cpp). Everything else uses kernel/matrix.hpp.
-#include "kernel/matrix.hpp"
-#include "kernel/runner.hpp"
-
-#include <hevsim/diagnostics.hpp>
-
 #include <filesystem>
+#include <hevsim/diagnostics.hpp>
 #include <map>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "kernel/matrix.hpp"
+#include "kernel/runner.hpp"
 
 namespace hevsim::kernel {
 

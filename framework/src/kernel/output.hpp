@@ -13,7 +13,7 @@ constexpr const char* kOutputMarker = ".hevsim-output";
 /// marker first); commit() renames it into place. Destroyed without commit(), it removes the
 /// temporary folder. Temporaries of dead processes beside `final_dir` are removed first.
 class AtomicDir {
-public:
+ public:
   /// Refuses an existing non-empty `final_dir` unless `force` and it is a hevsim output (throws
   /// std::invalid_argument with the reason).
   AtomicDir(const std::string& final_dir, bool force);
@@ -25,7 +25,7 @@ public:
   const std::string& temp_path() const { return tmp_; }
   void commit();
 
-private:
+ private:
   std::string final_, tmp_;
   bool force_ = false, committed_ = false;
 };

@@ -4,7 +4,6 @@
 // Thresholds and their reasons: docs/reliability.md.
 #include <hevsim/json.hpp>
 #include <hevsim/roles.hpp>
-
 #include <string>
 #include <utility>
 #include <vector>

@@ -1,13 +1,12 @@
 #pragma once
 // Kernel-private: the checks of a built plant before it runs (hevsim validate, hevsim run, every
 // matrix case): the run's size, every plugin's hevsim::PlantCheck, the cycle's plausibility.
-#include "kernel/runner.hpp"
-
-#include <hevsim/diagnostics.hpp>
-
 #include <cstddef>
+#include <hevsim/diagnostics.hpp>
 #include <string>
 #include <vector>
+
+#include "kernel/runner.hpp"
 
 namespace hevsim::kernel {
 
