@@ -9,7 +9,7 @@ fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 udds=$SRC/scenarios/cycles/udds.yaml
 m=$SRC/tests/fixtures/matrix/small.yaml
-for sub in "" run validate plugins "plugins list" "plugins describe" "plugins reference" compare-cycle schema \
+for sub in "" help run validate plugins "plugins list" "plugins describe" "plugins reference" compare-cycle schema \
            matrix "matrix run" "matrix list" "matrix validate" "matrix compare" "matrix merge"; do
   # shellcheck disable=SC2086
   "$HEVSIM" $sub --help >"$work/out" 2>&1; rc=$?
@@ -36,6 +36,8 @@ usage "no command" "$HEVSIM"
 "$HEVSIM" valdate "$udds" 2>"$work/err"; rc=$?
 ok "an unknown command: exit 2 with a suggestion" '[ $rc -eq 2 ] && grep -q "unknown command .valdate. (did you mean .validate.?)" "$work/err"'
 ok "nothing was written by the refused commands" '[ -z "$(ls -d "$work"/o "$work"/o[0-9] 2>/dev/null)" ]'
+"$HEVSIM" help >"$work/out"; rc=$?
+ok "hevsim help: the top-level help" '[ $rc -eq 0 ] && grep -q "^Subcommands:" "$work/out" && grep -q "compare-cycle" "$work/out"'
 "$HEVSIM" --version >"$work/out"; rc=$?
 ok "--version" '[ $rc -eq 0 ] && grep -q "^hevsim [0-9.]* (plugin ABI [0-9]*)" "$work/out"'
 "$HEVSIM" run "$udds" --out="$work/eq" --set vehicle.mass_kg=2100 --set=vehicle.crr=0.01 -q; rc=$?

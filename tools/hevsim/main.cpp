@@ -368,7 +368,8 @@ int main(int argc, char** argv) {
     return usage_error("hevsim", e.what(), where);
   }
   if (*help) {
-    std::cout << app.help();
+    // Why the formatter: app.help() would describe the `help` subcommand itself.
+    std::cout << app.get_formatter()->make_help(&app, "hevsim", CLI::AppFormatMode::Normal);
     return kOk;
   }
   if (app.get_subcommands().empty()) return usage_error("hevsim", "no command given", "hevsim");
