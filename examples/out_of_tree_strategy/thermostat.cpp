@@ -56,9 +56,9 @@ public:
   }
 
   // The powertrain must offer a gen-set power command (a series hybrid).
-  void check_plant(const hevsim::Plan& plan) const override {
+  void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
     if (find(plan.controls) < 0)
-      throw hevsim::ConfigError(hevsim::Mark{}, "type", "strategy.thermostat_ramp commands 'genset_cmd_kw'; powertrain '" +
+      report.error("type", "strategy.thermostat_ramp commands 'genset_cmd_kw'; powertrain '" +
                                                             plan.powertrain_type + "' does not offer it");
   }
   void prepare(const hevsim::Plan& plan) override {

@@ -137,20 +137,6 @@ Plant build_plant(const Value& resolved, const Registry& reg) {
   if (pt && pt->loss_names().size() > kMaxLosses)
     diags.error(resolved.find("powertrain")->mark(), "powertrain", "powertrain '" + p.type(RoleId::powertrain) + "' declares more than " +
                                                                        std::to_string(kMaxLosses) + " loss terms");
-  if (pt && p.strategy()) {
-    try {
-      Plan plan;
-      plan.dt_s = dt;
-      plan.powertrain = pt;
-      plan.powertrain_type = p.type(RoleId::powertrain);
-      plan.controls = pt->control_space();
-      plan.battery = p.battery();
-      plan.obd = p.obd();
-      p.strategy()->check_plant(plan);
-    } catch (const ConfigError& e) {
-      diags.merge(locate(e, *resolved.find("strategy"), "strategy", "strategy"));
-    }
-  }
   diags.throw_if_any();
   // Why a default OBD scheduler: summaries then always report OBD events for powertrain runs.
   if (pt && !p.obd()) {

@@ -4,6 +4,7 @@
 #include "kernel/runner.hpp"
 
 #include "kernel/ledger.hpp"
+#include "kernel/plausibility.hpp"
 
 #include <hevsim/checks.hpp>
 
@@ -415,6 +416,7 @@ RunResult run_inner(Plant& p, const std::string& scenario_name, CallSite& site) 
     Json rj = report.compute(rec);
     s[report.key()] = rj;
   }
+  s["warnings"] = plausibility_warnings(s, r.trace);  // implausible inputs and results (kernel/plausibility.hpp)
   return r;
 }
 

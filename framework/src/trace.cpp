@@ -1,5 +1,6 @@
 // Resampling a cycle trace to the scenario time step, and the drive-cycle analysis of Table 2.
 #include "kernel/runner.hpp"
+#include "kernel/run_checks.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +13,7 @@ CycleTrace resample(const CycleTrace& in, double dt) {
   out.name = in.name;
   if (in.size() < 2) throw RuntimeError("cycle '" + in.name + "' has fewer than two samples");
   const double t0 = in.time_s.front(), t1 = in.time_s.back();
-  const std::size_t n = static_cast<std::size_t>(std::floor((t1 - t0) / dt + 1e-9)) + 1;
+  const std::size_t n = checked_interval_count(t1 - t0, dt) + 1;  // limits::kRunIntervals
   out.time_s.resize(n);
   out.speed_mps.resize(n);
   out.grade_rad.resize(n);

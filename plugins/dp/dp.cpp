@@ -17,6 +17,7 @@
 // variable's range. Further control variables (a gear) take all their candidates (product).
 #include "dp_core.hpp"
 
+#include <hevsim/limits.hpp>
 #include <hevsim/plugin.hpp>
 
 #include <algorithm>
@@ -97,6 +98,12 @@ public:
       if (!(p.soc_min_pct < p.soc_max_pct))
         out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
       if (p.controls.size() > 250) out.error("controls", "at most 250 controls (got " + std::to_string(p.controls.size()) + ")");
+      // Grid size before anything is allocated (the stages are checked in check_plant()).
+      if (p.soc_min_pct < p.soc_max_pct && (p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct + 1 > hevsim::limits::kDpSocPoints)
+        out.error("soc_resolution_pct", "gives " + format_number(std::floor((p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct) + 1) +
+                                            " SOC points on " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
+                                            " %, more than the limit of " + std::to_string(hevsim::limits::kDpSocPoints) + " (got " +
+                                            format_number(p.soc_resolution_pct) + ")");
       if (p.terminal_soc_pct >= 0 && (p.terminal_soc_pct < p.soc_min_pct || p.terminal_soc_pct > p.soc_max_pct))
         out.error("terminal_soc_pct", "must lie in the SOC window " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
                                           " (got " + format_number(p.terminal_soc_pct) + ")");
@@ -119,16 +126,45 @@ public:
     spp_ = static_cast<std::size_t>(std::llround(spp));
   }
 
-  void check_plant(const hevsim::Plan& plan) const override {
-    if (!plan.battery)
-      throw hevsim::ConfigError(hevsim::Mark{}, "type", "strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type +
-                                                            "' runs without a battery");
+  /// Before the run: a battery and a usable control set are needed; each control outside the
+  /// control variable's range (prepare() drops it) is reported with its reason; a grid of SOC
+  /// points x stages x modes beyond limits::kDpGridPoints is refused.
+  void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
+    if (!plan.battery) {
+      report.error("type", "strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type + "' runs without a battery");
+      return;
+    }
     const ControlSet cs = control_set(plan);
-    if (!cs.error.empty()) throw hevsim::ConfigError(hevsim::Mark{}, p_.controls.empty() ? "type" : "controls", cs.error);
+    if (!cs.error.empty()) {
+      report.error(p_.controls.empty() ? "type" : "controls", cs.error);
+      return;
+    }
     // Why a warning, not an error: the paper's set is meant to be cut to what the gen-set delivers.
-    for (const auto& d : cs.dropped.elements())
-      log_.warn("strategy.dp: control " + format_number(d.find("control")->number()) + " (" + format_number(d.find("value")->number()) +
-                " " + plan.controls.front().unit + ") is dropped: " + d.find("reason")->string());
+    const std::string unit = plan.controls.front().unit;
+    for (const auto& d : cs.dropped.elements()) {
+      const double u = d.find("control")->number(), x = d.find("value")->number();
+      std::size_t i = 0;
+      while (i < p_.controls.size() && p_.controls[i] != u) ++i;
+      const std::string what = p_.control_unit == "dsoc_pct" ? format_number(u) + " % of " + format_number(plan.battery->capacity_kwh()) +
+                                                                   " kWh per " + format_number(p_.decision_period_s) + " s = " +
+                                                                   format_number(std::round(x * 100) / 100) + " " + unit
+                                                             : format_number(x) + " " + unit;
+      report.warning(i < p_.controls.size() ? "controls[" + std::to_string(i) + "]" : "controls",
+                     "control " + what + " is dropped: " + d.find("reason")->string());
+    }
+    bool any_on = false;
+    for (const auto& c : cs.set) any_on = any_on || c.value[0] != 0.0;
+    if (!any_on && !cs.dropped.elements().empty())
+      report.warning("controls", "every control but 0 is dropped, so the DP can only choose 0" +
+                                     std::string(p_.control_unit == "dsoc_pct" ? " (dsoc_pct controls scale with 1 / decision_period_s)" : ""));
+    const double points = std::floor((p_.soc_max_pct - p_.soc_min_pct) / p_.soc_resolution_pct + 1e-9) + 1;
+    const double stages = std::ceil(static_cast<double>(plan.intervals) * plan.dt_s / p_.decision_period_s);
+    const double modes = p_.model_start && plan.powertrain ? static_cast<double>(plan.powertrain->modes()) : 1.0;
+    if (points * stages * modes > static_cast<double>(hevsim::limits::kDpGridPoints))
+      report.error("soc_resolution_pct", format_number(points) + " SOC points x " + format_number(stages) + " stages x up to " +
+                                             format_number(modes) + " modes = " + format_number(points * stages * modes) +
+                                             " grid points, more than the limit of " + std::to_string(hevsim::limits::kDpGridPoints) +
+                                             " (a coarser soc_resolution_pct or a longer decision_period_s)");
   }
 
   void prepare(const hevsim::Plan& plan) override {

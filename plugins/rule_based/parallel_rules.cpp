@@ -46,9 +46,9 @@ public:
   }
   ParallelRules(const Params& p, hevsim::Context&) : p_(p) {}
 
-  void check_plant(const hevsim::Plan& plan) const override {
+  void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
     if (find(plan.controls) < 0)
-      throw hevsim::ConfigError(hevsim::Mark{}, "type", "strategy.parallel_rules decides 'torque_split' (powertrain.parallel); powertrain '" +
+      report.error("type", "strategy.parallel_rules decides 'torque_split' (powertrain.parallel); powertrain '" +
                                                             plan.powertrain_type + "' does not offer it");
   }
   void prepare(const hevsim::Plan& plan) override {

@@ -48,12 +48,12 @@ public:
   }
   RuleBased(const Params& p, hevsim::Context&) : p_(p) { reset(); }
 
-  void check_plant(const hevsim::Plan& plan) const override {
+  void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
     if (find_control(plan.controls) < 0) {
       const std::string& pt_type = plan.powertrain_type;
       std::string have;
       for (const auto& v : plan.controls) have += (have.empty() ? "" : ", ") + v.name;
-      throw hevsim::ConfigError(hevsim::Mark{}, "type",
+      report.error("type",
                                 "strategy.rule_based commands a gen-set (control 'genset_cmd_kw', a series powertrain); powertrain '" +
                                     pt_type + "' offers " + (have.empty() ? std::string("no controls") : have));
     }

@@ -51,6 +51,19 @@ static_assert(sizeof(kKernelRoles) / sizeof(kKernelRoles[0]) == static_cast<std:
 
 constexpr const RoleInfo& role_info(RoleId id) { return kKernelRoles[static_cast<std::size_t>(id)]; }
 
+struct Plan;
+
+/// Where a plant check reports (PluginBase::check_plant). `key` names a parameter of the plugin's
+/// own section ("controls", "controls[2]"); the kernel adds the section path and the location.
+class PlantReport {
+public:
+  virtual ~PlantReport();
+  /// A configuration error: exit 2, nothing runs.
+  virtual void error(const std::string& key, const std::string& message) = 0;
+  /// Printed before the run and recorded in the summary's `warnings`; the run goes on.
+  virtual void warning(const std::string& key, const std::string& message) = 0;
+};
+
 /// Base of everything a plugin makes. Its out-of-line destructor (the key function) lives in the
 /// SDK library so that type information agrees across libraries.
 class PluginBase {
@@ -59,6 +72,14 @@ public:
   PluginBase() = default;
   PluginBase(const PluginBase&) = delete;
   PluginBase& operator=(const PluginBase&) = delete;
+  /// Once every plugin of the scenario is built, before anything runs (hevsim validate, hevsim run,
+  /// each matrix case): checks against the rest of the plant. `plan` has no trip yet (no demand;
+  /// `intervals` is the run's size). Example: a strategy says the powertrain does not offer the
+  /// control it commands (error), or which of its controls it will drop (warning).
+  virtual void check_plant(const Plan& plan, PlantReport& report) const {
+    (void)plan;
+    (void)report;
+  }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -361,10 +382,6 @@ struct Plan {
 class Strategy : public PluginBase {
 public:
   static constexpr const char* kRole = role_info(RoleId::strategy).name;
-  /// Called when the plant is built, with a Plan without the trip (no demand, 0 intervals): throw
-  /// ConfigError (key paths relative to the strategy's own section) when the powertrain does not
-  /// offer the controls this strategy commands; warn about controls it will not use.
-  virtual void check_plant(const Plan& plan) const { (void)plan; }
   /// Called once before every run with the whole trip; planners solve here (may throw RuntimeError).
   virtual void prepare(const Plan& plan) { (void)plan; }
   virtual StrategyOutput decide(const StrategyInput& in) = 0;
