@@ -9,7 +9,8 @@ add_executable(hevsim_unit_tests ${HEVSIM_UNIT_SOURCES} ${HEVSIM_DP_KERNEL_SOURC
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(${HEVSIM_DP_KERNEL_SOURCE} TARGET_DIRECTORY hevsim_unit_tests PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
-target_link_libraries(hevsim_unit_tests PRIVATE hevsim_framework hevsim_kernel_headers Catch2::Catch2WithMain)
+find_package(Threads REQUIRED)  # the DP solver's threads (plugins/dp/dp_threads.hpp)
+target_link_libraries(hevsim_unit_tests PRIVATE hevsim_framework hevsim_kernel_headers Catch2::Catch2WithMain Threads::Threads)
 target_include_directories(hevsim_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_unit_tests PRIVATE
   HEVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HEVSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")

@@ -35,6 +35,7 @@ public:
         terminal_tolerance_pct, top_rule_margin_pct;
     std::vector<double> controls;
     bool top_rule, model_start;
+    int threads;  // (issue 15) threads for the backward pass
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -72,6 +73,11 @@ public:
     s.boolean("model_start", &Params::model_start,
               "Plan with the gen-set's start transient (warm-up): adds an on/off memory to the state.")
         .def(true).reason("The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
+    // (issue 15, threads) Kept apart so it carries over into a rewritten plugin as it is.
+    s.integer("threads", &Params::threads, "", "Threads for the backward pass (0 = HEVSIM_THREADS when set, else every core).")
+        .def(0).ge(0).le(1024)
+        .reason("The solution is bit-identical for any count (tests/unit/test_dp_core.cpp), so the default uses every core; "
+                "set 1 (or HEVSIM_THREADS=1) where runs already share the cores.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_min_pct < p.soc_max_pct))
         out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
@@ -251,6 +257,7 @@ public:
     P.next_one = next_one;
     P.cost = cost;
     P.next_mode = next_mode;
+    P.threads = static_cast<std::size_t>(p_.threads);  // (issue 15, threads)
     if (p_.terminal == "at_least") P.terminal_low = target;
     if (p_.terminal == "equal") {
       P.terminal_low = target - p_.terminal_tolerance_pct;

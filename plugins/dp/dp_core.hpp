@@ -5,6 +5,8 @@
 // Infeasible is +inf and is counted and reported, never replaced by a large penalty.
 // Plugin-internal (also compiled into the tests, which compare it with exhaustive enumeration).
 #include "dp_kernel.hpp"
+#include "dp_policy.hpp"
+#include "dp_threads.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,73 +44,6 @@ inline double interp(const Grid& g, const double* J, double x) {
   return (1 - w) * J[i] + w * J[i + 1];
 }
 
-/// The optimal control of every (mode, stage, state), stored as runs: along the SOC grid the
-/// optimal control changes only at a few thresholds (about 3 runs per stage on the paper's
-/// problems), so a row of n states takes a few bytes instead of n. Why: a dense byte table of the
-/// large benchmark is 56 MB whose first touch (page faults, zeroing) cost more than a sixth of the
-/// solve; the runs are built from the solver's argmin row in the same pass that counts infeasible
-/// states.
-class Policy {
-public:
-  static constexpr std::uint8_t kNone = 255;  ///< no feasible control
-  void reset(std::size_t rows) {
-    off_.assign(rows, 0);
-    len_.assign(rows, 0);
-    start_.clear();
-    u_.clear();
-  }
-  /// Row `row` from the argmin values of its states, given in consecutive pieces: begin_row(), then
-  /// append(best, from, count) for states from .. from + count - 1 in order (control indices as
-  /// doubles, 255 = none), then end_row().
-  void begin_row(std::size_t row) {
-    row_ = row;
-    off_[row] = static_cast<std::uint32_t>(start_.size());
-  }
-  void append(const double* best, std::size_t from, std::size_t count) {
-    if (count == 0) return;
-    std::size_t i = 0;
-    if (start_.size() == off_[row_]) {
-      push(from, best[0]);
-      i = 1;
-    }
-    // Most pieces continue the current run throughout: two vectorised scans say so.
-    if (best[0] == static_cast<double>(u_.back()) && kernel::count_changes(best, count) == 0) return;
-    for (; i < count; ++i)
-      if (best[i] != static_cast<double>(u_.back())) push(from + i, best[i]);
-  }
-  void end_row() { len_[row_] = static_cast<std::uint32_t>(start_.size() - off_[row_]); }
-  /// The whole row at once.
-  void set_row(std::size_t row, const double* best, std::size_t n) {
-    begin_row(row);
-    append(best, 0, n);
-    end_row();
-  }
-  std::uint8_t at(std::size_t row, std::size_t i) const {
-    const auto b = start_.begin() + off_[row], e = b + len_[row];
-    return u_[static_cast<std::size_t>(std::upper_bound(b, e, static_cast<std::uint32_t>(i)) - start_.begin()) - 1];
-  }
-  std::size_t runs() const { return start_.size(); }
-  std::size_t rows() const { return off_.size(); }
-  bool operator==(const Policy& o) const {
-    if (rows() != o.rows()) return false;
-    for (std::size_t r = 0; r < rows(); ++r) {
-      if (len_[r] != o.len_[r]) return false;
-      for (std::uint32_t j = 0; j < len_[r]; ++j)
-        if (start_[off_[r] + j] != o.start_[o.off_[r] + j] || u_[off_[r] + j] != o.u_[o.off_[r] + j]) return false;
-    }
-    return true;
-  }
-
-private:
-  void push(std::size_t i, double u) {
-    start_.push_back(static_cast<std::uint32_t>(i));
-    u_.push_back(static_cast<std::uint8_t>(u));
-  }
-  std::vector<std::uint32_t> off_, len_, start_;
-  std::vector<std::uint8_t> u_;
-  std::size_t row_ = 0;
-};
-
 struct Solution {
   Grid grid;
   std::size_t stages = 0, controls = 0, modes = 1;
@@ -117,6 +52,7 @@ struct Solution {
   std::vector<std::size_t> infeasible_states;  ///< per stage, summed over modes
   std::size_t evaluations = 0;
   const char* kernel = "scalar";    ///< the relaxation kernel variant that ran (dp_kernel.hpp)
+  std::size_t threads = 1;          ///< threads the backward pass ran on
   std::vector<double> boundary;     ///< (stages + 1) x modes: lowest feasible state per stage (+inf: none)
   std::vector<double> J0_boundary;  ///< boundary at stage 0 per mode
   std::vector<double> J0b;          ///< cost-to-go on the stage-0 boundary per mode
@@ -138,6 +74,15 @@ struct Solution {
 /// found exactly by a root search (lowest_reaching) each stage (boundary-line method, Sundstrom
 /// et al. 2010) and the cost-to-go between b_k(m) and the first node above it is interpolated from
 /// the boundary's own cost-to-go.
+///
+/// Threads: each stage's states are split over `threads` threads (0 = HEVSIM_THREADS when set, else
+/// every core; threads::resolve). The solution does not depend on the count, bit for bit: each
+/// state's cost-to-go and control are computed by the same operations whichever thread computes
+/// them, the boundary root search of a (stage, mode) is one work item, and counts are summed as
+/// integers. So next, next_range, next_one, cost and next_mode are called CONCURRENTLY from
+/// several threads (different states, modes or controls of one stage): they must only read what
+/// they share (the battery's const predict()/prepared table and the planned load do), and write
+/// only the output they are given.
 struct Problem {
   Grid grid;
   std::size_t stages = 0, modes = 1, controls = 1;
@@ -150,6 +95,7 @@ struct Problem {
   std::function<std::size_t(std::size_t, std::size_t)> next_mode;
   double terminal_low = -kInf;
   double terminal_high = kInf;
+  std::size_t threads = 0;  ///< threads for the backward pass; 0 = auto (see above)
 };
 
 namespace detail {
@@ -204,146 +150,300 @@ double lowest_reaching(F&& f, double lo, double hi, double flo, double fhi, doub
   return b;
 }
 
+namespace detail {
+
+/// The backward pass of solve_problem(). Each stage is split into work items: the boundary root
+/// search of every mode, and (mode, chunk of states) pairs; each thread of the team runs its own
+/// items (make_plan), and the last thread to finish a stage joins the pieces in state order
+/// (policy runs, infeasible counts) and sets up the next stage while the others wait at the barrier.
+class Solver {
+public:
+  Solver(const Problem& P, Solution& s)
+      : P_(P), g_(P.grid), s_(s), n_(P.grid.n), M_(P.modes), exact_(static_cast<bool>(P.next_one)) {
+    relax_ = kernel::relax_best(&s_.kernel);
+    // Without next_range the successors come for the whole grid at once: one chunk per mode.
+    tile_ = P.next_range ? std::max<std::size_t>(8, P.tile) : n_;
+    // At least 64 states per thread and range; without next_range, at least a mode per thread.
+    const std::size_t most = P.next_range ? std::max<std::size_t>(1, n_ / 64) : M_;
+    team_ = std::max<std::size_t>(1, std::min(threads::resolve(P.threads), most));
+    make_plan();
+    pieces_.resize(M_ * chunks_.size());
+    workers_.resize(team_);
+    for (Worker& w : workers_) {
+      w.xn.resize(tile_);
+      w.best.resize(tile_);
+      w.deferred.resize(tile_);
+    }
+    Jn_.resize(M_ * n_);
+    Jk_.resize(M_ * n_);
+    bn_.resize(M_);
+    Jbn_.resize(M_);
+    bk_.resize(M_);
+    Jbk_.resize(M_);
+    allowed_.resize(M_);
+    s_.threads = team_;
+  }
+
+  void run() {
+    terminal();
+    if (P_.stages == 0) return;
+    k_ = P_.stages - 1;
+    begin_stage();
+    threads::Barrier barrier(team_);
+    barrier_ = &barrier;
+    threads::run_team(team_, [this](std::size_t w) { work(w); });
+    error_.rethrow_if_any();
+  }
+
+  std::vector<double> Jn_, bn_, Jbn_;  ///< after run(): stage 0
+
+private:
+  struct Allowed {  // per allowed control of a (stage, mode): the kernel's arguments and the next mode
+    kernel::Relax r;
+    std::size_t u, mn;
+  };
+  struct Chunk {
+    std::size_t first, count;
+  };
+  struct Item {  // one thread's share of a stage: a root search (mode m) or a chunk c of mode m
+    bool root;
+    std::size_t m, c;
+  };
+  struct Piece {  // the outputs of one (mode, chunk) of a stage
+    std::vector<Policy::Run> runs;
+    std::size_t infeasible = 0, evaluations = 0;
+  };
+  struct Worker {  // one thread's buffers, a chunk long
+    std::vector<double> xn, best;
+    std::vector<std::uint32_t> deferred;
+  };
+
+  // Static work split. Why not a shared queue of chunks: a chunk's successors read the cost-to-go
+  // near its own states, which the same thread wrote one stage earlier when it owns the same
+  // states every stage; handed out dynamically, half of those reads came from the other core's
+  // cache (measured: the kernel took 1.7 times the CPU time on 2 threads). So thread t owns the
+  // t-th of T contiguous ranges of states of every mode, in chunks of at most tile_ (without
+  // next_range: whole modes, mode m on thread m % T), and the root search of mode m runs on thread
+  // T - 1 - m % T.
+  void make_plan() {
+    const std::size_t T = team_;
+    plan_.assign(T, {});
+    if (exact_)
+      for (std::size_t m = 0; m < M_; ++m) plan_[T - 1 - m % T].push_back({true, m, 0});
+    if (!P_.next_range) {
+      chunks_.push_back({0, n_});
+      for (std::size_t m = 0; m < M_; ++m) plan_[m % T].push_back({false, m, 0});
+      return;
+    }
+    for (std::size_t t = 0; t < T; ++t) {
+      // Range boundaries on multiples of 8 states (whole vectors, whole cache lines of J).
+      const std::size_t lo = t == 0 ? 0 : (n_ * t / T) / 8 * 8, hi = t + 1 == T ? n_ : (n_ * (t + 1) / T) / 8 * 8;
+      const std::size_t c0 = chunks_.size();
+      for (std::size_t f = lo; f < hi; f += tile_) chunks_.push_back({f, std::min(tile_, hi - f)});
+      for (std::size_t m = 0; m < M_; ++m)
+        for (std::size_t c = c0; c < chunks_.size(); ++c) plan_[t].push_back({false, m, c});
+    }
+  }
+
+  void terminal() {
+    for (std::size_t m = 0; m < M_; ++m) {
+      for (std::size_t i = 0; i < n_; ++i) {
+        const double x = g_.at(i);
+        Jn_[m * n_ + i] = (x >= P_.terminal_low - 1e-12 && x <= P_.terminal_high + 1e-12) ? 0.0 : kInf;
+      }
+      bn_[m] = exact_ ? std::max(P_.terminal_low, g_.x0) : -kInf;
+      Jbn_[m] = bn_[m] <= std::min(P_.terminal_high, g_.last()) ? 0.0 : kInf;
+      if (!(Jbn_[m] < kInf)) bn_[m] = kInf;
+      s_.boundary[P_.stages * M_ + m] = bn_[m];
+    }
+  }
+
+  // The kernel's arguments for every allowed control of stage k_ (serial: between two stages).
+  void begin_stage() {
+    for (std::size_t m = 0; m < M_; ++m) {
+      allowed_[m].clear();
+      for (std::size_t u = 0; u < P_.controls; ++u) {
+        const double c = P_.cost(k_, m, u);
+        if (!(c < kInf)) continue;
+        const std::size_t mn = P_.next_mode(m, u);
+        const double b = bn_[mn];
+        kernel::Relax r;
+        r.n = n_;
+        r.jn = &Jn_[mn * n_];
+        r.x0 = g_.x0;
+        r.inv_dx = 1.0 / g_.dx;
+        // No finite boundary (none, or none found): plain interpolation decides.
+        r.x_min = std::isfinite(b) ? b - 1e-12 * std::max(1.0, std::fabs(b)) : -kInf;
+        // The cell holding the boundary point is interpolated from the boundary's own cost-to-go
+        // (detail::cost_to_go), in relax(), for the states the kernel defers.
+        const double bs = std::isfinite(b) ? (b - g_.x0) * r.inv_dx : -1.0;
+        const std::size_t bcell = bs >= 0 && bs < static_cast<double>(n_ - 1) ? static_cast<std::size_t>(bs) : n_;
+        if (bcell < n_ && g_.at(bcell) < b) {
+          r.defer_lo = bcell == 0 ? -kInf : static_cast<double>(bcell);
+          r.defer_hi = bcell == n_ - 2 ? kInf : static_cast<double>(bcell + 1);
+        }
+        r.cost = c;
+        r.u = static_cast<double>(u);
+        allowed_[m].push_back({r, u, mn});
+      }
+    }
+  }
+
+  // The lowest state of stage k_, mode m from which some control reaches the next stage's
+  // boundary, and the cost-to-go there.
+  void boundary(std::size_t m) {
+    const std::size_t k = k_;
+    double bk = kInf, Jbk = kInf;
+    for (std::size_t u = 0; u < P_.controls; ++u) {
+      const double c = P_.cost(k, m, u);
+      if (!(c < kInf)) continue;
+      const double target = bn_[P_.next_mode(m, u)];
+      if (!(target < kInf)) continue;
+      auto f = [&](double x) { return P_.next_one(k, m, u, x); };
+      const double lo = g_.x0, hi = g_.last();
+      const double fhi = f(hi);
+      if (!(fhi >= target)) continue;  // even from the top no way
+      const double flo = f(lo);
+      const double b = flo >= target ? lo : lowest_reaching(f, lo, hi, flo, fhi, target);
+      if (b < bk) bk = b;
+    }
+    if (bk < kInf) {
+      for (std::size_t u = 0; u < P_.controls; ++u) {
+        const double c = P_.cost(k, m, u);
+        if (!(c < kInf)) continue;
+        const std::size_t mn = P_.next_mode(m, u);
+        double x = P_.next_one(k, m, u, bk);
+        if (x < bn_[mn] && x > bn_[mn] - 1e-7) x = bn_[mn];  // root-search round-off onto the boundary
+        Jbk = std::min(Jbk, c + cost_to_go(g_, &Jn_[mn * n_], bn_[mn], Jbn_[mn], x));
+      }
+      if (!(Jbk < kInf)) bk = kInf;
+    }
+    bk_[m] = bk;
+    Jbk_[m] = Jbk;
+  }
+
+  // Every allowed control of mode m over one chunk of states. Why chunks: all controls of a
+  // chunk run while its battery data, successors and running minimum are in the core's
+  // first-level cache.
+  void relax(std::size_t m, std::size_t c, Worker& w) {
+    const std::size_t first = chunks_[c].first, count = chunks_[c].count;
+    double* jk = &Jk_[m * n_];
+    std::fill(jk + first, jk + first + count, kInf);
+    std::fill(w.best.begin(), w.best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
+    for (const Allowed& a : allowed_[m]) {
+      if (P_.next_range) P_.next_range(k_, m, a.u, first, count, w.xn.data());
+      else P_.next(k_, m, a.u, w.xn.data());
+      kernel::Relax r = a.r;
+      r.first = first;
+      r.count = count;
+      r.x = w.xn.data();
+      r.jk = jk + first;
+      r.best = w.best.data();
+      const std::size_t nd = relax_(r, w.deferred.data());
+      for (std::size_t d = 0; d < nd; ++d) {
+        const std::size_t i = w.deferred[d];
+        const double j = cost_to_go(g_, r.jn, bn_[a.mn], Jbn_[a.mn], w.xn[i - first]) + r.cost;
+        if (j < jk[i]) {
+          jk[i] = j;
+          w.best[i - first] = r.u;
+        }
+      }
+    }
+    Piece& p = pieces_[m * chunks_.size() + c];
+    Policy::runs_of(w.best.data(), first, count, p.runs);
+    p.infeasible = kernel::count_infinite(jk + first, count);
+    p.evaluations = count * allowed_[m].size();
+  }
+
+  // Serial, on the last thread to finish stage k_: join its pieces, move on to stage k_ - 1.
+  void end_stage() {
+    const std::size_t nc = chunks_.size();
+    for (std::size_t m = 0; m < M_; ++m) {
+      s_.policy.begin_row(m * P_.stages + k_);
+      for (std::size_t c = 0; c < nc; ++c) {
+        const Piece& p = pieces_[m * nc + c];
+        s_.policy.append_runs(p.runs);
+        s_.infeasible_states[k_] += p.infeasible;
+        s_.evaluations += p.evaluations;
+      }
+      s_.policy.end_row();
+      if (!exact_) bk_[m] = -kInf, Jbk_[m] = 0.0;
+      s_.boundary[k_ * M_ + m] = bk_[m];
+    }
+    std::swap(Jn_, Jk_);
+    std::swap(bn_, bk_);
+    std::swap(Jbn_, Jbk_);
+    if (k_ == 0 || error_.failed()) {
+      done_ = true;
+      return;
+    }
+    --k_;
+    begin_stage();
+  }
+
+  void work(std::size_t id) {
+    Worker& w = workers_[id];
+    while (!done_) {
+      for (const Item& it : plan_[id]) {
+        try {
+          if (it.root) boundary(it.m);
+          else relax(it.m, it.c, w);
+        } catch (...) {
+          // The first failure in (root searches, then modes and states) order is the one reported.
+          error_.record(it.root ? it.m : M_ + it.m * chunks_.size() + it.c, std::current_exception());
+        }
+      }
+      barrier_->arrive_and_wait([this] {
+        try {
+          end_stage();
+        } catch (...) {
+          error_.record(M_ + M_ * chunks_.size(), std::current_exception());
+          done_ = true;
+        }
+      });
+    }
+  }
+
+  const Problem& P_;
+  const Grid& g_;
+  Solution& s_;
+  const std::size_t n_, M_;
+  const bool exact_;
+  kernel::RelaxFn relax_ = nullptr;
+  std::size_t tile_ = 0, team_ = 1, k_ = 0;
+  std::vector<Chunk> chunks_;  // in state order
+  std::vector<std::vector<Item>> plan_;  // per thread
+  std::vector<Piece> pieces_;
+  std::vector<Worker> workers_;
+  std::vector<double> Jk_, bk_, Jbk_;
+  std::vector<std::vector<Allowed>> allowed_;
+  threads::Barrier* barrier_ = nullptr;  // run()'s, while it runs
+  threads::FirstError error_;
+  bool done_ = false;  // written by end_stage() only, read after the barrier
+};
+
+}  // namespace detail
+
 inline Solution solve_problem(const Problem& P) {
   const Grid& g = P.grid;
   if (P.controls == 0 || P.controls > 254) throw std::invalid_argument("DP: 1..254 controls");
   if (g.n < 2) throw std::invalid_argument("DP: the state grid needs at least two points");
   if (P.modes == 0) throw std::invalid_argument("DP: at least one mode");
-  const std::size_t n = g.n, M = P.modes;
   Solution s;
   s.grid = g;
   s.stages = P.stages;
   s.controls = P.controls;
-  s.modes = M;
-  s.policy.reset(M * P.stages);
+  s.modes = P.modes;
+  s.policy.reset(P.modes * P.stages);
   s.infeasible_states.assign(P.stages, 0);
-  s.boundary.assign((P.stages + 1) * M, kInf);
-  std::vector<double> Jn(M * n), Jk(M * n), xn(n), bn(M), Jbn(M), bk(M), Jbk(M), best(n);  // best: one tile
-  std::vector<std::uint32_t> deferred(n);
-  // Per allowed control of a (stage, mode): the kernel's arguments and the mode it leads to.
-  struct Allowed {
-    kernel::Relax r;
-    std::size_t u, mn;
-  };
-  std::vector<Allowed> allowed;
-  const kernel::RelaxFn relax = kernel::relax_best(&s.kernel);
-  // Without next_range the successors come for the whole grid at once: one tile.
-  const std::size_t tile = P.next_range ? std::max<std::size_t>(8, P.tile) : n;
-  const bool exact_boundary = static_cast<bool>(P.next_one);
-  for (std::size_t m = 0; m < M; ++m) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const double x = g.at(i);
-      Jn[m * n + i] = (x >= P.terminal_low - 1e-12 && x <= P.terminal_high + 1e-12) ? 0.0 : kInf;
-    }
-    bn[m] = exact_boundary ? std::max(P.terminal_low, g.x0) : -kInf;
-    Jbn[m] = bn[m] <= std::min(P.terminal_high, g.last()) ? 0.0 : kInf;
-    if (!(Jbn[m] < kInf)) bn[m] = kInf;
-    s.boundary[P.stages * M + m] = bn[m];
-  }
-  for (std::size_t k = P.stages; k-- > 0;) {
-    for (std::size_t m = 0; m < M; ++m) {
-      // The lowest state from which some control reaches the next stage's boundary.
-      bk[m] = exact_boundary ? kInf : -kInf;
-      Jbk[m] = exact_boundary ? kInf : 0.0;
-      if (exact_boundary) {
-        for (std::size_t u = 0; u < P.controls; ++u) {
-          const double c = P.cost(k, m, u);
-          if (!(c < kInf)) continue;
-          const double target = bn[P.next_mode(m, u)];
-          if (!(target < kInf)) continue;
-          auto f = [&](double x) { return P.next_one(k, m, u, x); };
-          const double lo = g.x0, hi = g.last();
-          const double fhi = f(hi);
-          if (!(fhi >= target)) continue;  // even from the top no way
-          const double flo = f(lo);
-          const double b = flo >= target ? lo : lowest_reaching(f, lo, hi, flo, fhi, target);
-          if (b < bk[m]) bk[m] = b;
-        }
-        if (bk[m] < kInf) {
-          // Cost-to-go at the boundary point itself.
-          for (std::size_t u = 0; u < P.controls; ++u) {
-            const double c = P.cost(k, m, u);
-            if (!(c < kInf)) continue;
-            const std::size_t mn = P.next_mode(m, u);
-            double x = P.next_one(k, m, u, bk[m]);
-            if (x < bn[mn] && x > bn[mn] - 1e-7) x = bn[mn];  // root-search round-off onto the boundary
-            const double j = c + detail::cost_to_go(g, &Jn[mn * n], bn[mn], Jbn[mn], x);
-            Jbk[m] = std::min(Jbk[m], j);
-          }
-          if (!(Jbk[m] < kInf)) bk[m] = kInf;
-        }
-      }
-      double* jk = &Jk[m * n];
-      allowed.clear();
-      for (std::size_t u = 0; u < P.controls; ++u) {
-        const double c = P.cost(k, m, u);
-        if (!(c < kInf)) continue;
-        const std::size_t mn = P.next_mode(m, u);
-        const double b = bn[mn];
-        kernel::Relax r;
-        r.n = n;
-        r.jn = &Jn[mn * n];
-        r.x0 = g.x0;
-        r.inv_dx = 1.0 / g.dx;
-        // No finite boundary (none, or none found): plain interpolation decides.
-        r.x_min = std::isfinite(b) ? b - 1e-12 * std::max(1.0, std::fabs(b)) : -kInf;
-        // The cell holding the boundary point is interpolated from the boundary's own cost-to-go
-        // (detail::cost_to_go), below, for the states the kernel defers.
-        const double bs = std::isfinite(b) ? (b - g.x0) * r.inv_dx : -1.0;
-        const std::size_t bcell = bs >= 0 && bs < static_cast<double>(n - 1) ? static_cast<std::size_t>(bs) : n;
-        if (bcell < n && g.at(bcell) < b) {
-          r.defer_lo = bcell == 0 ? -kInf : static_cast<double>(bcell);
-          r.defer_hi = bcell == n - 2 ? kInf : static_cast<double>(bcell + 1);
-        }
-        r.cost = c;
-        r.u = static_cast<double>(u);
-        allowed.push_back({r, u, mn});
-      }
-      // Why tiles: all controls of one tile of states run while the tile's battery data, successors
-      // and running minimum are in the core's first-level cache.
-      s.policy.begin_row(m * P.stages + k);
-      std::size_t infeasible = 0;
-      for (std::size_t first = 0; first < n; first += tile) {
-        const std::size_t count = std::min(tile, n - first);
-        std::fill(jk + first, jk + first + count, kInf);
-        std::fill(best.begin(), best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
-        for (const Allowed& a : allowed) {
-          if (P.next_range) P.next_range(k, m, a.u, first, count, xn.data());
-          else P.next(k, m, a.u, xn.data());
-          kernel::Relax r = a.r;
-          r.first = first;
-          r.count = count;
-          r.x = xn.data();
-          r.jk = jk + first;
-          r.best = best.data();
-          const std::size_t nd = relax(r, deferred.data());
-          for (std::size_t d = 0; d < nd; ++d) {
-            const std::size_t i = deferred[d];
-            const double j = detail::cost_to_go(g, r.jn, bn[a.mn], Jbn[a.mn], xn[i - first]) + r.cost;
-            if (j < jk[i]) {
-              jk[i] = j;
-              best[i - first] = r.u;
-            }
-          }
-          s.evaluations += count;
-        }
-        s.policy.append(best.data(), first, count);
-        infeasible += kernel::count_infinite(jk + first, count);
-      }
-      s.policy.end_row();
-      s.infeasible_states[k] += infeasible;
-      s.boundary[k * M + m] = bk[m];
-    }
-    std::swap(Jn, Jk);
-    std::swap(bn, bk);
-    std::swap(Jbn, Jbk);
-  }
-  s.J0 = Jn;
-  s.J0_boundary = bn;
-  s.J0b = Jbn;
+  s.boundary.assign((P.stages + 1) * P.modes, kInf);
+  detail::Solver solver(P, s);
+  solver.run();
+  s.J0 = std::move(solver.Jn_);
+  s.J0_boundary = std::move(solver.bn_);
+  s.J0b = std::move(solver.Jbn_);
   return s;
 }
-
 /// Compatibility form of solve_problem() without an exact boundary.
 inline Solution solve_modes(const Grid& g, std::size_t stages, std::size_t modes, std::size_t controls,
                             const std::function<void(std::size_t, std::size_t, std::size_t, double*)>& next,

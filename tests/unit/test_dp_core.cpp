@@ -4,7 +4,14 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <functional>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
 
 using namespace hevsim_dp;
 
@@ -168,4 +175,122 @@ TEST_CASE("the boundary line keeps states whose successors fall between grid nod
   CHECK(value_at(s, 0, 8.1) == Approx(20.0));
   CHECK(std::isinf(value_at(s, 0, 8.0)));
   CHECK(std::isfinite(s.J0_of(0)[9]));
+}
+
+namespace {
+// A random problem with everything the solver's threads split: several modes (a start memory),
+// an exact boundary, a disallowed control, NaN successors (a top rule), a terminal floor between
+// nodes and a grid big enough for 7 threads (at least 64 states each).
+Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector<double>& price) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  Problem P;
+  const std::size_t n = 450 + rng() % 1500;
+  P.grid = Grid{12.0, 5.0 / static_cast<double>(n - 1), n};
+  P.stages = 5 + rng() % 20;
+  P.modes = 1 + rng() % 3;
+  P.controls = 2 + rng() % 5;
+  P.tile = std::vector<std::size_t>{8, 37, 64, 512}[rng() % 4];
+  load.resize(P.stages);
+  for (double& l : load) l = 0.05 + 0.4 * U(rng);
+  price.resize(P.stages * P.controls);
+  for (double& c : price) c = U(rng) < 0.08 ? kInf : 0.2 + U(rng);
+  const double step = 0.6 / static_cast<double>(P.controls), top = 12.0 + 4.0 + U(rng);
+  const std::size_t M = P.modes;
+  auto f = [&load, step, M](std::size_t k, std::size_t m, std::size_t u, double x) {
+    const double gain = static_cast<double>(u) * step * (m + 1 == M || u == 0 ? 1.0 : 0.5);  // warming up: half
+    return x + 0.05 * std::sin(0.8 * x) * 0.2 - load[k] + gain;  // increasing in x
+  };
+  const Grid g = P.grid;
+  P.next_range = [f, g, top](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+    for (std::size_t j = 0; j < count; ++j) {
+      const double x = g.at(first + j);
+      out[j] = u > 0 && x > top ? std::nan("") : f(k, m, u, x);
+    }
+  };
+  P.next_one = f;
+  const std::size_t C = P.controls;
+  P.cost = [&price, C](std::size_t k, std::size_t m, std::size_t u) {
+    if (u == 0) return 0.0;
+    return price[k * C + u] * static_cast<double>(u) + (m == 0 ? 0.3 : 0.0);
+  };
+  P.next_mode = [M](std::size_t m, std::size_t u) { return u == 0 ? std::size_t{0} : std::min(m + 1, M - 1); };
+  P.terminal_low = 13.0 + U(rng);
+  return P;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+}  // namespace
+
+TEST_CASE("the DP's solution is bit-identical for 1, 2, 3 and 7 threads", "[dp][threads]") {
+  std::mt19937 rng(1515);
+  std::size_t with_infeasible = 0, with_boundary_cells = 0, with_varied_policy = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<double> load, price;
+    Problem P = random_problem(rng, load, price);
+    P.threads = 1;
+    const Solution one = solve_problem(P);
+    REQUIRE(one.threads == 1);
+    REQUIRE(std::isfinite(value_at(one, 0, P.grid.last())));
+    std::size_t infeasible = 0;
+    for (std::size_t c : one.infeasible_states) infeasible += c;
+    with_infeasible += infeasible > 0;
+    for (double x : one.boundary) with_boundary_cells += std::isfinite(x) && std::fmod((x - P.grid.x0) / P.grid.dx, 1.0) > 1e-6;
+    with_varied_policy += one.policy.runs() > 2 * one.policy.rows();
+    for (std::size_t t : {2, 3, 7}) {
+      P.threads = t;
+      const Solution s = solve_problem(P);
+      INFO("trial " << trial << ", " << t << " threads, n " << P.grid.n << ", modes " << P.modes << ", controls " << P.controls << ", tile "
+                    << P.tile << ", infeasible states " << infeasible);
+      CHECK(s.threads == std::min(t, P.grid.n / 64));
+      CHECK(same_bits(s.J0, one.J0));
+      CHECK(s.policy == one.policy);
+      CHECK(same_bits(s.boundary, one.boundary));
+      CHECK(same_bits(s.J0_boundary, one.J0_boundary));
+      CHECK(same_bits(s.J0b, one.J0b));
+      CHECK(s.infeasible_states == one.infeasible_states);
+      CHECK(s.evaluations == one.evaluations);
+    }
+  }
+  // The trials exercise what they are meant to: infeasible states, boundaries between nodes (the
+  // deferred cells), and policies that change along the grid.
+  CHECK(with_infeasible >= 10);
+  CHECK(with_boundary_cells >= 100);
+  CHECK(with_varied_policy >= 10);
+}
+
+TEST_CASE("a callback's exception leaves the threaded DP as the first failing item's", "[dp][threads]") {
+  std::mt19937 rng(99);
+  std::vector<double> load, price;
+  Problem P = random_problem(rng, load, price);
+  const auto inner = P.next_range;
+  const std::size_t bad_stage = P.stages / 2;
+  // Two chunks of the same stage fail; the lower states' message wins whichever thread gets there first.
+  P.tile = 64;
+  P.next_range = [inner, bad_stage](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+    if (k == bad_stage && first >= 128) throw std::runtime_error("battery failed at state " + std::to_string(first));
+    inner(k, m, u, first, count, out);
+  };
+  for (std::size_t t : {1, 2, 3, 7}) {
+    P.threads = t;
+    INFO(t << " threads");
+    CHECK_THROWS_WITH(solve_problem(P), "battery failed at state 128");
+  }
+}
+
+TEST_CASE("HEVSIM_THREADS sets the DP's automatic thread count; a bad value is an error", "[dp][threads]") {
+  const char* old = std::getenv("HEVSIM_THREADS");
+  const std::string saved = old ? old : "";
+  ::setenv("HEVSIM_THREADS", "3", 1);
+  CHECK(threads::resolve(0) == 3);
+  CHECK(threads::resolve(5) == 5);  // an explicit count wins
+  for (const char* bad : {"0", "x", "2.5", "-1", "1025", ""}) {
+    ::setenv("HEVSIM_THREADS", bad, 1);
+    INFO("HEVSIM_THREADS='" << bad << "'");
+    CHECK_THROWS_WITH(threads::resolve(0), "HEVSIM_THREADS must be a whole number 1 .. 1024 (got '" + std::string(bad) + "')");
+  }
+  ::unsetenv("HEVSIM_THREADS");
+  CHECK(threads::resolve(0) == std::max(1u, std::thread::hardware_concurrency()));
+  if (old) ::setenv("HEVSIM_THREADS", saved.c_str(), 1);
 }
