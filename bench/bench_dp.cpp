@@ -1,16 +1,25 @@
-// DP throughput: (stages x SOC points x controls x modes) evaluations per second, single thread,
-// and peak memory, on the paper's problem and on a large one:
-//   build/bin/bench_dp            both problems
-//   build/bin/bench_dp large      the large one only (paper: the paper's only)
+// DP throughput: (stages x SOC points x controls x modes) evaluations per second and peak memory:
+//   build/bin/bench_dp [paper|large|large_warmup|all] [--threads N] [--repeat R] [--set key=value]...
+//     paper         scenarios/paper/eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)
+//     large         bench/dp_large.yaml (5607 x 10001 x 8, 1 s stages, gen-set without warm-up)
+//     large_warmup  the same with the stand-in's 10 s warm-up planned (model_start: 11 modes)
+//     (default: paper and large)
+//   --threads N     strategy.threads (0 = auto: HEVSIM_THREADS, else every core); the count is printed
+//   --repeat R      R timed runs of each problem (one plant); prints every time and the median
+//   --set k=v       passed on to the scenario (e.g. --set strategy.soc_resolution_pct=0.001)
 //   HEVSIM_DP_KERNEL=scalar build/bin/bench_dp large    a narrower kernel, for comparison
-// The time covers the whole run (plant build excluded): the DP's backward pass dominates.
+// The time covers the whole run_plant (planning, DP, forward run; plant build excluded): the DP's
+// backward pass dominates. Each problem also prints its plan against its simulation.
 #include "dp/dp_kernel.hpp"
+#include "dp/dp_threads.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -27,41 +36,90 @@ long peak_rss_kib() {
   return -1;
 }
 
-void bench(Registry& reg, const char* title, const std::string& scen, const std::vector<std::string>& sets) {
+void bench(Registry& reg, const char* title, const std::string& scen, const std::vector<std::string>& sets, int repeat) {
   Diagnostics d;
   Value resolved = resolve_scenario(load_scenario(scen, sets), reg, d);
   d.throw_if_any();
   Plant plant = build_plant(resolved, reg);
-  const auto t0 = std::chrono::steady_clock::now();
-  RunResult r = run_plant(plant, title);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<double> times;
+  RunResult r;
+  for (int i = 0; i < repeat; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = run_plant(plant, title);
+    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::vector<double> sorted = times;
+  std::sort(sorted.begin(), sorted.end());
+  const double s = sorted[sorted.size() / 2];  // the median (the upper one of an even count)
   const Json* st = r.summary.find("strategy");
   const double ev = st->find("evaluations")->number();
-  std::printf("%s\n  %g stages x %g SOC points x %zu controls x %g modes = %.3g evaluations in %.3f s: %.3g evaluations/s; "
-              "peak RSS %.0f MiB; predicted fuel %.4f kWh, simulated %.4f kWh\n",
+  const double pred = st->find("predicted_fuel_kwh")->number(), sim = r.summary.find_path("energy.fuel_kwh")->number();
+  std::printf("%s\n  %g stages x %g SOC points x %zu controls x %g modes = %.3g evaluations in %.3f s (median of %d): %.3g evaluations/s; "
+              "peak RSS %.0f MiB\n  predicted fuel %.4f kWh, simulated %.4f kWh (%+.2f %%); final SOC %.3f %%\n",
               title, st->find("stages")->number(), st->find("soc_points")->number(), st->find("controls")->elements().size(),
-              st->find("modes")->number(), ev, s, ev / s, peak_rss_kib() / 1024.0, st->find("predicted_fuel_kwh")->number(),
-              r.summary.find_path("energy.fuel_kwh")->number());
+              st->find("modes")->number(), ev, s, repeat, ev / s, peak_rss_kib() / 1024.0, pred, sim, (sim / pred - 1) * 100,
+              r.summary.find_path("soc.final_pct")->number());
+  if (repeat > 1) {
+    std::printf("  times (s):");
+    for (double t : times) std::printf(" %.3f", t);
+    std::printf("\n");
+  }
+}
+
+int usage() {
+  std::fprintf(stderr, "usage: bench_dp [paper|large|large_warmup|all] [--threads N] [--repeat R] [--set key=value]...\n");
+  return 2;
 }
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string scen = std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_3lap_dp_cs.yaml";
-  const std::string which = argc > 1 ? argv[1] : "both";
+  const std::string src = HEVSIM_SOURCE_DIR;
+  std::string which = "both";
+  long threads = 0, repeat = 1;
+  std::vector<std::string> sets;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto number = [&](long& out, long lo, long hi) {
+      if (i + 1 >= argc) return false;
+      char* end = nullptr;
+      out = std::strtol(argv[++i], &end, 10);
+      return *end == '\0' && out >= lo && out <= hi;
+    };
+    if (a == "--threads") {
+      if (!number(threads, 0, 1024)) return usage();
+    } else if (a == "--repeat") {
+      if (!number(repeat, 1, 1000)) return usage();
+    } else if (a == "--set") {
+      if (i + 1 >= argc) return usage();
+      sets.push_back(argv[++i]);
+    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "all") {
+      which = a;
+    } else {
+      return usage();
+    }
+  }
+  sets.insert(sets.begin(), "strategy.threads=" + std::to_string(threads));  // a --set of its own comes later and wins
   // The kernel strategy.dp picks: the widest this CPU has, unless HEVSIM_DP_KERNEL asks for a
-  // narrower one (the plugin calls the same function).
+  // narrower one (the plugin calls the same function); the threads: as the solver resolves them.
   const char* kernel = nullptr;
   hevsim_dp::kernel::relax_best(&kernel);
-  std::printf("DP kernel: %s (single thread)\n", kernel);
   try {
+    std::printf("DP kernel: %s; threads: %zu (asked %ld, 0 = auto)\n", kernel, hevsim_dp::threads::resolve(static_cast<std::size_t>(threads)),
+                threads);
     Registry reg;
     reg.load_default();
-    if (which != "large") bench(reg, "paper problem: eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)", scen, {});
-    if (which != "paper")
-      bench(reg, "large problem: 3 laps whole trip, 1 s stages, 10,001 SOC points (12-100 %), 8 controls, no warm-up memory", scen,
-            {"strategy.scope=whole_trip", "strategy.soc_min_pct=12", "strategy.soc_max_pct=100", "strategy.soc_resolution_pct=0.0088",
-             "strategy.decision_period_s=1", "strategy.control_unit=power_kw", "strategy.controls=[0, 5, 10, 13, 16, 20, 23, 25]",
-             "strategy.top_rule=false", "strategy.model_start=false", "strategy.terminal_soc_pct=14"});
+    const int rep = static_cast<int>(repeat);
+    if (which == "both" || which == "all" || which == "paper")
+      bench(reg, "paper problem: eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)", src + "/scenarios/paper/eec_3lap_dp_cs.yaml",
+            sets, rep);
+    if (which == "both" || which == "all" || which == "large")
+      bench(reg, "large problem: bench/dp_large.yaml (3 laps whole trip, 1 s stages, 10,001 SOC points on 12-100 %, 8 controls, no warm-up)",
+            src + "/bench/dp_large.yaml", sets, rep);
+    if (which == "all" || which == "large_warmup") {
+      std::vector<std::string> w = {"genset.warmup_s=10", "strategy.model_start=true"};
+      w.insert(w.end(), sets.begin(), sets.end());
+      bench(reg, "large problem with the 10 s warm-up planned (11 modes)", src + "/bench/dp_large.yaml", w, rep);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_dp: %s\n", e.what());
     return 1;
