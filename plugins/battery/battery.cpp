@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 
@@ -145,6 +146,9 @@ void declare_pack(hevsim::Spec<P>& s) {
   });
 }
 
+// Entries of the dense OCV and resistance tables (a 0.01 % SOC grid, see build_dense()).
+constexpr std::size_t kDenseTables = 10001;
+
 // What one step (or prediction) does from a given state.
 struct Solved {
   double current_a = 0, power_kw = 0, unmet_kw = 0, voc_v = 0, voltage_v = 0, loss_kw = 0, soc_next = 0, v1_next = 0, r_ohm = 0;
@@ -206,9 +210,7 @@ public:
     return std::fabs(s.unmet_kw) <= 1e-9 * std::max(1.0, std::fabs(power_kw));
   }
 
-  void predict_many(const double* soc, std::size_t n, double power_kw, double dt_s, double* out) const override {
-    for (std::size_t i = 0; i < n; ++i) out[i] = soc[i] == soc[i] ? solve(soc[i], 0.0, power_kw, dt_s).soc_next : soc[i];
-  }
+  void predict_many(const double* soc, std::size_t n, double power_kw, double dt_s, double* out) const override;
 
   std::unique_ptr<hevsim::BatteryStepTable> prepare_states(const double* soc, std::size_t n) const override;
 
@@ -267,7 +269,7 @@ private:
   // Why dense tables: when every table knot lies on a 0.01 % SOC grid (the shipped tables do),
   // linear interpolation on that uniform grid gives the same piecewise-linear curve with an O(1)
   // look-up instead of a search; the optimisers call this hundreds of millions of times.
-  static constexpr std::size_t kDense = 10001;
+  static constexpr std::size_t kDense = kDenseTables;
   static bool on_dense_grid(const std::vector<double>& knots) {
     for (double k : knots)
       if (std::fabs(k * (kDense - 1) - std::round(k * (kDense - 1))) > 1e-6) return false;
@@ -408,6 +410,124 @@ std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(cons
     x.k = x.voc / as_per_pct;  // a NaN state stays NaN through the step
   }
   return std::make_unique<PreparedStates>(v, p_.soc_min_pct, p_.soc_max_pct);
+}
+
+// predict_many() on the dense tables: solve() from rest (v1 = 0) for many states at once, the same
+// IEEE operations in the same order (each ?: below is the std::min, std::max or std::clamp of
+// solve(), operand order kept; each branch of solve() is computed and selected), so the results
+// equal predict() bit for bit on every CPU (tested) while the loop runs as AVX2 / AVX-512 code
+// with gathers from the dense tables. Why: the DP's multi-step stages step off-grid states, where
+// no prepared table applies (issue 15: 19 ns per state and step through solve()).
+struct ManyArgs {
+  const double *ocv, *r;  // dense tables (kDense entries): OCV and the resistance for this sign of power
+  double ns, scale_r, pw, dt, as_per_pct, i_rated, v_lim, soc_lim, soc_min, soc_max;  // *_lim: this sign of power's
+};
+HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const double* __restrict soc, double* __restrict out) {
+  const double* __restrict ocv = a.ocv;
+  const double* __restrict rt = a.r;
+  const double pw = a.pw, dt = a.dt;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double x = soc[j];
+    double f = x / 100.0;
+    f = f < 0.0 ? 0.0 : (1.0 < f ? 1.0 : f);
+    f = f == f ? f : 0.0;  // NaN: any finite entry; the result is replaced below
+    const double sd = f * static_cast<double>(kDenseTables - 1);
+    std::int32_t i = static_cast<std::int32_t>(sd);
+    i = i > static_cast<std::int32_t>(kDenseTables - 2) ? static_cast<std::int32_t>(kDenseTables - 2) : i;
+    const double w = sd - static_cast<double>(i);
+    const double voc = a.ns * (ocv[i] + w * (ocv[i + 1] - ocv[i]));
+    const double r = a.scale_r * (rt[i] + w * (rt[i + 1] - rt[i]));
+    const double e = voc - 0.0;
+    const double disc = e * e - 4.0 * r * pw;
+    const double sq = std::sqrt(disc >= 0 ? disc : 0.0), den = e + sq;
+    const double q = 2.0 * pw / den, half = e / (2.0 * r);  // both computed, one selected: no branch
+    const double peak = e > 0 ? half : 0.0;
+    double cur = (disc >= 0) & (den > 0) ? q : peak;
+    double imax = a.i_rated;
+    double t = (e - a.v_lim) / r;
+    t = 0.0 < t ? t : 0.0;
+    imax = t < imax ? t : imax;
+    imax = peak < imax ? peak : imax;
+    double room = x - a.soc_lim;
+    room = (0.0 < room ? room : 0.0) * a.as_per_pct;
+    const double rl = room / (voc * dt);
+    imax = (voc > 0) & (rl < imax) ? rl : imax;
+    cur = imax < cur ? imax : cur;
+    const double o = x - voc * cur * dt / a.as_per_pct;
+    const double lo = a.soc_lim < x ? a.soc_lim : x, hi = x < a.soc_max ? a.soc_max : x;
+    const double c = o < lo ? lo : (hi < o ? hi : o);
+    out[j] = x == x ? c : x;
+  }
+}
+HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double* __restrict soc, double* __restrict out) {
+  const double* __restrict ocv = a.ocv;
+  const double* __restrict rt = a.r;
+  const double pw = a.pw, dt = a.dt;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double x = soc[j];
+    double f = x / 100.0;
+    f = f < 0.0 ? 0.0 : (1.0 < f ? 1.0 : f);
+    f = f == f ? f : 0.0;
+    const double sd = f * static_cast<double>(kDenseTables - 1);
+    std::int32_t i = static_cast<std::int32_t>(sd);
+    i = i > static_cast<std::int32_t>(kDenseTables - 2) ? static_cast<std::int32_t>(kDenseTables - 2) : i;
+    const double w = sd - static_cast<double>(i);
+    const double voc = a.ns * (ocv[i] + w * (ocv[i + 1] - ocv[i]));
+    const double r = a.scale_r * (rt[i] + w * (rt[i + 1] - rt[i]));
+    const double e = voc - 0.0;
+    const double disc = e * e - 4.0 * r * pw;
+    const double sq = std::sqrt(disc >= 0 ? disc : 0.0), den = e + sq;
+    const double q = 2.0 * pw / den, half = e / (2.0 * r);  // both computed, one selected: no branch
+    const double peak = e > 0 ? half : 0.0;
+    double cur = (disc >= 0) & (den > 0) ? q : peak;
+    double imax = a.i_rated;
+    double t = (a.v_lim - e) / r;
+    t = 0.0 < t ? t : 0.0;
+    imax = t < imax ? t : imax;
+    double room = a.soc_lim - x;
+    room = (0.0 < room ? room : 0.0) * a.as_per_pct;
+    const double rl = room / (voc * dt);
+    imax = (voc > 0) & (rl < imax) ? rl : imax;
+    const double neg = -imax;
+    cur = cur < neg ? neg : cur;
+    const double o = x - voc * cur * dt / a.as_per_pct;
+    const double lo = a.soc_min < x ? a.soc_min : x, hi = x < a.soc_lim ? a.soc_lim : x;
+    const double c = o < lo ? lo : (hi < o ? hi : o);
+    out[j] = x == x ? c : x;
+  }
+}
+
+void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double power_kw, double dt_s, double* out) const {
+  if (!dense_ || !(dt_s > 0)) {
+    for (std::size_t i = 0; i < n; ++i) out[i] = soc[i] == soc[i] ? solve(soc[i], 0.0, power_kw, dt_s).soc_next : soc[i];
+    return;
+  }
+  if (!std::isfinite(power_kw)) power_kw = 0;  // as solve()
+  const bool discharge = power_kw >= 0;
+  ManyArgs a;
+  a.ocv = ocv_d_.data();
+  a.r = discharge ? rd_d_.data() : rc_d_.data();
+  a.ns = ns_;
+  a.scale_r = scale_r_;
+  a.pw = power_kw * 1000.0;
+  a.dt = dt_s;
+  a.as_per_pct = 3.6e6 * cap_kwh_ / 100.0;
+  a.i_rated = discharge ? p_.max_discharge_current_a : p_.max_charge_current_a;
+  a.v_lim = ns_ * (discharge ? p_.cell_v_min : p_.cell_v_max);
+  a.soc_lim = discharge ? p_.soc_min_pct : p_.soc_max_pct;
+  a.soc_min = p_.soc_min_pct;
+  a.soc_max = p_.soc_max_pct;
+  auto run = discharge ? predict_discharge : predict_charge;
+  // Why the buffer: the DP steps its states in place (soc == out); the loop is written for
+  // separate arrays (__restrict) so that it vectorises without run-time overlap checks.
+  const bool overlap = out < soc + n && soc < out + n;
+  if (!overlap) return run(a, n, soc, out);
+  double buf[256];
+  for (std::size_t f = 0; f < n; f += 256) {
+    const std::size_t c = std::min<std::size_t>(256, n - f);
+    run(a, c, soc + f, buf);
+    std::copy(buf, buf + c, out + f);
+  }
 }
 
 class RintBattery final : public EquivalentCircuit {

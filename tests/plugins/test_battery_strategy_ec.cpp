@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <vector>
 
 using namespace hevsim;
@@ -176,6 +178,47 @@ TEST_CASE("battery.rint: the prepared step table gives predict()'s SOC, limits i
       }
     }
   }
+}
+
+TEST_CASE("battery.rint and thevenin: predict_many() equals predict() bit for bit, in place or not", "[battery]") {
+  // The optimisers' path for off-grid states (a DP's later steps in a stage) against the
+  // stateless prediction: random and edge SOCs (the window's ends, outside 0-100 %, NaN), every
+  // limit (current, voltage, peak power, SOC room), both signs of power, non-finite powers, three
+  // steps, in place and into another array, counts that are not multiples of the vector width.
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<double> states{0.0, 100.0, 10.0, 95.0, 10.0005, 94.9999, 50.0, -3.0, 104.0, 0.004, 99.996, std::nan(""), 12.0, 17.0};
+  for (int i = 0; i < 3000; ++i) states.push_back(i % 5 == 0 ? 12.0 + 5.0 * U(rng) : 100.0 * U(rng));
+  const std::string flat = kFlat + ", soc_min_pct: 10, soc_max_pct: 95, max_discharge_current_a: 120, max_charge_current_a: 60, "
+                                   "cell_v_min: 3.1, cell_v_max: 3.45";
+  std::size_t compared = 0;
+  for (const std::string type : {"battery.rint", "battery.thevenin"})
+    for (const std::string& pack : {kSony + ", initial_soc_pct: 50", flat + ", initial_soc_pct: 50"}) {
+      auto b = battery(type, pack + (type == "battery.thevenin" ? ", r1_ohm: 0.01, tau_s: 20" : ""));
+      for (double pk : {0.0, -0.0, 1e-9, 12.0, 40.0, 90.0, 250.0, 1e6, -0.5, -15.0, -45.0, -200.0, -1e6, std::nan(""), HUGE_VAL}) {
+        for (double dt : {1.0, 10.0, 0.25}) {
+          std::vector<double> out(states.size()), inplace = states;
+          b->predict_many(states.data(), states.size(), pk, dt, out.data());
+          b->predict_many(inplace.data(), inplace.size(), pk, dt, inplace.data());
+          for (std::size_t i = 0; i < states.size(); ++i) {
+            double expect = states[i];
+            if (!std::isnan(states[i])) b->predict(states[i], pk, dt, expect);
+            INFO(type << " " << pack.substr(0, 20) << " SOC " << states[i] << " P " << pk << " kW dt " << dt);
+            REQUIRE(std::memcmp(&out[i], &expect, sizeof(double)) == 0);
+            REQUIRE(std::memcmp(&inplace[i], &expect, sizeof(double)) == 0);
+            ++compared;
+          }
+          // Pieces of every length the vector loops and the in-place buffer split differently.
+          for (std::size_t count : {1, 3, 7, 9, 255, 257, 513}) {
+            const std::size_t first = 5;
+            std::vector<double> part(states.begin() + first, states.begin() + first + count);
+            b->predict_many(part.data(), count, pk, dt, part.data());
+            REQUIRE(std::memcmp(part.data(), out.data() + first, count * sizeof(double)) == 0);
+          }
+        }
+      }
+    }
+  CHECK(compared == 2 * 2 * 15 * 3 * states.size());
 }
 
 TEST_CASE("battery.thevenin reduces to battery.rint when R1 = 0", "[battery]") {
