@@ -1,8 +1,9 @@
 // DP throughput: (stages x SOC points x controls x modes) evaluations per second and peak memory:
-//   build/bin/bench_dp [paper|large|large_warmup|all] [--threads N] [--repeat R] [--set key=value]...
+//   build/bin/bench_dp [paper|large|large_warmup|all|battery] [--threads N] [--repeat R] [--set key=value]...
 //     paper         scenarios/paper/eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)
 //     large         bench/dp_large.yaml (5607 x 10001 x 8, 1 s stages, gen-set without warm-up)
 //     large_warmup  the same with the stand-in's 10 s warm-up planned (model_start: 11 modes)
+//     battery       ns per state and step of the battery's prepared table and predict_many()
 //     (default: paper and large)
 //   --threads N     strategy.threads (0 = auto: HEVSIM_THREADS, else every core); the count is printed
 //   --repeat R      R timed runs of each problem (one plant); prints every time and the median
@@ -66,8 +67,41 @@ void bench(Registry& reg, const char* title, const std::string& scen, const std:
   }
 }
 
+// ns per state and step of the battery's two optimiser paths on the paper problem's pack: the
+// prepared step table (grid states) and predict_many() (any states: a stage's later steps).
+void bench_battery(Registry& reg, const std::string& scen, const std::vector<std::string>& sets) {
+  Diagnostics d;
+  Value resolved = resolve_scenario(load_scenario(scen, sets), reg, d);
+  d.throw_if_any();
+  Plant plant = build_plant(resolved, reg);
+  const Battery& b = *plant.battery;
+  const std::size_t n = 512, reps = 20000;
+  std::vector<double> grid(n), x(n);
+  for (std::size_t i = 0; i < n; ++i) grid[i] = 12.0 + 5.0 * static_cast<double>(i) / (n - 1);
+  const auto table = b.prepare_states(grid.data(), n);
+  for (double p : {20.0, -20.0}) {
+    auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t r = 0; r < reps; ++r) table->step(p, 1.0, 0, n, x.data());
+    const double ts = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    x = grid;
+    t0 = std::chrono::steady_clock::now();
+    for (std::size_t r = 0; r < reps; ++r) b.predict_many(x.data(), n, r % 2 ? p : -p, 1.0, x.data());  // in place, as the DP does
+    const double pm = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> y(n);
+    x = grid;
+    t0 = std::chrono::steady_clock::now();
+    for (std::size_t r = 0; r < reps; r += 2) {  // two arrays, in turn
+      b.predict_many(x.data(), n, -p, 1.0, y.data());
+      b.predict_many(y.data(), n, p, 1.0, x.data());
+    }
+    const double pm2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("battery %s: prepared table %.2f ns, predict_many %.2f ns in place, %.2f ns between two arrays, per state and step (%zu states x %zu)\n",
+                p > 0 ? "discharge first" : "charge first", ts / (n * reps) * 1e9, pm / (n * reps) * 1e9, pm2 / (n * reps) * 1e9, n, reps);
+  }
+}
+
 int usage() {
-  std::fprintf(stderr, "usage: bench_dp [paper|large|large_warmup|all] [--threads N] [--repeat R] [--set key=value]...\n");
+  std::fprintf(stderr, "usage: bench_dp [paper|large|large_warmup|all|battery] [--threads N] [--repeat R] [--set key=value]...\n");
   return 2;
 }
 }  // namespace
@@ -92,7 +126,7 @@ int main(int argc, char** argv) {
     } else if (a == "--set") {
       if (i + 1 >= argc) return usage();
       sets.push_back(argv[++i]);
-    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "all") {
+    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "all" || a == "battery") {
       which = a;
     } else {
       return usage();
@@ -109,6 +143,7 @@ int main(int argc, char** argv) {
     Registry reg;
     reg.load_default();
     const int rep = static_cast<int>(repeat);
+    if (which == "battery") bench_battery(reg, src + "/scenarios/paper/eec_3lap_dp_cs.yaml", sets);
     if (which == "both" || which == "all" || which == "paper")
       bench(reg, "paper problem: eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)", src + "/scenarios/paper/eec_3lap_dp_cs.yaml",
             sets, rep);

@@ -277,6 +277,11 @@ def main():
             return np.array([float(row[name]) for row in r])
 
     load = column(load_dir, "bus_load_kw")
+    # The plan's load equals the run's except where the run's battery capped regeneration (more
+    # braking power then went to the friction brakes): there the plan's is lower.
+    run_load = column(run, "bus_load_kw")
+    assert len(load) == len(run_load) and np.all(load <= run_load)
+    capped = int(np.count_nonzero(load != run_load))
     pack = Pack(sc["battery"], dt)
     times = []
     for _ in range(repeat):
@@ -299,7 +304,7 @@ def main():
         "stages": len(load), "soc_points": n, "controls": len(power),
         "predicted_fuel_kwh": pred, "hevsim_predicted_fuel_kwh": hev, "relative_difference": pred / hev - 1,
         "infeasible_states": infeasible, "hevsim_infeasible_states": summ["strategy"]["infeasible_states"],
-        "decisions_equal": same, "decisions": len(load), "numpy": np.__version__,
+        "decisions_equal": same, "decisions": len(load), "load_steps_capped": capped, "numpy": np.__version__,
     }))
 
 
