@@ -9,6 +9,7 @@
 #include "dp_threads.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -167,7 +168,6 @@ public:
     const std::size_t most = P.next_range ? std::max<std::size_t>(1, n_ / 64) : M_;
     team_ = std::max<std::size_t>(1, std::min(threads::resolve(P.threads), most));
     make_plan();
-    pieces_.resize(M_ * chunks_.size());
     workers_.resize(team_);
     for (Worker& w : workers_) {
       w.xn.resize(tile_);
@@ -213,35 +213,74 @@ private:
     std::vector<Policy::Run> runs;
     std::size_t infeasible = 0, evaluations = 0;
   };
-  struct Worker {  // one thread's buffers, a chunk long
+  struct Worker {  // one thread's buffers, a chunk long, and its timing (rebalance())
     std::vector<double> xn, best;
     std::vector<std::uint32_t> deferred;
+    double relax_s = 0, root_s = 0, per_state_s = 0, fixed_s = 0;
   };
 
   // Static work split. Why not a shared queue of chunks: a chunk's successors read the cost-to-go
   // near its own states, which the same thread wrote one stage earlier when it owns the same
   // states every stage; handed out dynamically, half of those reads came from the other core's
   // cache (measured: the kernel took 1.7 times the CPU time on 2 threads). So thread t owns the
-  // t-th of T contiguous ranges of states of every mode, in chunks of at most tile_ (without
+  // states cut_[t] .. cut_[t+1] - 1 of every mode, in chunks of at most tile_ (without
   // next_range: whole modes, mode m on thread m % T), and the root search of mode m runs on thread
-  // T - 1 - m % T.
+  // T - 1 - m % T. rebalance() moves the cuts between stages.
   void make_plan() {
     const std::size_t T = team_;
     plan_.assign(T, {});
+    chunks_.clear();
     if (exact_)
       for (std::size_t m = 0; m < M_; ++m) plan_[T - 1 - m % T].push_back({true, m, 0});
     if (!P_.next_range) {
       chunks_.push_back({0, n_});
       for (std::size_t m = 0; m < M_; ++m) plan_[m % T].push_back({false, m, 0});
-      return;
+    } else {
+      if (cut_.empty())  // equal ranges to begin with, on multiples of 8 states (whole vectors, whole cache lines of J)
+        for (std::size_t t = 0; t <= T; ++t) cut_.push_back(t == T ? n_ : (n_ * t / T) / 8 * 8);
+      for (std::size_t t = 0; t < T; ++t) {
+        const std::size_t c0 = chunks_.size();
+        for (std::size_t f = cut_[t]; f < cut_[t + 1]; f += tile_) chunks_.push_back({f, std::min(tile_, cut_[t + 1] - f)});
+        for (std::size_t m = 0; m < M_; ++m)
+          for (std::size_t c = c0; c < chunks_.size(); ++c) plan_[t].push_back({false, m, c});
+      }
     }
+    if (pieces_.size() < M_ * chunks_.size()) pieces_.resize(M_ * chunks_.size());
+  }
+
+  // Between two stages: move the cuts so that every thread is expected to finish the next stage
+  // at the same time, from its measured seconds per state (the cost varies along the grid and
+  // with what else runs on its core) and its root searches. Why it cannot change the solution:
+  // a state's result does not depend on which thread computes it or how it is chunked (tested).
+  void rebalance() {
+    const std::size_t T = team_;
+    double inv = 0, lag = 0;
     for (std::size_t t = 0; t < T; ++t) {
-      // Range boundaries on multiples of 8 states (whole vectors, whole cache lines of J).
-      const std::size_t lo = t == 0 ? 0 : (n_ * t / T) / 8 * 8, hi = t + 1 == T ? n_ : (n_ * (t + 1) / T) / 8 * 8;
-      const std::size_t c0 = chunks_.size();
-      for (std::size_t f = lo; f < hi; f += tile_) chunks_.push_back({f, std::min(tile_, hi - f)});
-      for (std::size_t m = 0; m < M_; ++m)
-        for (std::size_t c = c0; c < chunks_.size(); ++c) plan_[t].push_back({false, m, c});
+      Worker& w = workers_[t];
+      const double d = w.relax_s / static_cast<double>(std::max<std::size_t>(1, cut_[t + 1] - cut_[t]));
+      const bool first = !(w.per_state_s > 0);
+      w.per_state_s = first ? d : w.per_state_s + 0.3 * (d - w.per_state_s);  // smoothed: one stage is noisy
+      w.fixed_s = first ? w.root_s : w.fixed_s + 0.3 * (w.root_s - w.fixed_s);
+      if (!(w.per_state_s > 0)) return;
+      inv += 1.0 / w.per_state_s;
+      lag += w.fixed_s / w.per_state_s;
+    }
+    // Every thread done at tau: sum over t of (tau - fixed_t) / per_state_t = n.
+    const double tau = (static_cast<double>(n_) + lag) / inv;
+    std::vector<std::size_t> cut(T + 1, 0);
+    double at = 0;
+    for (std::size_t t = 0; t + 1 < T; ++t) {
+      const double want = std::max(64.0, (tau - workers_[t].fixed_s) / workers_[t].per_state_s);
+      const double now = static_cast<double>(cut_[t + 1] - cut_[t]);
+      at += now + 0.5 * (want - now);  // half the step: the measurement lags one stage
+      const double lo = static_cast<double>(cut[t] + 64), hi = static_cast<double>(n_ - 64 * (T - 1 - t));
+      cut[t + 1] = static_cast<std::size_t>(std::clamp(at, lo, hi)) / 8 * 8;
+      at = static_cast<double>(cut[t + 1]);
+    }
+    cut[T] = n_;
+    if (cut != cut_) {
+      cut_ = cut;
+      make_plan();
     }
   }
 
@@ -378,21 +417,33 @@ private:
       return;
     }
     --k_;
+    if (team_ > 1 && P_.next_range) rebalance();
     begin_stage();
   }
 
   void work(std::size_t id) {
     Worker& w = workers_[id];
     while (!done_) {
+      auto t0 = std::chrono::steady_clock::now();
+      w.root_s = 0;
       for (const Item& it : plan_[id]) {
         try {
-          if (it.root) boundary(it.m);
-          else relax(it.m, it.c, w);
+          if (it.root) {
+            boundary(it.m);
+            if (team_ > 1) {  // the root searches come first in a plan
+              const auto t1 = std::chrono::steady_clock::now();
+              w.root_s += std::chrono::duration<double>(t1 - t0).count();
+              t0 = t1;
+            }
+          } else {
+            relax(it.m, it.c, w);
+          }
         } catch (...) {
           // The first failure in (root searches, then modes and states) order is the one reported.
           error_.record(it.root ? it.m : M_ + it.m * chunks_.size() + it.c, std::current_exception());
         }
       }
+      if (team_ > 1) w.relax_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       barrier_->arrive_and_wait([this] {
         try {
           end_stage();
@@ -412,6 +463,7 @@ private:
   kernel::RelaxFn relax_ = nullptr;
   std::size_t tile_ = 0, team_ = 1, k_ = 0;
   std::vector<Chunk> chunks_;  // in state order
+  std::vector<std::size_t> cut_;  // thread t's states: cut_[t] .. cut_[t+1] - 1 (with next_range)
   std::vector<std::vector<Item>> plan_;  // per thread
   std::vector<Piece> pieces_;
   std::vector<Worker> workers_;

@@ -81,7 +81,7 @@ public:
   }
 
 private:
-  static constexpr int kSpin = 20000;  // pause instructions: some tens of microseconds
+  static constexpr int kSpin = 2500;  // pause instructions: about 50 us here (20 ns each on this Zen 5)
   const std::size_t n_;
   std::atomic<std::size_t> arrived_{0};
   std::atomic<std::uint64_t> gen_{0};

@@ -266,16 +266,19 @@ TEST_CASE("a callback's exception leaves the threaded DP as the first failing it
   Problem P = random_problem(rng, load, price);
   const auto inner = P.next_range;
   const std::size_t bad_stage = P.stages / 2;
-  // Two chunks of the same stage fail; the lower states' message wins whichever thread gets there first.
+  // Every state from 130 up fails in one stage, so several chunks (on several threads) throw, each
+  // naming its own lowest failing state; the lowest states' message wins whichever thread gets
+  // there first (and however the states are chunked: the threads' ranges move with their timing).
   P.tile = 64;
   P.next_range = [inner, bad_stage](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
-    if (k == bad_stage && first >= 128) throw std::runtime_error("battery failed at state " + std::to_string(first));
+    if (k == bad_stage && first + count > 130)
+      throw std::runtime_error("battery failed at state " + std::to_string(std::max<std::size_t>(first, 130)));
     inner(k, m, u, first, count, out);
   };
   for (std::size_t t : {1, 2, 3, 7}) {
     P.threads = t;
     INFO(t << " threads");
-    CHECK_THROWS_WITH(solve_problem(P), "battery failed at state 128");
+    for (int rep = 0; rep < 5; ++rep) CHECK_THROWS_WITH(solve_problem(P), "battery failed at state 130");
   }
 }
 

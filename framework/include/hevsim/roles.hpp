@@ -176,6 +176,8 @@ struct BatteryStep {
 };
 
 /// One-step SOC transitions from a fixed set of states, prepared once (see Battery::prepare_states).
+/// step() is called concurrently from several threads (strategy.dp's backward pass): it must not
+/// modify anything it shares.
 class BatteryStepTable {
 public:
   virtual ~BatteryStepTable();
@@ -201,7 +203,9 @@ public:
   virtual BatteryStep step(double power_kw, double dt_s) = 0;
   /// Stateless prediction for optimizers: SOC after drawing `power_kw` for `dt_s` from `soc_pct`,
   /// with the battery's limits applied as step() applies them; returns false when the request was
-  /// beyond limits (soc_next is still the limited result).
+  /// beyond limits (soc_next is still the limited result). predict(), predict_many() and
+  /// prepare_states() are called concurrently from several threads (strategy.dp's backward pass):
+  /// like every const member they must not modify shared state.
   virtual bool predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const = 0;
   /// predict() for many states at once (optimisers' inner loop), limits applied; soc_next[i] is NaN
   /// only where soc_pct[i] is NaN. The default calls predict() per state; models may override it
