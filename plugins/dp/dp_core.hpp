@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -169,6 +170,7 @@ public:
     team_ = std::max<std::size_t>(1, std::min(threads::resolve(P.threads), most));
     make_plan();
     workers_.resize(team_);
+    next_.reset(new Counter[team_]);
     for (Worker& w : workers_) {
       w.xn.resize(tile_);
       w.best.resize(tile_);
@@ -217,6 +219,7 @@ private:
     std::vector<double> xn, best;
     std::vector<std::uint32_t> deferred;
     double relax_s = 0, root_s = 0, per_state_s = 0, fixed_s = 0;
+    std::size_t states = 0;  // (mode, state) pairs relaxed in the last stage, its partners' included
   };
 
   // Static work split. Why not a shared queue of chunks: a chunk's successors read the cost-to-go
@@ -225,7 +228,8 @@ private:
   // cache (measured: the kernel took 1.7 times the CPU time on 2 threads). So thread t owns the
   // states cut_[t] .. cut_[t+1] - 1 of every mode, in chunks of at most tile_ (without
   // next_range: whole modes, mode m on thread m % T), and the root search of mode m runs on thread
-  // T - 1 - m % T. rebalance() moves the cuts between stages.
+  // T - 1 - m % T. rebalance() moves the cuts between stages; a thread that runs out of its own
+  // items takes its partners' (work()).
   void make_plan() {
     const std::size_t T = team_;
     plan_.assign(T, {});
@@ -257,7 +261,8 @@ private:
     double inv = 0, lag = 0;
     for (std::size_t t = 0; t < T; ++t) {
       Worker& w = workers_[t];
-      const double d = w.relax_s / static_cast<double>(std::max<std::size_t>(1, cut_[t + 1] - cut_[t]));
+      // Seconds per state of a range (all modes), from what the thread did, taken items included.
+      const double d = w.relax_s * static_cast<double>(M_) / static_cast<double>(std::max<std::size_t>(1, w.states));
       const bool first = !(w.per_state_s > 0);
       w.per_state_s = first ? d : w.per_state_s + 0.3 * (d - w.per_state_s);  // smoothed: one stage is noisy
       w.fixed_s = first ? w.root_s : w.fixed_s + 0.3 * (w.root_s - w.fixed_s);
@@ -299,6 +304,7 @@ private:
 
   // The kernel's arguments for every allowed control of stage k_ (serial: between two stages).
   void begin_stage() {
+    for (std::size_t t = 0; t < team_; ++t) next_[t].value.store(0, std::memory_order_relaxed);
     for (std::size_t m = 0; m < M_; ++m) {
       allowed_[m].clear();
       for (std::size_t u = 0; u < P_.controls; ++u) {
@@ -421,26 +427,35 @@ private:
     begin_stage();
   }
 
+  // The thread's own items first, then (when a partner lags, e.g. descheduled on a busy machine)
+  // the items its partners have not begun, taken from the same counters: each item runs once.
   void work(std::size_t id) {
     Worker& w = workers_[id];
     while (!done_) {
       auto t0 = std::chrono::steady_clock::now();
       w.root_s = 0;
-      for (const Item& it : plan_[id]) {
-        try {
-          if (it.root) {
-            boundary(it.m);
-            if (team_ > 1) {  // the root searches come first in a plan
-              const auto t1 = std::chrono::steady_clock::now();
-              w.root_s += std::chrono::duration<double>(t1 - t0).count();
-              t0 = t1;
+      w.states = 0;
+      for (std::size_t k = 0; k < team_; ++k) {
+        const std::size_t v = (id + k) % team_;
+        const std::vector<Item>& plan = plan_[v];
+        for (std::size_t i; (i = next_[v].value.fetch_add(1, std::memory_order_relaxed)) < plan.size();) {
+          const Item& it = plan[i];
+          try {
+            if (it.root) {
+              boundary(it.m);
+              if (team_ > 1) {
+                const auto t1 = std::chrono::steady_clock::now();
+                w.root_s += std::chrono::duration<double>(t1 - t0).count();
+                t0 = t1;
+              }
+            } else {
+              relax(it.m, it.c, w);
+              w.states += chunks_[it.c].count;
             }
-          } else {
-            relax(it.m, it.c, w);
+          } catch (...) {
+            // The first failure in (root searches, then modes and states) order is the one reported.
+            error_.record(it.root ? it.m : M_ + it.m * chunks_.size() + it.c, std::current_exception());
           }
-        } catch (...) {
-          // The first failure in (root searches, then modes and states) order is the one reported.
-          error_.record(it.root ? it.m : M_ + it.m * chunks_.size() + it.c, std::current_exception());
         }
       }
       if (team_ > 1) w.relax_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -470,6 +485,10 @@ private:
   std::vector<double> Jk_, bk_, Jbk_;
   std::vector<std::vector<Allowed>> allowed_;
   threads::Barrier* barrier_ = nullptr;  // run()'s, while it runs
+  struct alignas(64) Counter {  // one cache line each: the owners take from them all the time
+    std::atomic<std::size_t> value{0};
+  };
+  std::unique_ptr<Counter[]> next_;  // per thread: the next item of its plan to hand out
   threads::FirstError error_;
   bool done_ = false;  // written by end_stage() only, read after the barrier
 };
