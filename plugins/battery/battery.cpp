@@ -476,10 +476,11 @@ HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double
     const double r = a.scale_r * (rt[i] + w * (rt[i + 1] - rt[i]));
     const double e = voc - 0.0;
     const double disc = e * e - 4.0 * r * pw;
+    // Charging (pw < 0) with e > 0 and r > 0 (OCV and resistance are checked > 0 on loading)
+    // gives disc > e^2 and den > 0, so solve()'s peak-power branch never applies: the same result
+    // without its division.
     const double sq = std::sqrt(disc >= 0 ? disc : 0.0), den = e + sq;
-    const double q = 2.0 * pw / den, half = e / (2.0 * r);  // both computed, one selected: no branch
-    const double peak = e > 0 ? half : 0.0;
-    double cur = (disc >= 0) & (den > 0) ? q : peak;
+    double cur = 2.0 * pw / den;
     double imax = a.i_rated;
     double t = (a.v_lim - e) / r;
     t = 0.0 < t ? t : 0.0;
