@@ -90,14 +90,27 @@ private:
 };
 
 /// Runs body(w) for w = 0 .. n-1, w = 0 on the calling thread and the others on threads started
-/// here, and joins them. The body must not throw (the solver catches inside it, so that every
-/// member keeps arriving at the barrier); if one does anyway the process terminates, as for any
-/// exception escaping a thread.
+/// here, and joins them. The bodies start together once every thread exists; if one cannot be
+/// started (a resource limit), none runs and the std::system_error is rethrown here. The body must
+/// not throw (the solver catches inside it, so that every member keeps arriving at the barrier);
+/// if one does anyway the process terminates, as for any exception escaping a thread.
 template <class F>
 void run_team(std::size_t n, F&& body) {
+  std::atomic<int> gate{0};  // 0: wait, 1: run, 2: abandon
   std::vector<std::thread> team;
   team.reserve(n > 0 ? n - 1 : 0);
-  for (std::size_t w = 1; w < n; ++w) team.emplace_back([&body, w] { body(w); });
+  auto member = [&body, &gate](std::size_t w) {
+    while (gate.load(std::memory_order_acquire) == 0) std::this_thread::yield();
+    if (gate.load(std::memory_order_acquire) == 1) body(w);
+  };
+  try {
+    for (std::size_t w = 1; w < n; ++w) team.emplace_back(member, w);
+  } catch (...) {
+    gate.store(2, std::memory_order_release);
+    for (std::thread& t : team) t.join();
+    throw;
+  }
+  gate.store(1, std::memory_order_release);
   body(0);
   for (std::thread& t : team) t.join();
 }
