@@ -36,11 +36,12 @@ using hevsim::format_number;
 class DpStrategy final : public hevsim::Strategy {
 public:
   struct Params {
-    std::string scope, control_unit, terminal, terminal_reference, controls_reading, battery_limits;
+    std::string scope, control_unit, terminal, terminal_reference, controls_reading, battery_limits, forward;
     double cs_threshold_pct, soc_min_pct, soc_max_pct, soc_resolution_pct, decision_period_s, terminal_soc_pct,
         terminal_tolerance_pct, top_rule_margin_pct;
     std::vector<double> controls;
     int control_levels;
+    double unmet_cost;
     bool top_rule, model_start;
     int threads;  // (issue 15) threads for the backward pass
   };
@@ -87,11 +88,22 @@ public:
         .reason("One reference for every strategy compared: the CS entry SOC, which the rule-based strategy reports and ECMS "
                 "steers back to; the DP start lies up to a decision period later and lower.");
     s.number("terminal_tolerance_pct", &Params::terminal_tolerance_pct, "%", "Tolerance of terminal: equal.").def(0.05).ge(0).le(100);
-    s.choice("battery_limits", &Params::battery_limits, {"clamp", "infeasible"},
-             "A decision that asks the battery beyond its limits: clamp (the battery delivers what it can, as in the run) or "
-             "infeasible (MODEL.md's problem statement for the parallel example).")
-        .def("clamp")
-        .reason("The run keeps within the limits by missing the trace; the plan follows the battery as it behaves.");
+    s.choice("battery_limits", &Params::battery_limits, {"penalty", "infeasible", "clamp"},
+             "A decision that asks the battery beyond its limits: penalty (the battery delivers what it can and each kWh it "
+             "cannot give costs unmet_cost kWh of fuel: the run misses the trace by it), infeasible (MODEL.md's problem "
+             "statement for the parallel example), or clamp (no cost: free energy, the old behaviour).")
+        .def("penalty")
+        .reason("The run keeps within the limits by missing the trace; a plan that could avoid that must see its cost.");
+    s.number("unmet_cost", &Params::unmet_cost, "kWh/kWh", "Fuel energy charged per kWh of traction the battery cannot give (battery_limits penalty).")
+        .def(100.0).ge(0).le(1e6)
+        .reason("Far above any gen-set's fuel per electric kWh (about 4 at 26 % efficiency): the plan keeps the trace wherever "
+                "some decision can; finite, so a trip with peaks nothing can carry still has a plan.");
+    s.choice("forward", &Params::forward, {"lookahead", "policy"},
+             "The run's decisions: lookahead (each control's cost plus the next stage's cost-to-go at the run's own SOC) or "
+             "policy (the stored decision of the nearest grid state).")
+        .def("lookahead")
+        .reason("The nearest grid state's decision drifts from the plan on coarse grids; looking a stage ahead from the "
+                "true SOC follows it (falls back to policy when keeping every stage's cost-to-go would exceed 160 MB).");
     s.boolean("model_start", &Params::model_start,
               "Plan with the powertrain's modes (a gen-set's start transient, warm-up): adds the mode to the state.")
         .def(true).reason("The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
@@ -240,52 +252,28 @@ public:
     std::vector<double> grid_x(g.n);
     for (std::size_t i = 0; i < g.n; ++i) grid_x[i] = g.at(i);
     // The grid states' OCV, resistance and limits are computed once, in the prepared table.
-    const std::unique_ptr<hevsim::BatteryStepTable> from_grid = batt.prepare_states(grid_x.data(), g.n);
+    batt_ = &batt;
+    from_grid_ = batt.prepare_states(grid_x.data(), g.n);
     // Eq. (14): grid states from top_from on may only use a zero control.
-    std::size_t top_from = g.n;
+    top_from_ = g.n;
     if (p_.top_rule)
-      for (std::size_t i = 0; i < g.n && top_from == g.n; ++i)
-        if (grid_x[i] + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) top_from = i;
+      for (std::size_t i = 0; i < g.n && top_from_ == g.n; ++i)
+        if (grid_x[i] + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) top_from_ = i;
+    // The highest battery power every grid state gives: below it no step can be beyond the limits.
+    safe_kw_ = kInf;
+    for (double x : grid_x) safe_kw_ = std::min(safe_kw_, batt.predict_step(x, 1e18, dt_).power_kw);
     const std::size_t M = modes_;
-    auto at = [&](std::size_t s, std::size_t m, std::size_t u) -> const StageControl& { return stage_[(s * M + m) * set_.size() + u]; };
-    // Runs `count` states through stage s with control u from mode m: the battery plugin's own
-    // prediction, step by step. With `table`, the states are grid states first .. first + count - 1
-    // and their first step uses the prepared table; the stage's later steps, off the grid, use
-    // predict_many().
-    // With battery_limits infeasible, a step that asks the battery for more than it gives (or
-    // takes) makes the transition infeasible (NaN).
-    const bool strict = p_.battery_limits == "infeasible";
-    auto advance = [&](const StageControl& sc, double* x, std::size_t count, const hevsim::BatteryStepTable* table, std::size_t first) {
-      const double* pw = &powers_[sc.first_power];
-      thread_local std::vector<double> unmet;
-      for (std::size_t j = 0; j < sc.steps; ++j) {
-        if (j == 0 && table) {
-          if (!strict) {
-            table->step(pw[0], dt_, first, count, x);
-            continue;
-          }
-          unmet.resize(count);
-          table->step(pw[0], dt_, first, count, x, unmet.data());
-          for (std::size_t i = 0; i < count; ++i)
-            if (unmet[i] != 0.0) x[i] = std::nan("");
-        } else if (!strict) {
-          batt.predict_many(x, count, pw[j], dt_, x);
-        } else {
-          for (std::size_t i = 0; i < count; ++i) {
-            if (!(x[i] == x[i])) continue;
-            const hevsim::BatteryStep b = batt.predict_step(x[i], pw[j], dt_);
-            x[i] = b.unmet_kw != 0.0 ? std::nan("") : b.soc_pct;
-          }
-        }
-      }
-    };
-    auto next_range = [&](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
-      advance(at(s, m, u), out, count, from_grid.get(), first);
+    auto at = [this](std::size_t s, std::size_t m, std::size_t u) -> const StageControl& { return stage(s, m, u); };
+    auto next_range_extra = [this](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out,
+                                   double* extra) {
+      const bool any = advance(stage(s, m, u), out, count, from_grid_.get(), first, extra);
       if (set_[u].value[0] > 0)
-        for (std::size_t i = std::max(first, top_from); i < first + count; ++i) out[i - first] = std::nan("");
+        for (std::size_t i = std::max(first, top_from_); i < first + count; ++i) out[i - first] = std::nan("");
+      return any;
     };
-    auto next_one = [&](std::size_t s, std::size_t m, std::size_t u, double x) {
-      advance(at(s, m, u), &x, 1, nullptr, 0);
+    auto next_one = [this](std::size_t s, std::size_t m, std::size_t u, double x) {
+      double extra = 0;
+      advance(stage(s, m, u), &x, 1, nullptr, 0, &extra);
       return x;
     };
     auto cost = [&](std::size_t s, std::size_t m, std::size_t u) { return at(s, m, u).cost; };
@@ -295,8 +283,11 @@ public:
     P.stages = stages_;
     P.modes = M;
     P.controls = set_.size();
-    P.next_range = next_range;
+    P.next_range_extra = next_range_extra;
     P.next_one = next_one;
+    // Why a limit: the forward pass that looks a stage ahead keeps every stage's cost-to-go.
+    lookahead_ = p_.forward == "lookahead" && static_cast<double>(stages_ + 1) * static_cast<double>(M) * static_cast<double>(g.n) <= kKeepLimit;
+    P.keep_cost_to_go = lookahead_;
     P.cost = cost;
     P.next_mode = next_mode;
     P.threads = static_cast<std::size_t>(p_.threads);  // (issue 15, threads)
@@ -306,8 +297,10 @@ public:
       P.terminal_high = target + p_.terminal_tolerance_pct;
     }
     sol_ = solve_problem(P);
-    // Predicted cost from the actual start SOC and mode.
-    predicted_fuel_kwh_ = value_at(sol_, start_mode_, start_soc_);
+    // Predicted cost from the actual start SOC and mode (fuel plus any unmet-energy price), and the
+    // plan's own path from there: its fuel, the traction energy it leaves unmet, its final SOC.
+    predicted_cost_kwh_ = value_at(sol_, start_mode_, start_soc_);
+    rollout();
     infeasible_total_ = 0;
     first_all_infeasible_ = -1;
     // The root of an infeasible problem is the latest stage from which no state works (everything
@@ -317,7 +310,7 @@ public:
       if (sol_.infeasible_states[s] == g.n * sol_.modes) first_all_infeasible_ = static_cast<long>(s);
     }
     solve_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!(predicted_fuel_kwh_ < kInf)) {
+    if (!(predicted_cost_kwh_ < kInf)) {
       std::string where;
       if (first_all_infeasible_ >= 0) {
         const std::size_t a = k0_ + static_cast<std::size_t>(first_all_infeasible_) * spp_;
@@ -361,7 +354,8 @@ public:
         if (it != dense_.end()) m = it->second;
         else ++fallbacks_;
       }
-      std::uint8_t u = sol_.u(s, i0, m);
+      std::uint8_t u = lookahead_ ? best_ahead(s, m, in.soc_pct) : std::uint8_t{255};
+      if (u == 255) u = sol_.u(s, i0, m);
       if (u == 255) {
         // Nearest grid state with a feasible decision (the simulated SOC drifted off the plan).
         ++fallbacks_;
@@ -409,7 +403,11 @@ public:
     j["infeasible_states"] = static_cast<unsigned long>(infeasible_total_);
     if (first_all_infeasible_ >= 0) j["first_all_infeasible_stage"] = first_all_infeasible_;
     j["policy_fallbacks"] = static_cast<unsigned long>(fallbacks_);
+    j["forward"] = lookahead_ ? "lookahead" : "policy";
+    j["predicted_cost_kwh"] = solved_ ? predicted_cost_kwh_ : 0.0;
     j["predicted_fuel_kwh"] = solved_ ? predicted_fuel_kwh_ : 0.0;
+    j["predicted_unmet_kwh"] = solved_ ? predicted_unmet_kwh_ : 0.0;
+    j["predicted_final_soc_pct"] = solved_ ? predicted_final_soc_ : 0.0;
     return j;
   }
 
@@ -419,6 +417,100 @@ private:
     std::size_t first_power = 0, steps = 0, next_mode = 0;
     double cost = 0;  ///< kWh of fuel; +inf when the control is not admissible in this stage
   };
+
+  static constexpr double kKeepLimit = 2e7;  // doubles of kept cost-to-go (160 MB)
+  const StageControl& stage(std::size_t s, std::size_t m, std::size_t u) const { return stage_[(s * modes_ + m) * set_.size() + u]; }
+
+  /// Runs `count` states through a stage under one control: the battery plugin's own prediction,
+  /// step by step. With `table`, the states are grid states first .. first + count - 1 and their
+  /// first step uses the prepared table; the stage's later steps (off the grid) use
+  /// predict_many(). Power beyond the battery's limits: under `clamp` the battery delivers what it
+  /// can; under `infeasible` the transition is infeasible (NaN); under `penalty` (discharge side:
+  /// the run misses the trace by it) extra[i] gets unmet_cost x the energy. Returns whether any
+  /// extra is not 0. Thread-safe (strategy.dp's backward pass calls it from several threads).
+  bool advance(const StageControl& sc, double* x, std::size_t count, const hevsim::BatteryStepTable* table, std::size_t first,
+               double* extra) const {
+    const double* pw = &powers_[sc.first_power];
+    const bool strict = p_.battery_limits == "infeasible", penalty = p_.battery_limits == "penalty";
+    thread_local std::vector<double> unmet;
+    bool any = false;
+    if (extra) std::fill(extra, extra + count, 0.0);
+    for (std::size_t j = 0; j < sc.steps; ++j) {
+      // Why the bound: within it no state can be beyond its limits, and the fast paths apply.
+      const bool maybe = strict || (penalty && pw[j] > safe_kw_);
+      if (!maybe) {
+        if (j == 0 && table) table->step(pw[0], dt_, first, count, x);
+        else batt_->predict_many(x, count, pw[j], dt_, x);
+        continue;
+      }
+      unmet.resize(count);
+      if (j == 0 && table) {
+        table->step(pw[0], dt_, first, count, x, unmet.data());
+      } else {
+        for (std::size_t i = 0; i < count; ++i) {
+          unmet[i] = 0;
+          if (!(x[i] == x[i])) continue;
+          const hevsim::BatteryStep b = batt_->predict_step(x[i], pw[j], dt_);
+          x[i] = b.soc_pct;
+          unmet[i] = b.unmet_kw;
+        }
+      }
+      for (std::size_t i = 0; i < count; ++i) {
+        if (unmet[i] == 0.0) continue;
+        if (strict) x[i] = std::nan("");
+        else if (unmet[i] > 0 && extra) {
+          extra[i] += p_.unmet_cost * unmet[i] * dt_ / 3600.0;
+          any = true;
+        }
+      }
+    }
+    return any;
+  }
+
+  /// The forward pass's decision at the start of stage s from mode m at the run's own SOC: every
+  /// admissible control's cost, plus the next stage's cost-to-go at where it leads (first of
+  /// equals); 255 when none is finite.
+  std::uint8_t best_ahead(std::size_t s, std::size_t m, double soc) const {
+    std::uint8_t best = 255;
+    double jbest = kInf;
+    for (std::size_t u = 0; u < set_.size(); ++u) {
+      const StageControl& sc = stage(s, m, u);
+      if (!(sc.cost < kInf)) continue;
+      if (p_.top_rule && set_[u].value[0] > 0 && soc + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) continue;  // eq. (14)
+      double x = soc, extra = 0;
+      advance(sc, &x, 1, nullptr, 0, &extra);
+      if (!(x >= p_.soc_min_pct - 1e-9 && x <= p_.soc_max_pct + 1e-9)) continue;
+      const double j = sc.cost + extra + value_at_stage(sol_, s + 1, sc.next_mode, x);
+      if (j < jbest) {
+        jbest = j;
+        best = static_cast<std::uint8_t>(u);
+      }
+    }
+    return best;
+  }
+
+  /// The plan's path from the start: the decisions the run would take on the plan's own SOC.
+  void rollout() {
+    predicted_fuel_kwh_ = predicted_unmet_kwh_ = 0;
+    double x = start_soc_;
+    std::size_t m = start_mode_;
+    const Grid& g = sol_.grid;
+    for (std::size_t s = 0; s < stages_ && predicted_cost_kwh_ < kInf; ++s) {
+      std::uint8_t u = lookahead_ ? best_ahead(s, m, x) : std::uint8_t{255};
+      if (u == 255) {
+        const double idx = std::clamp((x - g.x0) / g.dx, 0.0, static_cast<double>(g.n - 1));
+        u = sol_.u(s, static_cast<std::size_t>(std::llround(idx)), m);
+      }
+      if (u == 255) break;
+      const StageControl& sc = stage(s, m, u);
+      double extra = 0;
+      advance(sc, &x, 1, nullptr, 0, &extra);
+      predicted_fuel_kwh_ += sc.cost;
+      predicted_unmet_kwh_ += p_.unmet_cost > 0 ? extra / p_.unmet_cost : 0.0;
+      m = sc.next_mode;
+    }
+    predicted_final_soc_ = x;
+  }
 
   bool runs(hevsim::EngineState e) const { return obd_ ? obd_->counts_as_running(e) : e == hevsim::EngineState::delivering; }
 
@@ -612,7 +704,7 @@ private:
   const hevsim::ObdScheduler* obd_ = nullptr;
   std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0, start_mode_ = 0;
   long first_all_infeasible_ = -1, cs_actual_ = -1;
-  double dt_ = 1, start_soc_ = 0, cs_entry_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0, obd_kw_ = 0;
+  double dt_ = 1, start_soc_ = 0, cs_entry_soc_ = 0, predicted_cost_kwh_ = 0, predicted_unmet_kwh_ = 0, predicted_final_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0, obd_kw_ = 0;
   std::vector<hevsim::Control> set_;
   std::vector<double> control_value_;
   std::string var_name_, var_unit_;
@@ -620,6 +712,11 @@ private:
   std::vector<StageControl> stage_;
   std::vector<double> powers_;
   std::map<std::size_t, std::size_t> dense_;  // powertrain mode -> DP mode
+  const hevsim::Battery* batt_ = nullptr;
+  std::unique_ptr<hevsim::BatteryStepTable> from_grid_;  // the grid's prepared states (this run)
+  std::size_t top_from_ = 0;
+  double safe_kw_ = kInf;
+  bool lookahead_ = false;
   Solution sol_;
   bool solved_ = false;
   std::uint8_t u_ = 0;

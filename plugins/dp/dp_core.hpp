@@ -51,6 +51,9 @@ struct Solution {
   std::size_t stages = 0, controls = 0, modes = 1;
   Policy policy;  ///< rows m * stages + k, states 0 .. n-1; Policy::kNone = infeasible
   std::vector<double> J0;            ///< cost-to-go at stage 0, modes x n
+  /// With Problem::keep_cost_to_go: the cost-to-go of stage k (0 .. stages) and mode m at
+  /// J_all[(k * modes + m) * n], its boundary point and value at Jb_all[k * modes + m].
+  std::vector<double> J_all, b_all, Jb_all;
   std::vector<std::size_t> infeasible_states;  ///< per stage, summed over modes
   std::size_t evaluations = 0;
   const char* kernel = "scalar";    ///< the relaxation kernel variant that ran (dp_kernel.hpp)
@@ -91,6 +94,12 @@ struct Problem {
   std::function<void(std::size_t, std::size_t, std::size_t, double*)> next;
   /// Optional, preferred: out[j] = f_k(m, x_(first+j), u) for j < count (the states in tiles).
   std::function<void(std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, double*)> next_range;
+  /// Optional, in place of next_range: also fills extra[j] >= 0, a cost of the transition that
+  /// depends on the state (0 for most; e.g. a price on power the battery cannot give), and returns
+  /// whether any of the tile's values is not 0 (then the tile runs the scalar kernel).
+  std::function<bool(std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, double*, double*)> next_range_extra;
+  /// Keep every stage's cost-to-go (Solution::J_all), for a forward pass that looks one stage ahead.
+  bool keep_cost_to_go = false;
   std::size_t tile = 512;  ///< states per tile with next_range
   std::function<double(std::size_t, std::size_t, std::size_t, double)> next_one;  // optional
   std::function<double(std::size_t, std::size_t, std::size_t)> cost;
@@ -164,9 +173,9 @@ public:
       : P_(P), g_(P.grid), s_(s), n_(P.grid.n), M_(P.modes), exact_(static_cast<bool>(P.next_one)) {
     relax_ = kernel::relax_best(&s_.kernel);
     // Without next_range the successors come for the whole grid at once: one chunk per mode.
-    tile_ = P.next_range ? std::max<std::size_t>(8, P.tile) : n_;
+    tile_ = P.next_range || P.next_range_extra ? std::max<std::size_t>(8, P.tile) : n_;
     // At least 64 states per thread and range; without next_range, at least a mode per thread.
-    const std::size_t most = P.next_range ? std::max<std::size_t>(1, n_ / 64) : M_;
+    const std::size_t most = ranged() ? std::max<std::size_t>(1, n_ / 64) : M_;
     team_ = std::max<std::size_t>(1, std::min(threads::resolve(P.threads), most));
     make_plan();
     workers_.resize(team_);
@@ -174,6 +183,7 @@ public:
     for (Worker& w : workers_) {
       w.xn.resize(tile_);
       w.best.resize(tile_);
+      w.extra.resize(tile_);
       w.deferred.resize(tile_);
     }
     Jn_.resize(M_ * n_);
@@ -188,6 +198,12 @@ public:
 
   void run() {
     terminal();
+    if (P_.keep_cost_to_go) {
+      s_.J_all.assign((P_.stages + 1) * M_ * n_, kInf);
+      s_.b_all.assign((P_.stages + 1) * M_, kInf);
+      s_.Jb_all.assign((P_.stages + 1) * M_, kInf);
+      keep(P_.stages);
+    }
     if (P_.stages == 0) return;
     k_ = P_.stages - 1;
     begin_stage();
@@ -200,6 +216,16 @@ public:
   std::vector<double> Jn_, bn_, Jbn_;  ///< after run(): stage 0
 
 private:
+  bool ranged() const { return static_cast<bool>(P_.next_range) || static_cast<bool>(P_.next_range_extra); }
+  /// With keep_cost_to_go: the cost-to-go now in Jn_ (and its boundary) as stage k's.
+  void keep(std::size_t k) {
+    if (!P_.keep_cost_to_go) return;
+    std::copy(Jn_.begin(), Jn_.end(), s_.J_all.begin() + static_cast<long>(k * M_ * n_));
+    for (std::size_t m = 0; m < M_; ++m) {
+      s_.b_all[k * M_ + m] = bn_[m];
+      s_.Jb_all[k * M_ + m] = Jbn_[m];
+    }
+  }
   struct Allowed {  // per allowed control of a (stage, mode): the kernel's arguments and the next mode
     kernel::Relax r;
     std::size_t u, mn;
@@ -216,7 +242,7 @@ private:
     std::size_t infeasible = 0, evaluations = 0;
   };
   struct Worker {  // one thread's buffers, a chunk long, and its timing (rebalance())
-    std::vector<double> xn, best;
+    std::vector<double> xn, best, extra;
     std::vector<std::uint32_t> deferred;
     double relax_s = 0, root_s = 0, per_state_s = 0, fixed_s = 0;
     std::size_t states = 0;  // (mode, state) pairs relaxed in the last stage, its partners' included
@@ -236,7 +262,7 @@ private:
     chunks_.clear();
     if (exact_)
       for (std::size_t m = 0; m < M_; ++m) plan_[T - 1 - m % T].push_back({true, m, 0});
-    if (!P_.next_range) {
+    if (!ranged()) {
       chunks_.push_back({0, n_});
       for (std::size_t m = 0; m < M_; ++m) plan_[m % T].push_back({false, m, 0});
     } else {
@@ -376,7 +402,9 @@ private:
     std::fill(jk + first, jk + first + count, kInf);
     std::fill(w.best.begin(), w.best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
     for (const Allowed& a : allowed_[m]) {
-      if (P_.next_range) P_.next_range(k_, m, a.u, first, count, w.xn.data());
+      bool extra = false;
+      if (P_.next_range_extra) extra = P_.next_range_extra(k_, m, a.u, first, count, w.xn.data(), w.extra.data());
+      else if (P_.next_range) P_.next_range(k_, m, a.u, first, count, w.xn.data());
       else P_.next(k_, m, a.u, w.xn.data());
       kernel::Relax r = a.r;
       r.first = first;
@@ -384,10 +412,11 @@ private:
       r.x = w.xn.data();
       r.jk = jk + first;
       r.best = w.best.data();
-      const std::size_t nd = relax_(r, w.deferred.data());
+      r.cost_i = extra ? w.extra.data() : nullptr;
+      const std::size_t nd = (extra ? kernel::relax_scalar : relax_)(r, w.deferred.data());
       for (std::size_t d = 0; d < nd; ++d) {
         const std::size_t i = w.deferred[d];
-        const double j = cost_to_go(g_, r.jn, bn_[a.mn], Jbn_[a.mn], w.xn[i - first]) + r.cost;
+        const double j = cost_to_go(g_, r.jn, bn_[a.mn], Jbn_[a.mn], w.xn[i - first]) + r.cost + (extra ? w.extra[i - first] : 0.0);
         if (j < jk[i]) {
           jk[i] = j;
           w.best[i - first] = r.u;
@@ -418,12 +447,13 @@ private:
     std::swap(Jn_, Jk_);
     std::swap(bn_, bk_);
     std::swap(Jbn_, Jbk_);
+    keep(k_);
     if (k_ == 0 || error_.failed()) {
       done_ = true;
       return;
     }
     --k_;
-    if (team_ > 1 && P_.next_range) rebalance();
+    if (team_ > 1 && ranged()) rebalance();
     begin_stage();
   }
 
@@ -545,6 +575,12 @@ inline Solution solve_modes(const Grid& g, std::size_t stages, std::size_t modes
 inline double value_at(const Solution& s, std::size_t m, double x) {
   return detail::cost_to_go(s.grid, s.J0_of(m), s.J0_boundary.empty() ? -kInf : s.J0_boundary[m],
                             s.J0b.empty() ? kInf : s.J0b[m], x);
+}
+
+/// Cost-to-go of stage k (kept with Problem::keep_cost_to_go), mode m, at state x (boundary-aware).
+inline double value_at_stage(const Solution& s, std::size_t k, std::size_t m, double x) {
+  const std::size_t i = k * s.modes + m;
+  return detail::cost_to_go(s.grid, &s.J_all[i * s.grid.n], s.b_all[i], s.Jb_all[i], x);
 }
 
 /// The one-mode DP.

@@ -49,6 +49,7 @@ std::size_t relax_tail(const Relax& r, std::size_t from, std::uint32_t* deferred
     const double a = jn[id], b = jn[id + 1];
     double j = w <= kSnap ? a : (w >= 1.0 - kSnap ? b : a + w * (b - a));
     j = j + r.cost;
+    if (r.cost_i) j = j + r.cost_i[i];
     if (j < jk[i]) {
       jk[i] = j;
       best[i] = r.u;

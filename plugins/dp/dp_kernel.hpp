@@ -28,6 +28,7 @@ struct Relax {
   double x_min = 0;            ///< lowest admissible successor
   double defer_lo = 1, defer_hi = 0;  ///< grid-coordinate range left to the caller (empty: lo > hi)
   double cost = 0;             ///< stage cost of this control
+  const double* cost_i = nullptr;  ///< extra cost per state (count values), or none; relax_scalar only
   double u = 0;                ///< this control's index, stored in best[]
   double* jk = nullptr;        ///< running minimum, count values
   double* best = nullptr;      ///< running argmin, count values
