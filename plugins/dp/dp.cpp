@@ -56,8 +56,9 @@ public:
         .reason("Paper: SOC_low = 12 %.");
     s.number("soc_max_pct", &Params::soc_max_pct, "%", "SOC_max of constraint (13): upper grid bound.").def(17.0).gt(0).le(100)
         .reason("Paper: SOC_high = 17 %.");
-    s.number("soc_resolution_pct", &Params::soc_resolution_pct, "%", "SOC grid step.").def(0.01).gt(0).le(5)
-        .reason("0.01 % gives 501 points on 12-17 %; docs/dp.md shows the cost converging with finer grids.");
+    s.number("soc_resolution_pct", &Params::soc_resolution_pct, "%", "SOC grid step.").def(0.0025).gt(0).le(5)
+        .reason("0.0025 % (2001 points on 12-17 %) puts every paper scenario's fuel within 0.05 % of the converged optimum "
+                "(0.0005 %); 0.01 % was 0.06-0.07 % above it on two of them (docs/dp.md, grid convergence).");
     s.number("decision_period_s", &Params::decision_period_s, "s", "Time between decisions (a whole number of time steps).")
         .def(10.0).gt(0).le(3600).reason("Paper: decisions per 10 s.");
     s.choice("control_unit", &Params::control_unit, {"native", "dsoc_pct", "power_kw"},

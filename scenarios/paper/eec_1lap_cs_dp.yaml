@@ -18,7 +18,7 @@ strategy:
   scope: whole_trip          # the whole lap is CS
   soc_min_pct: 12            # paper SOC window
   soc_max_pct: 17
-  soc_resolution_pct: 0.01   # not in the paper; see docs/dp.md for the grid convergence
+  soc_resolution_pct: 0.0025 # not in the paper; within 0.05 % of the converged optimum (docs/dp.md)
   decision_period_s: 10      # paper
   control_unit: dsoc_pct     # paper eq. 14-16
   controls: [0, 0.294, 0.345, 0.396, 0.447, 0.498, 0.549]
