@@ -4,11 +4,14 @@
 #include "kernel/runner.hpp"
 
 #include "kernel/ledger.hpp"
+#include "kernel/simulation.hpp"
 
 #include <hevsim/checks.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <memory>
 
 namespace hevsim::kernel {
 namespace {
@@ -154,86 +157,127 @@ void record_load_only(const RunResult& r, std::size_t n, TimeSeries& ts) {
   }
 }
 
-/// The powertrain loop. Fills the time series and the summary's energy, SOC and plugin sections.
-void run_powertrain(Plant& p, RunResult& r, std::size_t n, double dt, CallSite& site) {
-  Powertrain& pt = *p.powertrain();
-  Battery* batt = p.battery();
-  Strategy* strat = p.strategy();
-  ObdScheduler* obd = p.obd();
-  const std::string& pt_type = p.type(RoleId::powertrain);
-  const std::string& batt_type = p.type(RoleId::battery);
-  const std::string& strat_type = p.type(RoleId::strategy);
-  const std::string& obd_type = p.type(RoleId::obd);
-  const double acc = r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw;
-
-  PowertrainRun run;
-  run.dt_s = dt;
-  run.trace = &r.trace;
-  run.demand = &r.demand;
-  run.accessory_kw = acc;
-  site.at(pt_type, "begin()");
-  pt.begin(run);
-  site.at(pt_type, "reset()");
-  pt.reset();
-  if (batt) {
-    site.at(batt_type, "reset()");
-    batt->reset();
-  }
-  if (obd) {
-    site.at(obd_type, "reset()");
-    obd->reset();
-  }
-  const std::vector<ControlVariable> vars = pt.control_space();
-  Columns col(r.series, pt, batt != nullptr, n);
-  const double soc0 = batt ? batt->soc_pct() : 0.0;
-
-  if (strat) {
-    Plan plan;
-    plan.dt_s = dt;
-    plan.intervals = n;
-    plan.time_s.assign(r.trace.time_s.begin(), r.trace.time_s.end() - 1);
-    plan.demand = &r.demand;
-    plan.powertrain = &pt;
-    plan.powertrain_type = pt_type;
-    plan.controls = vars;
-    plan.battery = batt;
-    plan.obd = obd;
-    site.at(strat_type, "prepare()");
-    strat->prepare(plan);
-  }
-
-  EnergyLedger ledger(pt.loss_names());
-  KernelBus bus(batt, obd, obd_type, acc, dt);
-  double soc_min = soc0, soc_max = soc0;
+/// The powertrain loop, one interval at a time: fills the time series and the summary's energy,
+/// SOC and plugin sections.
+struct PowertrainLoop {
+  Plant& p;
+  RunResult& r;
+  CallSite& site;
+  const std::size_t n;
+  const double dt;
+  const bool external;
+  Powertrain& pt;
+  Battery* const batt;
+  Strategy* const strat;
+  ObdScheduler* const obd;
+  const std::string& pt_type;
+  const std::string& batt_type;
+  const std::string& strat_type;
+  const std::string& obd_type;
+  const double acc;
+  // Why a member: the powertrain is begun and reset before the columns are laid out, as a run always did.
+  const int plugins_begun;
+  Columns col;
+  double soc0 = 0;
+  EnergyLedger ledger;
+  KernelBus bus;
+  double soc_min = 0, soc_max = 0;
   std::size_t cs_switches = 0;
   int mode_prev = 0;
   EngineState engine_prev = EngineState::off;
-  const Control fallback = pt.default_control();
-  const std::size_t nc = col.controls, nl = col.losses, nch = col.channels;
-  const double h = dt / 3600.0;  // kW -> kWh
-  for (std::size_t k = 0; k < n; ++k) {
+  Control fallback;
+  std::size_t nc = 0, nl = 0, nch = 0;
+  double h = 0;  // kW -> kWh
+  std::size_t k = 0;  // next interval
+  Flows f;
+  BatteryStep b;
+
+  PowertrainLoop(Plant& p_, RunResult& r_, std::size_t n_, double dt_, CallSite& site_, bool external_)
+      : p(p_), r(r_), site(site_), n(n_), dt(dt_), external(external_), pt(*p.powertrain()), batt(p.battery()),
+        strat(external ? nullptr : p.strategy()), obd(p.obd()), pt_type(p.type(RoleId::powertrain)),
+        batt_type(p.type(RoleId::battery)), strat_type(external ? external_type() : p.type(RoleId::strategy)),
+        obd_type(p.type(RoleId::obd)), acc(r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw),
+        plugins_begun(begin_plugins()), col(r.series, pt, batt != nullptr, n), ledger(pt.loss_names()), bus(batt, obd, obd_type, acc, dt) {
+    soc0 = batt ? batt->soc_pct() : 0.0;
+    if (strat) {
+      Plan plan;
+      plan.dt_s = dt;
+      plan.intervals = n;
+      plan.time_s.assign(r.trace.time_s.begin(), r.trace.time_s.end() - 1);
+      plan.demand = &r.demand;
+      plan.powertrain = &pt;
+      plan.powertrain_type = pt_type;
+      plan.controls = pt.control_space();
+      plan.battery = batt;
+      plan.obd = obd;
+      site.at(strat_type, "prepare()");
+      strat->prepare(plan);
+    }
+    soc_min = soc_max = soc0;
+    fallback = pt.default_control();
+    nc = col.controls;
+    nl = col.losses;
+    nch = col.channels;
+    h = dt / 3600.0;
+  }
+  static const std::string& external_type() {
+    static const std::string s = "external";
+    return s;
+  }
+  /// begin() and reset() of every stateful plugin.
+  int begin_plugins() {
+    PowertrainRun run;
+    run.dt_s = dt;
+    run.trace = &r.trace;
+    run.demand = &r.demand;
+    run.accessory_kw = acc;
+    site.at(pt_type, "begin()");
+    pt.begin(run);
+    site.at(pt_type, "reset()");
+    pt.reset();
+    if (batt) {
+      site.at(batt_type, "reset()");
+      batt->reset();
+    }
+    if (obd) {
+      site.at(obd_type, "reset()");
+      obd->reset();
+    }
+    return 0;
+  }
+
+  StrategyInput input() const {
+    StrategyInput in;
+    in.step = k;
+    in.time_s = r.trace.time_s[k];
+    in.dt_s = dt;
+    in.soc_pct = batt ? batt->soc_pct() : 0.0;
+    in.speed_mps = r.demand.speed_mps[k];
+    in.accel_mps2 = r.demand.accel_mps2[k];
+    in.wheel_power_kw = r.demand.at == LoadPoint::wheel ? r.demand.wheel_power_kw[k] : 0.0;
+    in.gear = r.demand.gear.empty() ? 0 : r.demand.gear[k];
+    in.powertrain_mode = pt.mode();
+    in.engine = engine_prev;
+    return in;
+  }
+
+  /// Interval k with the strategy's decision, or with `given` when not null.
+  [[gnu::always_inline]] inline void step(const StrategyOutput* given) {
     const double t = r.trace.time_s[k];
     site.k = k;
     site.t = t;
     StrategyOutput so;
     so.control = fallback;
-    if (strat) {
-      StrategyInput in;
-      in.step = k;
-      in.time_s = t;
-      in.dt_s = dt;
-      in.soc_pct = batt ? batt->soc_pct() : 0.0;
-      in.speed_mps = r.demand.speed_mps[k];
-      in.accel_mps2 = r.demand.accel_mps2[k];
-      in.wheel_power_kw = r.demand.at == LoadPoint::wheel ? r.demand.wheel_power_kw[k] : 0.0;
-      in.gear = r.demand.gear.empty() ? 0 : r.demand.gear[k];
-      in.powertrain_mode = pt.mode();
-      in.engine = engine_prev;
+    if (given) {
+      so = *given;
+      for (std::size_t i = 0; i < nc; ++i) check_finite(so.control.value[i], strat_type, k, t, "control");
+    } else if (strat) {
+      const StrategyInput in = input();
       site.at(strat_type, "step()");
       so = strat->decide(in);
       for (std::size_t i = 0; i < nc; ++i) check_finite(so.control.value[i], strat_type, k, t, "control");
     }
-    Flows f;
+    f = Flows();
     bus.begin(k, t);
     site.at(pt_type, "step()");
     pt.step(k, so.control, bus, f);
@@ -242,7 +286,7 @@ void run_powertrain(Plant& p, RunResult& r, std::size_t n, double dt, CallSite& 
     check_finite(f.fuel_kw, pt_type, k, t, "fuel power");
     if (f.fuel_kw < 0) [[unlikely]] fault(pt_type, k, t, "negative fuel power", f.fuel_kw);
     check_finite(f.battery_kw, pt_type, k, t, "battery power");
-    BatteryStep b;
+    b = BatteryStep();
     if (batt) {
       site.at(batt_type, "step()");
       b = batt->step(f.battery_kw, dt);
@@ -287,156 +331,250 @@ void run_powertrain(Plant& p, RunResult& r, std::size_t n, double dt, CallSite& 
       bb[Columns::b_soc][k] = b.soc_pct;
     }
     ledger.add(f, batt ? &b : nullptr, acc, bus.obd_kw(), h);
+    ++k;
   }
-  site.k = kNoStep;
+
+  /// After the last interval: the sums checked, the summary's sections.
+  void finish() {
+    site.k = kNoStep;
+    check_sums();
+    Json& s = r.summary;
+    site.call = "summary()";
+    s["energy"] = ledger.summary(batt != nullptr);
+    if (batt) {
+      Json soc = Json::object();
+      soc["initial_pct"] = soc0;
+      soc["final_pct"] = batt->soc_pct();
+      soc["min_pct"] = soc_min;
+      soc["max_pct"] = soc_max;
+      soc["capacity_kwh"] = batt->capacity_kwh();
+      s["soc"] = soc;
+      site.at(batt_type, "summary()");
+      Json bj = batt->summary();
+      if (!bj.members().empty()) s["battery"] = bj;
+    }
+    site.at(pt_type, "summary()");
+    Json pj = pt.summary();
+    pj["type"] = pt_type;
+    s["powertrain"] = pj;
+    if (strat || external) {
+      Json sj = Json::object();
+      if (strat) {
+        site.at(strat_type, "summary()");
+        sj = strat->summary();
+      }
+      sj["type"] = strat_type;
+      sj["mode_switches"] = static_cast<unsigned long>(cs_switches);
+      s["strategy"] = sj;
+    }
+    if (obd) {
+      site.at(obd_type, "summary()");
+      Json oj = Json::object();
+      oj["type"] = obd_type;
+      oj["events"] = static_cast<unsigned long>(obd->events());
+      oj["energy_kwh"] = obd->energy_kwh();
+      s["obd"] = oj;
+    }
+  }
+
   // The fields the loop does not check per step are summed; a NaN or infinity in any of them shows
   // in the sums, and only then are the columns scanned for the first bad value.
-  if (!ledger.finite()) [[unlikely]] {
-    std::size_t first = n;
-    const std::string* who = nullptr;
-    std::string what;
-    double value = 0;
-    auto scan = [&](const double* c, const std::string& plugin, const std::string& name) {
-      for (std::size_t k = 0; k < std::min(first + 1, n); ++k)
-        if (!std::isfinite(c[k])) {
-          if (k < first) {
-            first = k;
-            who = &plugin;
-            what = name;
-            value = c[k];
+  void check_sums() {
+    if (!ledger.finite()) [[unlikely]] {
+      std::size_t first = n;
+      const std::string* who = nullptr;
+      std::string what;
+      double value = 0;
+      auto scan = [&](const double* c, const std::string& plugin, const std::string& name) {
+        for (std::size_t i = 0; i < std::min(first + 1, n); ++i)
+          if (!std::isfinite(c[i])) {
+            if (i < first) {
+              first = i;
+              who = &plugin;
+              what = name;
+              value = c[i];
+            }
+            break;
           }
-          break;
-        }
-    };
-    const auto ln = pt.loss_names();
-    scan(col.base[Columns::wheel], pt_type, "wheel power");
-    scan(col.base[Columns::miss], pt_type, "trace miss");
-    scan(col.base[Columns::friction], pt_type, "friction braking power");
-    for (std::size_t i = 0; i < nl; ++i) scan(col.loss[i], pt_type, ln[i] + " loss");
-    if (batt) {
-      scan(col.batt[Columns::b_loss], batt_type, "battery loss");
-      scan(col.batt[Columns::b_unmet], batt_type, "unmet power");
+      };
+      const auto ln = pt.loss_names();
+      scan(col.base[Columns::wheel], pt_type, "wheel power");
+      scan(col.base[Columns::miss], pt_type, "trace miss");
+      scan(col.base[Columns::friction], pt_type, "friction braking power");
+      for (std::size_t i = 0; i < nl; ++i) scan(col.loss[i], pt_type, ln[i] + " loss");
+      if (batt) {
+        scan(col.batt[Columns::b_loss], batt_type, "battery loss");
+        scan(col.batt[Columns::b_unmet], batt_type, "unmet power");
+      }
+      if (who) fault(*who, first, r.trace.time_s[first], what + " is not finite", value);
+      throw PluginFault("an energy sum of the run is not finite (values too large: " + format_number(ledger.fuel_kwh()) + " kWh fuel, " +
+                        format_number(ledger.wheel_kwh()) + " kWh at the wheels)");
     }
-    if (who) fault(*who, first, r.trace.time_s[first], what + " is not finite", value);
-    throw PluginFault("an energy sum of the run is not finite (values too large: " + format_number(ledger.fuel_kwh()) + " kWh fuel, " +
-                      format_number(ledger.wheel_kwh()) + " kWh at the wheels)");
-  }
-  // Recorded-only channels and battery fields: scanned once (cheap next to the loop).
-  {
+    // Recorded-only channels and battery fields: scanned once (cheap next to the loop).
     const auto cn = pt.channel_names();
     for (std::size_t i = 0; i < nch; ++i)
-      for (std::size_t k = 0; k < n; ++k)
-        if (!std::isfinite(col.channel[i][k])) [[unlikely]]
-          fault(pt_type, k, r.trace.time_s[k], cn[i] + " is not finite", col.channel[i][k]);
+      for (std::size_t j = 0; j < n; ++j)
+        if (!std::isfinite(col.channel[i][j])) [[unlikely]]
+          fault(pt_type, j, r.trace.time_s[j], cn[i] + " is not finite", col.channel[i][j]);
     if (batt)
       for (std::size_t c : {std::size_t{Columns::b_current}, std::size_t{Columns::b_voltage}})
-        for (std::size_t k = 0; k < n; ++k)
-          if (!std::isfinite(col.batt[c][k])) [[unlikely]]
-            fault(batt_type, k, r.trace.time_s[k], c == Columns::b_current ? "battery current is not finite" : "terminal voltage is not finite",
-                  col.batt[c][k]);
+        for (std::size_t j = 0; j < n; ++j)
+          if (!std::isfinite(col.batt[c][j])) [[unlikely]]
+            fault(batt_type, j, r.trace.time_s[j], c == Columns::b_current ? "battery current is not finite" : "terminal voltage is not finite",
+                  col.batt[c][j]);
   }
-
-  Json& s = r.summary;
-  site.call = "summary()";
-  s["energy"] = ledger.summary(batt != nullptr);
-  if (batt) {
-    Json soc = Json::object();
-    soc["initial_pct"] = soc0;
-    soc["final_pct"] = batt->soc_pct();
-    soc["min_pct"] = soc_min;
-    soc["max_pct"] = soc_max;
-    soc["capacity_kwh"] = batt->capacity_kwh();
-    s["soc"] = soc;
-    site.at(batt_type, "summary()");
-    Json bj = batt->summary();
-    if (!bj.members().empty()) s["battery"] = bj;
-  }
-  site.at(pt_type, "summary()");
-  Json pj = pt.summary();
-  pj["type"] = pt_type;
-  s["powertrain"] = pj;
-  if (strat) {
-    site.at(strat_type, "summary()");
-    Json sj = strat->summary();
-    sj["type"] = strat_type;
-    sj["mode_switches"] = static_cast<unsigned long>(cs_switches);
-    s["strategy"] = sj;
-  }
-  if (obd) {
-    site.at(obd_type, "summary()");
-    Json oj = Json::object();
-    oj["type"] = obd_type;
-    oj["events"] = static_cast<unsigned long>(obd->events());
-    oj["energy_kwh"] = obd->energy_kwh();
-    s["obd"] = oj;
-  }
-}
-
-RunResult run_inner(Plant& p, const std::string& scenario_name, CallSite& site) {
-  RunResult r;
-  const double dt = p.sim.time_step_s;
-  const std::string& cycle_type = p.type(RoleId::cycle);
-  const std::string& vehicle_type = p.type(RoleId::vehicle);
-  site.at(cycle_type, "trace()");
-  r.trace = resample(p.cycle()->trace(), dt);
-  site.at(vehicle_type, "demand()");
-  r.demand = p.vehicle()->demand(r.trace, dt);
-  const std::size_t n = r.trace.size() - 1;  // intervals
-  check_demand(r.demand, r.trace, n, vehicle_type);
-
-  Json& s = r.summary;
-  s = Json::object();
-  Json meta = Json::object();
-  meta["name"] = scenario_name;
-  meta["time_step_s"] = dt;
-  meta["intervals"] = static_cast<unsigned long>(n);
-  meta["cycle_type"] = cycle_type;
-  meta["vehicle_type"] = vehicle_type;
-  meta["vehicle_mass_kg"] = p.vehicle()->mass_kg();
-  s["scenario"] = meta;
-  Json vj = p.vehicle()->summary();
-  if (!vj.members().empty()) s["vehicle"] = vj;
-  s["cycle"] = cycle_analysis(r.trace, r.demand, dt);
-
-  if (p.powertrain()) run_powertrain(p, r, n, dt, site);
-  else record_load_only(r, n, r.series);
-
-  RunRecord rec;
-  rec.trace = &r.trace;
-  rec.demand = &r.demand;
-  rec.series = &r.series;
-  rec.dt_s = dt;
-  rec.summary = &r.summary;
-  rec.battery = p.battery();
-  site.k = kNoStep;
-  for (const auto& rep : p.of(RoleId::report)) {
-    site.at(rep.type, "compute()");
-    const Report& report = static_cast<const Report&>(*rep.object);
-    Json rj = report.compute(rec);
-    s[report.key()] = rj;
-  }
-  return r;
-}
+};
 
 }  // namespace
 
-RunResult run_plant(Plant& p, const std::string& scenario_name) {
+struct Simulation::Impl {
+  Plant& p;
+  std::string name;
+  RunResult r;
+  CallSite site;
+  double dt = 1;
+  std::size_t n = 0;
+  enum class State { created, running, finished, failed } state = State::created;
+  std::unique_ptr<PowertrainLoop> loop;
+  const Flows no_flows{};
+  const BatteryStep no_step{};
+
+  Impl(Plant& plant, std::string nm) : p(plant), name(std::move(nm)) {}
+
+  /// Runs f(); whatever escapes becomes a kernel-made RuntimeError naming the call site.
   // Why the copies into kernel-made errors: nothing of an error may depend on a plugin library
   // that unwinding may unload.
-  CallSite site;
-  try {
-    return run_inner(p, scenario_name, site);
-  } catch (const PluginFault& e) {
-    throw RuntimeError(std::string(e.what()));
-  } catch (const RuntimeError& e) {
-    throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": " + e.what());
-  } catch (const ConfigError& e) {
-    throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": " + e.what());
-  } catch (const std::exception& e) {
-    throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": threw " + e.what());
-  } catch (...) {
-    throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": threw a non-standard exception");
+  template <class F>
+  void guard(F&& f) {
+    if (state == State::failed) throw RuntimeError("the simulation failed earlier and cannot go on");
+    try {
+      f();
+      return;
+    } catch (const PluginFault& e) {
+      state = State::failed;
+      throw RuntimeError(std::string(e.what()));
+    } catch (const RuntimeError& e) {
+      state = State::failed;
+      throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": " + e.what());
+    } catch (const ConfigError& e) {
+      state = State::failed;
+      throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": " + e.what());
+    } catch (const std::exception& e) {
+      state = State::failed;
+      throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": threw " + e.what());
+    } catch (...) {
+      state = State::failed;
+      throw RuntimeError(call_site(site.who, site.call, site.k, site.t) + ": threw a non-standard exception");
+    }
   }
+
+  void begin(Decisions who) {
+    if (state != State::created) throw RuntimeError("Simulation::begin() called twice");
+    state = State::running;
+    dt = p.sim.time_step_s;
+    const std::string& cycle_type = p.type(RoleId::cycle);
+    const std::string& vehicle_type = p.type(RoleId::vehicle);
+    site.at(cycle_type, "trace()");
+    r.trace = resample(p.cycle()->trace(), dt);
+    site.at(vehicle_type, "demand()");
+    r.demand = p.vehicle()->demand(r.trace, dt);
+    n = r.trace.size() - 1;  // intervals
+    check_demand(r.demand, r.trace, n, vehicle_type);
+
+    Json& s = r.summary;
+    s = Json::object();
+    Json meta = Json::object();
+    meta["name"] = name;
+    meta["time_step_s"] = dt;
+    meta["intervals"] = static_cast<unsigned long>(n);
+    meta["cycle_type"] = cycle_type;
+    meta["vehicle_type"] = vehicle_type;
+    meta["vehicle_mass_kg"] = p.vehicle()->mass_kg();
+    s["scenario"] = meta;
+    Json vj = p.vehicle()->summary();
+    if (!vj.members().empty()) s["vehicle"] = vj;
+    s["cycle"] = cycle_analysis(r.trace, r.demand, dt);
+
+    if (p.powertrain()) loop = std::make_unique<PowertrainLoop>(p, r, n, dt, site, who == Decisions::external);
+    else record_load_only(r, n, r.series);
+  }
+
+  void check_step(bool with_strategy) const {
+    if (state == State::failed) throw RuntimeError("the simulation failed earlier and cannot go on");
+    if (state != State::running) throw RuntimeError("Simulation::step() outside begin() .. finish()");
+    if (!loop || loop->k >= n) throw RuntimeError("Simulation::step() after the last interval");
+    if (with_strategy && loop->external) throw RuntimeError("Simulation::step(): decisions are external in this simulation");
+  }
+
+  RunResult finish() {
+    if (state != State::running) throw RuntimeError("Simulation::finish() outside begin() .. finish()");
+    if (loop && loop->k != n)
+      throw RuntimeError("Simulation::finish() after " + std::to_string(loop->k) + " of " + std::to_string(n) + " intervals");
+    if (loop) loop->finish();
+    RunRecord rec;
+    rec.trace = &r.trace;
+    rec.demand = &r.demand;
+    rec.series = &r.series;
+    rec.dt_s = dt;
+    rec.summary = &r.summary;
+    rec.battery = p.battery();
+    site.k = kNoStep;
+    Json& s = r.summary;
+    for (const auto& rep : p.of(RoleId::report)) {
+      site.at(rep.type, "compute()");
+      const Report& report = static_cast<const Report&>(*rep.object);
+      Json rj = report.compute(rec);
+      s[report.key()] = rj;
+    }
+    loop.reset();
+    state = State::finished;
+    return std::move(r);
+  }
+};
+
+Simulation::Simulation(Plant& plant, std::string scenario_name) : impl_(std::make_unique<Impl>(plant, std::move(scenario_name))) {}
+Simulation::~Simulation() = default;
+
+void Simulation::begin(Decisions who) {
+  impl_->guard([&] { impl_->begin(who); });
+}
+bool Simulation::has_powertrain() const { return impl_->loop != nullptr; }
+std::size_t Simulation::intervals() const { return impl_->n; }
+std::size_t Simulation::next_step() const { return impl_->loop ? impl_->loop->k : impl_->n; }
+StrategyInput Simulation::input() const {
+  if (!impl_->loop || impl_->loop->k >= impl_->n) throw RuntimeError("Simulation::input(): no next interval");
+  return impl_->loop->input();
+}
+void Simulation::step() {
+  impl_->check_step(true);
+  impl_->guard([&] { impl_->loop->step(nullptr); });
+}
+void Simulation::step(const StrategyOutput& decision) {
+  impl_->check_step(false);
+  impl_->guard([&] { impl_->loop->step(&decision); });
+}
+void Simulation::run_to_end() {
+  if (!impl_->loop) return;
+  impl_->check_step(true);
+  impl_->guard([&] {
+    PowertrainLoop& l = *impl_->loop;
+    while (l.k < impl_->n) l.step(nullptr);
+  });
+}
+RunResult Simulation::finish() {
+  RunResult out;
+  impl_->guard([&] { out = impl_->finish(); });
+  return out;
+}
+const RunResult& Simulation::partial() const { return impl_->r; }
+const Flows& Simulation::last_flows() const { return impl_->loop ? impl_->loop->f : impl_->no_flows; }
+const BatteryStep& Simulation::last_battery_step() const { return impl_->loop ? impl_->loop->b : impl_->no_step; }
+
+RunResult run_plant(Plant& p, const std::string& scenario_name) {
+  Simulation sim(p, scenario_name);
+  sim.begin();
+  sim.run_to_end();
+  return sim.finish();
 }
 
 std::string timeseries_csv(const TimeSeries& ts) {
