@@ -89,3 +89,33 @@ endif()
 if(HEVSIM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The Python module (python/, docs/python.md): on by default when pybind11 and Python 3 with its
+# headers are found.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  # Why: Debian's interpreter is the one python3-numpy and python3-pybind11 install into; a python3
+  # earlier on PATH (pyenv) may lack them. -DPython3_EXECUTABLE=... picks another.
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+if(NOT HEVSIM_FUZZ)
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+endif()
+# Why not under HEVSIM_SANITIZE: an ASan-instrumented extension cannot load into an uninstrumented
+# interpreter unless the runtime is preloaded; turn it on explicitly to try that.
+set(_hevsim_python_default OFF)
+if(Python3_FOUND AND pybind11_FOUND AND NOT HEVSIM_SANITIZE)
+  set(_hevsim_python_default ON)
+endif()
+option(HEVSIM_PYTHON "Build the Python module hevsim (pybind11)" ${_hevsim_python_default})
+if(HEVSIM_PYTHON)
+  if(NOT (Python3_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "HEVSIM_PYTHON=ON needs Python 3 with headers and pybind11 (Debian: python3-dev pybind11-dev python3-pybind11)")
+  endif()
+  message(STATUS "hevsim: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+  add_subdirectory(python)
+else()
+  message(STATUS "hevsim: Python module not built (HEVSIM_PYTHON=OFF; needs pybind11-dev, python3-dev)")
+endif()

@@ -16,10 +16,17 @@ std::string executable_dir() {
   return p.parent_path().string();
 }
 
-std::string share_dir() { return (fs::path(executable_dir()) / ".." / "share" / "hevsim").lexically_normal().string(); }
-std::string builtin_plugin_dir() {
-  return (fs::path(executable_dir()) / ".." / "lib" / "hevsim" / "plugins").lexically_normal().string();
+namespace {
+std::string& prefix_override() {
+  static std::string p;
+  return p;
 }
+fs::path prefix() { return prefix_override().empty() ? fs::path(executable_dir()) / ".." : fs::path(prefix_override()); }
+}  // namespace
+
+void set_prefix(const std::string& p) { prefix_override() = p.empty() ? p : fs::absolute(p).lexically_normal().string(); }
+std::string share_dir() { return (prefix() / "share" / "hevsim").lexically_normal().string(); }
+std::string builtin_plugin_dir() { return (prefix() / "lib" / "hevsim" / "plugins").lexically_normal().string(); }
 std::string data_dir() { return (fs::path(share_dir()) / "data").string(); }
 
 std::string resolve_path(const std::string& p, const std::string& base) {

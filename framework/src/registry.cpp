@@ -136,6 +136,15 @@ void Registry::load_default() {
   }
 }
 
+void Registry::add_builtin(TypeInfo info) {
+  if (!valid_role(info.role) || info.type.rfind(info.role + ".", 0) != 0 || info.type.size() <= info.role.size() + 1 || !info.create)
+    throw PluginError("built-in type '" + info.type + "': needs a valid role, the name '" + info.role + ".<name>' and a create function");
+  if (auto it = types_.find(info.type); it != types_.end())
+    throw PluginError("plugin type '" + info.type + "' is registered twice: by '" + it->second.library + "' and by '" + info.library + "'");
+  std::string type = info.type;
+  types_.emplace(std::move(type), std::move(info));
+}
+
 const TypeInfo* Registry::find(const std::string& type) const {
   auto it = types_.find(type);
   return it == types_.end() ? nullptr : &it->second;

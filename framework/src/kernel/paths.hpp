@@ -5,6 +5,10 @@
 namespace hevsim::kernel {
 /// Folder of the running executable.
 std::string executable_dir();
+/// Makes `prefix` the root of the folders below in place of <exe>/.. (for a host that is not the
+/// hevsim executable: the Python module passes the prefix it was built or installed in). Call it
+/// before anything reads them; "" restores the default.
+void set_prefix(const std::string& prefix);
 /// <exe>/../lib/hevsim/plugins
 std::string builtin_plugin_dir();
 /// <exe>/../share/hevsim/data

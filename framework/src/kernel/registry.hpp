@@ -33,6 +33,9 @@ public:
   void load_library(const std::string& file);
   /// Built-in folder (relative to the executable) then HEVSIM_PLUGIN_PATH.
   void load_default();
+  /// Registers a type made by the host process itself (no library; `library` names the host), e.g.
+  /// the Python module's strategy.python. Throws PluginError when the name is taken or malformed.
+  void add_builtin(TypeInfo info);
 
   const TypeInfo* find(const std::string& type) const;
   /// Sorted type names, of one role or all.
