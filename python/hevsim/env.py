@@ -46,6 +46,9 @@ class EnergyManagementEnv:
         a point below the window for 10 s costs 1.4 kWh, against about 0.75 kWh of fuel for the
         gen-set to put that point back into the paper's 18.9 kWh pack (at about 25 % efficiency),
         so the window acts as a soft constraint.
+    cs_threshold_pct: the recorded mode (``mode_cs``, which the reports use to split the trip into
+        charge depleting and charge sustaining) turns 1 at the first interval that starts below it
+        and stays 1, as strategy.rule_based's CD/CS rule. Default 14 %: the paper's (section 3.2).
     terminal_soc_pct, terminal_penalty_kwh_per_pct: charge a shortfall of the final SOC below
         terminal_soc_pct (default: the initial SOC) at this many kWh per point. Default 0 (off):
         the reward is then fuel and window only, as the issue states.
@@ -58,7 +61,7 @@ class EnergyManagementEnv:
     render_mode = None
 
     def __init__(self, scenario, decision_period_s=1.0, *, set=None, discrete=False, soc_low_pct=12.0, soc_high_pct=17.0,
-                 soc_penalty_kwh_per_pct_h=500.0, terminal_soc_pct=None, terminal_penalty_kwh_per_pct=0.0,
+                 soc_penalty_kwh_per_pct_h=500.0, cs_threshold_pct=14.0, terminal_soc_pct=None, terminal_penalty_kwh_per_pct=0.0,
                  max_decisions=None, allow_scenario_code=None):
         from . import _allowed
         self._sim = _core._Simulation(scenario, set, _allowed(allow_scenario_code), True)
@@ -72,6 +75,7 @@ class EnergyManagementEnv:
             raise ValueError("soc_low_pct must be <= soc_high_pct")
         self.soc_low_pct, self.soc_high_pct = float(soc_low_pct), float(soc_high_pct)
         self.soc_penalty_kwh_per_pct_h = float(soc_penalty_kwh_per_pct_h)
+        self.cs_threshold_pct = float(cs_threshold_pct)
         self.terminal_soc_pct = terminal_soc_pct
         self.terminal_penalty_kwh_per_pct = float(terminal_penalty_kwh_per_pct)
         self.max_decisions = max_decisions
@@ -119,6 +123,7 @@ class EnergyManagementEnv:
         self._soc = self._sim.column("soc_pct")
         self._soc0 = self._sim.input().soc_pct
         self._decisions = 0
+        self._cs = 0
         self._done = False
         self._episode_started = True
         self._last_obs = self._observe()
@@ -131,7 +136,14 @@ class EnergyManagementEnv:
             raise RuntimeError("the episode has ended; call reset()")
         control = self._control(action)
         k0 = self._sim.next_step
-        n = self._sim.step(control, self.steps_per_decision)
+        n = 0
+        if not self._cs:
+            # CD until an interval starts below the threshold: step one at a time until then.
+            while n < self.steps_per_decision and not self._sim.done and self._sim.input().soc_pct >= self.cs_threshold_pct:
+                n += self._sim.step(control, 1, 0)
+            self._cs = int(n < self.steps_per_decision and not self._sim.done)
+        if n < self.steps_per_decision:
+            n += self._sim.step(control, self.steps_per_decision - n, self._cs)
         h = self.dt_s / 3600.0
         fuel_kwh = float(self._fuel[k0:k0 + n].sum()) * h
         soc = self._soc[k0:k0 + n]

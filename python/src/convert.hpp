@@ -195,7 +195,7 @@ inline Control to_control(py::handle o, const std::vector<std::string>& names) {
     }
     return c;
   }
-  if (PySequence_Check(p) || py::hasattr(o, "__array__")) {
+  if (!PyUnicode_Check(p) && !PyBytes_Check(p) && (PySequence_Check(p) || py::hasattr(o, "__array__"))) {
     py::list l = py::module_::import("builtins").attr("list")(o);
     if (l.size() != n)
       throw py::value_error(std::to_string(l.size()) + " control values given, the powertrain has " + std::to_string(n));

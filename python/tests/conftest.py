@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 SRC = os.environ.get("SRC") or os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-BUILD = os.environ.get("BUILD") or os.path.join(SRC, "build")
-HEVSIM = os.environ.get("HEVSIM") or os.path.join(BUILD, "bin", "hevsim")
+BUILD = os.path.abspath(os.environ.get("BUILD") or os.path.join(SRC, "build"))
+HEVSIM = os.path.abspath(os.environ.get("HEVSIM") or os.path.join(BUILD, "bin", "hevsim"))
 PAPER = os.path.join(SRC, "scenarios", "paper")
 
 
