@@ -36,6 +36,12 @@ ControlVariable = _core.ControlVariable
 ENGINE_OFF, ENGINE_FIRED, ENGINE_DELIVERING = 0, 1, 2
 
 
+def set_log_level(verbosity):
+    """Plugin and kernel messages on stderr: -1 errors only, 0 warnings (default), 1 info, 2 debug
+    (the CLI's -q, default, -v, -vv)."""
+    _core.set_log_level(int(verbosity))
+
+
 def _allowed(allow_scenario_code):
     if allow_scenario_code is None:
         return _core.scenario_code_allowed_by_env()
@@ -81,5 +87,5 @@ def describe(type):
 
 from . import env, matrix  # noqa: E402,F401
 
-__all__ = ["run", "validate", "plugins", "describe", "Result", "Strategy", "Input", "Output", "ControlVariable",
+__all__ = ["run", "validate", "plugins", "describe", "set_log_level", "Result", "Strategy", "Input", "Output", "ControlVariable",
            "ConfigError", "PluginError", "RunError", "HevsimError", "Diagnostic", "env", "matrix", "prefix"]

@@ -15,6 +15,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("data_dir", [] { return kernel::data_dir(); });
   m.def("abi_version", [] { return kAbiVersion; });
   m.def("scenario_code_allowed_by_env", &kernel::scenario_code_allowed_by_env);
+  m.def("set_log_level", &kernel::set_log_level, py::arg("verbosity"));
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {

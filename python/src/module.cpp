@@ -4,6 +4,7 @@
 #include "convert.hpp"
 #include "strategy.hpp"
 
+#include "kernel/logging.hpp"
 #include "kernel/matrix.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/scenario.hpp"

@@ -100,6 +100,8 @@ def test_actions_are_checked_and_clipped(hevsim):
     assert env.column("genset_cmd_kw")[0] == env.action_space.high[0]
     with pytest.raises(ValueError):
         env.step([1.0, 2.0])
+    with pytest.raises(hevsim.RunError, match="step 1 .*control is not finite"):
+        env.step([float("nan")])
     denv = EnergyManagementEnv(SCEN, discrete=True)
     denv.reset()
     with pytest.raises(ValueError):

@@ -13,12 +13,14 @@ FIXTURES = os.path.join(os.path.dirname(__file__), "fixtures")
 sys.path.insert(0, FIXTURES)
 from thermostat import Broken, Thermostat  # noqa: E402
 
-RULE_BASED = ["eec_3lap_rule_based", "eec_1lap_cs_rule_based", "eec_1lap_cs_rule_based_obd"]
+# The paper's runs, and one with a narrow window where the minimum on and off times decide.
+RULE_BASED = [("eec_3lap_rule_based", None), ("eec_1lap_cs_rule_based", None), ("eec_1lap_cs_rule_based_obd", None),
+              ("eec_1lap_cs_rule_based", {"strategy.soc_high_pct": 14.05, "strategy.min_on_time_s": 30, "strategy.min_off_time_s": 20})]
 SHARED = ("cycle", "energy", "soc", "powertrain", "battery", "obd", "ec", "scenario")
 
 
-def params_of(hevsim, path):
-    p = dict(hevsim.validate(path)["strategy"])
+def params_of(hevsim, path, sets=None):
+    p = dict(hevsim.validate(path, set=sets)["strategy"])
     del p["type"]
     return p
 
@@ -30,11 +32,13 @@ def assert_same_run(a, b, tol=1e-12):
         assert np.max(np.abs(x - y), initial=0.0) <= tol * max(1.0, np.max(np.abs(x), initial=0.0)), k
 
 
-@pytest.mark.parametrize("name", RULE_BASED)
-def test_thermostat_in_python_equals_the_plugin(hevsim, name):
+@pytest.mark.parametrize("name,sets", RULE_BASED, ids=[n + ("_narrow" if s else "") for n, s in RULE_BASED])
+def test_thermostat_in_python_equals_the_plugin(hevsim, name, sets):
     path = os.path.join(PAPER, name + ".yaml")
-    cpp = hevsim.run(path)
-    py = hevsim.run(path, strategy=Thermostat(**params_of(hevsim, path)))
+    cpp = hevsim.run(path, set=sets)
+    py = hevsim.run(path, set=sets, strategy=Thermostat(**params_of(hevsim, path, sets)))
+    if sets:  # many short on/off cycles, so the minimum on and off times decide
+        assert cpp.summary["strategy"]["genset_starts_commanded"] > 20
     assert_same_run(cpp, py)
     for k in SHARED:
         assert py.summary.get(k) == cpp.summary.get(k), k
