@@ -10,6 +10,7 @@ target_link_libraries(hevsim_python PRIVATE hevsim_kernel hevsim_kernel_headers)
 # The package finds the prefix (plugins, data) relative to itself: build/python/hevsim -> build,
 # <prefix>/${HEVSIM_PYTHON_INSTALL_DIR}/hevsim -> <prefix>.
 file(RELATIVE_PATH _to_prefix /p/${HEVSIM_PYTHON_INSTALL_DIR}/hevsim /p)
+string(REGEX REPLACE "/$" "" _to_prefix "${_to_prefix}")
 set_target_properties(hevsim_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_pkg}
   BUILD_RPATH "$ORIGIN/../../lib" INSTALL_RPATH "$ORIGIN/${_to_prefix}/${CMAKE_INSTALL_LIBDIR}")
 # Plugins must be there for the module to be of use (tests import it right after the build).

@@ -506,10 +506,15 @@ struct Simulation::Impl {
     if (with_strategy && loop->external) throw RuntimeError("Simulation::step(): decisions are external in this simulation");
   }
 
-  RunResult finish() {
+  /// Usage errors (thrown outside guard(): they leave the simulation usable).
+  void check_finish() const {
+    if (state == State::failed) throw RuntimeError("the simulation failed earlier and cannot go on");
     if (state != State::running) throw RuntimeError("Simulation::finish() outside begin() .. finish()");
     if (loop && loop->k != n)
       throw RuntimeError("Simulation::finish() after " + std::to_string(loop->k) + " of " + std::to_string(n) + " intervals");
+  }
+
+  RunResult finish() {
     if (loop) loop->finish();
     RunRecord rec;
     rec.trace = &r.trace;
@@ -562,6 +567,7 @@ void Simulation::run_to_end() {
   });
 }
 RunResult Simulation::finish() {
+  impl_->check_finish();
   RunResult out;
   impl_->guard([&] { out = impl_->finish(); });
   return out;

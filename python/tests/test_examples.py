@@ -24,7 +24,7 @@ def test_sweep_writes_its_figure(tmp_path):
 
 def test_python_strategy_example():
     out = run("python_strategy.py")
-    assert out.count("fuel") == 4 and "Python ECMS" in out
+    assert len(out.strip().split("\n")) == 4 and "Python ECMS" in out and "C++ dp" in out
 
 
 def test_train_env_example():
