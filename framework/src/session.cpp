@@ -1,13 +1,13 @@
 #include "kernel/session.hpp"
 
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/yaml_io.hpp"
-
-#include <cstdlib>
-#include <filesystem>
-#include <stdexcept>
 
 namespace fs = std::filesystem;
 
@@ -25,24 +25,30 @@ void Session::add_code_type(const std::string& type) {
   code_types_.insert(type);
 }
 
-Value Session::load_file(const std::string& file, const std::vector<std::string>& sets) { return load_scenario(file, sets); }
+Value Session::load_file(const std::string& file, const std::vector<std::string>& sets) {
+  return load_scenario(file, sets);
+}
 
 Value Session::load_tree(const Value& root, const std::vector<std::string>& sets) {
   if (!root.is_map()) throw ConfigError(root.mark(), "", "a scenario must be a map (got " + root.describe() + ")");
   Value merged = root;
   if (const Value* ext = root.find("extends")) {
     std::vector<const Value*> bases;
-    if (ext->is_scalar()) bases.push_back(ext);
+    if (ext->is_scalar())
+      bases.push_back(ext);
     else if (ext->is_sequence())
       for (const auto& it : ext->items()) bases.push_back(&it);
     else
-      throw ConfigError(ext->mark(), "extends", "expected a file name or a list of file names (got " + ext->describe() + ")");
+      throw ConfigError(ext->mark(), "extends",
+                        "expected a file name or a list of file names (got " + ext->describe() + ")");
     merged = Value::map(root.mark());
     for (const Value* b : bases) {
-      if (!b->is_scalar() || b->text().empty()) throw ConfigError(b->mark(), "extends", "expected a file name (got " + b->describe() + ")");
+      if (!b->is_scalar() || b->text().empty())
+        throw ConfigError(b->mark(), "extends", "expected a file name (got " + b->describe() + ")");
       const std::string file = resolve_path(b->text(), absolute("."));
       std::error_code ec;
-      if (!fs::is_regular_file(file, ec)) throw ConfigError(b->mark(), "extends", "cannot read '" + file + "': no such file");
+      if (!fs::is_regular_file(file, ec))
+        throw ConfigError(b->mark(), "extends", "cannot read '" + file + "': no such file");
       deep_merge(merged, load_scenario(file, {}));
     }
     Value own = root;
@@ -58,16 +64,19 @@ Value Session::load_tree(const Value& root, const std::vector<std::string>& sets
 
 namespace {
 /// Every section (a map with a `type`) of a listed type, anywhere in the tree.
-void find_code_sections(const Value& v, const std::string& path, const std::set<std::string>& types, Diagnostics& diags) {
+void find_code_sections(const Value& v, const std::string& path, const std::set<std::string>& types,
+                        Diagnostics& diags) {
   if (v.is_map()) {
     const Value* t = v.find("type");
     if (t && t->is_scalar() && types.count(t->text()))
       diags.error(t->mark(), join_path(path, "type"),
-                  "'" + t->text() + "' runs code named by the scenario; allow it explicitly (HEVSIM_ALLOW_SCENARIO_PLUGINS=1, "
-                  "or allow_scenario_code=True in Python)");
+                  "'" + t->text() +
+                      "' runs code named by the scenario; allow it explicitly (HEVSIM_ALLOW_SCENARIO_PLUGINS=1, "
+                      "or allow_scenario_code=True in Python)");
     for (const auto& e : v.entries()) find_code_sections(e.value, join_path(path, e.key), types, diags);
   } else if (v.is_sequence()) {
-    for (std::size_t i = 0; i < v.items().size(); ++i) find_code_sections(v.items()[i], path + "[" + std::to_string(i) + "]", types, diags);
+    for (std::size_t i = 0; i < v.items().size(); ++i)
+      find_code_sections(v.items()[i], path + "[" + std::to_string(i) + "]", types, diags);
   }
 }
 }  // namespace
@@ -77,9 +86,10 @@ Value Session::resolve(const Value& root, const ResolveOptions& opts, const std:
   Diagnostics diags;
   if (!opts.allow_scenario_code) {
     if (const Value::Entry* e = root.is_map() ? root.find_entry("plugin_paths") : nullptr)
-      diags.error(e->value.mark(), "plugin_paths",
-                  "loading plugin libraries named by a scenario needs an explicit opt-in (HEVSIM_ALLOW_SCENARIO_PLUGINS=1, "
-                  "or allow_scenario_code=True in Python)");
+      diags.error(
+          e->value.mark(), "plugin_paths",
+          "loading plugin libraries named by a scenario needs an explicit opt-in (HEVSIM_ALLOW_SCENARIO_PLUGINS=1, "
+          "or allow_scenario_code=True in Python)");
     find_code_sections(root, "", code_types_, diags);
     diags.throw_if_any();
   } else {
@@ -105,12 +115,14 @@ void check_run_folder(const std::string& dir, bool force) {
   if (!err.empty()) throw std::invalid_argument(err);
 }
 
-void write_run_folder(const std::string& dir, bool force, const Value& resolved, RunResult& r, const std::string& source_file,
-                      const std::string& source_note) {
+void write_run_folder(const std::string& dir, bool force, const Value& resolved, RunResult& r,
+                      const std::string& source_file, const std::string& source_note) {
   AtomicDir out(dir, force);
   const std::string source = source_file.empty() ? source_note : absolute(source_file);
-  const std::string header = "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
-                             "Source: " + source + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
+  const std::string header =
+      "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
+      "Source: " +
+      source + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
   out.write("scenario.resolved.yaml", emit_yaml(resolved, header));
   out.write("timeseries.csv", timeseries_csv(r.series));
   if (!source_file.empty()) r.summary["scenario"]["file"] = absolute(source_file);

@@ -29,7 +29,8 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  m.def("run", &run, py::arg("scenario"), py::arg("sets"), py::arg("out"), py::arg("force"), py::arg("strategy"), py::arg("allow"));
+  m.def("run", &run, py::arg("scenario"), py::arg("sets"), py::arg("out"), py::arg("force"), py::arg("strategy"),
+        py::arg("allow"));
   m.def("validate", &validate, py::arg("scenario"), py::arg("sets"), py::arg("allow"), py::arg("fragment"));
   m.def("plugins", &plugins);
   m.def("describe", &describe, py::arg("type"));
@@ -40,11 +41,12 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("summary_json", [](const RunPy& r) { return r.summary_json; })
       .def("resolved", [](const RunPy& r) { return to_python(r.resolved); })
       .def("resolved_yaml", [](const RunPy& r) { return kernel::emit_yaml(r.resolved); })
-      .def_property_readonly("column_names", [](const RunPy& r) {
-        py::list l;
-        for (const auto& n : r.r->series.names()) l.append(n);
-        return l;
-      })
+      .def_property_readonly("column_names",
+                             [](const RunPy& r) {
+                               py::list l;
+                               for (const auto& n : r.r->series.names()) l.append(n);
+                               return l;
+                             })
       .def_property_readonly("rows", [](const RunPy& r) { return r.r->series.rows(); })
       .def("column", [](py::object self, const std::string& name) {
         const RunPy& r = self.cast<const RunPy&>();
@@ -65,18 +67,22 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("powertrain_mode", &StrategyInput::powertrain_mode)
       .def_property_readonly("engine", [](const StrategyInput& i) { return static_cast<int>(i.engine); })
       .def("__repr__", [](const StrategyInput& i) {
-        return "Input(step=" + std::to_string(i.step) + ", time_s=" + format_number(i.time_s) + ", soc_pct=" + format_number(i.soc_pct) +
-               ", speed_mps=" + format_number(i.speed_mps) + ", wheel_power_kw=" + format_number(i.wheel_power_kw) +
-               ", powertrain_mode=" + std::to_string(i.powertrain_mode) + ", engine=" + std::to_string(static_cast<int>(i.engine)) + ")";
+        return "Input(step=" + std::to_string(i.step) + ", time_s=" + format_number(i.time_s) +
+               ", soc_pct=" + format_number(i.soc_pct) + ", speed_mps=" + format_number(i.speed_mps) +
+               ", wheel_power_kw=" + format_number(i.wheel_power_kw) +
+               ", powertrain_mode=" + std::to_string(i.powertrain_mode) +
+               ", engine=" + std::to_string(static_cast<int>(i.engine)) + ")";
       });
 
-  py::class_<StrategyOutput>(m, "Output", "A strategy's decision: control values (in control-space order) and mode (0 CD, 1 CS).")
+  py::class_<StrategyOutput>(m, "Output",
+                             "A strategy's decision: control values (in control-space order) and mode (0 CD, 1 CS).")
       .def(py::init([](py::handle control, int mode) {
              StrategyOutput o;
              py::list l = py::isinstance<py::float_>(control) || py::isinstance<py::int_>(control)
                               ? py::list(py::make_tuple(control))
                               : py::list(py::module_::import("builtins").attr("list")(control));
-             if (l.size() > kMaxControls) throw py::value_error("at most " + std::to_string(kMaxControls) + " control values");
+             if (l.size() > kMaxControls)
+               throw py::value_error("at most " + std::to_string(kMaxControls) + " control values");
              for (std::size_t i = 0; i < l.size(); ++i) o.control.value[i] = l[i].cast<double>();
              o.mode = mode;
              return o;
@@ -94,8 +100,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("candidates", [](const ControlVariable& v) { return copy_array(v.candidates); })
       .def_readonly("help", &ControlVariable::help)
       .def("__repr__", [](const ControlVariable& v) {
-        return "ControlVariable(" + v.name + " [" + v.unit + "] " + format_number(v.min) + ".." + format_number(v.max) + ", " +
-               std::to_string(v.candidates.size()) + " candidates)";
+        return "ControlVariable(" + v.name + " [" + v.unit + "] " + format_number(v.min) + ".." + format_number(v.max) +
+               ", " + std::to_string(v.candidates.size()) + " candidates)";
       });
 
   py::class_<FlowsView>(m, "Flows", "The flows of one interval (Powertrain.evaluate / step).")
@@ -105,8 +111,12 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("trace_miss_kw", [](const FlowsView& v) { return v.f.trace_miss_kw; })
       .def_property_readonly("friction_brake_kw", [](const FlowsView& v) { return v.f.friction_brake_kw; })
       .def_property_readonly("other_loads_kw", [](const FlowsView& v) { return v.f.other_loads_kw; })
-      .def_property_readonly("loss_kw", [](const FlowsView& v) { return to_list(std::vector<double>(v.f.loss_kw, v.f.loss_kw + v.losses)); })
-      .def_property_readonly("channel", [](const FlowsView& v) { return to_list(std::vector<double>(v.f.channel, v.f.channel + v.channels)); })
+      .def_property_readonly(
+          "loss_kw",
+          [](const FlowsView& v) { return to_list(std::vector<double>(v.f.loss_kw, v.f.loss_kw + v.losses)); })
+      .def_property_readonly(
+          "channel",
+          [](const FlowsView& v) { return to_list(std::vector<double>(v.f.channel, v.f.channel + v.channels)); })
       .def_property_readonly("engine", [](const FlowsView& v) { return static_cast<int>(v.f.engine); })
       .def_property_readonly("feasible", [](const FlowsView& v) { return v.f.feasible; })
       .def_property_readonly("mode_after", [](const FlowsView& v) { return v.f.mode_after; })
@@ -116,15 +126,18 @@ PYBIND11_MODULE(_core, m) {
                ", mode_after=" + std::to_string(v.f.mode_after) + ")";
       });
 
-  py::class_<PowertrainView>(m, "Powertrain", "The powertrain of a plan: its control space and evaluate() for planners.")
+  py::class_<PowertrainView>(m, "Powertrain",
+                             "The powertrain of a plan: its control space and evaluate() for planners.")
       .def("control_space", [](const PowertrainView& v) { return to_list(v.pt().control_space()); })
-      .def("default_control", [](const PowertrainView& v) { return control_list(v.pt().default_control(), v.s->names.size()); })
+      .def("default_control",
+           [](const PowertrainView& v) { return control_list(v.pt().default_control(), v.s->names.size()); })
       .def("loss_names", [](const PowertrainView& v) { return to_list(v.pt().loss_names()); })
       .def("channel_names", [](const PowertrainView& v) { return to_list(v.pt().channel_names()); })
       .def("needs_battery", [](const PowertrainView& v) { return v.pt().needs_battery(); })
       .def("modes", [](const PowertrainView& v) { return v.pt().modes(); })
       .def("mode_name", [](const PowertrainView& v, std::size_t i) { return v.pt().mode_name(i); })
-      .def("running_mode", [](const PowertrainView& v, py::handle c) { return v.pt().running_mode(to_control(c, v.s->names)); })
+      .def("running_mode",
+           [](const PowertrainView& v, py::handle c) { return v.pt().running_mode(to_control(c, v.s->names)); })
       .def("mode", [](const PowertrainView& v) { return v.pt().mode(); })
       .def("plan_controls", &PowertrainView::plan_controls, py::arg("controls"))
       .def("evaluate", &PowertrainView::evaluate, py::arg("k"), py::arg("mode"), py::arg("control"))
@@ -136,40 +149,55 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("max_discharge_kw", [](const BatteryView& v) { return v.b().max_discharge_kw(); })
       .def_property_readonly("max_charge_kw", [](const BatteryView& v) { return v.b().max_charge_kw(); })
       .def_property_readonly("voc_v", [](const BatteryView& v) { return v.b().voc_v(); })
-      .def("predict", [](const BatteryView& v, double soc, double p, double dt) {
-        double next = 0;
-        const bool ok = v.b().predict(soc, p, dt, next);
-        return py::make_tuple(ok, next);
-      }, py::arg("soc_pct"), py::arg("power_kw"), py::arg("dt_s"))
-      .def("predict_many", [](const BatteryView& v, py::array_t<double, py::array::c_style | py::array::forcecast> soc, double p, double dt) {
-        py::array_t<double> out(soc.size());
-        const Battery& b = v.b();
-        const double* in = soc.data();
-        double* o = out.mutable_data();
-        const std::size_t n = static_cast<std::size_t>(soc.size());
-        py::gil_scoped_release nogil;
-        b.predict_many(in, n, p, dt, o);
-        return out;
-      }, py::arg("soc_pct"), py::arg("power_kw"), py::arg("dt_s"))
-      .def("predict_step", [](const BatteryView& v, double soc, double p, double dt) {
-        const BatteryStep s = v.b().predict_step(soc, p, dt);
-        py::dict d;
-        d["power_kw"] = s.power_kw;
-        d["current_a"] = s.current_a;
-        d["voc_v"] = s.voc_v;
-        d["voltage_v"] = s.voltage_v;
-        d["loss_kw"] = s.loss_kw;
-        d["soc_pct"] = s.soc_pct;
-        d["unmet_kw"] = s.unmet_kw;
-        return d;
-      }, py::arg("soc_pct"), py::arg("power_kw"), py::arg("dt_s"));
+      .def(
+          "predict",
+          [](const BatteryView& v, double soc, double p, double dt) {
+            double next = 0;
+            const bool ok = v.b().predict(soc, p, dt, next);
+            return py::make_tuple(ok, next);
+          },
+          py::arg("soc_pct"), py::arg("power_kw"), py::arg("dt_s"))
+      .def(
+          "predict_many",
+          [](const BatteryView& v, py::array_t<double, py::array::c_style | py::array::forcecast> soc, double p,
+             double dt) {
+            py::array_t<double> out(soc.size());
+            const Battery& b = v.b();
+            const double* in = soc.data();
+            double* o = out.mutable_data();
+            const std::size_t n = static_cast<std::size_t>(soc.size());
+            py::gil_scoped_release nogil;
+            b.predict_many(in, n, p, dt, o);
+            return out;
+          },
+          py::arg("soc_pct"), py::arg("power_kw"), py::arg("dt_s"))
+      .def(
+          "predict_step",
+          [](const BatteryView& v, double soc, double p, double dt) {
+            const BatteryStep s = v.b().predict_step(soc, p, dt);
+            py::dict d;
+            d["power_kw"] = s.power_kw;
+            d["current_a"] = s.current_a;
+            d["voc_v"] = s.voc_v;
+            d["voltage_v"] = s.voltage_v;
+            d["loss_kw"] = s.loss_kw;
+            d["soc_pct"] = s.soc_pct;
+            d["unmet_kw"] = s.unmet_kw;
+            return d;
+          },
+          py::arg("soc_pct"), py::arg("power_kw"), py::arg("dt_s"));
 
   py::class_<ObdView>(m, "Obd", "The OBD scheduler of a plan.")
-      .def("planned_energy_kwh", [](const ObdView& v, double period) { return v.o().planned_energy_kwh(period); }, py::arg("period_s"))
-      .def("counts_as_running", [](const ObdView& v, int engine) {
-        if (engine < 0 || engine > 2) throw py::value_error("engine state is 0 (off), 1 (fired) or 2 (delivering)");
-        return v.o().counts_as_running(static_cast<EngineState>(engine));
-      }, py::arg("engine"));
+      .def(
+          "planned_energy_kwh", [](const ObdView& v, double period) { return v.o().planned_energy_kwh(period); },
+          py::arg("period_s"))
+      .def(
+          "counts_as_running",
+          [](const ObdView& v, int engine) {
+            if (engine < 0 || engine > 2) throw py::value_error("engine state is 0 (off), 1 (fired) or 2 (delivering)");
+            return v.o().counts_as_running(static_cast<EngineState>(engine));
+          },
+          py::arg("engine"));
 
   py::class_<PlanView>(m, "Plan", "The trip and the plant, given to prepare(plan) and check(plan).")
       .def_property_readonly("dt_s", [](const PlanView& v) { return v.s->dt_s; })
@@ -179,19 +207,26 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("powertrain_type", [](const PlanView& v) { return v.s->powertrain_type; })
       .def_property_readonly("controls", [](const PlanView& v) { return to_list(v.s->controls); })
       .def_property_readonly("control_names", [](const PlanView& v) { return to_list(v.s->names); })
-      .def_property_readonly("powertrain", [](const PlanView& v) { v.s->check(); return PowertrainView{v.s}; })
-      .def_property_readonly("battery", [](const PlanView& v) -> py::object {
-        v.s->check();
-        return v.s->battery ? py::cast(BatteryView{v.s}) : py::none();
-      })
-      .def_property_readonly("obd", [](const PlanView& v) -> py::object {
-        v.s->check();
-        return v.s->obd ? py::cast(ObdView{v.s}) : py::none();
-      })
+      .def_property_readonly("powertrain",
+                             [](const PlanView& v) {
+                               v.s->check();
+                               return PowertrainView{v.s};
+                             })
+      .def_property_readonly("battery",
+                             [](const PlanView& v) -> py::object {
+                               v.s->check();
+                               return v.s->battery ? py::cast(BatteryView{v.s}) : py::none();
+                             })
+      .def_property_readonly("obd",
+                             [](const PlanView& v) -> py::object {
+                               v.s->check();
+                               return v.s->obd ? py::cast(ObdView{v.s}) : py::none();
+                             })
       .def_property_readonly("alive", [](const PlanView& v) { return v.s->alive; });
 
   py::class_<SimPy>(m, "_Simulation")
-      .def(py::init<py::handle, py::handle, bool, bool>(), py::arg("scenario"), py::arg("sets"), py::arg("allow"), py::arg("external"))
+      .def(py::init<py::handle, py::handle, bool, bool>(), py::arg("scenario"), py::arg("sets"), py::arg("allow"),
+           py::arg("external"))
       .def("reset", &SimPy::reset)
       .def("input", &SimPy::input)
       .def("step", &SimPy::step, py::arg("control"), py::arg("count") = 1, py::arg("mode") = 0)
@@ -206,7 +241,9 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("dt_s", [](const SimPy& s) { return s.box().plant.sim.time_step_s; })
       .def_property_readonly("modes", [](const SimPy& s) { return s.box().plant.powertrain()->modes(); })
       .def_property_readonly("has_battery", [](const SimPy& s) { return s.box().plant.battery() != nullptr; })
-      .def_property_readonly("capacity_kwh", [](const SimPy& s) { return s.box().plant.battery() ? s.box().plant.battery()->capacity_kwh() : 0.0; })
+      .def_property_readonly(
+          "capacity_kwh",
+          [](const SimPy& s) { return s.box().plant.battery() ? s.box().plant.battery()->capacity_kwh() : 0.0; })
       .def_property_readonly("name", [](const SimPy& s) { return s.box().name; })
       .def("resolved", [](const SimPy& s) { return to_python(s.box().resolved); })
       .def("demand", &SimPy::demand)

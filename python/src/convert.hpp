@@ -8,7 +8,6 @@
 #include <hevsim/json.hpp>
 #include <hevsim/roles.hpp>
 #include <hevsim/value.hpp>
-
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,7 +56,9 @@ inline void set_config_error(const ConfigError& e) {
 /// Where a node of a Python scenario came from: "<dict>" for the root, "<dict:battery.capacity_kwh>".
 inline Mark dict_mark(const std::string& path) { return Mark{path.empty() ? "<dict>" : "<dict:" + path + ">", 0, 0}; }
 
-inline std::string type_name(py::handle o) { return py::str(py::type::handle_of(o).attr("__name__")).cast<std::string>(); }
+inline std::string type_name(py::handle o) {
+  return py::str(py::type::handle_of(o).attr("__name__")).cast<std::string>();
+}
 
 /// A Python object as a configuration node. Strings stay strings (like quoted YAML: "5" is not a
 /// number), numbers keep their shortest round-trip text, None is null; problems go to `diags`.
@@ -83,7 +84,8 @@ inline Value to_value(py::handle o, const std::string& path, Diagnostics& diags)
     }
     return v;
   }
-  if (py::hasattr(o, "__fspath__")) return Value::scalar(py::str(py::module_::import("os").attr("fspath")(o)).cast<std::string>(), m, true);
+  if (py::hasattr(o, "__fspath__"))
+    return Value::scalar(py::str(py::module_::import("os").attr("fspath")(o)).cast<std::string>(), m, true);
   if (py::hasattr(o, "dtype") && py::hasattr(o, "item") && py::len(o.attr("shape")) == 0)
     return to_value(o.attr("item")(), path, diags);  // a NumPy scalar
   if (PyList_Check(p) || PyTuple_Check(p) || py::hasattr(o, "__array__")) {
@@ -105,7 +107,8 @@ inline Value to_value(py::handle o, const std::string& path, Diagnostics& diags)
 /// A resolved scenario as Python data: quoted scalars are strings; others int, float, bool or str.
 inline py::object to_python(const Value& v) {
   switch (v.kind()) {
-    case Value::Kind::null: return py::none();
+    case Value::Kind::null:
+      return py::none();
     case Value::Kind::scalar: {
       if (v.quoted()) return py::str(v.text());
       std::int64_t i = 0;
@@ -141,7 +144,8 @@ inline Json to_json(py::handle o, int depth = 0) {
   if (PyUnicode_Check(p)) return Json(o.cast<std::string>());
   if (PyDict_Check(p)) {
     Json j = Json::object();
-    for (auto kv : py::reinterpret_borrow<py::dict>(o)) j[py::str(kv.first).cast<std::string>()] = to_json(kv.second, depth + 1);
+    for (auto kv : py::reinterpret_borrow<py::dict>(o))
+      j[py::str(kv.first).cast<std::string>()] = to_json(kv.second, depth + 1);
     return j;
   }
   if (PyList_Check(p) || PyTuple_Check(p)) {
@@ -173,7 +177,8 @@ inline Control to_control(py::handle o, const std::vector<std::string>& names) {
     return d;
   };
   if (PyFloat_Check(p) || (PyLong_Check(p) && !PyBool_Check(p))) {
-    if (n != 1) throw py::value_error("one number given, the powertrain has " + std::to_string(n) + " control variables");
+    if (n != 1)
+      throw py::value_error("one number given, the powertrain has " + std::to_string(n) + " control variables");
     c.value[0] = number(o, "control");
     return c;
   }
@@ -186,7 +191,8 @@ inline Control to_control(py::handle o, const std::vector<std::string>& names) {
       if (i == n) {
         std::string have;
         for (const auto& s : names) have += (have.empty() ? "" : ", ") + s;
-        throw py::value_error("unknown control '" + k + "'; the powertrain's controls: " + (have.empty() ? "(none)" : have));
+        throw py::value_error("unknown control '" + k +
+                              "'; the powertrain's controls: " + (have.empty() ? "(none)" : have));
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -198,7 +204,8 @@ inline Control to_control(py::handle o, const std::vector<std::string>& names) {
   if (!PyUnicode_Check(p) && !PyBytes_Check(p) && (PySequence_Check(p) || py::hasattr(o, "__array__"))) {
     py::list l = py::module_::import("builtins").attr("list")(o);
     if (l.size() != n)
-      throw py::value_error(std::to_string(l.size()) + " control values given, the powertrain has " + std::to_string(n));
+      throw py::value_error(std::to_string(l.size()) + " control values given, the powertrain has " +
+                            std::to_string(n));
     for (std::size_t i = 0; i < n; ++i) c.value[i] = number(l[i], names[i]);
     return c;
   }
@@ -206,7 +213,8 @@ inline Control to_control(py::handle o, const std::vector<std::string>& names) {
     c.value[0] = number(o, "control");
     return c;
   }
-  throw py::type_error("a control is a number, a sequence of numbers or a dict {name: value} (got a " + type_name(o) + ")");
+  throw py::type_error("a control is a number, a sequence of numbers or a dict {name: value} (got a " + type_name(o) +
+                       ")");
 }
 
 inline py::list control_list(const Control& c, std::size_t n) {
@@ -223,7 +231,8 @@ inline std::vector<std::string> names_of(const std::vector<ControlVariable>& var
 
 /// A read-only NumPy view of `n` doubles at `data`, kept alive by `owner`.
 inline py::array view(const double* data, std::size_t n, py::handle owner) {
-  py::array a(py::dtype::of<double>(), {static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(double))}, data, owner);
+  py::array a(py::dtype::of<double>(), {static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(double))}, data,
+              owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
 }

@@ -1,13 +1,12 @@
 // Strategies written in Python: the trampoline the kernel's loop calls (PyStrategy), and the views
 // of the plan (powertrain, battery, OBD) a Python planner gets. Included once, by module.cpp.
 #pragma once
-#include "convert.hpp"
-
 #include <hevsim/roles.hpp>
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "convert.hpp"
 
 namespace hevsim::python {
 
@@ -27,7 +26,8 @@ struct PlanState {
   bool alive = true;
 
   void check() const {
-    if (!alive) throw py::value_error("this plan belongs to a run that has ended; keep what you need of it during the run");
+    if (!alive)
+      throw py::value_error("this plan belongs to a run that has ended; keep what you need of it during the run");
   }
 };
 using PlanPtr = std::shared_ptr<PlanState>;
@@ -60,8 +60,12 @@ struct PowertrainView {
     return *s->powertrain;
   }
   void check_k_mode(std::size_t k, std::size_t mode) const {
-    if (k >= s->intervals) throw py::index_error("interval " + std::to_string(k) + " out of range (the trip has " + std::to_string(s->intervals) + ")");
-    if (mode >= pt().modes()) throw py::index_error("mode " + std::to_string(mode) + " out of range (the powertrain has " + std::to_string(pt().modes()) + ")");
+    if (k >= s->intervals)
+      throw py::index_error("interval " + std::to_string(k) + " out of range (the trip has " +
+                            std::to_string(s->intervals) + ")");
+    if (mode >= pt().modes())
+      throw py::index_error("mode " + std::to_string(mode) + " out of range (the powertrain has " +
+                            std::to_string(pt().modes()) + ")");
   }
   FlowsView evaluate(std::size_t k, std::size_t mode, py::handle control) const {
     const Powertrain& p = pt();
@@ -74,7 +78,8 @@ struct PowertrainView {
   }
   /// evaluate() for many intervals: a dict of arrays (fuel_kw, battery_kw, wheel_kw, trace_miss_kw,
   /// friction_brake_kw, other_loads_kw, engine, feasible, mode_after).
-  py::dict evaluate_many(py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> ks, std::size_t mode, py::handle control) const {
+  py::dict evaluate_many(py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> ks, std::size_t mode,
+                         py::handle control) const {
     const Powertrain& p = pt();
     const Control c = to_control(control, s->names);
     const std::size_t n = static_cast<std::size_t>(ks.size());
@@ -158,9 +163,10 @@ struct PlanView {
 
 /// The kernel calls this like any strategy; it calls the Python object with the GIL held.
 class PyStrategy final : public Strategy {
-public:
+ public:
   PyStrategy(py::object obj, std::string label) : obj_(std::move(obj)), label_(std::move(label)) {
-    if (!py::hasattr(obj_, "decide")) throw py::type_error("a strategy needs a decide(inp) method (subclass hevsim.Strategy)");
+    if (!py::hasattr(obj_, "decide"))
+      throw py::type_error("a strategy needs a decide(inp) method (subclass hevsim.Strategy)");
     decide_ = obj_.attr("decide");
     prepare_ = py::getattr(obj_, "prepare", py::none());
     check_ = py::getattr(obj_, "check", py::none());
@@ -185,7 +191,8 @@ public:
       if (e.matches(classes().config_error)) {
         std::vector<Diagnostic> ds;
         for (auto d : e.value().attr("diagnostics"))
-          ds.push_back(Diagnostic{Mark{}, py::str(d.attr("path")).cast<std::string>(), py::str(d.attr("message")).cast<std::string>()});
+          ds.push_back(Diagnostic{Mark{}, py::str(d.attr("path")).cast<std::string>(),
+                                  py::str(d.attr("message")).cast<std::string>()});
         if (!ds.empty()) throw ConfigError(ds);
       }
       throw ConfigError(Mark{}, "", "check(plan) of " + label_ + " raised " + std::string(e.what()));
@@ -205,11 +212,15 @@ public:
   StrategyOutput decide(const StrategyInput& in) override {
     py::gil_scoped_acquire g;
     StrategyOutput out;
-    call([&] {
-      py::object r = decide_(in);
-      if (py::isinstance<StrategyOutput>(r)) out = r.cast<StrategyOutput>();
-      else out.control = to_control(r, names_);
-    }, "decide(inp)");
+    call(
+        [&] {
+          py::object r = decide_(in);
+          if (py::isinstance<StrategyOutput>(r))
+            out = r.cast<StrategyOutput>();
+          else
+            out.control = to_control(r, names_);
+        },
+        "decide(inp)");
     return out;
   }
 
@@ -243,7 +254,7 @@ public:
   /// The Python exception that stopped the run (None when none did); taken by the caller.
   mutable py::object pending;
 
-private:
+ private:
   template <class F>
   void call(F&& f, const char* what) {
     try {

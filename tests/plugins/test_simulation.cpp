@@ -1,15 +1,13 @@
 // kernel::Simulation (the loop stepped from outside) and kernel::Session (the Python module's
 // facade): a run stepped with decisions given from outside is the whole run; misuse is refused.
-#include "plugin_fixture.hpp"
-
-#include "kernel/session.hpp"
-#include "kernel/simulation.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+
+#include "kernel/session.hpp"
+#include "kernel/simulation.hpp"
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 using kernel::Simulation;
@@ -75,7 +73,8 @@ TEST_CASE("Simulation refuses misuse and stops after a failure", "[simulation]")
     StrategyOutput bad;
     bad.control.value[0] = std::numeric_limits<double>::quiet_NaN();
     sim.step(StrategyOutput{});
-    CHECK_THROWS_WITH(sim.step(bad), Catch::Contains("plugin 'external' at step 1") && Catch::Contains("control is not finite"));
+    CHECK_THROWS_WITH(sim.step(bad),
+                      Catch::Contains("plugin 'external' at step 1") && Catch::Contains("control is not finite"));
     CHECK_THROWS_WITH(sim.step(StrategyOutput{}), Catch::Contains("failed earlier"));
   }
   {
@@ -96,7 +95,8 @@ TEST_CASE("Session: trees with extends, the opt-in for code named by scenarios",
   const Mark m{"<dict>", 0, 0};
   Value root = Value::map(m);
   root.set("hevsim", Value::scalar("1", m), m);
-  root.set("extends", Value::scalar(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_1lap_cs_rule_based.yaml", m, true), m);
+  root.set("extends",
+           Value::scalar(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_1lap_cs_rule_based.yaml", m, true), m);
   Value batt = Value::map(Mark{"<dict:battery>", 0, 0});
   batt.set("initial_soc_pct", Value::scalar("15", Mark{"<dict:battery.initial_soc_pct>", 0, 0}), m);
   root.set("battery", batt, m);

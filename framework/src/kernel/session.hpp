@@ -2,16 +2,15 @@
 // Kernel-private: one registry for many runs in a host process (the Python module): scenarios
 // from files or from in-memory trees, resolved and built under one lock, and the output folder
 // written as `hevsim run` writes it.
-#include "kernel/plant.hpp"
-#include "kernel/registry.hpp"
-#include "kernel/runner.hpp"
-
 #include <hevsim/value.hpp>
-
 #include <mutex>
 #include <set>
 #include <string>
 #include <vector>
+
+#include "kernel/plant.hpp"
+#include "kernel/registry.hpp"
+#include "kernel/runner.hpp"
 
 namespace hevsim::kernel {
 
@@ -29,7 +28,7 @@ struct ResolveOptions {
 };
 
 class Session {
-public:
+ public:
   /// Loads the built-in plugin folder (kernel::builtin_plugin_dir(), see set_prefix) and
   /// HEVSIM_PLUGIN_PATH. Throws PluginError.
   Session();
@@ -54,7 +53,7 @@ public:
   Registry& registry() { return reg_; }
   std::mutex& lock() { return mu_; }
 
-private:
+ private:
   Registry reg_;
   std::mutex mu_;
   std::set<std::string> code_types_;

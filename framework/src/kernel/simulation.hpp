@@ -2,16 +2,16 @@
 // Kernel-private: the simulation loop as an object that can be stepped from outside (the Python
 // environment, tests). run_plant() is begin(), then step() for every interval, then finish(), so a
 // stepped run goes through the same code as a whole one.
-#include "kernel/runner.hpp"
-
 #include <cstddef>
 #include <memory>
 #include <string>
 
+#include "kernel/runner.hpp"
+
 namespace hevsim::kernel {
 
 class Simulation {
-public:
+ public:
   /// Who decides the control of each interval.
   enum class Decisions {
     strategy,  ///< the plant's strategy (prepared in begin()), or the powertrain's default control without one
@@ -51,7 +51,7 @@ public:
   const Flows& last_flows() const;
   const BatteryStep& last_battery_step() const;
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
