@@ -42,8 +42,13 @@ inline void set_config_error(const ConfigError& e) {
   PyErr_SetObject(classes().config_error.ptr(), err.ptr());
 }
 
-/// Raises hevsim.RunError(message), chained to `cause` (the Python exception behind it) when given.
+/// Raises hevsim.RunError(message), chained to `cause` (the Python exception behind it) when given;
+/// a KeyboardInterrupt or SystemExit behind it is raised as it is (Ctrl-C stops a run with a Python strategy).
 [[noreturn]] inline void raise_run_error(const std::string& message, const py::object& cause) {
+  if (cause && !PyObject_IsInstance(cause.ptr(), PyExc_Exception) && PyObject_IsInstance(cause.ptr(), PyExc_BaseException)) {
+    PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(cause.ptr())), cause.ptr());
+    throw py::error_already_set();
+  }
   py::object err = classes().run_error(message);
   if (cause && !cause.is_none()) err.attr("__cause__") = cause;
   PyErr_SetObject(classes().run_error.ptr(), err.ptr());

@@ -99,6 +99,12 @@ def test_a_python_exception_stops_the_run_and_is_its_cause(hevsim):
         hevsim.run(path, strategy=Broken(at=7, raises=True))
     assert "step 7" in str(e.value) and "strategy.python" in str(e.value)
     assert isinstance(e.value.__cause__, ValueError) and "bad luck at step 7" in str(e.value.__cause__)
+    class Interrupted(hevsim.Strategy):
+        def decide(self, inp):
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):  # Ctrl-C in a Python strategy stops the run as Ctrl-C
+        hevsim.run(path, strategy=Interrupted())
     with pytest.raises(hevsim.RunError, match="control is not finite"):
         hevsim.run(path, strategy=Broken(at=3, returns=float("nan")))
     with pytest.raises(hevsim.RunError, match="2 control values given, the powertrain has 1"):
