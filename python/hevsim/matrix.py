@@ -92,18 +92,9 @@ def run(matrix, out=None, *, jobs=1, resume=False, shard=None, allow_scenario_co
             args.append("--resume")
         if shard is not None:
             args += ["--shard", shard if isinstance(shard, str) else f"{shard[0]}/{shard[1]}"]
-        env_before = os.environ.get("HEVSIM_ALLOW_SCENARIO_PLUGINS")
-        if allowed:
-            # The CLI's runner reads the same switch (the check above already passed).
-            os.environ["HEVSIM_ALLOW_SCENARIO_PLUGINS"] = "1"
-        try:
-            code = _run_cli(args)
-        finally:
-            if allowed:
-                if env_before is None:
-                    os.environ.pop("HEVSIM_ALLOW_SCENARIO_PLUGINS", None)
-                else:
-                    os.environ["HEVSIM_ALLOW_SCENARIO_PLUGINS"] = env_before
+        # Why no opt-in argument here: the CLI's matrix runner takes the opt-in from its own switch
+        # (HEVSIM_ALLOW_SCENARIO_PLUGINS=1); the check above has applied allow_scenario_code already.
+        code = _run_cli(args)
         results_file = os.path.join(folder, "results.json")
         if code not in (0, 1) or not os.path.exists(results_file):
             from .errors import ConfigError, PluginError
