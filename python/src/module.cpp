@@ -60,32 +60,47 @@ int matrix_command(py::list py_args) {
 // ---------------------------------------------------------------------------------------------
 // Plugins
 
+// Why the GIL is released before the lock: a thread building a plant holds the lock and may need
+// the GIL (strategy.python), so no thread may wait for the lock while holding the GIL.
 py::list plugins() {
-  std::lock_guard<std::mutex> g(session().lock());
-  const kernel::Registry& reg = session().registry();
+  std::vector<std::vector<std::string>> rows;
+  {
+    py::gil_scoped_release nogil;
+    std::lock_guard<std::mutex> g(session().lock());
+    const kernel::Registry& reg = session().registry();
+    for (const auto& role : reg.roles())
+      for (const auto& t : reg.types(role)) {
+        const kernel::TypeInfo* ti = reg.find(t);
+        rows.push_back({ti->type, ti->role, ti->help, ti->library});
+      }
+  }
   py::list out;
-  for (const auto& role : reg.roles())
-    for (const auto& t : reg.types(role)) {
-      const kernel::TypeInfo* ti = reg.find(t);
-      py::dict d;
-      d["type"] = ti->type;
-      d["role"] = ti->role;
-      d["help"] = ti->help;
-      d["library"] = ti->library;
-      out.append(d);
-    }
+  for (const auto& r : rows) {
+    py::dict d;
+    d["type"] = r[0];
+    d["role"] = r[1];
+    d["help"] = r[2];
+    d["library"] = r[3];
+    out.append(d);
+  }
   return out;
 }
 
 std::string describe(const std::string& type) {
-  std::lock_guard<std::mutex> g(session().lock());
-  const kernel::Registry& reg = session().registry();
-  const kernel::TypeInfo* ti = reg.find(type);
-  if (!ti) {
-    const std::string dym = did_you_mean(type, reg.types());
-    throw py::value_error("unknown plugin type '" + type + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
+  std::string text, error;
+  {
+    py::gil_scoped_release nogil;
+    std::lock_guard<std::mutex> g(session().lock());
+    const kernel::Registry& reg = session().registry();
+    if (const kernel::TypeInfo* ti = reg.find(type)) {
+      text = kernel::describe_json(*ti).dump(2);
+    } else {
+      const std::string dym = did_you_mean(type, reg.types());
+      error = "unknown plugin type '" + type + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)");
+    }
   }
-  return kernel::describe_json(*ti).dump(2);
+  if (!error.empty()) throw py::value_error(error);
+  return text;
 }
 
 void init(const std::string& prefix) {
