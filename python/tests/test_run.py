@@ -148,3 +148,12 @@ def test_matrix_run_equals_the_cli(hevsim, tmp_path):
     assert res.summaries["base-udds__mass_kg-2100"]["cycle"]["distance_km"] == res["base-udds__mass_kg-2100"]["metrics"]["cycle.distance_km"]
     df = pytest.importorskip("pandas") and res.to_pandas()
     assert df.loc["base-hwfet__mass_kg-2800", "cycle.distance_km"] == res["base-hwfet__mass_kg-2800"]["metrics"]["cycle.distance_km"]
+
+
+def test_to_pandas_says_how_to_get_pandas(hevsim, monkeypatch):
+    import sys
+    monkeypatch.setitem(sys.modules, "pandas", None)  # as if pandas were not installed
+    r = hevsim.run(os.path.join(PAPER, "eec_cycle_analysis.yaml"))
+    with pytest.raises(ImportError, match="python3-pandas"):
+        r.to_pandas()
+    assert len(r.timeseries["time_s"]) == r.summary["scenario"]["intervals"]
