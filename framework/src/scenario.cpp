@@ -239,7 +239,7 @@ bool scenario_plugins_allowed() {
   return env && std::string(env) == "1";
 }
 
-std::vector<std::string> scenario_plugin_paths(const Value& root) {
+std::vector<std::string> scenario_plugin_paths(const Value& root, bool allowed) {
   std::vector<std::string> out;
   const Value* pp = root.find("plugin_paths");
   if (!pp || !pp->is_sequence()) return out;
@@ -247,7 +247,7 @@ std::vector<std::string> scenario_plugin_paths(const Value& root) {
     if (it.is_scalar()) out.push_back(resolve_path(it.text(), parent_dir(it.mark().file.empty() ? "." : it.mark().file)));
   // Why refused by default: loading a library runs its code (constructors run before hevsim can
   // check anything), and people validate and run scenario files they were sent.
-  if (!out.empty() && !scenario_plugins_allowed()) {
+  if (!out.empty() && !allowed && !scenario_plugins_allowed()) {
     const Value::Entry* e = root.find_entry("plugin_paths");
     throw ConfigError(e ? e->key_mark : pp->mark(), "plugin_paths",
                       "not loaded: plugin_paths makes hevsim run the code of every library in '" + excerpt(out.front(), 200) +

@@ -26,8 +26,8 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags);
 void deep_merge(Value& base, const Value& over);
 
 /// Folders named by `plugin_paths:` (resolved), to load before validation. Throws ConfigError
-/// (saying how to opt in) when there are any and scenario_plugins_allowed() is false.
-std::vector<std::string> scenario_plugin_paths(const Value& root);
+/// (saying how to opt in) when there are any and neither `allowed` nor scenario_plugins_allowed().
+std::vector<std::string> scenario_plugin_paths(const Value& root, bool allowed = false);
 
 /// Whether a scenario's `plugin_paths:` may be loaded: the person running hevsim said so, with
 /// allow_scenario_plugins(true) (`--allow-plugin-paths`) or HEVSIM_ALLOW_SCENARIO_PLUGINS=1.

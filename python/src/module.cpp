@@ -1,0 +1,144 @@
+// hevsim._core: the Python binding of the kernel (one translation unit: run.hpp, simulation.hpp,
+// strategy.hpp and convert.hpp are included here only; the pure-Python package hevsim/ wraps it).
+// The GIL is released while scenarios are read, plugins built and runs go on; Python strategies
+// take it back for each call (strategy.hpp).
+#include "kernel/logging.hpp"
+#include "kernel/schema.hpp"
+#include "kernel/yaml_io.hpp"
+#include "run.hpp"
+#include "simulation.hpp"
+
+using namespace hevsim;
+using namespace hevsim::python;
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Matrices: the CLI's runner, after a check that gives Python the diagnostics
+
+/// Every problem of every case (kernel::resolve_case), with the opt-in checked first.
+void matrix_check(const std::string& file, bool allow) {
+  py::gil_scoped_release nogil;
+  const kernel::Matrix m = kernel::load_matrix(file);
+  Diagnostics d;
+  std::lock_guard<std::mutex> g(session().lock());
+  for (const auto& c : m.cases) {
+    try {
+      const Value root = kernel::load_scenario(c.base, {});
+      const Value* st = root.find("strategy");
+      const Value* t = st && st->is_map() ? st->find("type") : nullptr;
+      bool pp = root.find("plugin_paths") != nullptr;
+      for (const auto& o : c.overrides) pp = pp || o.key == "plugin_paths" || o.key.rfind("plugin_paths.", 0) == 0;
+      if (t && t->is_scalar() && t->text() == "strategy.python") {
+        d.error(t->mark(), "strategy.type",
+                "strategy.python does not run in matrices (the matrix runner has no Python) [case " + c.id + "]");
+        continue;
+      }
+      if (pp && !allow) {
+        d.error(c.mark, "plugin_paths",
+                "loading plugin libraries named by a scenario needs an explicit opt-in "
+                "(HEVSIM_ALLOW_SCENARIO_PLUGINS=1, or allow_scenario_code=True) [case " +
+                    c.id + "]");
+        continue;
+      }
+    } catch (const ConfigError& e) {
+      d.merge(e);
+      continue;
+    }
+    kernel::resolve_case(c, session().registry(), d);
+  }
+  d.throw_if_any();
+}
+
+/// `hevsim matrix run` through the kernel's matrix API (what the CLI calls).
+int matrix_run(const std::string& file, const std::string& out, int jobs, bool resume, int shard_k, int shard_n, bool allow) {
+  kernel::MatrixRunOptions o;
+  o.matrix = file;
+  o.out = out;
+  o.jobs = jobs;
+  o.resume = resume;
+  o.quiet = true;
+  o.sharded = shard_n > 1 || shard_k > 0;
+  o.shard_k = shard_k;
+  o.shard_n = shard_n;
+  py::gil_scoped_release nogil;
+  // Why here: matrix_check() has applied allow_scenario_code; the runner asks the kernel's switch,
+  // set only for this call (Python sets it nowhere else).
+  if (allow) kernel::allow_scenario_plugins(true);
+  struct Reset {
+    bool on;
+    ~Reset() {
+      if (on) kernel::allow_scenario_plugins(false);
+    }
+  } reset{allow};
+  return kernel::run_matrix(o);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Plugins
+
+// Why the GIL is released before the lock: a thread building a plant holds the lock and may need
+// the GIL (strategy.python), so no thread may wait for the lock while holding the GIL.
+py::list plugins() {
+  std::vector<std::vector<std::string>> rows;
+  {
+    py::gil_scoped_release nogil;
+    std::lock_guard<std::mutex> g(session().lock());
+    const kernel::Registry& reg = session().registry();
+    for (const auto& role : reg.roles())
+      for (const auto& t : reg.types(role)) {
+        const kernel::TypeInfo* ti = reg.find(t);
+        rows.push_back({ti->type, ti->role, ti->help, ti->library});
+      }
+  }
+  py::list out;
+  for (const auto& r : rows) {
+    py::dict d;
+    d["type"] = r[0];
+    d["role"] = r[1];
+    d["help"] = r[2];
+    d["library"] = r[3];
+    out.append(d);
+  }
+  return out;
+}
+
+std::string describe(const std::string& type) {
+  std::string text, error;
+  {
+    py::gil_scoped_release nogil;
+    std::lock_guard<std::mutex> g(session().lock());
+    const kernel::Registry& reg = session().registry();
+    if (const kernel::TypeInfo* ti = reg.find(type)) {
+      text = kernel::describe_json(*ti).dump(2);
+    } else {
+      const std::string dym = did_you_mean(type, reg.types());
+      error = "unknown plugin type '" + type + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)");
+    }
+  }
+  if (!error.empty()) throw py::value_error(error);
+  return text;
+}
+
+void init(const std::string& prefix) {
+  if (session_slot()) return;
+  kernel::set_prefix(prefix);
+  {
+    py::gil_scoped_release nogil;
+    session_slot() = std::make_unique<Session>();
+  }
+  kernel::TypeInfo ti;
+  ti.role = "strategy";
+  ti.type = "strategy.python";
+  ti.help =
+      "A strategy written in Python (module, class, params: its keyword arguments); needs the scenario-code opt-in";
+  ti.library = "<hevsim Python module>";
+  ti.spec = py_strategy_spec();
+  ti.create = &create_py_strategy;
+  session().registry().add_builtin(std::move(ti));
+  session().add_code_type("strategy.python");
+}
+
+}  // namespace
+
+#include "bindings.hpp"
