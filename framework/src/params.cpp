@@ -1,5 +1,6 @@
 #include <hevsim/params.hpp>
 
+#include <cmath>
 #include <sstream>
 
 namespace hevsim {
@@ -45,6 +46,8 @@ void ParamSpec::check(const void* params, SpecChecker& out) const {
 }
 
 static std::string number_text(double v) {
+  // Why whole numbers first: precision 1 writes 10 as "1e+01", which an integer parameter refuses.
+  if (std::fabs(v) < 1e15 && v == std::floor(v)) return std::to_string(static_cast<long long>(v));
   std::ostringstream os;
   os.precision(17);
   os << v;
