@@ -18,7 +18,7 @@ install(DIRECTORY include/hevsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_M
 
 add_library(hevsim_kernel SHARED
   src/logging.cpp src/yaml_io.cpp src/paths.cpp src/registry.cpp src/scenario.cpp src/schema.cpp
-  src/plant.cpp src/trace.cpp src/ledger.cpp src/runner.cpp src/output.cpp src/run_checks.cpp src/plausibility.cpp src/session.cpp
+  src/plant.cpp src/trace.cpp src/ledger.cpp src/runner.cpp src/recording.cpp src/output.cpp src/run_checks.cpp src/plausibility.cpp src/session.cpp
   src/matrix.cpp src/matrix_cases.cpp src/matrix_run.cpp src/matrix_case_files.cpp src/matrix_results.cpp src/matrix_compare.cpp)
 target_include_directories(hevsim_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(hevsim_kernel PUBLIC hevsim_sdk PRIVATE yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})

@@ -19,11 +19,6 @@ namespace fs = std::filesystem;
 namespace hevsim::kernel {
 namespace {
 
-std::uint64_t fnv1a64(const char* p, std::size_t n, std::uint64_t h = 14695981039346656037ull) {
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<unsigned char>(p[i])) * 1099511628211ull;
-  return h;
-}
-
 std::string hex16(std::uint64_t h) {
   char b[24];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
@@ -101,7 +96,6 @@ CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, R
       absolute(m.file) + ", case " + c.id + "\nSource: " + c.base +
       "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
   o.files["scenario.resolved.yaml"] = emit_yaml(res, header);
-  o.files["timeseries.csv"] = timeseries_csv(r.series);
   o.files["summary.json"] = r.summary.dump(2);
   o.summary = r.summary;
   o.seconds = secs;
@@ -110,15 +104,34 @@ CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, R
 
 /// Writes the case folder atomically; case.json records the inputs' hash and each file's size and
 /// hash, so --resume can tell a whole folder from a damaged or stale one.
-void write_case(const fs::path& dir, const MatrixCase& c, const CaseOutput& o, const std::string& in_hash) {
-  AtomicDir out(dir.string(), true);
+CsvWriter case_timeseries(AtomicDir* folder, std::string& text, const Plant& plant, unsigned threads) {
+  CsvWriter w = folder ? CsvWriter::to_file(folder->temp_path() + "/timeseries.csv", plant.output.step())
+                       : CsvWriter::to_string(text, plant.output.step());
+  w.hash_bytes(true);
+  w.background(folder && threads > 1);
+  return w;
+}
+
+void write_case(const fs::path& dir, const MatrixCase& c, CaseOutput& o, const std::string& in_hash) {
+  std::unique_ptr<AtomicDir> made;
+  AtomicDir* out = o.folder.get();
+  if (!out) {
+    made = std::make_unique<AtomicDir>(dir.string(), true);
+    out = made.get();
+  }
   Json files = Json::object();
   for (const char* name : kCaseFiles) {
-    const std::string& content = o.files.at(name);
-    out.write(name, content);
     Json f = Json::object();
-    f["bytes"] = static_cast<unsigned long long>(content.size());
-    f["fnv1a64"] = hex16(fnv1a64(content.data(), content.size()));
+    auto it = o.files.find(name);
+    if (it == o.files.end()) {  // streamed into the folder while the case ran
+      f["bytes"] = static_cast<unsigned long long>(o.streamed_bytes);
+      f["fnv1a64"] = hex16(o.streamed_fnv1a64);
+    } else {
+      const std::string& content = it->second;
+      out->write(name, content);
+      f["bytes"] = static_cast<unsigned long long>(content.size());
+      f["fnv1a64"] = hex16(fnv1a64(content.data(), content.size()));
+    }
     files[name] = f;
   }
   Json cj = Json::object();
@@ -128,8 +141,8 @@ void write_case(const fs::path& dir, const MatrixCase& c, const CaseOutput& o, c
   cj["input_hash"] = in_hash;
   cj["files"] = files;
   cj["seconds"] = o.seconds;
-  out.write("case.json", cj.dump(2));
-  out.commit();
+  out->write("case.json", cj.dump(2));
+  out->commit();
 }
 
 /// A case folder --resume may keep: a hevsim output of this case, with these inputs, every file

@@ -121,20 +121,37 @@ struct CaseResult {
   double seconds = 0;
 };
 
-/// Builds, checks and runs one case; the outputs stay in memory.
-CaseResult run_case(const Matrix& m, const MatrixCase& c, const Value& res, const Registry& reg) {
+/// Builds, checks and runs one case. With `case_dir`, its time series streams into the case's
+/// temporary folder (committed by finish_case); without (the probe run before any folder
+/// exists), it stays in memory as text. `threads`: each case's share of the cores.
+CaseResult run_case(const Matrix& m, const MatrixCase& c, const Value& res, const Registry& reg, const fs::path* case_dir,
+                    unsigned threads) {
   CaseResult cr;
   const auto c0 = std::chrono::steady_clock::now();
   try {
-    Plant plant = build_plant(res, reg);
+    Plant plant = build_plant(res, reg, threads);
     const std::vector<Diagnostic> warnings = check_plant(plant, res, false);
     for (const auto& w : warnings) cr.warnings.push_back(w.path.empty() ? w.message : w.path + ": " + w.message);
     const Value* nm = res.find("name");
-    RunResult r = run_plant(plant, nm ? nm->text() : fs::path(c.base).stem().string());
+    std::unique_ptr<AtomicDir> folder;
+    if (case_dir) folder = std::make_unique<AtomicDir>(case_dir->string(), true);
+    std::string text;
+    CsvWriter ts = case_timeseries(folder.get(), text, plant, threads);
+    Recording rec;
+    rec.memory = false;
+    rec.sink = &ts;
+    RunResult r = run_plant(plant, nm ? nm->text() : fs::path(c.base).stem().string(), rec);
     r.summary["scenario"]["file"] = c.base;
     add_warnings(r.summary, warnings);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     cr.output = case_output(m, c, res, r, secs);
+    if (folder) {
+      cr.output->streamed_bytes = ts.bytes();
+      cr.output->streamed_fnv1a64 = ts.fnv1a64();
+      cr.output->folder = std::move(folder);
+    } else {
+      cr.output->files["timeseries.csv"] = std::move(text);
+    }
   } catch (const ConfigError& e) {
     for (const auto& x : e.diagnostics()) cr.error += (cr.error.empty() ? "" : "; ") + x.str();
   } catch (const std::exception& e) {
@@ -302,6 +319,13 @@ int run_matrix(const MatrixRunOptions& o) {
   const bool existing = check_matrix_out(o);
   ShardPlan sp = plan_shard(m, o, resolved, reg, existing);
 
+  // Cores handed out: each of the jobs running at once gets an equal share, unless HEVSIM_THREADS
+  // says how many threads every run may use.
+  const std::size_t running = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)),
+                                                    std::max<std::size_t>(1, sp.pending.size()));
+  const unsigned case_threads =
+      threads_from_environment() ? run_threads() : std::max(1u, run_threads() / static_cast<unsigned>(running));
+
   // The metric paths, checked on one case before the others run (and before anything is written).
   const auto r0 = std::chrono::steady_clock::now();
   std::optional<CaseResult> first;
@@ -310,7 +334,7 @@ int run_matrix(const MatrixRunOptions& o) {
       check_metrics(m, *sp.probe, sp.probe_id);
     } else if (!sp.pending.empty()) {
       const std::size_t i = sp.mine[sp.pending.front()];
-      first = run_case(m, m.cases[i], resolved[i], reg);
+      first = run_case(m, m.cases[i], resolved[i], reg, nullptr, case_threads);
       if (first->output) check_metrics(m, first->output->summary, m.cases[i].id);
     }
   }
@@ -341,7 +365,8 @@ int run_matrix(const MatrixRunOptions& o) {
       const std::size_t p = next.fetch_add(1);
       if (p >= sp.pending.size()) return;
       const std::size_t j = sp.pending[p];
-      CaseResult cr = run_case(m, m.cases[sp.mine[j]], resolved[sp.mine[j]], reg);
+      const fs::path dir = cases_dir / m.cases[sp.mine[j]].id;
+      CaseResult cr = run_case(m, m.cases[sp.mine[j]], resolved[sp.mine[j]], reg, &dir, case_threads);
       finish(j, cr);
     }
   };

@@ -3,6 +3,13 @@
 #include "kernel/logging.hpp"
 #include "kernel/paths.hpp"
 
+#include <hevsim/text.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <stdexcept>
+#include <thread>
+
 namespace hevsim::kernel {
 namespace {
 
@@ -44,11 +51,13 @@ ConfigError locate(const ConfigError& e, const Value& section, const std::string
 
 class KernelContext final : public Context {
 public:
-  KernelContext(const Registry& reg, std::string name, double dt, std::string path = "", const Value* section = nullptr)
-      : reg_(reg), name_(std::move(name)), dt_(dt), path_(std::move(path)), section_(section) {}
+  KernelContext(const Registry& reg, std::string name, double dt, unsigned threads, std::string path = "",
+                const Value* section = nullptr)
+      : reg_(reg), name_(std::move(name)), dt_(dt), threads_(threads), path_(std::move(path)), section_(section) {}
   Logger& log() override { return named_logger(name_); }
   std::string data_dir() const override { return kernel::data_dir(); }
   double time_step_s() const override { return dt_; }
+  unsigned threads() const override { return threads_; }
   /// Creates the section of `path` (top level) or, from a plugin's constructor, a nested one.
   Owned<PluginBase> create_at(const std::string& role, const Value& section, const std::string& path) {
     const Value* t = section.find("type");
@@ -56,7 +65,7 @@ public:
     const TypeInfo* ti = reg_.find(t->text());
     if (!ti || ti->role != role)
       throw ConfigError(t->mark(), join_path(path, "type"), "unknown " + role + " type '" + t->text() + "'");
-    KernelContext child(reg_, ti->type, dt_, path, &section);
+    KernelContext child(reg_, ti->type, dt_, threads_, path, &section);
     std::unique_ptr<PluginBase> made;
     try {
       made = ti->create(section, child);
@@ -82,14 +91,15 @@ private:
   const Registry& reg_;
   std::string name_;
   double dt_;
+  unsigned threads_;
   std::string path_;
   const Value* section_;
 };
 
-void make_part(const Registry& reg, double dt, const RoleInfo& role, const Value& section, const std::string& path,
+void make_part(const Registry& reg, double dt, unsigned threads, const RoleInfo& role, const Value& section, const std::string& path,
                std::vector<Plant::Part>& out, Diagnostics& diags) {
   try {
-    KernelContext ctx(reg, "kernel", dt);
+    KernelContext ctx(reg, "kernel", dt, threads);
     Plant::Part part;
     part.object = ctx.create_at(role.name, section, path);
     part.type = section.find("type")->text();
@@ -101,15 +111,37 @@ void make_part(const Registry& reg, double dt, const RoleInfo& role, const Value
 
 }  // namespace
 
+bool threads_from_environment() { return std::getenv("HEVSIM_THREADS") != nullptr; }
+
+unsigned run_threads() {
+  constexpr unsigned kMax = 1024;
+  if (const char* env = std::getenv("HEVSIM_THREADS")) {
+    const std::string v(env);
+    unsigned value = 0;
+    bool ok = !v.empty() && v.size() <= 4;
+    for (char c : v) {
+      ok = ok && c >= '0' && c <= '9';
+      if (ok) value = value * 10 + static_cast<unsigned>(c - '0');
+    }
+    if (!ok || value < 1 || value > kMax)
+      throw std::invalid_argument("HEVSIM_THREADS must be a whole number 1 .. 1024 (got '" + excerpt(v, 40) + "')");
+    return value;
+  }
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : std::min(hw, kMax);
+}
+
 const std::string& Plant::type(RoleId id) const {
   static const std::string none;
   const auto& v = of(id);
   return v.empty() ? none : v.front().type;
 }
 
-Plant build_plant(const Value& resolved, const Registry& reg) {
+Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads) {
   Plant p;
   p.sim = simulation_spec().bind(*resolved.find("simulation"));
+  if (const Value* o = resolved.find("output")) p.output = output_spec().bind(*o);
+  if (threads == 0) threads = run_threads();
   Diagnostics diags;
   const double dt = p.sim.time_step_s;
   for (std::size_t r = 0; r < kRoleCount; ++r) {
@@ -118,9 +150,9 @@ Plant build_plant(const Value& resolved, const Registry& reg) {
     if (!sec) continue;
     if (role.list) {
       for (std::size_t i = 0; i < sec->items().size(); ++i)
-        make_part(reg, dt, role, sec->items()[i], std::string(role.key) + "[" + std::to_string(i) + "]", p.parts[r], diags);
+        make_part(reg, dt, threads, role, sec->items()[i], std::string(role.key) + "[" + std::to_string(i) + "]", p.parts[r], diags);
     } else {
-      make_part(reg, dt, role, *sec, role.key, p.parts[r], diags);
+      make_part(reg, dt, threads, role, *sec, role.key, p.parts[r], diags);
     }
   }
   // What the built plugins need of each other (known only once they exist).
@@ -143,7 +175,7 @@ Plant build_plant(const Value& resolved, const Registry& reg) {
     if (reg.find("obd.none")) {
       Value sec = Value::map({});
       sec.set("type", Value::scalar("obd.none", {}));
-      make_part(reg, dt, role_info(RoleId::obd), sec, "obd", p.parts[static_cast<std::size_t>(RoleId::obd)], diags);
+      make_part(reg, dt, threads, role_info(RoleId::obd), sec, "obd", p.parts[static_cast<std::size_t>(RoleId::obd)], diags);
       diags.throw_if_any();
     }
   }

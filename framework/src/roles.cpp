@@ -10,6 +10,7 @@ namespace hevsim {
 // Key functions: defined here so vtables and type info live in the SDK library.
 PluginBase::~PluginBase() = default;
 PlantReport::~PlantReport() = default;
+ReportStream::~ReportStream() = default;
 Context::~Context() = default;
 Logger::~Logger() = default;
 Bus::~Bus() = default;

@@ -5,13 +5,15 @@
 
 #include "kernel/ledger.hpp"
 #include "kernel/plausibility.hpp"
+#include "kernel/recording.hpp"
 #include "kernel/simulation.hpp"
 
 #include <hevsim/checks.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <memory>
 
 namespace hevsim::kernel {
@@ -77,47 +79,67 @@ private:
   EngineState engine_ = EngineState::off;
 };
 
-/// The time-series layout of a powertrain run: kernel columns, the control variables, the
-/// powertrain's losses and channels, the battery's columns. Raw column pointers for the loop.
-struct Columns {
+/// The row layout of a powertrain run: kernel columns, the control variables, the powertrain's
+/// losses and channels, the battery's columns; and for each column, whose value it is and what to
+/// call it should it be NaN or infinite.
+struct Layout {
   enum Base { time, speed, accel, grade, wheel_req, wheel, miss, friction, accessory, mode, engine, fuel, obd, count };
   enum Batt { b_power, b_current, b_voc, b_voltage, b_loss, b_unmet, b_soc, b_count };
-  std::size_t controls = 0, losses = 0, channels = 0;
+  std::size_t controls = 0, losses = 0, channels = 0, control0 = 0, loss0 = 0, channel0 = 0, batt0 = 0;
   bool battery = false;
-  std::vector<double*> base, control, loss, channel, batt;
+  std::vector<std::string> names;
+  struct Source {
+    const std::string* plugin;  ///< nullptr: the kernel's own value
+    std::string what;
+  };
+  std::vector<Source> source;
 
-  Columns(TimeSeries& ts, const Powertrain& pt, bool with_battery, std::size_t n) {
+  Layout(const Powertrain& pt, bool with_battery, const std::string& pt_type, const std::string& batt_type,
+         const std::string& strat_type) {
     static const char* const kBase[count] = {"time_s", "speed_mps", "accel_mps2", "grade_pct", "wheel_power_kw",
                                              "wheel_delivered_kw", "trace_miss_kw", "friction_brake_kw", "accessory_kw",
                                              "mode_cs", "engine_state", "fuel_kw", "obd_kw"};
-    std::vector<std::string> names(kBase, kBase + count);
+    static const char* const kBaseWhat[count] = {"time", "speed", "acceleration", "grade", "requested wheel power",
+                                                 "wheel power", "trace miss", "friction braking power", "accessory power",
+                                                 "mode", "engine state", "fuel power", "OBD power"};
+    for (std::size_t i = 0; i < count; ++i) {
+      names.push_back(kBase[i]);
+      const bool from_pt = i == wheel || i == miss || i == friction;
+      source.push_back({from_pt ? &pt_type : nullptr, kBaseWhat[i]});
+    }
     const auto vars = pt.control_space();
     controls = vars.size();
-    for (const auto& v : vars) names.push_back(v.name);
+    control0 = names.size();
+    for (const auto& v : vars) {
+      names.push_back(v.name);
+      source.push_back({&strat_type, "control"});
+    }
     const auto ln = pt.loss_names();
     losses = ln.size();
-    for (const auto& l : ln) names.push_back(l + "_loss_kw");
+    loss0 = names.size();
+    for (const auto& l : ln) {
+      names.push_back(l + "_loss_kw");
+      source.push_back({&pt_type, l + " loss"});
+    }
     const auto cn = pt.channel_names();
     channels = cn.size();
-    for (const auto& c : cn) names.push_back(c);
-    battery = with_battery;
-    if (battery)
-      for (const char* b : {"battery_kw", "battery_current_a", "battery_voc_v", "battery_voltage_v", "battery_loss_kw",
-                            "battery_unmet_kw", "soc_pct"})
-        names.push_back(b);
-    for (const auto& nm : names) {
-      const std::size_t c = ts.add_column(nm);
-      ts.data(c).resize(n);
+    channel0 = names.size();
+    for (const auto& c : cn) {
+      names.push_back(c);
+      source.push_back({&pt_type, c});
     }
-    std::size_t c = 0;
-    auto take = [&](std::vector<double*>& into, std::size_t m) {
-      for (std::size_t i = 0; i < m; ++i) into.push_back(ts.data(c++).data());
-    };
-    take(base, count);
-    take(control, controls);
-    take(loss, losses);
-    take(channel, channels);
-    if (battery) take(batt, b_count);
+    battery = with_battery;
+    batt0 = names.size();
+    if (battery) {
+      static const char* const kBatt[b_count] = {"battery_kw", "battery_current_a", "battery_voc_v", "battery_voltage_v",
+                                                 "battery_loss_kw", "battery_unmet_kw", "soc_pct"};
+      static const char* const kBattWhat[b_count] = {"battery power", "battery current", "open-circuit voltage",
+                                                     "terminal voltage", "battery loss", "unmet power", "SOC"};
+      for (std::size_t i = 0; i < b_count; ++i) {
+        names.push_back(kBatt[i]);
+        source.push_back({&batt_type, kBattWhat[i]});
+      }
+    }
   }
 };
 
@@ -142,21 +164,50 @@ void check_demand(Demand& d, const CycleTrace& trace, std::size_t n, const std::
   if (d.gear.empty() && !trace.gear.empty()) d.gear.assign(trace.gear.begin(), trace.gear.end() - 1);
 }
 
-/// Cycle-only run (no powertrain): the load per interval.
-void record_load_only(const RunResult& r, std::size_t n, TimeSeries& ts) {
+/// The column names of a cycle-only run (no powertrain).
+std::vector<std::string> load_only_names() {
+  return {"time_s", "speed_mps", "accel_mps2", "grade_pct", "wheel_force_n", "wheel_power_kw"};
+}
+
+/// Cycle-only run: the load per interval, as rows.
+template <class Emit>
+void load_only_rows(const RunResult& r, std::size_t n, Emit&& emit) {
   const bool wheel_based = r.demand.at == LoadPoint::wheel;
-  const std::size_t ct = ts.add_column("time_s"), cv = ts.add_column("speed_mps"), ca = ts.add_column("accel_mps2"),
-                    cg = ts.add_column("grade_pct"), cf = ts.add_column("wheel_force_n"), cp = ts.add_column("wheel_power_kw");
-  ts.reserve(n);
+  double v[6];
   for (std::size_t k = 0; k < n; ++k) {
-    ts.data(ct).push_back(r.trace.time_s[k]);
-    ts.data(cv).push_back(r.demand.speed_mps[k]);
-    ts.data(ca).push_back(r.demand.accel_mps2[k]);
-    ts.data(cg).push_back(100.0 * std::tan(0.5 * (r.trace.grade_rad[k] + r.trace.grade_rad[k + 1])));
-    ts.data(cf).push_back(r.demand.wheel_force_n.size() == n ? r.demand.wheel_force_n[k] : 0.0);
-    ts.data(cp).push_back(wheel_based ? r.demand.wheel_power_kw[k] : r.demand.power_kw[k]);
+    v[0] = r.trace.time_s[k];
+    v[1] = r.demand.speed_mps[k];
+    v[2] = r.demand.accel_mps2[k];
+    v[3] = 100.0 * std::tan(0.5 * (r.trace.grade_rad[k] + r.trace.grade_rad[k + 1]));
+    v[4] = r.demand.wheel_force_n.size() == n ? r.demand.wheel_force_n[k] : 0.0;
+    v[5] = wheel_based ? r.demand.wheel_power_kw[k] : r.demand.power_kw[k];
+    emit(k, v);
   }
 }
+
+/// Where every row goes: the sinks and the reports' streams.
+struct Rows {
+  std::vector<RowSink*> sinks;
+  struct Stream {
+    ReportStream* stream;
+    const std::string* type;
+  };
+  std::vector<Stream> streams;
+  void emit(std::size_t k, const double* v, CallSite& site) const {
+    if (!sinks.empty()) {
+      site.at(kernel_name(), "writing the time series");
+      for (RowSink* s : sinks) s->row(k, v);
+    }
+    for (const Stream& s : streams) {
+      site.at(*s.type, "row()");
+      s.stream->row(k, v);
+    }
+  }
+  static const std::string& kernel_name() {
+    static const std::string s = "kernel";
+    return s;
+  }
+};
 
 /// The powertrain loop, one interval at a time: fills the time series and the summary's energy,
 /// SOC and plugin sections.
@@ -178,7 +229,9 @@ struct PowertrainLoop {
   const double acc;
   // Why a member: the powertrain is begun and reset before the columns are laid out, as a run always did.
   const int plugins_begun;
-  Columns col;
+  Layout lay;
+  std::vector<double> row;
+  const Rows* rows = nullptr;  // set before the first step
   double soc0 = 0;
   EnergyLedger ledger;
   KernelBus bus;
@@ -198,7 +251,7 @@ struct PowertrainLoop {
         strat(external ? nullptr : p.strategy()), obd(p.obd()), pt_type(p.type(RoleId::powertrain)),
         batt_type(p.type(RoleId::battery)), strat_type(external ? external_type() : p.type(RoleId::strategy)),
         obd_type(p.type(RoleId::obd)), acc(r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw),
-        plugins_begun(begin_plugins()), col(r.series, pt, batt != nullptr, n), ledger(pt.loss_names()), bus(batt, obd, obd_type, acc, dt) {
+        plugins_begun(begin_plugins()), lay(pt, batt != nullptr, pt_type, batt_type, strat_type), row(lay.names.size()), ledger(pt.loss_names()), bus(batt, obd, obd_type, acc, dt) {
     soc0 = batt ? batt->soc_pct() : 0.0;
     if (strat) {
       Plan plan;
@@ -216,9 +269,9 @@ struct PowertrainLoop {
     }
     soc_min = soc_max = soc0;
     fallback = pt.default_control();
-    nc = col.controls;
-    nl = col.losses;
-    nch = col.channels;
+    nc = lay.controls;
+    nl = lay.losses;
+    nch = lay.channels;
     h = dt / 3600.0;
   }
   static const std::string& external_type() {
@@ -303,36 +356,57 @@ struct PowertrainLoop {
     mode_prev = so.mode;
     engine_prev = f.engine;
 
-    double* const* bc = col.base.data();
-    bc[Columns::time][k] = t;
-    bc[Columns::speed][k] = r.demand.speed_mps[k];
-    bc[Columns::accel][k] = r.demand.accel_mps2[k];
+    double* const v = row.data();
+    v[Layout::time] = t;
+    v[Layout::speed] = r.demand.speed_mps[k];
+    v[Layout::accel] = r.demand.accel_mps2[k];
     const double alpha = 0.5 * (r.trace.grade_rad[k] + r.trace.grade_rad[k + 1]);
-    bc[Columns::grade][k] = alpha == 0.0 ? 0.0 : 100.0 * std::tan(alpha);  // Why the test: most traces are flat
-    bc[Columns::wheel_req][k] = r.demand.at == LoadPoint::wheel ? r.demand.wheel_power_kw[k] : 0.0;
-    bc[Columns::wheel][k] = f.wheel_kw;
-    bc[Columns::miss][k] = f.trace_miss_kw;
-    bc[Columns::friction][k] = f.friction_brake_kw;
-    bc[Columns::accessory][k] = acc;
-    bc[Columns::mode][k] = so.mode;
-    bc[Columns::engine][k] = static_cast<double>(static_cast<int>(f.engine));
-    bc[Columns::fuel][k] = f.fuel_kw;
-    bc[Columns::obd][k] = bus.obd_kw();
-    for (std::size_t i = 0; i < nc; ++i) col.control[i][k] = so.control.value[i];
-    for (std::size_t i = 0; i < nl; ++i) col.loss[i][k] = f.loss_kw[i];
-    for (std::size_t i = 0; i < nch; ++i) col.channel[i][k] = f.channel[i];
+    v[Layout::grade] = alpha == 0.0 ? 0.0 : 100.0 * std::tan(alpha);  // Why the test: most traces are flat
+    v[Layout::wheel_req] = r.demand.at == LoadPoint::wheel ? r.demand.wheel_power_kw[k] : 0.0;
+    v[Layout::wheel] = f.wheel_kw;
+    v[Layout::miss] = f.trace_miss_kw;
+    v[Layout::friction] = f.friction_brake_kw;
+    v[Layout::accessory] = acc;
+    v[Layout::mode] = so.mode;
+    v[Layout::engine] = static_cast<double>(static_cast<int>(f.engine));
+    v[Layout::fuel] = f.fuel_kw;
+    v[Layout::obd] = bus.obd_kw();
+    for (std::size_t i = 0; i < nc; ++i) v[lay.control0 + i] = so.control.value[i];
+    for (std::size_t i = 0; i < nl; ++i) v[lay.loss0 + i] = f.loss_kw[i];
+    for (std::size_t i = 0; i < nch; ++i) v[lay.channel0 + i] = f.channel[i];
     if (batt) {
-      double* const* bb = col.batt.data();
-      bb[Columns::b_power][k] = b.power_kw;
-      bb[Columns::b_current][k] = b.current_a;
-      bb[Columns::b_voc][k] = b.voc_v;
-      bb[Columns::b_voltage][k] = b.voltage_v;
-      bb[Columns::b_loss][k] = b.loss_kw;
-      bb[Columns::b_unmet][k] = b.unmet_kw;
-      bb[Columns::b_soc][k] = b.soc_pct;
+      double* const bb = v + lay.batt0;
+      bb[Layout::b_power] = b.power_kw;
+      bb[Layout::b_current] = b.current_a;
+      bb[Layout::b_voc] = b.voc_v;
+      bb[Layout::b_voltage] = b.voltage_v;
+      bb[Layout::b_loss] = b.loss_kw;
+      bb[Layout::b_unmet] = b.unmet_kw;
+      bb[Layout::b_soc] = b.soc_pct;
     }
+    // Every value of the row at once (an integer reduction, so it vectorises): NaN and infinity
+    // are the values whose exponent bits are all set.
+    constexpr std::uint64_t kExp = 0x7ff0000000000000ull;
+    std::uint64_t bad = 0;
+    for (std::size_t i = 0, m = row.size(); i < m; ++i) {
+      std::uint64_t u;
+      std::memcpy(&u, v + i, sizeof u);
+      bad |= static_cast<std::uint64_t>((u & kExp) == kExp);
+    }
+    if (bad) [[unlikely]] not_finite(t);
     ledger.add(f, batt ? &b : nullptr, acc, bus.obd_kw(), h);
+    rows->emit(k, v, site);
     ++k;
+  }
+
+  /// The first column of this step's row that is NaN or infinite, named after whose value it is.
+  [[noreturn, gnu::noinline, gnu::cold]] void not_finite(double t) const {
+    for (std::size_t i = 0; i < row.size(); ++i)
+      if (!std::isfinite(row[i])) {
+        const Layout::Source& src = lay.source[i];
+        fault(src.plugin ? *src.plugin : Rows::kernel_name(), k, t, src.what + " is not finite", row[i]);
+      }
+    throw PluginFault("a value of step " + std::to_string(k) + " is not finite");
   }
 
   /// After the last interval: the sums checked, the summary's sections.
@@ -378,51 +452,11 @@ struct PowertrainLoop {
     }
   }
 
-  // The fields the loop does not check per step are summed; a NaN or infinity in any of them shows
-  // in the sums, and only then are the columns scanned for the first bad value.
+  // Every value of every row was checked as it was made; sums of finite values can still overflow.
   void check_sums() {
-    if (!ledger.finite()) [[unlikely]] {
-      std::size_t first = n;
-      const std::string* who = nullptr;
-      std::string what;
-      double value = 0;
-      auto scan = [&](const double* c, const std::string& plugin, const std::string& name) {
-        for (std::size_t i = 0; i < std::min(first + 1, n); ++i)
-          if (!std::isfinite(c[i])) {
-            if (i < first) {
-              first = i;
-              who = &plugin;
-              what = name;
-              value = c[i];
-            }
-            break;
-          }
-      };
-      const auto ln = pt.loss_names();
-      scan(col.base[Columns::wheel], pt_type, "wheel power");
-      scan(col.base[Columns::miss], pt_type, "trace miss");
-      scan(col.base[Columns::friction], pt_type, "friction braking power");
-      for (std::size_t i = 0; i < nl; ++i) scan(col.loss[i], pt_type, ln[i] + " loss");
-      if (batt) {
-        scan(col.batt[Columns::b_loss], batt_type, "battery loss");
-        scan(col.batt[Columns::b_unmet], batt_type, "unmet power");
-      }
-      if (who) fault(*who, first, r.trace.time_s[first], what + " is not finite", value);
+    if (!ledger.finite()) [[unlikely]]
       throw PluginFault("an energy sum of the run is not finite (values too large: " + format_number(ledger.fuel_kwh()) + " kWh fuel, " +
                         format_number(ledger.wheel_kwh()) + " kWh at the wheels)");
-    }
-    // Recorded-only channels and battery fields: scanned once (cheap next to the loop).
-    const auto cn = pt.channel_names();
-    for (std::size_t i = 0; i < nch; ++i)
-      for (std::size_t j = 0; j < n; ++j)
-        if (!std::isfinite(col.channel[i][j])) [[unlikely]]
-          fault(pt_type, j, r.trace.time_s[j], cn[i] + " is not finite", col.channel[i][j]);
-    if (batt)
-      for (std::size_t c : {std::size_t{Columns::b_current}, std::size_t{Columns::b_voltage}})
-        for (std::size_t j = 0; j < n; ++j)
-          if (!std::isfinite(col.batt[c][j])) [[unlikely]]
-            fault(batt_type, j, r.trace.time_s[j], c == Columns::b_current ? "battery current is not finite" : "terminal voltage is not finite",
-                  col.batt[c][j]);
   }
 };
 
@@ -439,8 +473,13 @@ struct Simulation::Impl {
   std::unique_ptr<PowertrainLoop> loop;
   const Flows no_flows{};
   const BatteryStep no_step{};
+  Recording recording;
+  std::unique_ptr<SeriesSink> memory;
+  Rows rows;
+  std::vector<std::string> columns;
+  std::vector<std::unique_ptr<ReportStream>> streams;  // per report, nullptr where it has none
 
-  Impl(Plant& plant, std::string nm) : p(plant), name(std::move(nm)) {}
+  Impl(Plant& plant, std::string nm, Recording rec) : p(plant), name(std::move(nm)), recording(rec) {}
 
   /// Runs f(); whatever escapes becomes a kernel-made RuntimeError naming the call site.
   // Why the copies into kernel-made errors: nothing of an error may depend on a plugin library
@@ -497,7 +536,35 @@ struct Simulation::Impl {
     s["cycle"] = cycle_analysis(r.trace, r.demand, dt);
 
     if (p.powertrain()) loop = std::make_unique<PowertrainLoop>(p, r, n, dt, site, who == Decisions::external);
-    else record_load_only(r, n, r.series);
+    columns = loop ? loop->lay.names : load_only_names();
+    open_rows(columns);
+    if (loop) {
+      loop->rows = &rows;
+    } else {
+      load_only_rows(r, n, [&](std::size_t k, const double* v) { rows.emit(k, v, site); });
+    }
+  }
+
+  /// The sinks and the reports' streams, told the columns before the first row.
+  void open_rows(const std::vector<std::string>& names) {
+    if (recording.memory) {
+      memory = std::make_unique<SeriesSink>(r.series);
+      rows.sinks.push_back(memory.get());
+    }
+    if (recording.sink) rows.sinks.push_back(recording.sink);
+    site.at(Rows::kernel_name(), "opening the time series");
+    for (RowSink* s : rows.sinks) s->open(names, n);
+    RunStart start;
+    start.trace = &r.trace;
+    start.demand = &r.demand;
+    start.dt_s = dt;
+    start.intervals = n;
+    start.columns = &names;
+    for (const auto& rep : p.of(RoleId::report)) {
+      site.at(rep.type, "open()");
+      streams.push_back(static_cast<const Report&>(*rep.object).open(start));
+      if (streams.back()) rows.streams.push_back({streams.back().get(), &rep.type});
+    }
   }
 
   void check_step(bool with_strategy) const {
@@ -517,21 +584,32 @@ struct Simulation::Impl {
 
   RunResult finish() {
     if (loop) loop->finish();
+    site.k = kNoStep;
+    site.at(Rows::kernel_name(), "writing the time series");
+    for (RowSink* sk : rows.sinks) sk->close();
     RunRecord rec;
     rec.trace = &r.trace;
     rec.demand = &r.demand;
-    rec.series = &r.series;
     rec.dt_s = dt;
     rec.summary = &r.summary;
     rec.battery = p.battery();
-    site.k = kNoStep;
     Json& s = r.summary;
-    for (const auto& rep : p.of(RoleId::report)) {
-      site.at(rep.type, "compute()");
-      const Report& report = static_cast<const Report&>(*rep.object);
+    const auto& reports = p.of(RoleId::report);
+    for (std::size_t i = 0; i < reports.size(); ++i) {
+      site.at(reports[i].type, "compute()");
+      const Report& report = static_cast<const Report&>(*reports[i].object);
+      rec.stream = streams[i].get();
       Json rj = report.compute(rec);
       s[report.key()] = rj;
     }
+    streams.clear();
+    // What timeseries.csv holds (output:), so a thinned or absent series is never taken for whole.
+    Json oj = Json::object();
+    oj["timeseries"] = p.output.timeseries;
+    if (p.output.timeseries == "every_n") oj["every_n"] = p.output.every_n;
+    const std::size_t step = p.output.step();
+    oj["rows"] = static_cast<unsigned long>(step == 0 || n == 0 ? 0 : (n - 1) / step + 1 + ((n - 1) % step != 0 ? 1 : 0));
+    s["output"] = oj;
     s["warnings"] = plausibility_warnings(s, r.trace);  // implausible inputs and results (kernel/plausibility.hpp)
     loop.reset();
     state = State::finished;
@@ -539,7 +617,8 @@ struct Simulation::Impl {
   }
 };
 
-Simulation::Simulation(Plant& plant, std::string scenario_name) : impl_(std::make_unique<Impl>(plant, std::move(scenario_name))) {}
+Simulation::Simulation(Plant& plant, std::string scenario_name, Recording recording)
+    : impl_(std::make_unique<Impl>(plant, std::move(scenario_name), recording)) {}
 Simulation::~Simulation() = default;
 
 void Simulation::begin(Decisions who) {
@@ -578,35 +657,11 @@ const RunResult& Simulation::partial() const { return impl_->r; }
 const Flows& Simulation::last_flows() const { return impl_->loop ? impl_->loop->f : impl_->no_flows; }
 const BatteryStep& Simulation::last_battery_step() const { return impl_->loop ? impl_->loop->b : impl_->no_step; }
 
-RunResult run_plant(Plant& p, const std::string& scenario_name) {
-  Simulation sim(p, scenario_name);
+RunResult run_plant(Plant& p, const std::string& scenario_name, Recording recording) {
+  Simulation sim(p, scenario_name, recording);
   sim.begin();
   sim.run_to_end();
   return sim.finish();
-}
-
-std::string timeseries_csv(const TimeSeries& ts) {
-  std::string out;
-  const auto& names = ts.names();
-  for (std::size_t c = 0; c < names.size(); ++c) {
-    if (c) out += ',';
-    out += names[c];
-  }
-  out += '\n';
-  const std::size_t rows = ts.rows();
-  out.reserve(out.size() + rows * names.size() * 10);
-  char buf[40];
-  for (std::size_t r = 0; r < rows; ++r) {
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      if (c) out += ',';
-      double v = ts.data(c)[r];
-      if (v == 0.0) v = 0.0;  // no "-0"
-      auto res = std::to_chars(buf, buf + sizeof buf, v);
-      out.append(buf, res.ptr);
-    }
-    out += '\n';
-  }
-  return out;
 }
 
 }  // namespace hevsim::kernel

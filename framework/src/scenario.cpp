@@ -25,6 +25,7 @@ const std::vector<TopKey>& top_level_keys() {
         {"extends", "", false, false, "Scenario file(s) this one deep-merges over (relative to this file)."},
         {"plugin_paths", "", false, false, "Extra plugin folders (relative to this file), searched after HEVSIM_PLUGIN_PATH."},
         {"simulation", "", false, false, "Kernel settings: time step and accessory load."},
+        {"output", "", false, false, "What a run writes: the time series in full, thinned or not at all."},
     };
     // The sections: one per kernel role, from the one role list.
     for (const RoleInfo& r : kKernelRoles) k.push_back({r.key, r.name, r.list, r.required, r.help});
@@ -45,6 +46,28 @@ const Spec<SimulationParams>& simulation_spec() {
     return s;
   }();
   return spec;
+}
+
+const Spec<OutputParams>& output_spec() {
+  static const Spec<OutputParams> spec = [] {
+    Spec<OutputParams> s;
+    s.choice("timeseries", &OutputParams::timeseries, {"full", "every_n", "none"},
+             "timeseries.csv: every interval (full), every every_n-th interval and the last (every_n), or the "
+             "header alone (none). The summary and every report always use every interval.")
+        .def("full");
+    s.integer("every_n", &OutputParams::every_n, "", "With timeseries: every_n, the rows kept: intervals 0, n, 2n, ... and the last.")
+        .def(10)
+        .ge(1)
+        .le(1000000000)
+        .reason("Used only with timeseries: every_n; 10 thins a 1 s run to 10 s rows, the paper's DP stage length.");
+    return s;
+  }();
+  return spec;
+}
+
+const std::vector<KernelSettings>& kernel_settings() {
+  static const std::vector<KernelSettings> k = {{"simulation", simulation_spec()}, {"output", output_spec()}};
+  return k;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -537,6 +560,12 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
 }
 
 namespace {
+const ParamSpec* settings_spec(const std::string& key) {
+  for (const auto& ks : kernel_settings())
+    if (key == ks.key) return &ks.spec;
+  return nullptr;
+}
+
 Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment) {
   Value out = Value::map(root.mark());
   if (!root.is_map()) {
@@ -592,8 +621,8 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
         seq.push_back(Value::scalar(resolve_path(it.text(), base_dir_of(it)), it.mark(), true));
       }
       out.set(k.key, seq, e->key_mark);
-    } else if (k.key == "simulation") {
-      out.set(k.key, resolve_map(simulation_spec(), v, "simulation", reg, diags, false), e->key_mark);
+    } else if (const ParamSpec* ks = settings_spec(k.key)) {
+      out.set(k.key, resolve_map(*ks, v, k.key, reg, diags, false), e->key_mark);
     } else if (k.list) {
       if (!v.is_sequence()) {
         diags.error(v.mark(), k.key, "expected a list of " + k.role + " sections (got " + v.describe() + ")");
@@ -608,7 +637,8 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
       else out.set(k.key, resolve_section(v, k.role, k.key, reg, diags), e->key_mark);
     }
   }
-  if (!out.find("simulation")) out.set("simulation", resolve_map(simulation_spec(), Value::null(root.mark()), "simulation", reg, diags, false));
+  for (const auto& ks : kernel_settings())
+    if (!out.find(ks.key)) out.set(ks.key, resolve_map(ks.spec, Value::null(root.mark()), ks.key, reg, diags, false));
   if (fragment) {
     Value ordered = Value::map(out.mark());
     for (const auto& k : top_level_keys())

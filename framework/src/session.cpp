@@ -1,5 +1,7 @@
 #include "kernel/session.hpp"
 
+#include "kernel/recording.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
@@ -128,7 +130,9 @@ void write_run_folder(const std::string& dir, bool force, const Value& resolved,
       "Source: " +
       source + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
   out.write("scenario.resolved.yaml", emit_yaml(resolved, header));
-  out.write("timeseries.csv", timeseries_csv(r.series));
+  OutputParams op;
+  if (const Value* o = resolved.find("output")) op = output_spec().bind(*o);
+  out.write("timeseries.csv", timeseries_csv(r.series, op.step()));
   if (!source_file.empty()) r.summary["scenario"]["file"] = absolute(source_file);
   out.write("summary.json", r.summary.dump(2));
   out.commit();

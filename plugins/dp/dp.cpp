@@ -109,10 +109,10 @@ public:
               "Plan with the powertrain's modes (a gen-set's start transient, warm-up): adds the mode to the state.")
         .def(true).reason("The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
     // (issue 15, threads) Kept apart so it carries over into a rewritten plugin as it is.
-    s.integer("threads", &Params::threads, "", "Threads for the backward pass (0 = HEVSIM_THREADS when set, else every core).")
+    s.integer("threads", &Params::threads, "", "Threads for the backward pass (0 = the run's share of the cores: HEVSIM_THREADS when set, else every core, or cores / jobs in a matrix).")
         .def(0).ge(0).le(1024)
-        .reason("The solution is bit-identical for any count (tests/unit/test_dp_core.cpp), so the default uses every core; "
-                "set 1 (or HEVSIM_THREADS=1) where runs already share the cores.");
+        .reason("The solution is bit-identical for any count (tests/unit/test_dp_core.cpp), so the default uses what the run "
+                "may use; a matrix divides the cores among its jobs itself.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_min_pct < p.soc_max_pct))
         out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
@@ -136,7 +136,7 @@ public:
     return s;
   }
 
-  DpStrategy(const Params& p, hevsim::Context& ctx) : p_(p), log_(ctx.log()) {
+  DpStrategy(const Params& p, hevsim::Context& ctx) : p_(p), log_(ctx.log()), run_threads_(ctx.threads()) {
     const double dt = ctx.time_step_s();
     const double spp = p.decision_period_s / dt;
     if (std::fabs(spp - std::round(spp)) > 1e-9)
@@ -291,7 +291,8 @@ public:
     P.keep_cost_to_go = lookahead_;
     P.cost = cost;
     P.next_mode = next_mode;
-    P.threads = static_cast<std::size_t>(p_.threads);  // (issue 15, threads)
+    // (issue 15, threads) The scenario's count, else the run's share of the cores (Context::threads).
+    P.threads = static_cast<std::size_t>(p_.threads > 0 ? static_cast<unsigned>(p_.threads) : run_threads_);
     if (p_.terminal == "at_least") P.terminal_low = target;
     if (p_.terminal == "equal") {
       P.terminal_low = target - p_.terminal_tolerance_pct;
@@ -701,6 +702,7 @@ private:
 
   Params p_;
   hevsim::Logger& log_;
+  unsigned run_threads_;
   const hevsim::Powertrain* pt_ = nullptr;
   const hevsim::ObdScheduler* obd_ = nullptr;
   std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0, start_mode_ = 0;

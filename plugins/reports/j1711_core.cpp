@@ -23,25 +23,23 @@ const UfCurve kMdiuf{"mdiuf", 400.0, {13.1, -18.7, 5.22, 8.15, 3.53, -1.34, -4.0
 
 Json per_km(double kwh, double km) { return km > 0 ? Json(kwh * 1000.0 / km) : Json(); }
 
-/// Energy sums over intervals [a, b).
-struct Sums {
-  double m = 0, fuel_kwh = 0, dc_kwh = 0, chem_kwh = 0, wheel_pos_kwh = 0;
-  bool any_cs = false;
-  double km() const { return m / 1000.0; }
-};
+void accumulate(Sums& s, const TripAccumulator::Interval& x, double dt, double h) {
+  s.m += x.speed_mps * dt;
+  s.fuel_kwh += x.fuel_kw * h;
+  s.dc_kwh += x.battery_kw * h;
+  s.chem_kwh += (x.battery_kw + x.battery_loss_kw) * h;
+  s.wheel_pos_kwh += std::max(x.wheel_power_kw, 0.0) * h;
+  s.any_cs = s.any_cs || x.mode_cs != 0;
+}
 
-Sums sum(const TripView& t, std::size_t a, std::size_t b) {
-  Sums s;
-  const double h = t.dt_s / 3600.0;
-  for (std::size_t k = a; k < b; ++k) {
-    s.m += t.speed_mps[k] * t.dt_s;
-    s.fuel_kwh += t.fuel_kw[k] * h;
-    s.dc_kwh += t.battery_kw[k] * h;
-    s.chem_kwh += (t.battery_kw[k] + t.battery_loss_kw[k]) * h;
-    if (t.wheel_power_kw) s.wheel_pos_kwh += std::max(t.wheel_power_kw[k], 0.0) * h;
-    s.any_cs = s.any_cs || t.mode_cs[k] != 0;
-  }
-  return s;
+/// The energy |NEC| is judged against: the fuel energy, or the positive tractive energy of a
+/// stretch without fuel (0: nothing to judge).
+double nec_basis_kwh(const Sums& x) { return x.fuel_kwh > 0 ? x.fuel_kwh : x.wheel_pos_kwh; }
+
+/// J1711's end of the CD test: a cycle whose |NEC| is within cd_end_nec_pct of its basis.
+bool charge_sustaining(const Sums& x, double cd_end_nec_pct) {
+  const double ref = nec_basis_kwh(x);
+  return ref > 0 && std::fabs(100.0 * -x.chem_kwh / ref) <= cd_end_nec_pct;
 }
 
 struct Conversion {
@@ -50,13 +48,13 @@ struct Conversion {
 };
 
 /// The energy-to-fuel efficiency of the SOC correction for run `t`; throws when there is none.
-Conversion conversion(const TripView& t, const Settings& s, const std::string& what) {
+Conversion conversion(const TripSums& t, const Settings& s, const std::string& what) {
   if (s.soc_correction_efficiency > 0) return {s.soc_correction_efficiency, "parameter soc_correction_efficiency"};
   const double eta = genset_average_efficiency(t);
   if (eta > 0) return {eta, "genset_elec_kw / fuel_kw over the run's intervals with fuel"};
   throw RuntimeError("report.sae_j1711: " + what +
                      " needs an energy-to-fuel efficiency for its SOC correction, but the run has " +
-                     (t.genset_elec_kw ? "no positive gen-set output per fuel (sum genset_elec_kw / sum fuel_kw)"
+                     (t.has_genset ? "no positive gen-set output per fuel (sum genset_elec_kw / sum fuel_kw)"
                                        : "no genset_elec_kw column") +
                      "; set soc_correction_efficiency in the report section");
 }
@@ -91,9 +89,8 @@ double utility_factor(const UfCurve& u, double miles) {
   return 1.0 - std::exp(-s);
 }
 
-std::vector<TripView::Cycle> cycles_from_parts(const std::vector<std::pair<std::string, std::size_t>>& parts,
-                                               std::size_t n) {
-  std::vector<TripView::Cycle> out;
+std::vector<Cycle> cycles_from_parts(const std::vector<std::pair<std::string, std::size_t>>& parts, std::size_t n) {
+  std::vector<Cycle> out;
   if (n == 0) return out;
   std::vector<std::pair<std::string, std::size_t>> p;
   for (const auto& q : parts) p.emplace_back(q.first, std::min(q.second, n));
@@ -122,29 +119,79 @@ const std::vector<std::string>& headline_keys() {
   return k;
 }
 
-double genset_average_efficiency(const TripView& t) {
-  if (!t.genset_elec_kw) return -1;
-  double gen = 0, fuel = 0;
-  for (std::size_t k = 0; k < t.n; ++k)
-    if (t.fuel_kw[k] > 0) {
-      gen += t.genset_elec_kw[k];
-      fuel += t.fuel_kw[k];
-    }
-  return fuel > 0 ? gen / fuel : -1;
+TripAccumulator::TripAccumulator(std::vector<Cycle> cycles, double dt_s, bool has_genset, const Settings& s)
+    : dt_(dt_s), h_(dt_s / 3600.0), cd_end_pct_(s.cd_end_nec_pct) {
+  t_.has_genset = has_genset;
+  t_.cycles = std::move(cycles);
+  t_.cycle.resize(t_.cycles.size());
+  t_.first_cs_cycle = t_.cycles.size();
 }
 
-Json paper_trip_level(const TripView& t, const Settings& s) {
-  Sums cd, cs;
-  long first_cs = -1;
-  const double h = t.dt_s / 3600.0;
-  for (std::size_t k = 0; k < t.n; ++k) {
-    Sums& x = t.mode_cs[k] == 0 ? cd : cs;
-    if (t.mode_cs[k] != 0 && first_cs < 0) first_cs = static_cast<long>(k);
-    x.m += t.speed_mps[k] * t.dt_s;
-    x.fuel_kwh += t.fuel_kw[k] * h;
-    x.dc_kwh += t.battery_kw[k] * h;
-    x.chem_kwh += (t.battery_kw[k] + t.battery_loss_kw[k]) * h;
+void TripAccumulator::add(const Interval& x) {
+  const std::size_t nc = t_.cycles.size();
+  // A cycle is judged when it is over: the first that sustains charge starts the CS test.
+  while (c_ < nc && k_ >= t_.cycles[c_].end) {
+    if (t_.first_cs_cycle == nc && charge_sustaining(t_.cycle[c_], cd_end_pct_)) {
+      t_.first_cs_cycle = c_;
+      t_.cs_test = t_.cycle[c_];
+    }
+    ++c_;
   }
+  if (c_ < nc && k_ >= t_.cycles[c_].first) accumulate(t_.cycle[c_], x, dt_, h_);
+  if (t_.first_cs_cycle < nc) accumulate(t_.cs_test, x, dt_, h_);
+  accumulate(t_.all, x, dt_, h_);
+  accumulate(x.mode_cs == 0 ? t_.cd : t_.cs, x, dt_, h_);
+  if (x.mode_cs != 0 && t_.first_cs < 0) {
+    t_.first_cs = static_cast<long>(k_);
+    t_.soc_before_cs = t_.final_soc_pct;
+  }
+  if (t_.has_genset && x.fuel_kw > 0) {
+    t_.gen_kwh += x.genset_elec_kw;
+    t_.gen_fuel_kwh += x.fuel_kw;
+  }
+  t_.final_soc_pct = x.soc_pct;
+  ++k_;
+}
+
+TripSums TripAccumulator::finish(double initial_soc_pct) {
+  const std::size_t nc = t_.cycles.size();
+  for (; c_ < nc; ++c_)
+    if (t_.first_cs_cycle == nc && charge_sustaining(t_.cycle[c_], cd_end_pct_)) {
+      t_.first_cs_cycle = c_;
+      t_.cs_test = t_.cycle[c_];
+    }
+  t_.n = k_;
+  t_.initial_soc_pct = initial_soc_pct;
+  if (t_.first_cs == 0) t_.soc_before_cs = initial_soc_pct;
+  return std::move(t_);
+}
+
+TripSums summarize(const TripView& t, const Settings& s) {
+  TripAccumulator acc(t.cycles, t.dt_s, t.genset_elec_kw != nullptr, s);
+  TripAccumulator::Interval x;
+  for (std::size_t k = 0; k < t.n; ++k) {
+    x.speed_mps = t.speed_mps[k];
+    x.mode_cs = t.mode_cs[k];
+    x.fuel_kw = t.fuel_kw[k];
+    x.battery_kw = t.battery_kw[k];
+    x.battery_loss_kw = t.battery_loss_kw[k];
+    x.soc_pct = t.soc_pct[k];
+    x.genset_elec_kw = t.genset_elec_kw ? t.genset_elec_kw[k] : 0.0;
+    x.wheel_power_kw = t.wheel_power_kw ? t.wheel_power_kw[k] : 0.0;
+    acc.add(x);
+  }
+  return acc.finish(t.initial_soc_pct);
+}
+
+double genset_average_efficiency(const TripSums& t) {
+  if (!t.has_genset) return -1;
+  return t.gen_fuel_kwh > 0 ? t.gen_kwh / t.gen_fuel_kwh : -1;
+}
+
+Json paper_trip_level(const TripSums& t, const Settings& s) {
+  const Sums& cd = t.cd;
+  const Sums& cs = t.cs;
+  const long first_cs = t.first_cs;
   const double cd_km = cd.km(), cs_km = cs.km();
   const double uf = utility_factor(uf_curve(s.uf_curve), cd_km / kKmPerMile);
   Json j = Json::object();
@@ -160,9 +207,8 @@ Json paper_trip_level(const TripView& t, const Settings& s) {
   const bool reached = first_cs >= 0;
   j["cs_reached"] = reached;
   j["cs_distance_km"] = cs_km;
-  const auto fcs = static_cast<std::size_t>(first_cs);
-  j["cs_entry_soc_pct"] = !reached ? Json() : Json(fcs == 0 ? t.initial_soc_pct : t.soc_pct[fcs - 1]);
-  j["cs_final_soc_pct"] = !reached ? Json() : Json(t.soc_pct[t.n - 1]);
+  j["cs_entry_soc_pct"] = !reached ? Json() : Json(first_cs == 0 ? t.initial_soc_pct : t.soc_before_cs);
+  j["cs_final_soc_pct"] = !reached ? Json() : Json(t.final_soc_pct);
   j["cs_fuel_kwh"] = cs.fuel_kwh;
   j["cs_battery_dc_kwh"] = cs.dc_kwh;
   j["cs_battery_chemical_kwh"] = cs.chem_kwh;
@@ -190,10 +236,10 @@ Json paper_trip_level(const TripView& t, const Settings& s) {
 namespace {
 
 /// One cycle's row of the per-cycle table; returns whether it meets the charge-sustaining criterion.
-bool cycle_row(const Sums& x, const TripView::Cycle& c, std::size_t index, const Settings& s, Json& row) {
+bool cycle_row(const Sums& x, const Cycle& c, std::size_t index, const Settings& s, Json& row) {
   const double nec = -x.chem_kwh;
   const char* basis = x.fuel_kwh > 0 ? "fuel" : x.wheel_pos_kwh > 0 ? "tractive" : "none";
-  const double ref = x.fuel_kwh > 0 ? x.fuel_kwh : x.wheel_pos_kwh;
+  const double ref = nec_basis_kwh(x);
   row = Json::object();
   row["cycle"] = index + 1;
   row["label"] = c.label;
@@ -212,7 +258,7 @@ bool cycle_row(const Sums& x, const TripView::Cycle& c, std::size_t index, const
   row["nec_basis_kwh"] = ref;
   // Why a cycle without fuel or tractive energy never ends CD: it holds no driving to judge.
   row["nec_pct"] = ref > 0 ? Json(100.0 * nec / ref) : Json();
-  return ref > 0 && std::fabs(100.0 * nec / ref) <= s.cd_end_nec_pct;
+  return charge_sustaining(x, s.cd_end_nec_pct);
 }
 
 struct CsTest {
@@ -224,18 +270,18 @@ struct CsTest {
 };
 
 /// The charge-sustaining test: `separate` when given, else the trip's cycles from `first_cs` on.
-CsTest charge_sustaining_test(const TripView& t, std::size_t first_cs, const TripView* separate, const Settings& s) {
+CsTest charge_sustaining_test(const TripSums& t, std::size_t first_cs, const TripSums* separate, const Settings& s) {
   CsTest r;
   Sums& cs = r.sums;
   Json& test = r.json;
-  const TripView* cs_run = nullptr;
+  const TripSums* cs_run = nullptr;
   if (separate) {
-    cs = sum(*separate, 0, separate->n);
+    cs = separate->all;
     cs_run = separate;
     test["source"] = "separate_run";
     test["cycles"] = separate->cycles.size();
   } else if (first_cs < t.cycles.size()) {
-    cs = sum(t, t.cycles[first_cs].first, t.n);
+    cs = t.cs_test;
     cs_run = &t;
     test["source"] = "same_trip";
     test["cycles"] = t.cycles.size() - first_cs;
@@ -271,16 +317,16 @@ CsTest charge_sustaining_test(const TripView& t, std::size_t first_cs, const Tri
 
 }  // namespace
 
-Json cycle_by_cycle(const TripView& t, const TripView* cs_test, const Settings& s) {
+Json cycle_by_cycle(const TripSums& t, const TripSums* cs_test, const Settings& s) {
   const UfCurve& u = uf_curve(s.uf_curve);
   const std::size_t nc = t.cycles.size();
-  std::vector<Sums> sums(nc);
+  const std::vector<Sums>& sums = t.cycle;
   std::vector<Json> rows(nc);
   std::size_t first_cs = nc;  // J1711: the first cycle meeting the criterion ends the CD test
-  for (std::size_t i = 0; i < nc; ++i) {
-    sums[i] = sum(t, t.cycles[i].first, t.cycles[i].end);
+  for (std::size_t i = 0; i < nc; ++i)
     if (cycle_row(sums[i], t.cycles[i], i, s, rows[i]) && first_cs == nc) first_cs = i;
-  }
+  if (first_cs != t.first_cs_cycle)
+    throw RuntimeError("report.sae_j1711: the trip was summed with another end-of-CD criterion than it is reported with");
   const std::size_t n_cd = first_cs;
   // The transition cycle: the last CD cycle when CS cycles follow it or the strategy entered CS in it.
   const bool has_transition = n_cd > 0 && (n_cd < nc || sums[n_cd - 1].any_cs);

@@ -28,7 +28,14 @@ struct UfCurve {
 const UfCurve& uf_curve(const std::string& name);
 double utility_factor(const UfCurve& u, double miles);
 
-/// One run's channels per interval (pointers into its time series, each of length n).
+/// A test cycle: consecutive intervals [first, end).
+struct Cycle {
+  std::string label;
+  std::size_t first = 0, end = 0;
+};
+
+/// One run's channels per interval (arrays of length n): how tests hand a trip over. The report
+/// itself never holds these; it gathers TripSums interval by interval (TripAccumulator).
 struct TripView {
   std::size_t n = 0;
   double dt_s = 1;
@@ -41,18 +48,14 @@ struct TripView {
   const double* genset_elec_kw = nullptr;  ///< may be null (architectures without the column)
   const double* wheel_power_kw = nullptr;  ///< may be null: NEC basis of cycles without fuel
   double initial_soc_pct = 0;
-  /// Test cycles: consecutive interval ranges [first, end) covering [0, n).
-  struct Cycle {
-    std::string label;
-    std::size_t first = 0, end = 0;
-  };
+  /// Test cycles, covering [0, n).
+  using Cycle = j1711::Cycle;
   std::vector<Cycle> cycles;
 };
 
 /// Cycles from labelled first samples (CycleTrace::parts) of a trace with n intervals. Without
 /// parts the whole trip is one cycle; intervals before the first part form a cycle of their own.
-std::vector<TripView::Cycle> cycles_from_parts(const std::vector<std::pair<std::string, std::size_t>>& parts,
-                                               std::size_t n);
+std::vector<Cycle> cycles_from_parts(const std::vector<std::pair<std::string, std::size_t>>& parts, std::size_t n);
 
 struct Settings {
   double charger_efficiency = 0.83;
@@ -62,19 +65,76 @@ struct Settings {
   double cs_nec_tolerance_pct = 1;       ///< |NEC| of the CS test <= this % of its fuel energy
 };
 
+/// Energy sums over a stretch of intervals.
+struct Sums {
+  double m = 0, fuel_kwh = 0, dc_kwh = 0, chem_kwh = 0, wheel_pos_kwh = 0;
+  bool any_cs = false;
+  double km() const { return m / 1000.0; }
+};
+
+/// Everything both methods need of a run: sums per test cycle, per CD/CS mode, over the CS test
+/// (the cycles from the first charge-sustaining one on) and over the whole run. Its size grows
+/// with the number of cycles, not of intervals.
+struct TripSums {
+  std::size_t n = 0;
+  double initial_soc_pct = 0;  ///< SOC before interval 0 (the caller sets it)
+  bool has_genset = false;     ///< the run has a genset_elec_kw column
+  std::vector<Cycle> cycles;
+  std::vector<Sums> cycle;     ///< per cycle
+  Sums cd, cs;                 ///< by the strategy's mode_cs
+  Sums all;
+  /// cycle_by_cycle: the first cycle meeting the charge-sustaining criterion (cycles.size(): none)
+  /// and the sums from its first interval to the end.
+  std::size_t first_cs_cycle = 0;
+  Sums cs_test;
+  long first_cs = -1;              ///< the first interval with mode_cs != 0 (-1: none)
+  double soc_before_cs = 0;        ///< SOC after interval first_cs - 1 (when first_cs > 0)
+  double final_soc_pct = 0;        ///< SOC after the last interval
+  double gen_kwh = 0, gen_fuel_kwh = 0;  ///< over the intervals with fuel: gen-set output, fuel
+};
+
+/// Gathers TripSums one interval at a time, in order.
+class TripAccumulator {
+ public:
+  struct Interval {
+    double speed_mps = 0, mode_cs = 0, fuel_kw = 0, battery_kw = 0, battery_loss_kw = 0, soc_pct = 0;
+    double genset_elec_kw = 0, wheel_power_kw = 0;
+  };
+  TripAccumulator(std::vector<Cycle> cycles, double dt_s, bool has_genset, const Settings& s);
+  void add(const Interval& x);
+  /// After the last interval.
+  TripSums finish(double initial_soc_pct);
+
+ private:
+  TripSums t_;
+  double dt_, h_, cd_end_pct_;
+  std::size_t k_ = 0, c_ = 0;
+};
+
+/// A TripView's sums (the view's cycles; Settings for the end-of-CD criterion).
+TripSums summarize(const TripView& t, const Settings& s);
+
 /// The keys both methods fill; the report copies the chosen method's values to its top level.
 const std::vector<std::string>& headline_keys();
 
 /// sum genset_elec_kw / sum fuel_kw over the intervals with fuel; < 0 when not available.
-double genset_average_efficiency(const TripView& t);
+double genset_average_efficiency(const TripSums& t);
 
 /// The paper's reading of eq. (17): CD and CS split by the strategy's mode_cs, one UF at the CD
 /// distance.
-Json paper_trip_level(const TripView& trip, const Settings& s);
+Json paper_trip_level(const TripSums& trip, const Settings& s);
 
 /// SAE J1711 cycle by cycle: CD cycles (transition included) weighted by UF_i = UF(D_i) -
 /// UF(D_{i-1}); the CS test (the trip's own CS cycles, or `cs_test` when given: a separate run, all
 /// of it) SOC-corrected and weighted by 1 - UF(D_n).
-Json cycle_by_cycle(const TripView& trip, const TripView* cs_test, const Settings& s);
+Json cycle_by_cycle(const TripSums& trip, const TripSums* cs_test, const Settings& s);
+
+/// The same from views (tests).
+inline Json paper_trip_level(const TripView& trip, const Settings& s) { return paper_trip_level(summarize(trip, s), s); }
+inline Json cycle_by_cycle(const TripView& trip, const TripView* cs_test, const Settings& s) {
+  if (!cs_test) return cycle_by_cycle(summarize(trip, s), nullptr, s);
+  const TripSums cs = summarize(*cs_test, s);
+  return cycle_by_cycle(summarize(trip, s), &cs, s);
+}
 
 }  // namespace hevsim::j1711

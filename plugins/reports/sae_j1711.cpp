@@ -85,39 +85,70 @@ class SaeJ1711 final : public hevsim::Report {
 
   std::string key() const override { return "ec"; }
 
-  hevsim::Json compute(const hevsim::RunRecord& run) const override {
-    if (!run.series) throw hevsim::RuntimeError("report.sae_j1711: the run has no time series");
-    const auto& ts = *run.series;
+  /// What the report gathers while the run goes: the trip's sums per cycle and per mode.
+  class Stream final : public hevsim::ReportStream {
+   public:
+    Stream(std::size_t col[8], bool genset, bool wheel, j1711::TripAccumulator acc)
+        : genset_(genset), wheel_(wheel), acc_(std::move(acc)) {
+      for (int i = 0; i < 8; ++i) col_[i] = col[i];
+    }
+    void row(std::size_t k, const double* v) override {
+      j1711::TripAccumulator::Interval x;
+      x.mode_cs = v[col_[0]];
+      x.speed_mps = v[col_[1]];
+      x.battery_kw = v[col_[2]];
+      x.battery_loss_kw = v[col_[3]];
+      x.fuel_kw = v[col_[4]];
+      x.soc_pct = v[col_[5]];
+      x.genset_elec_kw = genset_ ? v[col_[6]] : 0.0;
+      x.wheel_power_kw = wheel_ ? v[col_[7]] : 0.0;
+      if (k == 0) first_soc_ = x.soc_pct;
+      acc_.add(x);
+    }
+    j1711::TripSums finish(double initial_soc_pct) { return acc_.finish(initial_soc_pct); }
+    double first_soc() const { return first_soc_; }
+
+   private:
+    std::size_t col_[8];
+    bool genset_, wheel_;
+    j1711::TripAccumulator acc_;
+    double first_soc_ = 0;
+  };
+
+  std::unique_ptr<hevsim::ReportStream> open(const hevsim::RunStart& run) const override {
+    const std::vector<std::string> empty;
+    const std::vector<std::string>& names = run.columns ? *run.columns : empty;
+    auto find = [&](const char* n) {
+      for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == n) return i;
+      return names.size();
+    };
     const char* need[] = {"mode_cs", "speed_mps", "battery_kw", "battery_loss_kw", "fuel_kw", "soc_pct"};
-    for (const char* n : need)
-      if (!ts.column(n))
-        throw hevsim::RuntimeError(std::string("report.sae_j1711: the time series has no column '") + n +
+    std::size_t col[8];
+    for (int i = 0; i < 6; ++i) {
+      col[i] = find(need[i]);
+      if (col[i] == names.size())
+        throw hevsim::RuntimeError(std::string("report.sae_j1711: the time series has no column '") + need[i] +
                                    "' (a powertrain run with a battery and a strategy is needed)");
-    j1711::TripView t;
-    t.n = ts.rows();
-    t.dt_s = run.dt_s;
-    t.mode_cs = ts.column("mode_cs")->data();
-    t.speed_mps = ts.column("speed_mps")->data();
-    t.battery_kw = ts.column("battery_kw")->data();
-    t.battery_loss_kw = ts.column("battery_loss_kw")->data();
-    t.fuel_kw = ts.column("fuel_kw")->data();
-    t.soc_pct = ts.column("soc_pct")->data();
-    if (const auto* g = ts.column("genset_elec_kw")) t.genset_elec_kw = g->data();
-    if (const auto* w = ts.column("wheel_power_kw")) t.wheel_power_kw = w->data();
-    t.initial_soc_pct = t.n ? t.soc_pct[0] : 0.0;
-    if (run.summary)
-      if (const hevsim::Json* s0 = run.summary->find_path("soc.initial_pct")) t.initial_soc_pct = s0->number();
+    }
+    col[6] = find("genset_elec_kw");
+    col[7] = find("wheel_power_kw");
     std::vector<std::pair<std::string, std::size_t>> parts;
     if (run.trace && p_.cycles_from == "trace_parts")
       for (const auto& p : run.trace->parts) parts.emplace_back(p.label, p.first_sample);
-    t.cycles = j1711::cycles_from_parts(parts, t.n);
+    j1711::TripAccumulator acc(j1711::cycles_from_parts(parts, run.intervals), run.dt_s, col[6] < names.size(),
+                               settings());
+    return std::make_unique<Stream>(col, col[6] < names.size(), col[7] < names.size(), std::move(acc));
+  }
 
-    j1711::Settings s;
-    s.charger_efficiency = p_.charger_efficiency;
-    s.uf_curve = p_.uf_curve;
-    s.soc_correction_efficiency = p_.soc_correction_efficiency;
-    s.cd_end_nec_pct = p_.cd_end_nec_pct;
-    s.cs_nec_tolerance_pct = p_.cs_nec_tolerance_pct;
+  hevsim::Json compute(const hevsim::RunRecord& run) const override {
+    auto* stream = dynamic_cast<Stream*>(run.stream);
+    if (!stream) throw hevsim::RuntimeError("report.sae_j1711: the run has no time series");
+    double initial_soc = stream->first_soc();
+    if (run.summary)
+      if (const hevsim::Json* s0 = run.summary->find_path("soc.initial_pct")) initial_soc = s0->number();
+    const j1711::TripSums t = stream->finish(initial_soc);
+    const j1711::Settings s = settings();
     // Why both always: the two readings differ, and a report that shows only one hides by how much.
     const hevsim::Json trip = j1711::paper_trip_level(t, s);
     // Why no separate CS test yet: the kernel runs one scenario per report (see the docs).
@@ -131,9 +162,7 @@ class SaeJ1711 final : public hevsim::Report {
     j["uf_nd_mi"] = j1711::uf_curve(p_.uf_curve).nd_mi;
     const double eta = j1711::genset_average_efficiency(t);
     j["genset_average_efficiency"] = eta > 0 ? hevsim::Json(eta) : hevsim::Json();
-    double m = 0;
-    for (std::size_t k = 0; k < t.n; ++k) m += t.speed_mps[k] * t.dt_s;
-    j["distance_km"] = m / 1000.0;
+    j["distance_km"] = t.all.km();
     const hevsim::Json& chosen = p_.method == "paper_trip_level" ? trip : cbc;
     for (const std::string& k : j1711::headline_keys()) j[k] = *chosen.find(k);
     j["paper_trip_level"] = trip;
@@ -142,6 +171,15 @@ class SaeJ1711 final : public hevsim::Report {
   }
 
  private:
+  j1711::Settings settings() const {
+    j1711::Settings s;
+    s.charger_efficiency = p_.charger_efficiency;
+    s.uf_curve = p_.uf_curve;
+    s.soc_correction_efficiency = p_.soc_correction_efficiency;
+    s.cd_end_nec_pct = p_.cd_end_nec_pct;
+    s.cs_nec_tolerance_pct = p_.cs_nec_tolerance_pct;
+    return s;
+  }
   Params p_;
 };
 

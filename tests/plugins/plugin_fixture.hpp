@@ -40,6 +40,7 @@ public:
   Logger& log() override { return named_logger("test"); }
   std::string data_dir() const override { return std::string(HEVSIM_SOURCE_DIR) + "/data"; }
   double time_step_s() const override { return 1.0; }
+  unsigned threads() const override { return kernel::run_threads(); }
   Owned<PluginBase> create_any(const std::string& role, const Value& section) override {
     const kernel::TypeInfo* ti = registry().find(section.find("type")->text());
     if (!ti || ti->role != role) throw ConfigError(section.mark(), role, "wrong role");

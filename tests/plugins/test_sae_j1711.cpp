@@ -22,6 +22,24 @@ double fuf(double miles) {
 
 constexpr double kMile = 1609.344;  // m
 
+/// Runs a report over a series the way the kernel does: open() with the column names, every row
+/// through the stream, then compute().
+Json run_report(const Report& r, RunRecord rec, const TimeSeries& ts) {
+  RunStart start;
+  start.trace = rec.trace;
+  start.dt_s = rec.dt_s;
+  start.intervals = ts.rows();
+  start.columns = &ts.names();
+  std::unique_ptr<ReportStream> stream = r.open(start);
+  std::vector<double> row(ts.names().size());
+  for (std::size_t k = 0; k < ts.rows() && stream; ++k) {
+    for (std::size_t c = 0; c < row.size(); ++c) row[c] = ts.data(c)[k];
+    stream->row(k, row.data());
+  }
+  rec.stream = stream.get();
+  return r.compute(rec);
+}
+
 /// A run's record built by hand: one row per interval, dt = 1 s unless set.
 struct Trip {
   TimeSeries ts;
@@ -34,11 +52,11 @@ struct Trip {
         {"mode_cs", &mode},         {"speed_mps", &v}, {"battery_kw", &pb},
         {"battery_loss_kw", &loss}, {"fuel_kw", &pf},  {"soc_pct", &soc}};
     for (const auto& c : cols) ts.data(ts.add_column(c.first)) = *c.second;
-    rec.series = &ts;
     rec.dt_s = 1.0;
     rec.summary = &summary;
   }
   void add(const char* name, const std::vector<double>& values) { ts.data(ts.add_column(name)) = values; }
+  Json run(const Report& r) const { return run_report(r, rec, ts); }
   /// Cycles starting at the given samples (interval k starts at sample k).
   void parts(const std::vector<std::pair<std::string, std::size_t>>& p) {
     for (const auto& q : p) trace.parts.push_back({q.first, q.second});
@@ -78,7 +96,7 @@ TEST_CASE("report.sae_j1711: utility factor against the J2841 check values", "[e
     // One CD interval covering the whole distance (dt = 1 s), one CS interval.
     Trip trip({0, 1}, {miles[i] * kMile, 10}, {1, 0}, {0, 0}, {0, 1}, {50, 50});
     trip.add("genset_elec_kw", {0, 0.3});
-    const Json a = rf->compute(trip.rec), b = rm->compute(trip.rec);
+    const Json a = trip.run(*rf), b = trip.run(*rm);
     CHECK(num(a, "cd_range_km") == Approx(miles[i] * 1.609344));
     CHECK(num(a, "utility_factor") == Approx(fuf_check[i]).margin(1e-4));
     CHECK(num(b, "utility_factor") == Approx(mdiuf_check[i]).margin(1e-4));
@@ -96,7 +114,7 @@ TEST_CASE("report.sae_j1711: paper_trip_level against a hand-computed trip", "[e
   trip.add("genset_elec_kw", {0, 0, 0, 0, 20});
   trip.summary["soc"]["initial_pct"] = 51.0;
   auto r = report(", method: paper_trip_level");
-  const Json j = r->compute(trip.rec);
+  const Json j = trip.run(*r);
   const double cd_dc_wh = 25.0 / 3.6, cd_chem_wh = 28.5 / 3.6, cs_chem_wh = -8.0 / 3.6, cs_fuel_wh = 60.0 / 3.6;
   CHECK(at(j, "method").string() == "paper_trip_level");
   CHECK(num(j, "cd_range_km") == Approx(0.06));
@@ -121,14 +139,14 @@ TEST_CASE("report.sae_j1711: paper_trip_level against a hand-computed trip", "[e
     Trip cs({1, 1}, {10, 10}, {1, 1}, {0, 0}, {3, 3}, {40, 39.9});
     cs.add("genset_elec_kw", {1, 1});
     cs.summary["soc"]["initial_pct"] = 40.05;
-    const Json k = r->compute(cs.rec);
+    const Json k = cs.run(*r);
     CHECK(num(k, "paper_trip_level.cs_entry_soc_pct") == 40.05);
     CHECK(num(k, "utility_factor") == 0.0);
     CHECK(num(k, "cd_range_km") == 0.0);
   }
   SECTION("no CS: the weighted values are null") {
     Trip cd({0, 0}, {10, 10}, {1, 1}, {0, 0}, {0, 0}, {40, 39.9});
-    const Json k = r->compute(cd.rec);
+    const Json k = cd.run(*r);
     CHECK(is_null(k, "uf_weighted_total_wh_per_km"));
     CHECK(is_null(k, "paper_trip_level.cs_entry_soc_pct"));
     CHECK(is_null(k, "genset_average_efficiency"));
@@ -136,9 +154,7 @@ TEST_CASE("report.sae_j1711: paper_trip_level against a hand-computed trip", "[e
   SECTION("a series without the powertrain columns is a RuntimeError, not a crash") {
     TimeSeries ts;
     ts.data(ts.add_column("speed_mps")) = {1.0};
-    RunRecord rec;
-    rec.series = &ts;
-    CHECK_THROWS_AS(r->compute(rec), RuntimeError);
+    CHECK_THROWS_AS(run_report(*r, RunRecord(), ts), RuntimeError);
   }
 }
 
@@ -153,7 +169,7 @@ TEST_CASE("report.sae_j1711: a CS run that ends at its start SOC gets no SOC cor
   trip.summary["soc"]["initial_pct"] = 50.0;
   for (const char* m : {"paper_trip_level", "cycle_by_cycle"}) {
     INFO(m);
-    const Json j = report(std::string(", method: ") + m)->compute(trip.rec);
+    const Json j = trip.run(*report(std::string(", method: ") + m));
     const double raw = 80.0 / 3.6 / 0.02;  // Wh / km
     CHECK(num(j, "cs_fuel_wh_per_km") == Approx(raw).epsilon(1e-12));
     CHECK(num(j, "cs_fuel_corrected_wh_per_km") == Approx(raw).epsilon(1e-12));
@@ -204,7 +220,7 @@ TEST_CASE("report.sae_j1711: cycle_by_cycle on a 3-cycle trip with hand-computed
   const double cs_corr = (100.0 + (-0.1) / 0.3) / 3.6 / km20;
   const double fuel_uf = uf2 * e2_fuel + (1 - ufn) * cs_corr, ac_uf = uf1 * e1_ac + uf2 * e2_ac;
 
-  const Json j = report()->compute(trip.rec);
+  const Json j = trip.run(*report());
   CHECK(at(j, "method").string() == "cycle_by_cycle");
   const Json& c = at(j, "cycle_by_cycle");
   CHECK(at(c, "status").string() == "ok");
@@ -243,28 +259,28 @@ TEST_CASE("report.sae_j1711: cycle_by_cycle on a 3-cycle trip with hand-computed
   CHECK(num(j, "paper_trip_level.utility_factor") == Approx(fuf(15)).epsilon(1e-12));
 
   SECTION("paper_trip_level fills the headline keys when chosen") {
-    const Json k = report(", method: paper_trip_level")->compute(trip.rec);
+    const Json k = trip.run(*report(", method: paper_trip_level"));
     for (const char* key :
          {"cd_range_km", "utility_factor", "cs_fuel_corrected_wh_per_km", "uf_weighted_total_wh_per_km"})
       CHECK(num(k, key) == num(k, std::string("paper_trip_level.") + key));
     CHECK(num(k, "cycle_by_cycle.uf_weighted_total_wh_per_km") == Approx(fuel_uf + ac_uf).epsilon(1e-12));
   }
   SECTION("a tighter end-of-CD criterion keeps cycle 3 in CD: no CS test, no weighted figures") {
-    const Json k = report(", cd_end_nec_pct: 0.05")->compute(trip.rec);
+    const Json k = trip.run(*report(", cd_end_nec_pct: 0.05"));
     CHECK(at(k, "cycle_by_cycle.status").string() == "no_cs_test");
     CHECK(at(k, "cycle_by_cycle.cycles").elements()[2].find("phase")->string() == "transition");
     CHECK(num(k, "utility_factor") == Approx(fuf(40)).epsilon(1e-12));
     CHECK(is_null(k, "uf_weighted_total_wh_per_km"));
   }
   SECTION("a CS test outside the NEC tolerance is not used") {
-    const Json k = report(", cs_nec_tolerance_pct: 0.05")->compute(trip.rec);
+    const Json k = trip.run(*report(", cs_nec_tolerance_pct: 0.05"));
     CHECK(at(k, "cycle_by_cycle.status").string() == "cs_test_not_charge_balanced");
     CHECK(at(k, "cycle_by_cycle.cs_test.nec_within_tolerance").boolean() == false);
     CHECK(is_null(k, "uf_weighted_total_wh_per_km"));
     CHECK(num(k, "cs_fuel_corrected_wh_per_km") == Approx(cs_corr));
   }
   SECTION("cycles_from: whole_trip judges the trip as one cycle") {
-    const Json k = report(", cycles_from: whole_trip")->compute(trip.rec);
+    const Json k = trip.run(*report(", cycles_from: whole_trip"));
     const auto& one = at(k, "cycle_by_cycle.cycles").elements();
     REQUIRE(one.size() == 1);
     CHECK(num(one[0], "nec_pct") == Approx(-100.0 * (22 + 7 - 0.1) / 200).epsilon(1e-9));
@@ -272,7 +288,7 @@ TEST_CASE("report.sae_j1711: cycle_by_cycle on a 3-cycle trip with hand-computed
   }
   SECTION("without parts the whole trip is one cycle") {
     trip.rec.trace = nullptr;
-    CHECK(at(report()->compute(trip.rec), "cycle_by_cycle.cycles").elements().size() == 1);
+    CHECK(at(trip.run(*report()), "cycle_by_cycle.cycles").elements().size() == 1);
   }
 }
 
@@ -283,18 +299,18 @@ TEST_CASE("report.sae_j1711: SOC correction efficiency without a genset_elec_kw 
   for (const char* m : {"paper_trip_level", "cycle_by_cycle"}) {
     INFO(m);
     try {
-      report(std::string(", method: ") + m)->compute(trip.rec);
+      trip.run(*report(std::string(", method: ") + m));
       FAIL("no error without genset_elec_kw and soc_correction_efficiency");
     } catch (const RuntimeError& e) {
       CHECK(std::string(e.what()).find("soc_correction_efficiency") != std::string::npos);
       CHECK(std::string(e.what()).find("genset_elec_kw") != std::string::npos);
     }
-    const Json j = report(std::string(", method: ") + m + ", soc_correction_efficiency: 0.4")->compute(trip.rec);
+    const Json j = trip.run(*report(std::string(", method: ") + m + ", soc_correction_efficiency: 0.4"));
     CHECK(num(j, "cs_fuel_corrected_wh_per_km") == Approx((60.0 + 0.1 / 0.4) / 3.6 / 0.02));
   }
   SECTION("the parameter, when set, wins over the measured gen-set average") {
     trip.add("genset_elec_kw", {0, 20});
-    const Json j = report(", method: paper_trip_level, soc_correction_efficiency: 0.4")->compute(trip.rec);
+    const Json j = trip.run(*report(", method: paper_trip_level, soc_correction_efficiency: 0.4"));
     CHECK(num(j, "paper_trip_level.soc_correction_efficiency") == 0.4);
     CHECK(at(j, "paper_trip_level.soc_correction_efficiency_source").string() == "parameter soc_correction_efficiency");
     CHECK(num(j, "genset_average_efficiency") == Approx(1.0 / 3.0));

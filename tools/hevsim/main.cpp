@@ -24,6 +24,7 @@
 #include "kernel/paths.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/run_checks.hpp"
+#include "kernel/recording.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/schema.hpp"
@@ -135,24 +136,30 @@ int cmd_run(const Args& a, bool validate_only) {
     return kOk;
   }
   const std::string name = scenario_name(resolved, file);
-  RunResult r = run_plant(plant, name);
+  // The folder first: the time series streams into it while the run goes (a failed run removes it
+  // unseen, so nothing half-written ever appears under --out).
+  AtomicDir out(a.out, a.force);
+  CsvWriter ts = CsvWriter::to_file(out.temp_path() + "/timeseries.csv", plant.output.step());
+  ts.background(run_threads() > 1);  // formatting on a core of its own, when the run may use two
+  Recording rec;
+  rec.memory = false;
+  rec.sink = &ts;
+  RunResult r = run_plant(plant, name, rec);
   if (a.verb.level() >= 0)
     if (const Json* ws = r.summary.find("warnings"))
       for (const auto& w : ws->elements())
         std::cerr << "hevsim: warning: " << excerpt(w.find("message")->string(), 2000) << "\n";
   add_warnings(r.summary, warnings);
-  AtomicDir out(a.out, a.force);
   std::string header =
       "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
       "Source: " +
       absolute(file) + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
   out.write("scenario.resolved.yaml", emit_yaml(resolved, header));
-  out.write("timeseries.csv", timeseries_csv(r.series));
   r.summary["scenario"]["file"] = absolute(file);
   out.write("summary.json", r.summary.dump(2));
   out.commit();
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(r.series.rows()) + " rows, " +
+  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(ts.rows()) + " rows, " +
                               std::to_string(ms) + " ms)");
   if (a.plot) {
     const std::string tool = (fs::path(executable_dir()) / "hevsim-plot").string();

@@ -17,7 +17,8 @@ namespace hevsim {
 
 /// Bumped whenever a public header changes layout or virtual tables.
 // 2: the powertrain role and component roles; ParamInfo gained `optional` and `group` (nested parameter maps).
-constexpr std::uint32_t kAbiVersion = 2;
+// 3: reports read the run through ReportStream (RunRecord lost `series`); Context::threads().
+constexpr std::uint32_t kAbiVersion = 3;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
 /// Deletes a plugin object, then releases the library that made it (held in `library`), so a
@@ -41,6 +42,10 @@ public:
   virtual std::string data_dir() const = 0;
   /// The scenario time step, s.
   virtual double time_step_s() const = 0;
+  /// Threads this plugin may use for work of its own (a DP's backward pass): the run's share of
+  /// the cores. HEVSIM_THREADS when set; else every core for a single run, and cores / jobs for
+  /// each case of a matrix (so cases x threads do not oversubscribe). At least 1.
+  virtual unsigned threads() const = 0;
   /// Makes a nested plugin from an already validated section (a ParamKind::section value).
   template <class Role>
   Owned<Role> create(const Value& section) {

@@ -431,14 +431,36 @@ private:
   std::vector<std::vector<double>> cols_;
 };
 
+/// What a report is told as a run begins (RunRecord's trip, before any interval runs).
+struct RunStart {
+  const CycleTrace* trace = nullptr;  ///< resampled
+  const Demand* demand = nullptr;
+  double dt_s = 1;
+  std::size_t intervals = 0;
+  /// The run's per-interval columns, in the order of ReportStream::row's values (the columns of
+  /// timeseries.csv; names carry units: "soc_pct").
+  const std::vector<std::string>* columns = nullptr;
+};
+
+/// A report's running view of a run. The kernel keeps no time series of its own (long runs write
+/// it to disk as they go), so a report that needs per-interval values accumulates what it needs
+/// here, interval by interval, in memory that does not grow with the run's length.
+class ReportStream {
+public:
+  virtual ~ReportStream();
+  /// Interval k (k = 0, 1, ... in order, every interval): the values of RunStart::columns.
+  virtual void row(std::size_t k, const double* values) = 0;
+};
+
 /// What a report sees after the run.
 struct RunRecord {
   const CycleTrace* trace = nullptr;  ///< resampled
   const Demand* demand = nullptr;
-  const TimeSeries* series = nullptr;
   double dt_s = 1;
   const Json* summary = nullptr;  ///< the summary so far (cycle, energy, ...)
   const Battery* battery = nullptr;
+  /// What this report's open() returned, after every interval went through it (nullptr if none).
+  ReportStream* stream = nullptr;
 };
 
 /// Report role: adds derived metrics (e.g. SAE J1711 / J2841) to the summary.
@@ -447,6 +469,13 @@ public:
   static constexpr const char* kRole = role_info(RoleId::report).name;
   /// The summary key this report fills, e.g. "ec".
   virtual std::string key() const = 0;
+  /// Before the first interval: a report that reads per-interval values returns the stream that
+  /// gathers them (it may throw RuntimeError when a column it needs is not in `run.columns`).
+  /// Default: none; the report works from the summary alone.
+  virtual std::unique_ptr<ReportStream> open(const RunStart& run) const {
+    (void)run;
+    return nullptr;
+  }
   virtual Json compute(const RunRecord& run) const = 0;
 };
 

@@ -4,12 +4,15 @@
 #include <filesystem>
 #include <hevsim/diagnostics.hpp>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "kernel/matrix.hpp"
+#include "kernel/output.hpp"
+#include "kernel/recording.hpp"
 #include "kernel/runner.hpp"
 
 namespace hevsim::kernel {
@@ -59,18 +62,26 @@ std::vector<MatrixCase> build_cases(const MatrixFile& mf, Diagnostics& d);
 /// content of every data file it names. Recorded in case.json; --resume reruns on a change.
 std::string input_hash(const Value& resolved, const Registry& reg);
 
-/// The outputs of one case before they are written.
+/// The outputs of one case before its folder is committed. The time series either went to
+/// `folder` while the case ran (its size and hash recorded here) or is in `files`.
 struct CaseOutput {
   std::map<std::string, std::string> files;  ///< name -> content
+  std::unique_ptr<AtomicDir> folder;        ///< the case's temporary folder, when it streamed
+  std::uint64_t streamed_bytes = 0, streamed_fnv1a64 = 0;
   Json summary;
   double seconds = 0;
 };
 
+/// A case's time-series writer: into `folder`'s timeseries.csv when given (formatting on a thread
+/// of its own when the case may use `threads` > 1), else into `text`.
+CsvWriter case_timeseries(AtomicDir* folder, std::string& text, const Plant& plant, unsigned threads);
+
 CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, RunResult& r, double secs);
 
-/// Writes the case folder atomically; case.json records the inputs' hash and each file's size and
-/// hash, so --resume can tell a whole folder from a damaged or stale one.
-void write_case(const std::filesystem::path& dir, const MatrixCase& c, const CaseOutput& o, const std::string& in_hash);
+/// Writes (or, when the time series streamed into it, completes) the case folder atomically;
+/// case.json records the inputs' hash and each file's size and hash, so --resume can tell a whole
+/// folder from a damaged or stale one.
+void write_case(const std::filesystem::path& dir, const MatrixCase& c, CaseOutput& o, const std::string& in_hash);
 
 /// A case folder --resume may keep: a hevsim output of this case, with these inputs, every file
 /// whole. Returns its summary (and the recorded seconds).

@@ -21,6 +21,7 @@ struct Plant {
     std::string type;
   };
   SimulationParams sim;
+  OutputParams output;
   std::array<std::vector<Part>, kRoleCount> parts;
 
   const std::vector<Part>& of(RoleId id) const { return parts[static_cast<std::size_t>(id)]; }
@@ -41,7 +42,14 @@ struct Plant {
 };
 
 /// Creates every plugin of a resolved scenario; all creation errors are collected (ConfigError),
-/// plugin failures throw PluginError.
-Plant build_plant(const Value& resolved, const Registry& reg);
+/// plugin failures throw PluginError. `threads`: what Context::threads() tells the plugins
+/// (0: run_threads()).
+Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads = 0);
+
+/// The threads one run may use: HEVSIM_THREADS when set (a whole number 1 .. 1024; anything else
+/// throws std::invalid_argument naming the value), else every core (1 when unknown).
+unsigned run_threads();
+/// Whether HEVSIM_THREADS is set (then a matrix does not divide the cores itself).
+bool threads_from_environment();
 
 }  // namespace hevsim::kernel

@@ -16,16 +16,23 @@ struct RunResult {
   Json summary;
 };
 
+class RowSink;
+
+/// Where a run's rows go besides its reports.
+struct Recording {
+  /// Keep the whole time series in RunResult::series (memory grows with the run's length).
+  bool memory = true;
+  /// Also hand every row to this sink (e.g. a CsvWriter streaming timeseries.csv); not owned.
+  RowSink* sink = nullptr;
+};
+
 /// Runs the loop (throws RuntimeError on a failed run, naming plugin, step and value).
-RunResult run_plant(Plant& plant, const std::string& scenario_name);
+RunResult run_plant(Plant& plant, const std::string& scenario_name, Recording recording = {});
 
 /// Resamples a trace to a uniform step (linear in speed and grade, gears held).
 CycleTrace resample(const CycleTrace& in, double dt_s);
 
 /// Table 2 metrics of a demand (see docs/metrics.md).
 Json cycle_analysis(const CycleTrace& trace, const Demand& demand, double dt_s);
-
-/// Writes a time series as CSV text.
-std::string timeseries_csv(const TimeSeries& ts);
 
 }  // namespace hevsim::kernel

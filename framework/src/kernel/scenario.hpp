@@ -54,6 +54,23 @@ struct SimulationParams {
 };
 const Spec<SimulationParams>& simulation_spec();
 
+/// What a run writes (`output:`): the time series in full, every n-th interval, or not at all.
+struct OutputParams {
+  std::string timeseries = "full";
+  int every_n = 10;
+  /// Rows of a trip of `intervals` intervals that are written: 0 .. intervals-1, every
+  /// `step()`-th and the last (step() == 1: all; none: no row).
+  std::size_t step() const { return timeseries == "full" ? 1 : timeseries == "every_n" ? static_cast<std::size_t>(every_n) : 0; }
+};
+const Spec<OutputParams>& output_spec();
+
+/// The kernel's own settings maps (no `type` key): "simulation", "output".
+struct KernelSettings {
+  const char* key;
+  const ParamSpec& spec;
+};
+const std::vector<KernelSettings>& kernel_settings();
+
 /// Top-level keys and which role each section holds ("" for non-plugin keys).
 struct TopKey {
   std::string key;

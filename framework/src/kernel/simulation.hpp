@@ -19,7 +19,7 @@ class Simulation {
   };
 
   /// `plant` must outlive the simulation; one simulation at a time per plant (they share its plugins).
-  Simulation(Plant& plant, std::string scenario_name);
+  Simulation(Plant& plant, std::string scenario_name, Recording recording = {});
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
@@ -44,8 +44,9 @@ class Simulation {
   /// After the last interval: checks the run's sums, fills the summary, runs the reports and hands
   /// the result over (the simulation is spent). Throws RuntimeError.
   RunResult finish();
-  /// The result so far: trace and demand after begin(); every time-series column is sized to the
-  /// whole trip at begin() (so pointers into it stay valid), rows below next_step() are filled.
+  /// The result so far: trace and demand after begin(); with Recording::memory, every time-series
+  /// column is sized to the whole trip at begin() (so pointers into it stay valid), rows below
+  /// next_step() are filled.
   const RunResult& partial() const;
   /// The powertrain's flows and the battery's step of the last interval run.
   const Flows& last_flows() const;
