@@ -402,6 +402,7 @@ public:
     j["soc_points"] = static_cast<unsigned long>(sol_.grid.n);
     j["modes"] = static_cast<unsigned long>(modes_);
     j["evaluations"] = static_cast<unsigned long>(sol_.evaluations);
+    j["threads"] = static_cast<unsigned long>(sol_.threads);  // the backward pass's (results do not depend on it)
     j["infeasible_states"] = static_cast<unsigned long>(infeasible_total_);
     if (first_all_infeasible_ >= 0) j["first_all_infeasible_stage"] = first_all_infeasible_;
     j["policy_fallbacks"] = static_cast<unsigned long>(fallbacks_);

@@ -169,5 +169,27 @@ ok "--update-baseline writes the baseline without timing" '[ $rc -eq 0 ] && [ -s
 "$HEVSIM" matrix compare "$work/r" "$work/newbase.json" >/dev/null; rc=$?
 ok "compare against the updated baseline: exit 0" '[ $rc -eq 0 ]'
 
+# Cores handed out: each of the cases running at once gets cores / jobs threads (at least 1)
+# unless HEVSIM_THREADS says how many every run may use. strategy.dp reports what it ran on.
+cores=$(nproc)
+cat >"$work/dpm.yaml" <<EOS
+hevsim_matrix: 1
+name: dp_threads
+axes:
+  base: [$SRC/scenarios/paper/eec_1lap_cs_dp.yaml]
+  strategy.soc_resolution_pct: [0.01, 0.02]
+metrics: [strategy.threads]
+EOS
+threads_of() { python3 -c "import json,sys; print(sorted({int(c['metrics']['strategy.threads']) for c in json.load(open(sys.argv[1]))['cases']}))" "$1/results.json"; }
+env -u HEVSIM_THREADS "$HEVSIM" matrix run "$work/dpm.yaml" --out "$work/t2" --jobs 2 -q 2>/dev/null
+want=$(( cores / 2 > 0 ? cores / 2 : 1 ))
+ok "--jobs 2 on $cores cores: each DP case runs on $want thread(s)" '[ "$(threads_of "$work/t2")" = "[$want]" ]'
+env -u HEVSIM_THREADS "$HEVSIM" matrix run "$work/dpm.yaml" --out "$work/t1" --jobs 1 -q 2>/dev/null
+ok "--jobs 1: every core ($cores)" '[ "$(threads_of "$work/t1")" = "[$cores]" ]'
+HEVSIM_THREADS=3 "$HEVSIM" matrix run "$work/dpm.yaml" --out "$work/t3" --jobs 2 -q 2>/dev/null
+ok "HEVSIM_THREADS=3 wins over the share" '[ "$(threads_of "$work/t3")" = "[3]" ]'
+HEVSIM_THREADS=lots "$HEVSIM" matrix run "$work/dpm.yaml" --out "$work/tx" -q >/dev/null 2>"$work/err"; rc=$?
+ok "a bad HEVSIM_THREADS is an error naming it" '[ $rc -ne 0 ] && grep -q "HEVSIM_THREADS must be a whole number" "$work/err"'
+
 echo "$((n - fail)) passed, $fail failed"
 [ "$fail" -eq 0 ]
