@@ -1,10 +1,11 @@
 // DP throughput: (stages x SOC points x controls x modes) evaluations per second and peak memory:
-//   build/bin/bench_dp [paper|large|large_warmup|all|battery] [--threads N] [--repeat R] [--set key=value]...
+//   build/bin/bench_dp [paper|large|large_warmup|parallel|all|battery] [--threads N] [--repeat R] [--set key=value]...
 //     paper         scenarios/paper/eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)
 //     large         bench/dp_large.yaml (5607 x 10001 x 8, 1 s stages, gen-set without warm-up)
 //     large_warmup  the same with the stand-in's 10 s warm-up planned (model_start: 11 modes)
+//     parallel      scenarios/examples/parallel_hev_jn1015_dp.yaml (660 x 401 x 81, torque split)
 //     battery       ns per state and step of the battery's prepared table and predict_many()
-//     (default: paper and large)
+//     (default: paper, large and parallel)
 //   --threads N     strategy.threads (0 = auto: HEVSIM_THREADS, else every core); the count is printed
 //   --repeat R      R timed runs of each problem (one plant); prints every time and the median
 //   --set k=v       passed on to the scenario (e.g. --set strategy.soc_resolution_pct=0.001)
@@ -101,7 +102,7 @@ void bench_battery(Registry& reg, const std::string& scen, const std::vector<std
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: bench_dp [paper|large|large_warmup|all|battery] [--threads N] [--repeat R] [--set key=value]...\n");
+  std::fprintf(stderr, "usage: bench_dp [paper|large|large_warmup|parallel|all|battery] [--threads N] [--repeat R] [--set key=value]...\n");
   return 2;
 }
 }  // namespace
@@ -126,7 +127,8 @@ int main(int argc, char** argv) {
     } else if (a == "--set") {
       if (i + 1 >= argc) return usage();
       sets.push_back(argv[++i]);
-    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "all" || a == "battery") {
+    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "parallel" || a == "all" ||
+               a == "battery") {
       which = a;
     } else {
       return usage();
@@ -150,6 +152,9 @@ int main(int argc, char** argv) {
     if (which == "both" || which == "all" || which == "large")
       bench(reg, "large problem: bench/dp_large.yaml (3 laps whole trip, 1 s stages, 10,001 SOC points on 12-100 %, 8 controls, no warm-up)",
             src + "/bench/dp_large.yaml", sets, rep);
+    if (which == "both" || which == "all" || which == "parallel")
+      bench(reg, "parallel problem: parallel_hev_jn1015_dp.yaml (JN1015, 660 x 401 SOC points x 81 torque splits, 1 s stages)",
+            src + "/scenarios/examples/parallel_hev_jn1015_dp.yaml", sets, rep);
     if (which == "all" || which == "large_warmup") {
       std::vector<std::string> w = {"genset.warmup_s=10", "strategy.model_start=true"};
       w.insert(w.end(), sets.begin(), sets.end());
