@@ -262,10 +262,12 @@ struct Control {
 };
 
 /// Everything a powertrain did (step) or would do (evaluate) in one interval.
-///   Balance, per interval, exact for every architecture:
+///   step(): every field. Balance, per interval, exact for every architecture:
 ///     fuel_kw + battery_kw = wheel_kw + sum(loss_kw) + other_loads_kw
-/// where other_loads_kw is what the bus reported (accessories, OBD) and wheel_kw the power
-/// delivered at the wheels (negative: regenerated braking power taken in).
+///   where other_loads_kw is what the bus reported (accessories, OBD) and wheel_kw the power
+///   delivered at the wheels (negative: regenerated braking power taken in).
+///   evaluate(): what planners read, at least fuel_kw, battery_kw, engine, feasible and
+///   mode_after; the other fields may stay 0 (a planner must not rely on them).
 struct Flows {
   double fuel_kw = 0;            ///< fuel power (LHV basis), >= 0
   double battery_kw = 0;         ///< terminal power drawn from the battery (+ discharge)
