@@ -48,7 +48,7 @@ public:
     s.boolean("warmup_counts_as_running", &Params::warmup_counts_as_running,
               "Whether an interval in which the engine only runs fired without delivering power (start, warm-up) needs no event.")
         .def(false)
-        .reason("Paper section 3.3: 'The OBD event is performed in every 10-second interval when the gen-set does not operate to "
+        .reason("Paper section 2.4: 'The OBD event is performed in every 10-second interval when the gen-set does not operate to "
                 "generate electricity': a warming-up gen-set does not generate, so the interval gets its event (docs/battery_strategy_ec.md).");
     return s;
   }

@@ -331,8 +331,9 @@ TEST_CASE("on the parallel example the DP is no worse than the rule-based strate
   std::vector<double> fuel;
   for (const char* res : {"0.08", "0.04", "0.02", "0.01"}) {
     const auto r = test::run_scenario(base, {std::string("strategy.soc_resolution_pct=") + res});
-    fuel.push_back(num(r, "strategy.predicted_fuel_kwh"));
+    fuel.push_back(num(r, "strategy.predicted_cost_kwh"));  // the optimum (infeasible limits: no unmet price in it)
     if (std::string(res) == "0.01") {
+      CHECK(num(r, "energy.fuel_kwh") == Approx(num(r, "strategy.predicted_fuel_kwh")).epsilon(0.005));
       CHECK(num(r, "energy.fuel_kwh") == Approx(fuel.back()).epsilon(0.005));
       CHECK(num(r, "soc.final_pct") >= 55.0 - 0.01);
       CHECK(num(r, "soc.final_pct") <= 56.0 + 0.01);

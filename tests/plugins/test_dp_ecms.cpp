@@ -70,7 +70,8 @@ TEST_CASE("OBD: energy is events x event energy, and never lowers the cost", "[o
   }
   const auto dp0 = test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml");
   const auto dp1 = test::run_scenario("scenarios/paper/eec_1lap_cs_dp_obd.yaml");
-  CHECK(num(dp1, "strategy.predicted_fuel_kwh") >= num(dp0, "strategy.predicted_fuel_kwh"));
+  // The optimum (the backward pass's cost-to-go) with OBD's energy to pay is never below the one without.
+  CHECK(num(dp1, "strategy.predicted_cost_kwh") >= num(dp0, "strategy.predicted_cost_kwh"));
   CHECK(num(dp1, "energy.fuel_kwh") >= num(dp0, "energy.fuel_kwh"));
 }
 
@@ -89,9 +90,11 @@ TEST_CASE("DP cost converges as the SOC grid is refined", "[dp][grid]") {
   std::vector<double> cost;
   for (const char* res : {"0.08", "0.04", "0.02", "0.01", "0.005"})
     cost.push_back(num(test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml", {std::string("strategy.soc_resolution_pct=") + res}),
-                       "strategy.predicted_fuel_kwh"));
+                       "strategy.predicted_cost_kwh"));  // the optimum itself, not the path the run took
   for (std::size_t i = 0; i < cost.size(); ++i) INFO("grid " << i << ": " << cost[i]);
-  // Successive changes shrink, and the last refinement moves the cost by less than 0.2 %.
+  // A finer grid finds a cost at least as low (within interpolation error), successive changes
+  // shrink, and the last refinement moves the cost by less than 0.2 %.
+  for (std::size_t i = 1; i < cost.size(); ++i) CHECK(cost[i] <= cost[i - 1] * (1 + 1e-4));
   CHECK(std::fabs(cost[4] - cost[3]) <= std::fabs(cost[1] - cost[0]) + 1e-9);
   CHECK(std::fabs(cost[4] - cost[3]) < 0.002 * cost[4]);
 }
