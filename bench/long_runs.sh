@@ -13,16 +13,17 @@ repeat=${REPEAT:-3}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 /usr/bin/python3 - "$hevsim" "$here/scenarios/paper/eec_3lap_rule_based.yaml" "$work" "$repeat" <<'PY'
-import os, resource, statistics, subprocess, sys, time, json
+import os, resource, shutil, statistics, subprocess, sys, time, json
 hevsim, scenario, work, repeat = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
 
 def one(laps, output, threads=None):
     """Wall seconds, peak RSS (MiB) and timeseries.csv bytes of one run, measured in a child."""
     out = os.path.join(work, "out")
+    shutil.rmtree(out, ignore_errors=True)  # outside the timed run: deleting 660 MB is not writing it
     env = dict(os.environ)
     if threads: env["HEVSIM_THREADS"] = str(threads)
     cmd = [hevsim, "run", scenario, "--set", f"cycle.laps={laps}", "--set", f"output.timeseries={output}",
-           "--out", out, "--force", "-q"]
+           "--out", out, "-q"]
     probe = ("import resource,subprocess,sys,time,json;t=time.perf_counter();"
              "subprocess.run(sys.argv[1:],check=True,stdout=subprocess.DEVNULL);"
              "print(json.dumps([time.perf_counter()-t,resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss]))")

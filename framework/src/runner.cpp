@@ -251,7 +251,7 @@ struct PowertrainLoop {
         strat(external ? nullptr : p.strategy()), obd(p.obd()), pt_type(p.type(RoleId::powertrain)),
         batt_type(p.type(RoleId::battery)), strat_type(external ? external_type() : p.type(RoleId::strategy)),
         obd_type(p.type(RoleId::obd)), acc(r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw),
-        plugins_begun(begin_plugins()), lay(pt, batt != nullptr, pt_type, batt_type, strat_type), row(lay.names.size()), ledger(pt.loss_names()), bus(batt, obd, obd_type, acc, dt) {
+        plugins_begun(begin_plugins()), lay(pt, batt != nullptr, pt_type, batt_type, strat_type), row((lay.names.size() + 3) / 4 * 4, 0.0), ledger(pt.loss_names()), bus(batt, obd, obd_type, acc, dt) {
     soc0 = batt ? batt->soc_pct() : 0.0;
     if (strat) {
       Plan plan;
@@ -384,16 +384,18 @@ struct PowertrainLoop {
       bb[Layout::b_unmet] = b.unmet_kw;
       bb[Layout::b_soc] = b.soc_pct;
     }
-    // Every value of the row at once (an integer reduction, so it vectorises): NaN and infinity
-    // are the values whose exponent bits are all set.
-    constexpr std::uint64_t kExp = 0x7ff0000000000000ull;
-    std::uint64_t bad = 0;
-    for (std::size_t i = 0, m = row.size(); i < m; ++i) {
-      std::uint64_t u;
-      std::memcpy(&u, v + i, sizeof u);
-      bad |= static_cast<std::uint64_t>((u & kExp) == kExp);
-    }
-    if (bad) [[unlikely]] not_finite(t);
+    // Every value of the row at once: NaN and infinity are the values whose exponent bits are all
+    // set, and adding 2^52 to those bits carries into the top bit only then. Four independent OR
+    // chains (the row's length is padded to a multiple of 4 with zeros).
+    constexpr std::uint64_t kExp = 0x7ff0000000000000ull, kCarry = 0x0010000000000000ull;
+    std::uint64_t bad[4] = {0, 0, 0, 0};
+    for (std::size_t i = 0, m = row.size(); i < m; i += 4)
+      for (std::size_t j = 0; j < 4; ++j) {
+        std::uint64_t u;
+        std::memcpy(&u, v + i + j, sizeof u);
+        bad[j] |= (u & kExp) + kCarry;
+      }
+    if ((bad[0] | bad[1] | bad[2] | bad[3]) >> 63) [[unlikely]] not_finite(t);
     ledger.add(f, batt ? &b : nullptr, acc, bus.obd_kw(), h);
     rows->emit(k, v, site);
     ++k;
@@ -401,7 +403,7 @@ struct PowertrainLoop {
 
   /// The first column of this step's row that is NaN or infinite, named after whose value it is.
   [[noreturn, gnu::noinline, gnu::cold]] void not_finite(double t) const {
-    for (std::size_t i = 0; i < row.size(); ++i)
+    for (std::size_t i = 0; i < lay.names.size(); ++i)
       if (!std::isfinite(row[i])) {
         const Layout::Source& src = lay.source[i];
         fault(src.plugin ? *src.plugin : Rows::kernel_name(), k, t, src.what + " is not finite", row[i]);
