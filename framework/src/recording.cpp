@@ -61,7 +61,7 @@ struct CsvWriter::Worker {
   static constexpr std::size_t kChunkRows = 4096;
   std::mutex mu;
   std::condition_variable cv;
-  std::vector<double> chunk[2];  // the run fills one while the thread formats the other
+  std::unique_ptr<double[]> chunk[2];  // the run fills one while the thread formats the other
   std::size_t rows[2] = {0, 0};
   bool full[2] = {false, false};
   std::size_t filling = 0;  // the chunk the run fills
@@ -72,8 +72,8 @@ struct CsvWriter::Worker {
 
 CsvWriter::CsvWriter(CsvWriter&& o) noexcept
     : f_(o.f_), path_(std::move(o.path_)), out_(o.out_), step_(o.step_), intervals_(o.intervals_), ncols_(o.ncols_),
-      row_bound_(o.row_bound_), rows_(o.rows_), buf_(std::move(o.buf_)), at_(o.at_), end_(o.end_), bytes_(o.bytes_),
-      h_(o.h_), hash_(o.hash_), closed_(o.closed_), background_(o.background_), worker_(std::move(o.worker_)),
+      row_bound_(o.row_bound_), rows_(o.rows_), buf_(std::move(o.buf_)), buf_size_(o.buf_size_), at_(o.at_), end_(o.end_), bytes_(o.bytes_),
+      h_(o.h_), hash_(o.hash_), closed_(o.closed_), background_(o.background_), threaded_(o.threaded_), worker_(std::move(o.worker_)),
       last_(std::move(o.last_)) {
   o.f_ = nullptr;
   o.out_ = nullptr;
@@ -106,7 +106,7 @@ CsvWriter::~CsvWriter() {
 void CsvWriter::queue_row(const double* values) {
   Worker& w = *worker_;
   std::size_t& n = w.rows[w.filling];
-  std::memcpy(w.chunk[w.filling].data() + n * ncols_, values, ncols_ * sizeof(double));
+  std::memcpy(w.chunk[w.filling].get() + n * ncols_, values, ncols_ * sizeof(double));
   if (++n < Worker::kChunkRows) return;
   std::unique_lock<std::mutex> g(w.mu);
   w.full[w.filling] = true;
@@ -125,19 +125,26 @@ void CsvWriter::open(const std::vector<std::string>& names, std::size_t interval
   last_.assign(ncols_, Last{});
   std::size_t header = 1;
   for (const auto& n : names) header += n.size() + 1;
-  buf_.assign(std::max({kBufferBytes, 2 * row_bound_, header}), '\0');
-  at_ = buf_.data();
-  end_ = buf_.data() + buf_.size();
+  // Why no more than the output needs: a short run's writer should cost what its file costs.
+  const std::size_t kept = step_ == 0 ? 0 : intervals / step_ + 2;
+  const double need = static_cast<double>(header) + static_cast<double>(kept) * static_cast<double>(row_bound_);
+  const auto fit = static_cast<std::size_t>(std::min(static_cast<double>(kBufferBytes), need));
+  buf_size_ = std::max({fit, 2 * row_bound_, header});
+  buf_.reset(new char[buf_size_]);
+  at_ = buf_.get();
+  end_ = buf_.get() + buf_size_;
   for (std::size_t c = 0; c < names.size(); ++c) {
     if (c) *at_++ = ',';
     std::memcpy(at_, names[c].data(), names[c].size());
     at_ += names[c].size();
   }
   *at_++ = '\n';
-  if (background_) {
+  // Why only for long outputs: a thread and two chunks cost more than a short series takes to write.
+  if (background_ && kept > 4 * Worker::kChunkRows) {
+    threaded_ = true;
     worker_ = std::make_unique<Worker>();
     Worker& w = *worker_;
-    for (auto& c : w.chunk) c.resize(Worker::kChunkRows * ncols_);
+    for (auto& c : w.chunk) c.reset(new double[Worker::kChunkRows * ncols_]);
     // The thread formats the chunks in order (0, 1, 0, ...) and writes; an error stops it and is
     // rethrown to the run at its next hand-over or at close().
     w.thread = std::thread([this, &w] {
@@ -149,7 +156,7 @@ void CsvWriter::open(const std::vector<std::string>& names, std::size_t interval
           if (!w.full[next]) return;
         }
         try {
-          const double* v = w.chunk[next].data();
+          const double* v = w.chunk[next].get();
           for (std::size_t r = 0; r < w.rows[next]; ++r) format_row(v + r * ncols_);
         } catch (...) {
           std::lock_guard<std::mutex> g(w.mu);
@@ -169,17 +176,17 @@ void CsvWriter::open(const std::vector<std::string>& names, std::size_t interval
 }
 
 void CsvWriter::flush() {
-  const std::size_t n = static_cast<std::size_t>(at_ - buf_.data());
+  const std::size_t n = static_cast<std::size_t>(at_ - buf_.get());
   if (n == 0) return;
-  if (hash_) h_ = kernel::fnv1a64(buf_.data(), n, h_);
+  if (hash_) h_ = kernel::fnv1a64(buf_.get(), n, h_);
   if (out_) {
-    out_->append(buf_.data(), n);
+    out_->append(buf_.get(), n);
   } else if (f_) {
-    if (std::fwrite(buf_.data(), 1, n, f_) != n)
+    if (std::fwrite(buf_.get(), 1, n, f_) != n)
       throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
   }
   bytes_ += n;
-  at_ = buf_.data();
+  at_ = buf_.get();
 }
 
 void CsvWriter::close() {

@@ -90,7 +90,7 @@ TEST_CASE("CsvWriter writes each number in its shortest form that reads back exa
 TEST_CASE("CsvWriter on its own thread writes the same bytes, and the hash of what it wrote", "[recording]") {
   // Repeated cells (the writer copies the text of a cell equal to the one above), new values,
   // whole numbers and zeros; more rows than two chunks.
-  const std::size_t n = 10007, cols = 5;
+  const std::size_t n = 70001, cols = 5;  // enough rows for the thread (it starts above 16384 kept rows)
   std::vector<double> data(n * cols);
   std::mt19937_64 g(3);
   std::uniform_real_distribution<double> u(-500, 500);
@@ -102,7 +102,7 @@ TEST_CASE("CsvWriter on its own thread writes the same bytes, and the hash of wh
     data[k * cols + 4] = -0.0;
   }
   const std::vector<std::string> names = {"a", "b", "c", "d", "e"};
-  for (std::size_t step : {std::size_t{1}, std::size_t{3}}) {
+  for (std::size_t step : {std::size_t{1}, std::size_t{5}}) {
     std::string sync_text;
     CsvWriter s = CsvWriter::to_string(sync_text, step);
     s.open(names, n);
@@ -125,7 +125,8 @@ TEST_CASE("CsvWriter on its own thread writes the same bytes, and the hash of wh
       CHECK(text.str() == sync_text);
       CHECK(b.bytes() == sync_text.size());
       CHECK(b.fnv1a64() == fnv(sync_text));
-      CHECK(b.rows() == (step == 1 ? n : (n - 1) / 3 + 1 + ((n - 1) % 3 != 0)));
+      CHECK(b.threaded() == (step == 1));  // 70001 rows go through the thread, 14001 do not
+      CHECK(b.rows() == (step == 1 ? n : (n - 1) / 5 + 1 + ((n - 1) % 5 != 0)));
     }
     std::filesystem::remove(file);
   }

@@ -74,9 +74,11 @@ class CsvWriter final : public RowSink {
   /// Writes out what is buffered and (a file) closes it; throws std::runtime_error on a write error.
   void close() override;
 
-  std::uint64_t bytes() const { return bytes_ + static_cast<std::uint64_t>(at_ - buf_.data()); }
+  std::uint64_t bytes() const { return bytes_ + static_cast<std::uint64_t>(at_ - buf_.get()); }
   std::uint64_t fnv1a64() const { return h_; }
   std::size_t rows() const { return rows_; }
+  /// Whether the rows went through the thread (background(true) and a long enough output).
+  bool threaded() const { return threaded_; }
 
   /// One number as it appears in the file (no terminator; at most kNumberChars characters).
   static constexpr std::size_t kNumberChars = 32;
@@ -117,11 +119,12 @@ class CsvWriter final : public RowSink {
   std::string path_;
   std::string* out_ = nullptr;
   std::size_t step_ = 1, intervals_ = 0, ncols_ = 0, row_bound_ = 0, rows_ = 0;
-  std::vector<char> buf_;
+  std::unique_ptr<char[]> buf_;  // not zero-filled: only the pages written are touched
+  std::size_t buf_size_ = 0;
   char* at_ = nullptr;
   char* end_ = nullptr;
   std::uint64_t bytes_ = 0, h_ = 14695981039346656037ull;
-  bool hash_ = false, closed_ = false, background_ = false;
+  bool hash_ = false, closed_ = false, background_ = false, threaded_ = false;
   std::unique_ptr<Worker> worker_;
   struct Last {
     std::uint64_t bits = 0x7ff8dead0000beefull;  // a NaN: rows hold finite values only
