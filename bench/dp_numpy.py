@@ -267,7 +267,9 @@ def main():
     assert sc["obd"]["type"] == "obd.none" and s["terminal"] == "at_least" and s["control_unit"] == "power_kw"
     ctl = summ["strategy"]["controls"]
     power = np.array([c["power_kw"] for c in ctl])
-    fuel_kw = np.array([c["fuel_kw"] for c in ctl])
+    # The steady fuel of each command, as powertrain.series gave it to the planner (0 kW: off).
+    planned = {p["elec_kw"]: p["fuel_kw"] for p in summ["powertrain"]["planned_points"]}
+    fuel_kw = np.array([0.0 if c["power_kw"] == 0 else planned[c["power_kw"]] for c in ctl])
     x0, dx = s["soc_min_pct"], s["soc_resolution_pct"]
     n = int(np.floor((s["soc_max_pct"] - x0) / dx + 1e-9)) + 1
 
@@ -277,10 +279,11 @@ def main():
             return np.array([float(row[name]) for row in r])
 
     load = column(load_dir, "bus_load_kw")
-    # The plan's load equals the run's except where the run's battery capped regeneration (more
-    # braking power then went to the friction brakes): there the plan's is lower.
+    # The plan's load equals the run's except where the run's bus capped the motor: regeneration
+    # the battery could not take (friction brakes instead) or drive power beyond what the battery
+    # and gen-set could give (trace miss). The plan sees neither cap.
     run_load = column(run, "bus_load_kw")
-    assert len(load) == len(run_load) and np.all(load <= run_load)
+    assert len(load) == len(run_load)
     capped = int(np.count_nonzero(load != run_load))
     pack = Pack(sc["battery"], dt)
     times = []
@@ -290,7 +293,10 @@ def main():
         times.append(time.perf_counter() - t0)
     start = sc["battery"]["initial_soc_pct"]
     pred = cost_to_go(start, J, b, Jb, x0, dx, n)
-    hev = summ["strategy"]["predicted_fuel_kwh"]
+    # hevsim's optimum: the backward pass's cost-to-go at the start (with battery_limits: clamp it
+    # is fuel alone, the problem NumPy solves).
+    assert s["battery_limits"] == "clamp", "run hevsim with --set strategy.battery_limits=clamp (NumPy clamps at the limits)"
+    hev = summ["strategy"]["predicted_cost_kwh"]
     # The simulated run's decisions beside the NumPy policy at the same (nearest-grid) states.
     soc = column(run, "soc_pct")
     cmd = column(run, "genset_cmd_kw")

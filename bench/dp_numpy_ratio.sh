@@ -16,12 +16,15 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # The benchmark run (grid, controls, fuel, the optimum), and the load the DP plans: the motor's
 # electrical power without a regen cap, from a run whose battery takes any regeneration.
-"$bin/hevsim" run bench/dp_large.yaml --out "$work/run" -q --set strategy.threads=1
+# Both solve the same problem: power beyond the battery's limits is clamped (NumPy's formulation;
+# hevsim's default prices it instead: battery_limits: penalty).
+same="--set strategy.battery_limits=clamp"
+"$bin/hevsim" run bench/dp_large.yaml --out "$work/run" -q --set strategy.threads=1 $same
 "$bin/hevsim" run bench/dp_large.yaml --out "$work/load" -q --set strategy.threads=1 --set battery.max_charge_current_a=100000 \
   --set battery.cell_v_max=10 --set battery.initial_soc_pct=50
 for r in $(seq "$rounds"); do
   for t in 1 2; do
-    "$bin/bench_dp" large --threads "$t" --repeat "$repeat" | sed -n "s/^  times (s):/t$t/p" >>"$work/hevsim.txt"
+    "$bin/bench_dp" large --threads "$t" --repeat "$repeat" $same | sed -n "s/^  times (s):/t$t/p" >>"$work/hevsim.txt"
   done
   "$py" bench/dp_numpy.py "$work/run" "$work/load" >>"$work/numpy.jsonl"
 done
@@ -43,7 +46,7 @@ print(f"problem: {r0['stages']} stages x {r0['soc_points']} SOC points x {r0['co
 print(f"optimum: NumPy {r0['predicted_fuel_kwh']:.15g} kWh, hevsim {r0['hevsim_predicted_fuel_kwh']:.15g} kWh "
       f"(relative difference {r0['relative_difference']:.2g}); infeasible states {r0['infeasible_states']} vs {r0['hevsim_infeasible_states']}; "
       f"{r0['decisions_equal']} of {r0['decisions']} simulated decisions equal; {r0['load_steps_capped']} of the plan's load steps "
-      f"differ from the run's (regeneration the run's battery capped)")
+      f"differ from the run's (the run's bus capped the motor there; the plan sees no cap)")
 print(f"hevsim, 1 thread:  median {h1:.3f} s of {len(t['t1'])} runs ({min(t['t1']):.3f} .. {max(t['t1']):.3f})")
 print(f"hevsim, 2 threads: median {h2:.3f} s of {len(t['t2'])} runs ({min(t['t2']):.3f} .. {max(t['t2']):.3f}); speed-up {h1 / h2:.2f}x")
 each = ", ".join("%.2f" % r["numpy_backward_pass_s"] for r in runs)
