@@ -267,9 +267,9 @@ def main():
     assert sc["obd"]["type"] == "obd.none" and s["terminal"] == "at_least" and s["control_unit"] == "power_kw"
     ctl = summ["strategy"]["controls"]
     power = np.array([c["power_kw"] for c in ctl])
-    # The steady fuel of each command, as powertrain.series gave it to the planner (0 kW: off).
-    planned = {p["elec_kw"]: p["fuel_kw"] for p in summ["powertrain"]["planned_points"]}
-    fuel_kw = np.array([0.0 if c["power_kw"] == 0 else planned[c["power_kw"]] for c in ctl])
+    # Each command's steady fuel: strategy.dp reports every control's fuel at its first planned
+    # interval in its running mode, which for the series gen-set does not depend on the interval.
+    fuel_kw = np.array([c["fuel_kw_at_start"] for c in ctl])
     x0, dx = s["soc_min_pct"], s["soc_resolution_pct"]
     n = int(np.floor((s["soc_max_pct"] - x0) / dx + 1e-9)) + 1
 

@@ -231,6 +231,16 @@ public:
     }
     k0_ = k;
     start_soc_ = soc;
+    // Each control's fuel at the first planned interval, in the mode it runs in steadily: for a
+    // series gen-set its steady fuel (the summary reports it, so a plan can be checked by hand:
+    // bench/dp_numpy.py solves the same problem from it).
+    first_fuel_kw_.assign(set_.size(), std::nan(""));
+    if (k0_ < n)
+      for (std::size_t u = 0; u < set_.size(); ++u) {
+        hevsim::Flows f;
+        pt_->evaluate(k0_, pt_->running_mode(set_[u]), set_[u], f);
+        if (f.feasible) first_fuel_kw_[u] = f.fuel_kw;
+      }
     stages_ = (n - k0_ + spp_ - 1) / spp_;
     solved_ = false;
     if (stages_ == 0 || cs_entry_ >= n) {
@@ -384,6 +394,7 @@ public:
       cj["control"] = control_value_[u];
       cj["value"] = set_[u].value[0];
       if (var_unit_ == "kW") cj["power_kw"] = set_[u].value[0];
+      if (u < first_fuel_kw_.size() && first_fuel_kw_[u] == first_fuel_kw_[u]) cj["fuel_kw_at_start"] = first_fuel_kw_[u];
       c.push_back(cj);
     }
     j["controls"] = c;
@@ -704,6 +715,7 @@ private:
   Params p_;
   hevsim::Logger& log_;
   unsigned run_threads_;
+  std::vector<double> first_fuel_kw_;  // per control: its fuel at the first planned interval (running mode)
   const hevsim::Powertrain* pt_ = nullptr;
   const hevsim::ObdScheduler* obd_ = nullptr;
   std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0, start_mode_ = 0;

@@ -211,17 +211,6 @@ public:
     j["regen_electrical_kwh"] = e_regen_;
     j["genset_electrical_kwh"] = e_gen_;
     j["genset"] = genset_->counters();
-    // The steady gen-set points evaluate() plans with (the gen-set's operating points and every
-    // command a planner announced): the fuel each command costs once warm, so that a plan can be
-    // checked by hand (bench/dp_numpy.py solves the same problem from them).
-    hevsim::Json pts = hevsim::Json::array();
-    for (const auto& pf : plan_fuel_) {
-      hevsim::Json q = hevsim::Json::object();
-      q["elec_kw"] = pf.first;
-      q["fuel_kw"] = pf.second;
-      pts.push_back(q);
-    }
-    j["planned_points"] = pts;
     return j;
   }
 
