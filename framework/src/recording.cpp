@@ -224,9 +224,7 @@ void CsvWriter::close() {
   }
 }
 
-std::string timeseries_csv(const TimeSeries& ts, std::size_t step) {
-  std::string out;
-  CsvWriter w = CsvWriter::to_string(out, step);
+void write_series(const TimeSeries& ts, CsvWriter& w) {
   const std::size_t rows = ts.rows(), nc = ts.names().size();
   w.open(ts.names(), rows);
   std::vector<double> row(nc);
@@ -235,6 +233,12 @@ std::string timeseries_csv(const TimeSeries& ts, std::size_t step) {
     w.row(r, row.data());
   }
   w.close();
+}
+
+std::string timeseries_csv(const TimeSeries& ts, std::size_t step) {
+  std::string out;
+  CsvWriter w = CsvWriter::to_string(out, step);
+  write_series(ts, w);
   return out;
 }
 

@@ -132,7 +132,8 @@ void write_run_folder(const std::string& dir, bool force, const Value& resolved,
   out.write("scenario.resolved.yaml", emit_yaml(resolved, header));
   OutputParams op;
   if (const Value* o = resolved.find("output")) op = output_spec().bind(*o);
-  out.write("timeseries.csv", timeseries_csv(r.series, op.step()));
+  CsvWriter ts = CsvWriter::to_file(out.temp_path() + "/timeseries.csv", op.step());  // no copy of it in memory
+  write_series(r.series, ts);
   if (!source_file.empty()) r.summary["scenario"]["file"] = absolute(source_file);
   out.write("summary.json", r.summary.dump(2));
   out.commit();

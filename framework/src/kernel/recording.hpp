@@ -134,6 +134,8 @@ class CsvWriter final : public RowSink {
   std::vector<Last> last_;
 };
 
+/// A whole time series through a writer (open, every row, close).
+void write_series(const TimeSeries& ts, CsvWriter& w);
 /// A whole time series as CSV text (header and every step-th row and the last).
 std::string timeseries_csv(const TimeSeries& ts, std::size_t step = 1);
 
