@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Two hevsim.run calls in Python threads vs one after the other (the GIL is released while a run
 and a DP solve go on). Prints the ratio; not a test (the machine's load decides the figure).
+A DP run alone takes every core (strategy.dp's threads); two at once share them, so the ratio
+that shows the GIL released is the one with HEVSIM_THREADS=1.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/python_threads.py [SCENARIO] [REPEATS]
 """

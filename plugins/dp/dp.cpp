@@ -21,6 +21,7 @@
 #include <hevsim/plugin.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -303,6 +304,8 @@ public:
     P.next_mode = next_mode;
     // (issue 15, threads) The scenario's count, else the run's share of the cores (Context::threads).
     P.threads = static_cast<std::size_t>(p_.threads > 0 ? static_cast<unsigned>(p_.threads) : run_threads_);
+    // Shared with other solves running at once, unless the count was asked for (threads:, HEVSIM_THREADS).
+    P.share_cores = p_.threads == 0 && std::getenv("HEVSIM_THREADS") == nullptr;
     if (p_.terminal == "at_least") P.terminal_low = target;
     if (p_.terminal == "equal") {
       P.terminal_low = target - p_.terminal_tolerance_pct;

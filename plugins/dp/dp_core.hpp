@@ -107,6 +107,9 @@ struct Problem {
   double terminal_low = -kInf;
   double terminal_high = kInf;
   std::size_t threads = 0;  ///< threads for the backward pass; 0 = auto (see above)
+  /// Take at most cores / (solves running at once in the process) of them (threads::Share); off
+  /// when the count was asked for explicitly.
+  bool share_cores = false;
 };
 
 namespace detail {
@@ -176,7 +179,9 @@ public:
     tile_ = P.next_range || P.next_range_extra ? std::max<std::size_t>(8, P.tile) : n_;
     // At least 64 states per thread and range; without next_range, at least a mode per thread.
     const std::size_t most = ranged() ? std::max<std::size_t>(1, n_ / 64) : M_;
-    team_ = std::max<std::size_t>(1, std::min(threads::resolve(P.threads), most));
+    std::size_t want = std::min(threads::resolve(P.threads), most);
+    if (P.share_cores) want = std::min(want, share_.cap());
+    team_ = std::max<std::size_t>(1, want);
     make_plan();
     workers_.resize(team_);
     next_.reset(new Counter[team_]);
@@ -500,6 +505,7 @@ private:
     }
   }
 
+  threads::Share share_;  // counted while the solver exists
   const Problem& P_;
   const Grid& g_;
   Solution& s_;

@@ -44,6 +44,31 @@ inline std::size_t resolve(std::size_t requested) {
   return hw == 0 ? 1 : hw;
 }
 
+/// The solves running at once in this process (Python threads, an embedding host). A solve that
+/// shares the cores takes at most cores / solves threads, so that two solves on two cores do not
+/// run four threads that wait for each other at every stage's barrier. The solution does not depend
+/// on the count.
+class Share {
+public:
+  Share() { active().fetch_add(1, std::memory_order_acq_rel); }
+  ~Share() { active().fetch_sub(1, std::memory_order_acq_rel); }
+  Share(const Share&) = delete;
+  Share& operator=(const Share&) = delete;
+  /// Threads this solve may take (at least 1).
+  std::size_t cap() const {
+    const unsigned hw = std::thread::hardware_concurrency();
+    const std::size_t n = active().load(std::memory_order_acquire);
+    const std::size_t c = (hw == 0 ? 1 : hw) / (n == 0 ? 1 : n);
+    return c == 0 ? 1 : c;
+  }
+
+private:
+  static std::atomic<std::size_t>& active() {
+    static std::atomic<std::size_t> a{0};
+    return a;
+  }
+};
+
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   _mm_pause();
