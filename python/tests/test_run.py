@@ -113,6 +113,10 @@ def test_threads_give_the_sequential_results(hevsim):
         t.start()
     for t in ts:
         t.join()
+    # strategy.dp says how many threads its backward pass ran on: solves at once share the cores,
+    # so that count differs; nothing else may (the solution does not depend on it).
+    for s in seq + out:
+        s.get("strategy", {}).pop("threads", None)
     assert out == seq
 
 
