@@ -5,6 +5,7 @@
 #include <hevsim/text.hpp>
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
@@ -171,11 +172,53 @@ int document_marker_line(const std::string& text, int before_line) {
   return found ? found : before_line;
 }
 
+/// Where each of the first few documents of a stream starts, from yaml-cpp's event parser, without
+/// building nodes. Why not YAML::LoadAll: yaml-cpp 0.7 neither consumes nor rejects a token that
+/// cannot start a node (a `,`, `]` or `}` in block context, alone or after an anchor or a tag), so
+/// LoadAll collects empty documents at the same place forever, growing without bound (yaml-cpp
+/// issue 1040, fixed upstream after 0.8). Here a document that starts where the previous one
+/// started is a syntax error at that place, and at most three documents are ever asked for.
+struct DocumentStarts : YAML::EventHandler {
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& m) override { starts.push_back(m); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 Value parse(const std::string& text, const std::string& file, int line_offset, int col_offset) {
   check_text(text, file, line_offset, col_offset);
   std::vector<YAML::Node> docs;
   try {
-    docs = YAML::LoadAll(text);
+    DocumentStarts probe;
+    {
+      std::istringstream is(text);
+      YAML::Parser parser(is);
+      while (probe.starts.size() < 3 && parser.HandleNextDocument(probe)) {
+        const std::size_t k = probe.starts.size();
+        if (k >= 2 && probe.starts[k - 1].pos == probe.starts[k - 2].pos) {
+          const YAML::Mark& m = probe.starts[k - 1];
+          const std::string what =
+              m.pos >= 0 && static_cast<std::size_t>(m.pos) < text.size() ? excerpt(text.substr(static_cast<std::size_t>(m.pos), 1))
+                                                                           : std::string("?");
+          throw ConfigError(mark_of(m, file, line_offset, col_offset), "",
+                            "YAML syntax error: unexpected '" + what + "' where a value should begin");
+        }
+      }
+    }
+    if (probe.starts.size() > 1) {
+      const int second = probe.starts[1].line >= 0 ? probe.starts[1].line + 1 : 1 << 30;
+      const int ln = document_marker_line(text, second);
+      throw ConfigError(Mark{file, ln + line_offset, 1}, "",
+                        "a second YAML document begins here; hevsim reads one document per file (remove the '---' "
+                        "or split the file)");
+    }
+    if (!probe.starts.empty()) docs.push_back(YAML::Load(text));
   } catch (const YAML::DeepRecursion& e) {
     throw ConfigError(mark_of(e.mark, file, line_offset, col_offset), "",
                       "maps and lists nested more than " + std::to_string(limits::kYamlDepth) + " levels deep");
@@ -186,13 +229,6 @@ Value parse(const std::string& text, const std::string& file, int line_offset, i
       throw ConfigError(Mark{file, tl + line_offset, tc + (tl == 1 ? col_offset : 0)}, "",
                         "tab character in indentation (YAML indents with spaces only)");
     throw ConfigError(m, "", "YAML syntax error: " + e.msg);
-  }
-  if (docs.size() > 1) {
-    const int second = docs[1].Mark().line >= 0 ? docs[1].Mark().line + 1 : 1 << 30;
-    const int ln = document_marker_line(text, second);
-    throw ConfigError(Mark{file, ln + line_offset, 1}, "",
-                      "a second YAML document begins here; hevsim reads one document per file (remove the '---' "
-                      "or split the file)");
   }
   Converter c{file, line_offset, col_offset, {}, 0};
   Value v = docs.empty() ? Value::null(Mark{file, 1 + line_offset, 1}) : c.convert(docs[0], "", 0);
