@@ -207,19 +207,8 @@ int merge_results(const std::string& out, const std::vector<std::string>& dirs) 
       merged["shard"] = "all";
     else if (kv.first == "cases") {
       Json arr = Json::array();
-      std::size_t ok = 0, warned = 0;
-      for (const auto& r : ordered) {
-        arr.push_back(r);
-        ok += r.find("status")->string() == "ok";
-        const Json* w = r.find("warnings");
-        warned += w && !w->elements().empty();
-      }
-      Json s = Json::object();
-      s["cases"] = ordered.size();
-      s["ok"] = ok;
-      s["failed"] = ordered.size() - ok;
-      s["with_warnings"] = warned;
-      merged["counts"] = s;
+      for (const auto& r : ordered) arr.push_back(r);
+      merged["counts"] = case_counts(ordered);
       merged["cases"] = arr;
     } else if (kv.first == "counts") {
       // written with cases

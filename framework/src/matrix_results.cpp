@@ -200,6 +200,21 @@ std::string fill_metrics(Json& row, const Json& summary, const std::vector<std::
   return err;
 }
 
+Json case_counts(const std::vector<Json>& rows) {
+  std::size_t ok = 0, warned = 0;
+  for (const auto& r : rows) {
+    ok += r.find("status")->string() == "ok";
+    const Json* w = r.find("warnings");
+    warned += w && !w->elements().empty();
+  }
+  Json s = Json::object();
+  s["cases"] = rows.size();
+  s["ok"] = ok;
+  s["failed"] = rows.size() - ok;
+  s["with_warnings"] = warned;
+  return s;
+}
+
 Json results_json(const Matrix& m, const std::vector<Json>& rows, const std::string& shard, double wall, double run) {
   Json j = Json::object();
   j["hevsim_matrix_results"] = 1;
@@ -212,20 +227,9 @@ Json results_json(const Matrix& m, const std::vector<Json>& rows, const std::str
   j["metrics"] = ms;
   j["tolerances"] = tolerances_json(m);
   j["shard"] = shard;
-  std::size_t ok = 0, warned = 0;
   Json arr = Json::array();
-  for (const auto& r : rows) {
-    ok += r.find("status")->string() == "ok";
-    const Json* w = r.find("warnings");
-    warned += w && !w->elements().empty();
-    arr.push_back(r);
-  }
-  Json s = Json::object();
-  s["cases"] = rows.size();
-  s["ok"] = ok;
-  s["failed"] = rows.size() - ok;
-  s["with_warnings"] = warned;
-  j["counts"] = s;
+  for (const auto& r : rows) arr.push_back(r);
+  j["counts"] = case_counts(rows);
   j["cases"] = arr;
   j["wall_seconds"] = wall;
   j["run_seconds"] = run;

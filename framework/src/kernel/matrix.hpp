@@ -102,6 +102,8 @@ Json make_row(const MatrixCase& c, const std::vector<std::string>& metrics);
 /// Fills the row's metrics (and warnings) from a summary; "" or the error for a missing metric.
 std::string fill_metrics(Json& row, const Json& summary, const std::vector<std::string>& metrics);
 Json results_json(const Matrix& m, const std::vector<Json>& rows, const std::string& shard, double wall, double run);
+/// A results file's `counts`: cases, ok, failed and with_warnings of these rows.
+Json case_counts(const std::vector<Json>& rows);
 std::string results_csv(const std::vector<std::string>& metrics, const std::vector<Json>& rows);
 void write_results(const std::string& dir, const Json& results);
 /// A results.json (or a folder holding one), read within limits::kResultsFileBytes and
