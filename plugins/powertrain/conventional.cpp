@@ -49,14 +49,7 @@ public:
 
   std::vector<hevsim::ControlVariable> control_space() const override {
     if (p_.gear_source != "control") return {};
-    hevsim::ControlVariable g;
-    g.name = "gear";
-    g.unit = "gear";
-    g.integer = true;
-    g.min = 1;
-    g.max = static_cast<double>(p_.gear_ratios.size());
-    for (std::size_t i = 1; i <= p_.gear_ratios.size(); ++i) g.candidates.push_back(static_cast<double>(i));
-    return {g};
+    return {hevsim_powertrain::gear_control(p_)};
   }
   hevsim::Control default_control() const override {
     hevsim::Control c;

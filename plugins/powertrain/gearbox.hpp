@@ -47,6 +47,19 @@ void declare_gearbox(hevsim::Spec<P>& s, const char* default_source, const char*
   });
 }
 
+/// The gear as a control variable (gear_source: control): 1 .. the number of gears.
+inline hevsim::ControlVariable gear_control(const GearboxParams& g) {
+  hevsim::ControlVariable c;
+  c.name = "gear";
+  c.unit = "gear";
+  c.integer = true;
+  c.min = 1;
+  c.max = static_cast<double>(g.gear_ratios.size());
+  for (std::size_t i = 1; i <= g.gear_ratios.size(); ++i) c.candidates.push_back(static_cast<double>(i));
+  c.help = "Gear (1 first).";
+  return c;
+}
+
 /// Per interval: the gear the cycle or the schedule gives (0 where the strategy chooses).
 inline std::vector<int> plan_gears(const GearboxParams& g, const hevsim::Demand& d, const std::string& who) {
   const std::size_t n = d.speed_mps.size();

@@ -62,17 +62,7 @@ public:
     for (int i = 0; i < p_.split_levels; ++i) u.candidates.push_back(-1.0 + 2.0 * i / (p_.split_levels - 1));
     u.help = "Share of the shaft torque the machine gives (1: electric, engine decoupled; 0: engine only; < 0: the engine charges).";
     std::vector<hevsim::ControlVariable> out{u};
-    if (p_.gear_source == "control") {
-      hevsim::ControlVariable g;
-      g.name = "gear";
-      g.unit = "gear";
-      g.integer = true;
-      g.min = 1;
-      g.max = static_cast<double>(p_.gear_ratios.size());
-      for (std::size_t i = 1; i <= p_.gear_ratios.size(); ++i) g.candidates.push_back(static_cast<double>(i));
-      g.help = "Gear (1 first).";
-      out.push_back(g);
-    }
+    if (p_.gear_source == "control") out.push_back(hevsim_powertrain::gear_control(p_));
     return out;
   }
   hevsim::Control default_control() const override {
