@@ -126,6 +126,14 @@ CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg);
 /// The scenario fragment: the fitted section with its values; standard errors and residual RMS
 /// in the header comment.
 std::string fragment_yaml(const CalibrationResult& r);
+/// One row of the paper's Table 2: a key of the summary's cycle_analysis section, its label and unit.
+struct CycleTableRow {
+  const char* key;
+  const char* label;
+  const char* unit;
+};
+/// The rows of Table 2, in the paper's order: `hevsim compare-cycle` and table2_text() print these.
+const std::vector<CycleTableRow>& cycle_table_rows();
 /// Before / after / measured Table 2 rows (the compare-cycle rows).
 std::string table2_text(const CalibrationResult& r);
 Json result_json(const CalibrationResult& r);

@@ -18,21 +18,18 @@ std::string g(double v, int digits = 6) {
   return b;
 }
 
-struct Row {
-  const char* key;
-  const char* label;
-  const char* unit;
-};
-// The rows of `hevsim compare-cycle` (the paper's Table 2 and the kernel's cycle_analysis keys).
-const Row kRows[] = {{"positive_propulsion_energy_wh_per_km", "Positive propulsion energy", "Wh/km"},
-                     {"peak_power_kw", "Peak power output", "kW"},
-                     {"average_positive_power_kw", "Average positive power", "kW"},
-                     {"idle_time_pct", "Percent idle time", "%"},
-                     {"negative_energy_wh_per_km", "Negative (braking) energy", "Wh/km"},
-                     {"distance_km", "Distance", "km"},
-                     {"duration_s", "Duration", "s"}};
-
 }  // namespace
+
+const std::vector<CycleTableRow>& cycle_table_rows() {
+  static const std::vector<CycleTableRow> rows = {{"positive_propulsion_energy_wh_per_km", "Positive propulsion energy", "Wh/km"},
+                                                  {"peak_power_kw", "Peak power output", "kW"},
+                                                  {"average_positive_power_kw", "Average positive power", "kW"},
+                                                  {"idle_time_pct", "Percent idle time", "%"},
+                                                  {"negative_energy_wh_per_km", "Negative (braking) energy", "Wh/km"},
+                                                  {"distance_km", "Distance", "km"},
+                                                  {"duration_s", "Duration", "s"}};
+  return rows;
+}
 
 std::string fragment_yaml(const CalibrationResult& r) {
   std::ostringstream h;
@@ -74,7 +71,7 @@ std::string table2_text(const CalibrationResult& r) {
   std::snprintf(line, sizeof line, "%-28s %-6s %12s %12s %12s %12s %12s\n", "quantity", "unit", "before", "after",
                 have_log ? "log" : "", have_log ? "before-log" : "", have_log ? "after-log" : "");
   os << line;
-  for (const auto& row : kRows) {
+  for (const auto& row : cycle_table_rows()) {
     const Json* b = r.before.find(row.key);
     const Json* a = r.after.find(row.key);
     const Json* m = have_log ? r.measured.find(row.key) : nullptr;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "calibrate/calibrate.hpp"
 #include "calibrate_cmd.hpp"
 #include "cli.hpp"
 #include "kernel/logging.hpp"
@@ -184,22 +185,10 @@ int cmd_compare_cycle(const Args& a) {
     check_plant(plant, resolved, false);
     res[i] = run_plant(plant, a.scenarios[static_cast<std::size_t>(i)]).summary;
   }
-  struct Row {
-    const char* key;
-    const char* label;
-    const char* unit;
-  };
-  const Row rows[] = {{"positive_propulsion_energy_wh_per_km", "Positive propulsion energy", "Wh/km"},
-                      {"peak_power_kw", "Peak power output", "kW"},
-                      {"average_positive_power_kw", "Average positive power", "kW"},
-                      {"idle_time_pct", "Percent idle time", "%"},
-                      {"negative_energy_wh_per_km", "Negative (braking) energy", "Wh/km"},
-                      {"distance_km", "Distance", "km"},
-                      {"duration_s", "Duration", "s"}};
   std::printf("%-28s %-6s %14s %14s %10s\n", "Table 2 (at the wheels)", "unit", "A", "B", "B vs A");
   std::printf("%-28s %-6s %14s %14s %10s\n", "", "", fs::path(a.scenarios[0]).stem().c_str(),
               fs::path(a.scenarios[1]).stem().c_str(), "");
-  for (const auto& r : rows) {
+  for (const auto& r : kernel::cycle_table_rows()) {
     const Json* x = res[0].find_path(std::string("cycle.") + r.key);
     const Json* y = res[1].find_path(std::string("cycle.") + r.key);
     if (!x || !y) {
