@@ -10,6 +10,9 @@
 
 #include <hevsim/plugin.hpp>
 
+#include <catch2/catch.hpp>
+
+#include <sstream>
 #include <string>
 
 namespace hevsim::test {
@@ -65,6 +68,21 @@ inline kernel::RunResult run_scenario(const std::string& rel, const std::vector<
   d.throw_if_any();
   kernel::Plant plant = kernel::build_plant(resolved, registry());
   return kernel::run_plant(plant, rel);
+}
+
+/// A number of a run's summary, by dotted path; the test fails where the summary lacks it.
+inline double num(const kernel::RunResult& r, const char* path) {
+  const Json* j = r.summary.find_path(path);
+  REQUIRE(j != nullptr);
+  return j->number();
+}
+
+/// A number as --set text that reads back to the same double.
+inline std::string str(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
 }
 
 }  // namespace hevsim::test

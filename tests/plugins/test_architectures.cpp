@@ -23,17 +23,8 @@ namespace {
 
 const std::string kSrc = HEVSIM_SOURCE_DIR;
 
-double num(const kernel::RunResult& r, const char* path) {
-  const Json* j = r.summary.find_path(path);
-  REQUIRE(j != nullptr);
-  return j->number();
-}
-std::string str(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
+using test::num;
+using test::str;
 
 /// A folder of scenario files written by the test (removed with the process' temp folder).
 fs::path scratch() {

@@ -12,11 +12,7 @@
 using namespace hevsim;
 
 namespace {
-double num(const kernel::RunResult& r, const char* path) {
-  const Json* j = r.summary.find_path(path);
-  REQUIRE(j != nullptr);
-  return j->number();
-}
+using test::num;
 
 /// A bus with fixed limits and loads, counting the calls.
 class FixedBus final : public Bus {

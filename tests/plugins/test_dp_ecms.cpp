@@ -10,17 +10,8 @@
 using namespace hevsim;
 
 namespace {
-double num(const kernel::RunResult& r, const char* path) {
-  const Json* j = r.summary.find_path(path);
-  REQUIRE(j != nullptr);
-  return j->number();
-}
-std::string str(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
+using test::num;
+using test::str;
 /// DP constrained to what another run did: its SOC range as the window, its final SOC as the
 /// terminal floor, its control options, per-second decisions.
 kernel::RunResult dp_like(const std::string& dp_scenario, const kernel::RunResult& other, const std::string& controls) {
