@@ -458,21 +458,25 @@ struct ManyArgs {
   const double *ocv, *r;  // dense tables (kDense entries): OCV and the resistance for this sign of power
   double ns, scale_r, pw, dt, as_per_pct, i_rated, v_lim, soc_lim, soc_min, soc_max;  // *_lim: this sign of power's
 };
+// The OCV and the resistance at x from the dense tables (linear between entries), as solve() has
+// them. Inlined into each clone's loop, which it must not stop from vectorising.
+__attribute__((always_inline)) inline void look_up(const ManyArgs& a, double x, double& voc, double& r) {
+  double f = x / 100.0;
+  f = f < 0.0 ? 0.0 : (1.0 < f ? 1.0 : f);
+  f = f == f ? f : 0.0;  // NaN: any finite entry; the caller replaces the result
+  const double sd = f * static_cast<double>(kDenseTables - 1);
+  std::int32_t i = static_cast<std::int32_t>(sd);
+  i = i > static_cast<std::int32_t>(kDenseTables - 2) ? static_cast<std::int32_t>(kDenseTables - 2) : i;
+  const double w = sd - static_cast<double>(i);
+  voc = a.ns * (a.ocv[i] + w * (a.ocv[i + 1] - a.ocv[i]));
+  r = a.scale_r * (a.r[i] + w * (a.r[i + 1] - a.r[i]));
+}
 HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const double* __restrict soc, double* __restrict out) {
-  const double* __restrict ocv = a.ocv;
-  const double* __restrict rt = a.r;
   const double pw = a.pw, dt = a.dt;
   for (std::size_t j = 0; j < n; ++j) {
     const double x = soc[j];
-    double f = x / 100.0;
-    f = f < 0.0 ? 0.0 : (1.0 < f ? 1.0 : f);
-    f = f == f ? f : 0.0;  // NaN: any finite entry; the result is replaced below
-    const double sd = f * static_cast<double>(kDenseTables - 1);
-    std::int32_t i = static_cast<std::int32_t>(sd);
-    i = i > static_cast<std::int32_t>(kDenseTables - 2) ? static_cast<std::int32_t>(kDenseTables - 2) : i;
-    const double w = sd - static_cast<double>(i);
-    const double voc = a.ns * (ocv[i] + w * (ocv[i + 1] - ocv[i]));
-    const double r = a.scale_r * (rt[i] + w * (rt[i + 1] - rt[i]));
+    double voc, r;
+    look_up(a, x, voc, r);
     const double e = voc - 0.0;
     const double disc = e * e - 4.0 * r * pw;
     const double sq = std::sqrt(disc >= 0 ? disc : 0.0), den = e + sq;
@@ -496,20 +500,11 @@ HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const dou
   }
 }
 HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double* __restrict soc, double* __restrict out) {
-  const double* __restrict ocv = a.ocv;
-  const double* __restrict rt = a.r;
   const double pw = a.pw, dt = a.dt;
   for (std::size_t j = 0; j < n; ++j) {
     const double x = soc[j];
-    double f = x / 100.0;
-    f = f < 0.0 ? 0.0 : (1.0 < f ? 1.0 : f);
-    f = f == f ? f : 0.0;
-    const double sd = f * static_cast<double>(kDenseTables - 1);
-    std::int32_t i = static_cast<std::int32_t>(sd);
-    i = i > static_cast<std::int32_t>(kDenseTables - 2) ? static_cast<std::int32_t>(kDenseTables - 2) : i;
-    const double w = sd - static_cast<double>(i);
-    const double voc = a.ns * (ocv[i] + w * (ocv[i + 1] - ocv[i]));
-    const double r = a.scale_r * (rt[i] + w * (rt[i + 1] - rt[i]));
+    double voc, r;
+    look_up(a, x, voc, r);
     const double e = voc - 0.0;
     const double disc = e * e - 4.0 * r * pw;
     // Charging (pw < 0) with e > 0 and r > 0 (OCV and resistance are checked > 0 on loading)

@@ -52,6 +52,15 @@ void check_axis(const hevsim::CsvTable& t, const std::vector<double>& s, const s
                         "speeds must be strictly increasing (got " + format_number(s[r]) + " after " + format_number(s[r - 1]) + ")");
 }
 
+/// The speed column of a curves file in rad/s (speed_unit rad_s or rpm), checked as an axis.
+std::vector<double> speed_axis(const hevsim::CsvTable& t, const std::string& name, const std::string& unit) {
+  std::vector<double> w = column(t, name, "speed_column");
+  const double to_rad = unit == "rpm" ? 1.0 / kRpmPerRadS : 1.0;
+  for (double& x : w) x *= to_rad;
+  check_axis(t, w, "speed_column");
+  return w;
+}
+
 class CurvesEngine final : public hevsim::Engine {
 public:
   struct Params {
@@ -98,10 +107,7 @@ public:
 
   CurvesEngine(const Params& p, hevsim::Context& ctx) : p_(p) {
     const hevsim::CsvTable t = hevsim::read_csv_table(p.file, Mark{p.file, 0, 0}, "file");
-    const double to_rad = p.speed_unit == "rpm" ? 1.0 / kRpmPerRadS : 1.0;
-    w_ = column(t, p.speed_column, "speed_column");
-    for (double& w : w_) w *= to_rad;
-    check_axis(t, w_, "speed_column");
+    w_ = speed_axis(t, p.speed_column, p.speed_unit);
     tmax_ = column(t, p.max_torque_column, "max_torque_column");
     drag_ = column(t, p.drag_torque_column, "drag_torque_column");
     for (std::size_t r = 0; r < t.rows(); ++r) {
@@ -189,10 +195,7 @@ public:
     if (map_->quantity() != "efficiency")
       throw ConfigError(p.efficiency_map.mark(), "efficiency_map.quantity", "the machine needs an efficiency map (got " + map_->quantity() + ")");
     const hevsim::CsvTable t = hevsim::read_csv_table(p.torque_limits_file, Mark{p.torque_limits_file, 0, 0}, "torque_limits_file");
-    const double to_rad = p.speed_unit == "rpm" ? 1.0 / kRpmPerRadS : 1.0;
-    w_ = column(t, p.speed_column, "speed_column");
-    for (double& w : w_) w *= to_rad;
-    check_axis(t, w_, "speed_column");
+    w_ = speed_axis(t, p.speed_column, p.speed_unit);
     tmax_ = column(t, p.torque_column, "torque_column");
     for (std::size_t r = 0; r < t.rows(); ++r)
       if (!(tmax_[r] >= 0))
