@@ -177,7 +177,9 @@ int document_marker_line(const std::string& text, int before_line) {
 /// cannot start a node (a `,`, `]` or `}` in block context, alone or after an anchor or a tag), so
 /// LoadAll collects empty documents at the same place forever, growing without bound (yaml-cpp
 /// issue 1040, fixed upstream after 0.8). Here a document that starts where the previous one
-/// started is a syntax error at that place, and at most three documents are ever asked for.
+/// started is a syntax error at that place, and at most three documents are ever asked for. The
+/// text is then parsed a second time by YAML::Load (yaml-cpp builds nodes only through its own
+/// builder, which is not public); scenario and matrix files are a few kB, within kYamlFileBytes.
 struct DocumentStarts : YAML::EventHandler {
   std::vector<YAML::Mark> starts;
   void OnDocumentStart(const YAML::Mark& m) override { starts.push_back(m); }
