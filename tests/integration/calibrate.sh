@@ -5,10 +5,8 @@
 # motor map's efficiency scale from a motor electrical log, and A/B/C input errors are config errors.
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 ex=$SRC/scenarios/examples
 py=/usr/bin/python3
 
@@ -98,5 +96,4 @@ ok "motor fit exit 0" '[ $rc -eq 0 ]' || cat "$work/err"
 ok "motor_efficiency_scale = 0.97" '$py -c "import json,sys; p=json.load(open(\"$work/motor_fit/fit.json\"))[\"parameters\"][0]; sys.exit(0 if p[\"name\"]==\"motor_efficiency_scale\" and abs(p[\"value\"]-0.97) <= 1e-6 else 1)"'
 ok "motor fragment sets value_scale" 'grep -q "value_scale: 0.97" "$work/motor_fit/fit.yaml"'
 
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

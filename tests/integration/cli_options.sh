@@ -3,10 +3,8 @@
 # (an option of another subcommand is a usage error, exit 2), and the exit codes of usage errors.
 set -u
 : "${HEVSIM:?}" "${SRC:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 udds=$SRC/scenarios/cycles/udds.yaml
 m=$SRC/tests/fixtures/matrix/small.yaml
 for sub in "" help run validate plugins "plugins list" "plugins describe" "plugins reference" compare-cycle schema \
@@ -44,5 +42,4 @@ ok "--version" '[ $rc -eq 0 ] && grep -q "^hevsim [0-9.]* (plugin ABI [0-9]*)" "
 ok "--out=DIR, --set twice (both forms)" '[ $rc -eq 0 ] && grep -q "mass_kg: 2100" "$work/eq/scenario.resolved.yaml" && grep -q "crr: 0.01" "$work/eq/scenario.resolved.yaml"'
 "$HEVSIM" plugins describe vehicle.road_load --json >"$work/d.json"; rc=$?
 ok "plugins describe TYPE --json" '[ $rc -eq 0 ] && grep -q "\"mass_kg\"" "$work/d.json"'
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

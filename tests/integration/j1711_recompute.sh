@@ -6,10 +6,8 @@
 # rule-based 3-lap run with cycle_by_cycle in the headline and criteria of 3 % (lap 3 its CS test).
 set -u
 : "${HEVSIM:?}" "${SRC:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 runs=()
 for s in eec_3lap_rule_based eec_3lap_dp_cs eec_3lap_ecms_cs eec_1lap_cs_rule_based eec_1lap_cs_dp_obd; do
   "$HEVSIM" run "$SRC/scenarios/paper/$s.yaml" --out "$work/$s" -q; rc=$?
@@ -23,5 +21,4 @@ runs+=("$work/rb_cycle_by_cycle")
 # Why /usr/bin/python3: CI has Debian's python3-yaml, not the pyenv python3 that may come first on PATH.
 /usr/bin/python3 "$SRC/tests/integration/j1711_recompute.py" "${runs[@]}"; rc=$?
 ok "every ec figure recomputed to 1e-9" '[ $rc -eq 0 ]'
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -8,7 +8,6 @@ set -u
 work=$(mktemp -d)
 bgpid=""
 trap '[ -n "$bgpid" ] && kill -9 "$bgpid" 2>/dev/null; rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 norm() { norm_results "$1"; }
 same_results() { [ "$(norm "$1")" = "$(norm "$2")" ] && [ -n "$(norm "$1")" ]; }
@@ -191,5 +190,4 @@ ok "HEVSIM_THREADS=3 wins over the share" '[ "$(threads_of "$work/t3")" = "[3]" 
 HEVSIM_THREADS=lots "$HEVSIM" matrix run "$work/dpm.yaml" --out "$work/tx" -q >/dev/null 2>"$work/err"; rc=$?
 ok "a bad HEVSIM_THREADS is an error naming it" '[ $rc -ne 0 ] && grep -q "HEVSIM_THREADS must be a whole number" "$work/err"'
 
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

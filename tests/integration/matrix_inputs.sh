@@ -6,10 +6,8 @@
 # are flagged in results.json and results.csv; generated ids stay valid folder names.
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 metric() {  # results.json case-id metric
   /usr/bin/python3 -c "
 import json, sys
@@ -105,5 +103,4 @@ ok "... and in the progress line" 'grep -q "ok kmh-as-mps (.*warning" "$work/err
 id=$("$HEVSIM" matrix list "$work/long.yaml" | cut -f1)
 ok "a long generated id is cut to at most 200 characters (${#id})" '[ ${#id} -le 200 ] && [ ${#id} -ge 100 ]'
 
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

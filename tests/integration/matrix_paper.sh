@@ -6,10 +6,8 @@
 #   hevsim matrix compare OUT tests/baselines/paper_matrix.json --update-baseline
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 for suite in paper:24 cycles:20; do
   name=${suite%%:*} count=${suite##*:}
   "$HEVSIM" matrix run "$SRC/scenarios/matrix/$name.yaml" --out "$work/$name" --jobs 2 -q; rc=$?
@@ -19,5 +17,4 @@ for suite in paper:24 cycles:20; do
   cat "$work/cmp"
   ok "$name: no regression against tests/baselines/${name}_matrix.json" '[ $rc -eq 0 ]'
 done
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

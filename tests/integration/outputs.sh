@@ -3,10 +3,8 @@
 # failure (no partial output), exit codes, and that the CLI links no plugin.
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 scen=$SRC/scenarios/paper/eec_cycle_analysis.yaml
 "$HEVSIM" run "$scen" --out "$work/a" -q; rc=$?; ok "run exit 0" '[ $rc -eq 0 ]'
 ok "three outputs" '[ -s "$work/a/summary.json" ] && [ -s "$work/a/timeseries.csv" ] && [ -s "$work/a/scenario.resolved.yaml" ]'
@@ -72,5 +70,4 @@ if command -v readelf >/dev/null; then
   ok "CLI needs the kernel and the SDK" 'readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep -q libhevsim_kernel && readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep -q libhevsim_sdk'
   ok "no plugin among NEEDED" '[ -z "$(readelf -d "$BUILD/bin/hevsim" | grep NEEDED | grep hevsim | grep -v "libhevsim_kernel\|libhevsim_sdk")" ]'
 fi
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

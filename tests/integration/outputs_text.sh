@@ -5,10 +5,8 @@
 # UTF-8 byte-order mark gives the same run as one without.
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 PY=/usr/bin/python3
 
 # Numbers in the forms YAML 1.1 reads as strings (1e+01, 1e-4, -.5 ...), and words it reads as
@@ -89,5 +87,4 @@ done
 ok "a CSV with a byte-order mark and CRLF lines: the same run as without" \
   '[ -s "$work/bom_trace/summary.json" ] && cmp -s "$work/plain_trace/timeseries.csv" "$work/bom_trace/timeseries.csv"'
 
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -5,10 +5,8 @@
 # null explained, as the runs' ec.cycle_by_cycle says.
 set -u
 : "${HEVSIM:?}" "${SRC:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 /usr/bin/python3 "$SRC/tools/paper-tables" --hevsim "$HEVSIM" >"$work/headline.txt" 2>"$work/err.txt"; rc=$?
 ok "paper-tables runs (exit $rc: $(head -c 300 "$work/err.txt"))" '[ $rc -eq 0 ]'
 /usr/bin/python3 "$SRC/tools/paper-tables" --hevsim "$HEVSIM" --method cycle_by_cycle >"$work/cbc.txt" 2>"$work/err2.txt"; rc=$?
@@ -76,5 +74,4 @@ for b in bad: print("FAIL", b)
 sys.exit(1 if bad else 0)
 PY
 ok "printed figures equal the runs' summaries" '[ $rc -eq 0 ]'
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

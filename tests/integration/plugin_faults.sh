@@ -4,10 +4,8 @@
 # the step, the time and the value, and leaves no output (tests/fixtures/bad_plugins/faults.cpp).
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 # A resolved powertrain scenario (absolute paths, every default) to wrap plugins of.
 "$HEVSIM" run "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml" --out "$work/base" -q || { echo "FAIL base run"; exit 1; }
 base=$work/base/scenario.resolved.yaml
@@ -79,5 +77,4 @@ rhs = e["wheel_net_kwh"] + losses + e["accessory_kwh"] + e["obd_kwh"]
 assert abs(lhs - rhs) < 1e-9 * e["throughput_kwh"], (lhs, rhs)
 PY
 then fail=$((fail + 1)); echo "FAIL battery_limits_bind: rc=$rc"; sed 's/^/    | /' "$work/stderr"; fi
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -5,10 +5,8 @@
 # file they were pointed at; temporaries of dead processes are removed, live ones kept.
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 udds=$SRC/scenarios/cycles/udds.yaml
 
 # ---- plugin_paths: an untrusted folder with a scenario and a library whose constructor runs ----
@@ -124,5 +122,4 @@ ok "the dead process's temporary is removed" '[ ! -e "$work/t/.out.tmp-$dead-1" 
 ok "a live process's temporary is kept" '[ -d "$work/t/.out.tmp-$$-2" ]'
 ok "look-alikes are kept" '[ -d "$work/t/.out.tmp-notes" ] && [ -s "$work/t/.out.tmp-$dead-3/notes.txt" ]'
 
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

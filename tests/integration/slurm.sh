@@ -25,7 +25,6 @@ chmod 755 "$work"
 export HEVSIM_SLURM_DIR=$work/cluster
 cleanup() { bash "$SRC/tools/slurm/single_node.sh" stop 2>/dev/null; rm -rf "$work"; }
 trap cleanup EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 norm() { norm_results "$1"; }
 bash "$SRC/tools/slurm/single_node.sh" start >"$work/env" 2>"$work/start.err"; rc=$?
@@ -42,5 +41,4 @@ ok "each shard ran a part" '! grep -q "\"shard\": \"all\"" "$work/slurm/shard-1/
 ok "local run" '[ $rc -eq 0 ]'
 ok "Slurm merge == local unsharded run" '[ -n "$(norm "$work/local")" ] && [ "$(norm "$work/slurm")" = "$(norm "$work/local")" ]'
 ok "case folders merged" '[ "$(ls "$work/slurm/cases")" = "$(ls "$work/local/cases")" ]'
-echo "$((n - fail)) passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

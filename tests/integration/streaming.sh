@@ -5,10 +5,8 @@
 # (about 1 KiB per interval when the kernel kept it: 100 laps of E&EC would add about 180 MB).
 set -u
 : "${HEVSIM:?}" "${SRC:?}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail=0 n=0
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
 sc=$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml
 
 "$HEVSIM" run "$sc" --out "$work/full" -q || { echo "FAIL full run"; exit 1; }
@@ -65,5 +63,4 @@ lap100=$(peak_kib "$HEVSIM" run "$SRC/scenarios/paper/eec_3lap_rule_based.yaml" 
 ok "100 laps need less than 60 MB more than 1 lap (got $(( (lap100 - lap1) / 1024 )) MB)" "[ $((lap100 - lap1)) -lt $((60 * 1024)) ]"
 ok "the 100-lap series is whole" "[ \$(wc -l <'$work/l100/timeseries.csv') -gt 180000 ]"
 
-echo "streaming: $((n - fail))/$n checks passed"
-[ "$fail" -eq 0 ]
+finish

@@ -1,4 +1,20 @@
 # Shared by the CLI tests in tests/integration/*.sh (sourced, not a test itself).
+# Sourcing it starts the counters (n checks, fail failures) that ok and finish use.
+fail=0 n=0
+
+# make_work: $work, a temporary folder removed when the test exits (scripts that need more at exit
+# set their own trap instead).
+make_work() {
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+}
+
+# finish: prints the counts; its status (the script's last command) is the test's verdict.
+finish() {
+  echo "$((n - fail)) passed, $fail failed"
+  [ "$fail" -eq 0 ]
+}
+
 # ok NAME EXPR: counts a check; EXPR is evaluated, a false result is a reported failure.
 ok() { n=$((n + 1)); if ! eval "$2"; then fail=$((fail + 1)); echo "FAIL $1"; fi; }
 
