@@ -296,6 +296,7 @@ public:
     P.modes = M;
     P.controls = set_.size();
     P.next_range_extra = next_range_extra;
+    P.transition = [this](std::size_t s, std::size_t m, std::size_t u) { return transition_[(s * modes_ + m) * set_.size() + u]; };
     P.next_one = next_one;
     // Why a limit: the forward pass that looks a stage ahead keeps every stage's cost-to-go.
     lookahead_ = p_.forward == "lookahead" && static_cast<double>(stages_ + 1) * static_cast<double>(M) * static_cast<double>(g.n) <= kKeepLimit;
@@ -713,6 +714,23 @@ private:
           sc.next_mode = r.next;
           powers_.insert(powers_.end(), r.powers.begin(), r.powers.end());
         }
+    // Equal transitions within a stage (the same battery powers and the same top rule), e.g.
+    // modes that differ only in cost: the solver computes each once (Problem::transition).
+    transition_.assign(stage_.size(), 0);
+    for (std::size_t s = 0; s < stages_; ++s)
+      for (std::size_t i = s * modes_ * C; i < (s + 1) * modes_ * C; ++i) {
+        transition_[i] = i;
+        const StageControl& a = stage_[i];
+        for (std::size_t j = s * modes_ * C; j < i; ++j) {
+          const StageControl& b = stage_[j];
+          if (transition_[j] == j && a.steps == b.steps && (set_[i % C].value[0] > 0) == (set_[j % C].value[0] > 0) &&
+              std::equal(powers_.begin() + static_cast<long>(a.first_power), powers_.begin() + static_cast<long>(a.first_power + a.steps),
+                         powers_.begin() + static_cast<long>(b.first_power))) {
+            transition_[i] = j;
+            break;
+          }
+        }
+      }
   }
 
   Params p_;
@@ -730,6 +748,7 @@ private:
   hevsim::Json dropped_ = hevsim::Json::array();
   std::vector<StageControl> stage_;
   std::vector<double> powers_;
+  std::vector<std::size_t> transition_;  // per (stage, mode, control): the first with the same transition
   std::map<std::size_t, std::size_t> dense_;  // powertrain mode -> DP mode
   const hevsim::Battery* batt_ = nullptr;
   std::unique_ptr<hevsim::BatteryStepTable> from_grid_;  // the grid's prepared states (this run)

@@ -16,13 +16,61 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace hevsim_dp {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// An allocator for large tables written before they are read: no value-initialisation (resize()
+/// leaves the values to the writer), and blocks of 4 MB or more on 2 MB boundaries with
+/// transparent huge pages asked for. Why: the kept cost-to-go of the paper DP at 0.001 % is 11 MB
+/// per solve; filling it first and its 4 kB first-touch page faults were 15 % of the solve.
+template <class T>
+struct BigTableAllocator {
+  using value_type = T;
+  BigTableAllocator() = default;
+  template <class U>
+  BigTableAllocator(const BigTableAllocator<U>&) noexcept {}
+  static constexpr std::size_t kHuge = std::size_t{2} << 20;
+  T* allocate(std::size_t n) {
+    if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_alloc();
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < 2 * kHuge) return static_cast<T*>(::operator new(bytes));
+    void* p = ::operator new(bytes, std::align_val_t{kHuge});
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    madvise(p, bytes / kHuge * kHuge, MADV_HUGEPAGE);  // a hint: without huge pages nothing changes
+#endif
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (n * sizeof(T) < 2 * kHuge) ::operator delete(p);
+    else ::operator delete(p, std::align_val_t{kHuge});
+  }
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;  // default-initialised: left as it is
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+  template <class U>
+  bool operator==(const BigTableAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const BigTableAllocator<U>&) const noexcept {
+    return false;
+  }
+};
 
 struct Grid {
   double x0 = 0, dx = 1;
@@ -53,7 +101,8 @@ struct Solution {
   std::vector<double> J0;            ///< cost-to-go at stage 0, modes x n
   /// With Problem::keep_cost_to_go: the cost-to-go of stage k (0 .. stages) and mode m at
   /// J_all[(k * modes + m) * n], its boundary point and value at Jb_all[k * modes + m].
-  std::vector<double> J_all, b_all, Jb_all;
+  std::vector<double, BigTableAllocator<double>> J_all;  ///< every row written by the solver (keep())
+  std::vector<double> b_all, Jb_all;
   std::vector<std::size_t> infeasible_states;  ///< per stage, summed over modes
   std::size_t evaluations = 0;
   const char* kernel = "scalar";    ///< the relaxation kernel variant that ran (dp_kernel.hpp)
@@ -104,6 +153,11 @@ struct Problem {
   std::function<double(std::size_t, std::size_t, std::size_t, double)> next_one;  // optional
   std::function<double(std::size_t, std::size_t, std::size_t)> cost;
   std::function<std::size_t(std::size_t, std::size_t, std::size_t)> next_mode;
+  /// Optional: transition(k, m, u) == transition(k, m2, u2) promises that (m, u) and (m2, u2) have
+  /// the same successors and extra costs at every state of stage k (e.g. modes that differ only in
+  /// their costs or next modes). The solver then computes such a transition once per tile of
+  /// states and relaxes every (mode, control) that uses it (the results are unchanged, bit for bit).
+  std::function<std::size_t(std::size_t, std::size_t, std::size_t)> transition;
   double terminal_low = -kInf;
   double terminal_high = kInf;
   std::size_t threads = 0;  ///< threads for the backward pass; 0 = auto (see above)
@@ -204,7 +258,8 @@ public:
   void run() {
     terminal();
     if (P_.keep_cost_to_go) {
-      s_.J_all.assign((P_.stages + 1) * M_ * n_, kInf);
+      s_.J_all.clear();
+      s_.J_all.resize((P_.stages + 1) * M_ * n_);  // not filled: keep() writes every stage's rows
       s_.b_all.assign((P_.stages + 1) * M_, kInf);
       s_.Jb_all.assign((P_.stages + 1) * M_, kInf);
       keep(P_.stages);
@@ -234,11 +289,16 @@ private:
   struct Allowed {  // per allowed control of a (stage, mode): the kernel's arguments and the next mode
     kernel::Relax r;
     std::size_t u, mn;
+    std::size_t slot;  // its shared transition's place in Worker::shared, or kOwn: computed for itself
   };
+  static constexpr std::size_t kOwn = static_cast<std::size_t>(-1);
+  // Why a cap: a tile's shared successors and extra costs stay in the first- and second-level
+  // caches (32 transitions x 512 states x 16 bytes = 256 kB); beyond it a transition is recomputed.
+  static constexpr std::size_t kMaxShared = 32;
   struct Chunk {
     std::size_t first, count;
   };
-  struct Item {  // one thread's share of a stage: a root search (mode m) or a chunk c of mode m
+  struct Item {  // one thread's share of a stage: a root search (mode m) or chunk c of mode m (m == M_: of every mode)
     bool root;
     std::size_t m, c;
   };
@@ -249,6 +309,8 @@ private:
   struct Worker {  // one thread's buffers, a chunk long, and its timing (rebalance())
     std::vector<double> xn, best, extra;
     std::vector<std::uint32_t> deferred;
+    std::vector<double> shared_x, shared_extra;  // per slot of a shared transition (begin_stage): a chunk each
+    std::vector<char> shared_done, shared_any;   // per slot: computed for this item's chunk; its extra flag
     double relax_s = 0, root_s = 0, per_state_s = 0, fixed_s = 0;
     std::size_t states = 0;  // (mode, state) pairs relaxed in the last stage, its partners' included
   };
@@ -276,8 +338,8 @@ private:
       for (std::size_t t = 0; t < T; ++t) {
         const std::size_t c0 = chunks_.size();
         for (std::size_t f = cut_[t]; f < cut_[t + 1]; f += tile_) chunks_.push_back({f, std::min(tile_, cut_[t + 1] - f)});
-        for (std::size_t m = 0; m < M_; ++m)
-          for (std::size_t c = c0; c < chunks_.size(); ++c) plan_[t].push_back({false, m, c});
+        // Every mode of a chunk in one item: the modes' shared transitions are computed once.
+        for (std::size_t c = c0; c < chunks_.size(); ++c) plan_[t].push_back({false, M_, c});
       }
     }
     if (pieces_.size() < M_ * chunks_.size()) pieces_.resize(M_ * chunks_.size());
@@ -360,9 +422,40 @@ private:
         }
         r.cost = c;
         r.u = static_cast<double>(u);
-        allowed_[m].push_back({r, u, mn});
+        allowed_[m].push_back({r, u, mn, kOwn});
       }
     }
+    // Transitions used by more than one (mode, control) get a slot (in order of first use).
+    slots_ = 0;
+    if (!P_.transition) return;
+    std::vector<std::pair<std::size_t, std::size_t>> uses;  // (transition, count)
+    std::vector<std::size_t> ids;
+    for (std::size_t m = 0; m < M_; ++m)
+      for (const Allowed& a : allowed_[m]) {
+        const std::size_t id = P_.transition(k_, m, a.u);
+        ids.push_back(id);
+        auto it = std::find_if(uses.begin(), uses.end(), [id](const auto& p) { return p.first == id; });
+        if (it == uses.end()) uses.push_back({id, 1});
+        else ++it->second;
+      }
+    std::vector<std::size_t> slot_of(uses.size(), kOwn);
+    std::size_t i = 0;
+    for (std::size_t m = 0; m < M_; ++m)
+      for (Allowed& a : allowed_[m]) {
+        const std::size_t g = static_cast<std::size_t>(
+            std::find_if(uses.begin(), uses.end(), [&](const auto& p) { return p.first == ids[i]; }) - uses.begin());
+        ++i;
+        if (uses[g].second < 2) continue;
+        if (slot_of[g] == kOwn && slots_ < kMaxShared) slot_of[g] = slots_++;
+        a.slot = slot_of[g];
+      }
+    for (Worker& w : workers_)
+      if (w.shared_done.size() < slots_) {
+        w.shared_x.resize(slots_ * tile_);
+        w.shared_extra.resize(slots_ * tile_);
+        w.shared_done.resize(slots_);
+        w.shared_any.resize(slots_);
+      }
   }
 
   // The lowest state of stage k_, mode m from which some control reaches the next stage's
@@ -398,40 +491,56 @@ private:
     Jbk_[m] = Jbk;
   }
 
-  // Every allowed control of mode m over one chunk of states. Why chunks: all controls of a
-  // chunk run while its battery data, successors and running minimum are in the core's
-  // first-level cache.
-  void relax(std::size_t m, std::size_t c, Worker& w) {
+  // Every allowed control of mode m (m == M_: of every mode, in mode order) over one chunk of
+  // states. Why chunks: all controls of a chunk run while its battery data, successors and running
+  // minimum are in the core's first-level cache; a transition shared by several (mode, control)
+  // pairs is computed once per chunk (Problem::transition).
+  void relax(std::size_t m_item, std::size_t c, Worker& w) {
     const std::size_t first = chunks_[c].first, count = chunks_[c].count;
-    double* jk = &Jk_[m * n_];
-    std::fill(jk + first, jk + first + count, kInf);
-    std::fill(w.best.begin(), w.best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
-    for (const Allowed& a : allowed_[m]) {
-      bool extra = false;
-      if (P_.next_range_extra) extra = P_.next_range_extra(k_, m, a.u, first, count, w.xn.data(), w.extra.data());
-      else if (P_.next_range) P_.next_range(k_, m, a.u, first, count, w.xn.data());
-      else P_.next(k_, m, a.u, w.xn.data());
-      kernel::Relax r = a.r;
-      r.first = first;
-      r.count = count;
-      r.x = w.xn.data();
-      r.jk = jk + first;
-      r.best = w.best.data();
-      r.cost_i = extra ? w.extra.data() : nullptr;
-      const std::size_t nd = (extra ? kernel::relax_scalar : relax_)(r, w.deferred.data());
-      for (std::size_t d = 0; d < nd; ++d) {
-        const std::size_t i = w.deferred[d];
-        const double j = cost_to_go(g_, r.jn, bn_[a.mn], Jbn_[a.mn], w.xn[i - first]) + r.cost + (extra ? w.extra[i - first] : 0.0);
-        if (j < jk[i]) {
-          jk[i] = j;
-          w.best[i - first] = r.u;
+    std::fill(w.shared_done.begin(), w.shared_done.end(), char{0});
+    const std::size_t m0 = m_item == M_ ? 0 : m_item, m1 = m_item == M_ ? M_ : m_item + 1;
+    for (std::size_t m = m0; m < m1; ++m) {
+      double* jk = &Jk_[m * n_];
+      std::fill(jk + first, jk + first + count, kInf);
+      std::fill(w.best.begin(), w.best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
+      for (const Allowed& a : allowed_[m]) {
+        const bool own = a.slot == kOwn;
+        double* xn = own ? w.xn.data() : &w.shared_x[a.slot * tile_];
+        double* ex = own ? w.extra.data() : &w.shared_extra[a.slot * tile_];
+        bool extra = false;
+        if (own || !w.shared_done[a.slot]) {
+          if (P_.next_range_extra) extra = P_.next_range_extra(k_, m, a.u, first, count, xn, ex);
+          else if (P_.next_range) P_.next_range(k_, m, a.u, first, count, xn);
+          else P_.next(k_, m, a.u, xn);
+          if (!own) {
+            w.shared_done[a.slot] = 1;
+            w.shared_any[a.slot] = extra;
+          }
+        } else {
+          extra = w.shared_any[a.slot] != 0;
+        }
+        kernel::Relax r = a.r;
+        r.first = first;
+        r.count = count;
+        r.x = xn;
+        r.jk = jk + first;
+        r.best = w.best.data();
+        r.cost_i = extra ? ex : nullptr;
+        const std::size_t nd = (extra ? kernel::relax_scalar : relax_)(r, w.deferred.data());
+        for (std::size_t d = 0; d < nd; ++d) {
+          const std::size_t i = w.deferred[d];
+          const double j = cost_to_go(g_, r.jn, bn_[a.mn], Jbn_[a.mn], xn[i - first]) + r.cost + (extra ? ex[i - first] : 0.0);
+          if (j < jk[i]) {
+            jk[i] = j;
+            w.best[i - first] = r.u;
+          }
         }
       }
+      Piece& p = pieces_[m * chunks_.size() + c];
+      Policy::runs_of(w.best.data(), first, count, p.runs);
+      p.infeasible = kernel::count_infinite(jk + first, count);
+      p.evaluations = count * allowed_[m].size();
     }
-    Piece& p = pieces_[m * chunks_.size() + c];
-    Policy::runs_of(w.best.data(), first, count, p.runs);
-    p.infeasible = kernel::count_infinite(jk + first, count);
-    p.evaluations = count * allowed_[m].size();
   }
 
   // Serial, on the last thread to finish stage k_: join its pieces, move on to stage k_ - 1.
@@ -485,11 +594,11 @@ private:
               }
             } else {
               relax(it.m, it.c, w);
-              w.states += chunks_[it.c].count;
+              w.states += chunks_[it.c].count * (it.m == M_ ? M_ : 1);
             }
           } catch (...) {
             // The first failure in (root searches, then modes and states) order is the one reported.
-            error_.record(it.root ? it.m : M_ + it.m * chunks_.size() + it.c, std::current_exception());
+            error_.record(it.root ? it.m : M_ + (it.m == M_ ? it.c : it.m * chunks_.size() + it.c), std::current_exception());
           }
         }
       }
@@ -520,6 +629,7 @@ private:
   std::vector<Worker> workers_;
   std::vector<double> Jk_, bk_, Jbk_;
   std::vector<std::vector<Allowed>> allowed_;
+  std::size_t slots_ = 0;  // shared transitions of stage k_ (begin_stage)
   threads::Barrier* barrier_ = nullptr;  // run()'s, while it runs
   struct alignas(64) Counter {  // one cache line each: the owners take from them all the time
     std::atomic<std::size_t> value{0};

@@ -3,6 +3,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <memory>
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -258,6 +262,62 @@ TEST_CASE("the DP's solution is bit-identical for 1, 2, 3 and 7 threads", "[dp][
   CHECK(with_infeasible >= 10);
   CHECK(with_boundary_cells >= 100);
   CHECK(with_varied_policy >= 10);
+}
+
+TEST_CASE("a transition shared by several modes is computed once per tile and changes no bit", "[dp][threads]") {
+  std::mt19937 rng(2024);
+  std::size_t trials_with_sharing = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<double> load, price;
+    Problem P = random_problem(rng, load, price);
+    const std::size_t M = P.modes, C = P.controls;
+    // random_problem's successors: control 0 and the last mode's are their own; the other modes
+    // share each control's (half the gain while warming up).
+    P.transition = [M](std::size_t, std::size_t m, std::size_t u) { return 2 * u + (u == 0 || m + 1 == M ? 0 : 1); };
+    const auto inner = P.next_range;
+    auto calls = std::make_shared<std::atomic<std::size_t>>(0);
+    P.next_range = [inner, calls](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+      ++*calls;
+      inner(k, m, u, first, count, out);
+    };
+    const auto shared = P.transition;
+    P.transition = nullptr;
+    P.threads = 1;
+    const Solution alone = solve_problem(P);
+    const std::size_t calls_alone = calls->exchange(0);
+    // The count by hand: each stage runs each allowed (mode, control) on each tile, or each distinct
+    // transition among them.
+    const std::size_t tiles = (P.grid.n + P.tile - 1) / P.tile;
+    std::size_t want_alone = 0, want_shared = 0;
+    for (std::size_t k = 0; k < P.stages; ++k) {
+      std::vector<std::size_t> ids;
+      for (std::size_t m = 0; m < M; ++m)
+        for (std::size_t u = 0; u < C; ++u)
+          if (P.cost(k, m, u) < kInf) {
+            ++want_alone;
+            const std::size_t id = 2 * u + (u == 0 || m + 1 == M ? 0 : 1);
+            if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+          }
+      want_shared += ids.size();
+    }
+    CHECK(calls_alone == want_alone * tiles);
+    trials_with_sharing += want_shared < want_alone;
+    P.transition = shared;
+    for (std::size_t t : {1, 2, 3}) {
+      P.threads = t;
+      const Solution s = solve_problem(P);
+      INFO("trial " << trial << ", " << t << " threads, modes " << M << ", controls " << C << ", tile " << P.tile);
+      if (t == 1) CHECK(calls->load() == want_shared * tiles);
+      calls->store(0);
+      CHECK(same_bits(s.J0, alone.J0));
+      CHECK(s.policy == alone.policy);
+      CHECK(same_bits(s.boundary, alone.boundary));
+      CHECK(same_bits(s.J0b, alone.J0b));
+      CHECK(s.infeasible_states == alone.infeasible_states);
+      CHECK(s.evaluations == alone.evaluations);
+    }
+  }
+  CHECK(trials_with_sharing >= 5);
 }
 
 TEST_CASE("a callback's exception leaves the threaded DP as the first failing item's", "[dp][threads]") {
