@@ -77,27 +77,33 @@ void bench_battery(Registry& reg, const std::string& scen, const std::vector<std
   Plant plant = build_plant(resolved, reg);
   const Battery& b = *plant.battery();
   const std::size_t n = 512, reps = 20000;
-  std::vector<double> grid(n), x(n);
-  for (std::size_t i = 0; i < n; ++i) grid[i] = 12.0 + 5.0 * static_cast<double>(i) / (n - 1);
-  const auto table = b.prepare_states(grid.data(), n);
-  for (double p : {20.0, -20.0}) {
-    auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t r = 0; r < reps; ++r) table->step(p, 1.0, 0, n, x.data());
-    const double ts = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    x = grid;
-    t0 = std::chrono::steady_clock::now();
-    for (std::size_t r = 0; r < reps; ++r) b.predict_many(x.data(), n, r % 2 ? p : -p, 1.0, x.data());  // in place, as the DP does
-    const double pm = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<double> y(n);
-    x = grid;
-    t0 = std::chrono::steady_clock::now();
-    for (std::size_t r = 0; r < reps; r += 2) {  // two arrays, in turn
-      b.predict_many(x.data(), n, -p, 1.0, y.data());
-      b.predict_many(y.data(), n, p, 1.0, x.data());
+  // Two tiles of 512 states: spaced 0.01 % (one state per cell of the dense tables: a 0.01 % DP
+  // grid) and 0.001 % (ten per cell: the paper DP at 0.001 %, where neighbours share cells).
+  for (double spacing : {5.0 / (n - 1), 0.001}) {
+    std::vector<double> grid(n), x(n);
+    for (std::size_t i = 0; i < n; ++i) grid[i] = 12.0 + spacing * static_cast<double>(i);
+    const auto table = b.prepare_states(grid.data(), n);
+    for (double p : {20.0, -20.0}) {
+      auto t0 = std::chrono::steady_clock::now();
+      for (std::size_t r = 0; r < reps; ++r) table->step(p, 1.0, 0, n, x.data());
+      const double ts = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      x = grid;
+      t0 = std::chrono::steady_clock::now();
+      for (std::size_t r = 0; r < reps; ++r) b.predict_many(x.data(), n, r % 2 ? p : -p, 1.0, x.data());  // in place, as the DP does
+      const double pm = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::vector<double> y(n);
+      x = grid;
+      t0 = std::chrono::steady_clock::now();
+      for (std::size_t r = 0; r < reps; r += 2) {  // two arrays, in turn
+        b.predict_many(x.data(), n, -p, 1.0, y.data());
+        b.predict_many(y.data(), n, p, 1.0, x.data());
+      }
+      const double pm2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("battery, states %.4f %% apart, %s: prepared table %.2f ns, predict_many %.2f ns in place, %.2f ns between two arrays, "
+                  "per state and step (%zu states x %zu)\n",
+                  spacing, p > 0 ? "discharge first" : "charge first", ts / (n * reps) * 1e9, pm / (n * reps) * 1e9, pm2 / (n * reps) * 1e9,
+                  n, reps);
     }
-    const double pm2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("battery %s: prepared table %.2f ns, predict_many %.2f ns in place, %.2f ns between two arrays, per state and step (%zu states x %zu)\n",
-                p > 0 ? "discharge first" : "charge first", ts / (n * reps) * 1e9, pm / (n * reps) * 1e9, pm2 / (n * reps) * 1e9, n, reps);
   }
 }
 

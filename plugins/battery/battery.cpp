@@ -24,8 +24,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
+#include <string>
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 warns inside its own AVX-512 intrinsics (the _mm*_undefined_* source operand).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <immintrin.h>
+#endif
 
 namespace {
 
@@ -315,6 +324,18 @@ private:
     return hevsim::interp1(t_.r_soc, discharge ? t_.r_dis : t_.r_chg, frac);
   }
   bool dense_ = false;
+  // predict_many() in the hand-written AVX-512 loops: on CPUs that have it, unless
+  // HEVSIM_BATTERY_KERNEL=generic asks for the compiler's (comparisons, tests).
+  bool avx512_ = [] {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    const char* k = std::getenv("HEVSIM_BATTERY_KERNEL");
+    if (k && std::string(k) == "generic") return false;
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
+#else
+    return false;
+#endif
+  }();
   std::vector<double> ocv_d_, rd_d_, rc_d_;
   PackParams p_;
   CellTables t_;
@@ -482,7 +503,7 @@ HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const dou
     const double sq = std::sqrt(disc >= 0 ? disc : 0.0), den = e + sq;
     const double q = 2.0 * pw / den, half = e / (2.0 * r);  // both computed, one selected: no branch
     const double peak = e > 0 ? half : 0.0;
-    double cur = (disc >= 0) & (den > 0) ? q : peak;
+    double cur = ((disc >= 0) & (den > 0)) ? q : peak;
     double imax = a.i_rated;
     double t = (e - a.v_lim) / r;
     t = 0.0 < t ? t : 0.0;
@@ -491,7 +512,7 @@ HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const dou
     double room = x - a.soc_lim;
     room = (0.0 < room ? room : 0.0) * a.as_per_pct;
     const double rl = room / (voc * dt);
-    imax = (voc > 0) & (rl < imax) ? rl : imax;
+    imax = ((voc > 0) & (rl < imax)) ? rl : imax;
     cur = imax < cur ? imax : cur;
     const double o = x - voc * cur * dt / a.as_per_pct;
     const double lo = a.soc_lim < x ? a.soc_lim : x, hi = x < a.soc_max ? a.soc_max : x;
@@ -519,7 +540,7 @@ HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double
     double room = a.soc_lim - x;
     room = (0.0 < room ? room : 0.0) * a.as_per_pct;
     const double rl = room / (voc * dt);
-    imax = (voc > 0) & (rl < imax) ? rl : imax;
+    imax = ((voc > 0) & (rl < imax)) ? rl : imax;
     const double neg = -imax;
     cur = cur < neg ? neg : cur;
     const double o = x - voc * cur * dt / a.as_per_pct;
@@ -528,6 +549,123 @@ HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double
     out[j] = x == x ? c : x;
   }
 }
+
+// The same two loops written out for AVX-512, for one reason: the table look-up. Neighbouring
+// states of a DP tile fall in the same or the next cell of the dense tables (ten states per cell
+// at a 0.001 % grid), so eight states' entries come from one load of eight consecutive entries and
+// a permute, instead of the 32 scalar loads GCC 12 emits for the loop above (issue 15); other
+// inputs take a gather. Every arithmetic operation is the loop's own, in its order, so the result
+// is the same bit for bit (tested against predict(), with the compiler's loops forced by
+// HEVSIM_BATTERY_KERNEL=generic).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define HEVSIM_BATTERY_AVX512 1
+namespace avx512 {
+#define HEVSIM_AVX512_FN __attribute__((target("avx512f,avx2"), always_inline)) inline
+using V = __m512d;
+using M = __mmask8;
+HEVSIM_AVX512_FN V set(double x) { return _mm512_set1_pd(x); }
+HEVSIM_AVX512_FN V sel(M m, V yes, V no) { return _mm512_mask_blend_pd(m, no, yes); }  // m ? yes : no
+HEVSIM_AVX512_FN M lt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+HEVSIM_AVX512_FN M ge(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_GE_OQ); }
+HEVSIM_AVX512_FN M eq(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_EQ_OQ); }
+// t[i] and t[i + 1] for the eight lanes of i.
+HEVSIM_AVX512_FN void pair(const double* t, __m256i i, std::int32_t i0, bool near, V& lo, V& hi) {
+  if (near) {
+    const __m512i d = _mm512_cvtepi32_epi64(_mm256_sub_epi32(i, _mm256_set1_epi32(i0)));
+    const V row = _mm512_loadu_pd(t + i0);
+    lo = _mm512_permutexvar_pd(d, row);
+    hi = _mm512_permutexvar_pd(_mm512_add_epi64(d, _mm512_set1_epi64(1)), row);
+  } else {
+    lo = _mm512_i32gather_pd(i, t, 8);
+    hi = _mm512_i32gather_pd(i, t + 1, 8);
+  }
+}
+// look_up() for eight states.
+HEVSIM_AVX512_FN void look_up8(const ManyArgs& a, V x, V& voc, V& r) {
+  const V zero = _mm512_setzero_pd(), one = set(1.0);
+  V f = _mm512_div_pd(x, set(100.0));
+  f = sel(lt(f, zero), zero, sel(lt(one, f), one, f));
+  f = _mm512_maskz_mov_pd(eq(f, f), f);
+  const V sd = _mm512_mul_pd(f, set(static_cast<double>(kDenseTables - 1)));
+  __m256i i = _mm512_cvttpd_epi32(sd);
+  i = _mm256_min_epi32(i, _mm256_set1_epi32(static_cast<std::int32_t>(kDenseTables - 2)));
+  const V w = _mm512_sub_pd(sd, _mm512_cvtepi32_pd(i));
+  // Near: every lane's cell within i0 .. i0 + 6 of lane 0's, and i0 + 7 still in the table.
+  const std::int32_t i0 = _mm_cvtsi128_si32(_mm256_castsi256_si128(i));
+  const __m256i d = _mm256_sub_epi32(i, _mm256_set1_epi32(i0));
+  const bool near = i0 <= static_cast<std::int32_t>(kDenseTables - 8) &&
+                    _mm256_movemask_epi8(_mm256_cmpeq_epi32(_mm256_min_epu32(d, _mm256_set1_epi32(6)), d)) == -1;
+  V o0, o1, r0, r1;
+  pair(a.ocv, i, i0, near, o0, o1);
+  pair(a.r, i, i0, near, r0, r1);
+  voc = _mm512_mul_pd(set(a.ns), _mm512_add_pd(o0, _mm512_mul_pd(w, _mm512_sub_pd(o1, o0))));
+  r = _mm512_mul_pd(set(a.scale_r), _mm512_add_pd(r0, _mm512_mul_pd(w, _mm512_sub_pd(r1, r0))));
+}
+__attribute__((target("avx512f,avx2"))) void predict_discharge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
+                                                                 double* __restrict out) {
+  const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
+          v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_max = set(a.soc_max), two_pw = set(2.0 * a.pw), four = set(4.0),
+          two = set(2.0);
+  std::size_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const V x = _mm512_loadu_pd(soc + j);
+    V voc, r;
+    look_up8(a, x, voc, r);
+    const V e = voc;  // voc - 0.0: the same bits
+    const V disc = _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw));
+    const M dok = ge(disc, zero);
+    const V sq = _mm512_sqrt_pd(_mm512_maskz_mov_pd(dok, disc)), den = _mm512_add_pd(e, sq);
+    const V q = _mm512_div_pd(two_pw, den), half = _mm512_div_pd(e, _mm512_mul_pd(two, r));
+    const V peak = _mm512_maskz_mov_pd(lt(zero, e), half);
+    V cur = sel(static_cast<M>(dok & lt(zero, den)), q, peak);
+    V t = _mm512_div_pd(_mm512_sub_pd(e, v_lim), r);
+    t = sel(lt(zero, t), t, zero);
+    V imax = sel(lt(t, i_rated), t, i_rated);
+    imax = sel(lt(peak, imax), peak, imax);
+    V room = _mm512_sub_pd(x, soc_lim);
+    room = _mm512_mul_pd(sel(lt(zero, room), room, zero), aspp);
+    const V rl = _mm512_div_pd(room, _mm512_mul_pd(voc, dt));
+    imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
+    cur = sel(lt(imax, cur), imax, cur);
+    const V o = _mm512_sub_pd(x, _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(voc, cur), dt), aspp));
+    const V lo = sel(lt(soc_lim, x), soc_lim, x), hi = sel(lt(x, soc_max), soc_max, x);
+    const V c = sel(lt(o, lo), lo, sel(lt(hi, o), hi, o));
+    _mm512_storeu_pd(out + j, sel(eq(x, x), c, x));
+  }
+  if (j < n) ::predict_discharge(a, n - j, soc + j, out + j);
+}
+__attribute__((target("avx512f,avx2"))) void predict_charge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
+                                                              double* __restrict out) {
+  const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
+          v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_min = set(a.soc_min), two_pw = set(2.0 * a.pw), four = set(4.0);
+  std::size_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const V x = _mm512_loadu_pd(soc + j);
+    V voc, r;
+    look_up8(a, x, voc, r);
+    const V e = voc;
+    const V disc = _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw));
+    const V sq = _mm512_sqrt_pd(_mm512_maskz_mov_pd(ge(disc, zero), disc)), den = _mm512_add_pd(e, sq);
+    V cur = _mm512_div_pd(two_pw, den);
+    V t = _mm512_div_pd(_mm512_sub_pd(v_lim, e), r);
+    t = sel(lt(zero, t), t, zero);
+    V imax = sel(lt(t, i_rated), t, i_rated);
+    V room = _mm512_sub_pd(soc_lim, x);
+    room = _mm512_mul_pd(sel(lt(zero, room), room, zero), aspp);
+    const V rl = _mm512_div_pd(room, _mm512_mul_pd(voc, dt));
+    imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
+    const V neg = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(imax), _mm512_set1_epi64(INT64_MIN)));  // -imax
+    cur = sel(lt(cur, neg), neg, cur);
+    const V o = _mm512_sub_pd(x, _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(voc, cur), dt), aspp));
+    const V lo = sel(lt(soc_min, x), soc_min, x), hi = sel(lt(x, soc_lim), soc_lim, x);
+    const V c = sel(lt(o, lo), lo, sel(lt(hi, o), hi, o));
+    _mm512_storeu_pd(out + j, sel(eq(x, x), c, x));
+  }
+  if (j < n) ::predict_charge(a, n - j, soc + j, out + j);
+}
+#undef HEVSIM_AVX512_FN
+}  // namespace avx512
+#endif
 
 void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double power_kw, double dt_s, double* out) const {
   if (!dense_ || !(dt_s > 0)) {
@@ -550,6 +688,9 @@ void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double po
   a.soc_min = p_.soc_min_pct;
   a.soc_max = p_.soc_max_pct;
   auto run = discharge ? predict_discharge : predict_charge;
+#ifdef HEVSIM_BATTERY_AVX512
+  if (avx512_) run = discharge ? avx512::predict_discharge : avx512::predict_charge;
+#endif
   // Why the buffer: the DP steps its states in place (soc == out); the loop is written for
   // separate arrays (__restrict) so that it vectorises without run-time overlap checks.
   const bool overlap = out < soc + n && soc < out + n;

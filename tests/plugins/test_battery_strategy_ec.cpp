@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -184,14 +185,23 @@ TEST_CASE("battery.rint and thevenin: predict_many() equals predict() bit for bi
   // The optimisers' path for off-grid states (a DP's later steps in a stage) against the
   // stateless prediction: random and edge SOCs (the window's ends, outside 0-100 %, NaN), every
   // limit (current, voltage, peak power, SOC room), both signs of power, non-finite powers, three
-  // steps, in place and into another array, counts that are not multiples of the vector width.
+  // steps, in place and into another array, counts that are not multiples of the vector width;
+  // sorted runs of close states (a DP tile: the AVX-512 loop's contiguous look-up, across cell
+  // boundaries of the dense tables and up to the table's end); both loops (the hand-written
+  // AVX-512 one where the CPU has it, and the compiler's with HEVSIM_BATTERY_KERNEL=generic).
   std::mt19937 rng(15);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::vector<double> states{0.0, 100.0, 10.0, 95.0, 10.0005, 94.9999, 50.0, -3.0, 104.0, 0.004, 99.996, std::nan(""), 12.0, 17.0};
   for (int i = 0; i < 3000; ++i) states.push_back(i % 5 == 0 ? 12.0 + 5.0 * U(rng) : 100.0 * U(rng));
+  for (double from : {9.9, 12.0, 49.9973, 94.98, 99.95})
+    for (double gap : {0.001, 0.0004, 0.0013, 0.0085, 0.0099})
+      for (int i = 0; i < 100; ++i) states.push_back(from + gap * i);
   const std::string flat = kFlat + ", soc_min_pct: 10, soc_max_pct: 95, max_discharge_current_a: 120, max_charge_current_a: 60, "
                                    "cell_v_min: 3.1, cell_v_max: 3.45";
   std::size_t compared = 0;
+  for (const bool generic : {false, true}) {
+    if (generic) ::setenv("HEVSIM_BATTERY_KERNEL", "generic", 1);
+    else ::unsetenv("HEVSIM_BATTERY_KERNEL");
   for (const std::string type : {"battery.rint", "battery.thevenin"})
     for (const std::string& pack : {kSony + ", initial_soc_pct: 50", flat + ", initial_soc_pct: 50"}) {
       auto b = battery(type, pack + (type == "battery.thevenin" ? ", r1_ohm: 0.01, tau_s: 20" : ""));
@@ -218,7 +228,9 @@ TEST_CASE("battery.rint and thevenin: predict_many() equals predict() bit for bi
         }
       }
     }
-  CHECK(compared == 2 * 2 * 15 * 3 * states.size());
+  }
+  ::unsetenv("HEVSIM_BATTERY_KERNEL");
+  CHECK(compared == 2 * 2 * 2 * 15 * 3 * states.size());
 }
 
 TEST_CASE("battery.thevenin reduces to battery.rint when R1 = 0", "[battery]") {
