@@ -601,65 +601,103 @@ HEVSIM_AVX512_FN void look_up8(const ManyArgs& a, V x, V& voc, V& r) {
   voc = _mm512_mul_pd(set(a.ns), _mm512_add_pd(o0, _mm512_mul_pd(w, _mm512_sub_pd(o1, o0))));
   r = _mm512_mul_pd(set(a.scale_r), _mm512_add_pd(r0, _mm512_mul_pd(w, _mm512_sub_pd(r1, r0))));
 }
+// Why two passes over blocks of states (the look-up, then the rest): one pass made a chain of
+// four divisions and a square root per iteration, too long for the core to keep enough
+// iterations in flight (measured: 2.8 -> 1.5 ns per state and step in bench_dp battery).
+constexpr std::size_t kBlock = 256;
+__attribute__((target("avx512f,avx2"))) void look_up_block(const ManyArgs& a, std::size_t c, const double* soc, double* voc_b, double* r_b) {
+  for (std::size_t k = 0; k < c; k += 8) {
+    V voc, r;
+    look_up8(a, _mm512_loadu_pd(soc + k), voc, r);
+    _mm512_store_pd(voc_b + k, voc);
+    _mm512_store_pd(r_b + k, r);
+  }
+}
 __attribute__((target("avx512f,avx2"))) void predict_discharge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
                                                                  double* __restrict out) {
   const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
           v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_max = set(a.soc_max), two_pw = set(2.0 * a.pw), four = set(4.0),
-          two = set(2.0);
+          two = set(2.0), i_margin = set(a.i_rated * (1.0 + 1e-9));
+  alignas(64) double voc_b[kBlock], r_b[kBlock];
   std::size_t j = 0;
-  for (; j + 8 <= n; j += 8) {
-    const V x = _mm512_loadu_pd(soc + j);
-    V voc, r;
-    look_up8(a, x, voc, r);
+  for (std::size_t c; (c = std::min(kBlock, (n - j) / 8 * 8)) > 0; j += c) {
+    look_up_block(a, c, soc + j, voc_b, r_b);
+    for (std::size_t k = 0; k < c; k += 8) {
+    const V x = _mm512_loadu_pd(soc + j + k);
+    const V voc = _mm512_load_pd(voc_b + k), r = _mm512_load_pd(r_b + k);
     const V e = voc;  // voc - 0.0: the same bits
     const V disc = _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw));
     const M dok = ge(disc, zero);
     const V sq = _mm512_sqrt_pd(_mm512_maskz_mov_pd(dok, disc)), den = _mm512_add_pd(e, sq);
-    const V q = _mm512_div_pd(two_pw, den), half = _mm512_div_pd(e, _mm512_mul_pd(two, r));
-    const V peak = _mm512_maskz_mov_pd(lt(zero, e), half);
-    V cur = sel(static_cast<M>(dok & lt(zero, den)), q, peak);
-    V t = _mm512_div_pd(_mm512_sub_pd(e, v_lim), r);
-    t = sel(lt(zero, t), t, zero);
-    V imax = sel(lt(t, i_rated), t, i_rated);
-    imax = sel(lt(peak, imax), peak, imax);
+    const V q = _mm512_div_pd(two_pw, den);
     V room = _mm512_sub_pd(x, soc_lim);
     room = _mm512_mul_pd(sel(lt(zero, room), room, zero), aspp);
-    const V rl = _mm512_div_pd(room, _mm512_mul_pd(voc, dt));
-    imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
-    cur = sel(lt(imax, cur), imax, cur);
+    const V two_r = _mm512_mul_pd(two, r), e_lim = _mm512_sub_pd(e, v_lim), vdt = _mm512_mul_pd(voc, dt);
+    V cur;
+    // Where the rated current is certainly the lowest limit (the voltage-limit current, the peak-
+    // power current and the SOC-room current each above it, by products with a margin of 1e-9
+    // that no rounding can cross) and the root is regular, imax is i_rated and the three
+    // divisions would not be selected: skipped, for all eight lanes or none.
+    const M plain = static_cast<M>(dok & lt(zero, den) & lt(_mm512_mul_pd(i_margin, r), e_lim) & lt(_mm512_mul_pd(i_margin, two_r), e) &
+                                   lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
+    if (plain == 0xFF) {
+      cur = sel(lt(i_rated, q), i_rated, q);
+    } else {
+      const V half = _mm512_div_pd(e, two_r);
+      const V peak = _mm512_maskz_mov_pd(lt(zero, e), half);
+      cur = sel(static_cast<M>(dok & lt(zero, den)), q, peak);
+      V t = _mm512_div_pd(e_lim, r);
+      t = sel(lt(zero, t), t, zero);
+      V imax = sel(lt(t, i_rated), t, i_rated);
+      imax = sel(lt(peak, imax), peak, imax);
+      const V rl = _mm512_div_pd(room, vdt);
+      imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
+      cur = sel(lt(imax, cur), imax, cur);
+    }
     const V o = _mm512_sub_pd(x, _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(voc, cur), dt), aspp));
     const V lo = sel(lt(soc_lim, x), soc_lim, x), hi = sel(lt(x, soc_max), soc_max, x);
     const V c = sel(lt(o, lo), lo, sel(lt(hi, o), hi, o));
-    _mm512_storeu_pd(out + j, sel(eq(x, x), c, x));
+    _mm512_storeu_pd(out + j + k, sel(eq(x, x), c, x));
+    }
   }
   if (j < n) ::predict_discharge(a, n - j, soc + j, out + j);
 }
 __attribute__((target("avx512f,avx2"))) void predict_charge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
                                                               double* __restrict out) {
   const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
-          v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_min = set(a.soc_min), two_pw = set(2.0 * a.pw), four = set(4.0);
+          v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_min = set(a.soc_min), two_pw = set(2.0 * a.pw), four = set(4.0),
+          i_margin = set(a.i_rated * (1.0 + 1e-9));
+  alignas(64) double voc_b[kBlock], r_b[kBlock];
   std::size_t j = 0;
-  for (; j + 8 <= n; j += 8) {
-    const V x = _mm512_loadu_pd(soc + j);
-    V voc, r;
-    look_up8(a, x, voc, r);
+  for (std::size_t c; (c = std::min(kBlock, (n - j) / 8 * 8)) > 0; j += c) {
+    look_up_block(a, c, soc + j, voc_b, r_b);
+    for (std::size_t k = 0; k < c; k += 8) {
+    const V x = _mm512_loadu_pd(soc + j + k);
+    const V voc = _mm512_load_pd(voc_b + k), r = _mm512_load_pd(r_b + k);
     const V e = voc;
     const V disc = _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw));
     const V sq = _mm512_sqrt_pd(_mm512_maskz_mov_pd(ge(disc, zero), disc)), den = _mm512_add_pd(e, sq);
     V cur = _mm512_div_pd(two_pw, den);
-    V t = _mm512_div_pd(_mm512_sub_pd(v_lim, e), r);
-    t = sel(lt(zero, t), t, zero);
-    V imax = sel(lt(t, i_rated), t, i_rated);
     V room = _mm512_sub_pd(soc_lim, x);
     room = _mm512_mul_pd(sel(lt(zero, room), room, zero), aspp);
-    const V rl = _mm512_div_pd(room, _mm512_mul_pd(voc, dt));
-    imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
+    const V lim_e = _mm512_sub_pd(v_lim, e), vdt = _mm512_mul_pd(voc, dt);
+    // As in discharge: the voltage-limit and SOC-room currents certainly above the rated one.
+    const M plain = static_cast<M>(lt(_mm512_mul_pd(i_margin, r), lim_e) & lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
+    V imax = i_rated;
+    if (plain != 0xFF) {
+      V t = _mm512_div_pd(lim_e, r);
+      t = sel(lt(zero, t), t, zero);
+      imax = sel(lt(t, i_rated), t, i_rated);
+      const V rl = _mm512_div_pd(room, vdt);
+      imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
+    }
     const V neg = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(imax), _mm512_set1_epi64(INT64_MIN)));  // -imax
     cur = sel(lt(cur, neg), neg, cur);
     const V o = _mm512_sub_pd(x, _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(voc, cur), dt), aspp));
     const V lo = sel(lt(soc_min, x), soc_min, x), hi = sel(lt(x, soc_lim), soc_lim, x);
     const V c = sel(lt(o, lo), lo, sel(lt(hi, o), hi, o));
-    _mm512_storeu_pd(out + j, sel(eq(x, x), c, x));
+    _mm512_storeu_pd(out + j + k, sel(eq(x, x), c, x));
+    }
   }
   if (j < n) ::predict_charge(a, n - j, soc + j, out + j);
 }

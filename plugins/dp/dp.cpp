@@ -265,6 +265,8 @@ public:
     for (std::size_t i = 0; i < g.n; ++i) grid_x[i] = g.at(i);
     // The grid states' OCV, resistance and limits are computed once, in the prepared table.
     batt_ = &batt;
+    strict_limits_ = p_.battery_limits == "infeasible";  // once: advance() runs for every tile and control
+    penalty_limits_ = p_.battery_limits == "penalty";
     from_grid_ = batt.prepare_states(grid_x.data(), g.n);
     // Eq. (14): grid states from top_from on may only use a zero control.
     top_from_ = g.n;
@@ -449,7 +451,7 @@ private:
   bool advance(const StageControl& sc, double* x, std::size_t count, const hevsim::BatteryStepTable* table, std::size_t first,
                double* extra) const {
     const double* pw = &powers_[sc.first_power];
-    const bool strict = p_.battery_limits == "infeasible", penalty = p_.battery_limits == "penalty";
+    const bool strict = strict_limits_, penalty = penalty_limits_;
     thread_local std::vector<double> unmet;
     bool any = false;
     if (extra) std::fill(extra, extra + count, 0.0);
@@ -754,6 +756,7 @@ private:
   std::unique_ptr<hevsim::BatteryStepTable> from_grid_;  // the grid's prepared states (this run)
   std::size_t top_from_ = 0;
   double safe_kw_ = kInf;
+  bool strict_limits_ = false, penalty_limits_ = false;  // battery_limits: infeasible, penalty
   bool lookahead_ = false;
   Solution sol_;
   bool solved_ = false;
