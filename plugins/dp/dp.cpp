@@ -280,10 +280,7 @@ public:
     auto at = [this](std::size_t s, std::size_t m, std::size_t u) -> const StageControl& { return stage(s, m, u); };
     auto next_range_extra = [this](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out,
                                    double* extra) {
-      const bool any = advance(stage(s, m, u), out, count, from_grid_.get(), first, extra);
-      if (set_[u].value[0] > 0)
-        for (std::size_t i = std::max(first, top_from_); i < first + count; ++i) out[i - first] = std::nan("");
-      return any;
+      return advance(stage(s, m, u), out, count, from_grid_.get(), first, extra);
     };
     auto next_one = [this](std::size_t s, std::size_t m, std::size_t u, double x) {
       double extra = 0;
@@ -298,6 +295,8 @@ public:
     P.modes = M;
     P.controls = set_.size();
     P.next_range_extra = next_range_extra;
+    // Eq. (14): generating controls are not admissible from top_from_ on.
+    P.admissible_below = [this, n = g.n](std::size_t, std::size_t, std::size_t u) { return set_[u].value[0] > 0 ? top_from_ : n; };
     P.transition = [this](std::size_t s, std::size_t m, std::size_t u) { return transition_[(s * modes_ + m) * set_.size() + u]; };
     P.next_one = next_one;
     // Why a limit: the forward pass that looks a stage ahead keeps every stage's cost-to-go.
@@ -716,8 +715,9 @@ private:
           sc.next_mode = r.next;
           powers_.insert(powers_.end(), r.powers.begin(), r.powers.end());
         }
-    // Equal transitions within a stage (the same battery powers and the same top rule), e.g.
-    // modes that differ only in cost: the solver computes each once (Problem::transition).
+    // Equal transitions within a stage (the same battery powers; eq. 14's top rule is apart, in
+    // Problem::admissible_below), e.g. a start from off that spends the stage warming up draws
+    // what staying off draws: the solver computes each once (Problem::transition).
     transition_.assign(stage_.size(), 0);
     for (std::size_t s = 0; s < stages_; ++s)
       for (std::size_t i = s * modes_ * C; i < (s + 1) * modes_ * C; ++i) {
@@ -725,7 +725,7 @@ private:
         const StageControl& a = stage_[i];
         for (std::size_t j = s * modes_ * C; j < i; ++j) {
           const StageControl& b = stage_[j];
-          if (transition_[j] == j && a.steps == b.steps && (set_[i % C].value[0] > 0) == (set_[j % C].value[0] > 0) &&
+          if (transition_[j] == j && a.steps == b.steps &&
               std::equal(powers_.begin() + static_cast<long>(a.first_power), powers_.begin() + static_cast<long>(a.first_power + a.steps),
                          powers_.begin() + static_cast<long>(b.first_power))) {
             transition_[i] = j;

@@ -158,6 +158,11 @@ struct Problem {
   /// their costs or next modes). The solver then computes such a transition once per tile of
   /// states and relaxes every (mode, control) that uses it (the results are unchanged, bit for bit).
   std::function<std::size_t(std::size_t, std::size_t, std::size_t)> transition;
+  /// Optional: admissible_below(k, m, u) = i promises that control u is not admissible in mode m
+  /// of stage k at grid states i and above (e.g. eq. 14's "no generation at the top of the
+  /// window"): they are not relaxed with it, as if their successors were NaN. Why not NaN from
+  /// next_range: transitions that differ only in this range are then shared (transition).
+  std::function<std::size_t(std::size_t, std::size_t, std::size_t)> admissible_below;
   double terminal_low = -kInf;
   double terminal_high = kInf;
   std::size_t threads = 0;  ///< threads for the backward pass; 0 = auto (see above)
@@ -290,6 +295,7 @@ private:
     kernel::Relax r;
     std::size_t u, mn;
     std::size_t slot;  // its shared transition's place in Worker::shared, or kOwn: computed for itself
+    std::size_t below;  // states from here on may not use it (Problem::admissible_below)
   };
   static constexpr std::size_t kOwn = static_cast<std::size_t>(-1);
   // Why a cap: a tile's shared successors and extra costs stay in the first- and second-level
@@ -422,7 +428,7 @@ private:
         }
         r.cost = c;
         r.u = static_cast<double>(u);
-        allowed_[m].push_back({r, u, mn, kOwn});
+        allowed_[m].push_back({r, u, mn, kOwn, P_.admissible_below ? P_.admissible_below(k_, m, u) : n_});
       }
     }
     // Transitions used by more than one (mode, control) get a slot (in order of first use).
@@ -521,7 +527,7 @@ private:
         }
         kernel::Relax r = a.r;
         r.first = first;
-        r.count = count;
+        r.count = a.below <= first ? 0 : std::min(count, a.below - first);
         r.x = xn;
         r.jk = jk + first;
         r.best = w.best.data();

@@ -185,7 +185,7 @@ namespace {
 // A random problem with everything the solver's threads split: several modes (a start memory),
 // an exact boundary, a disallowed control, NaN successors (a top rule), a terminal floor between
 // nodes and a grid big enough for 7 threads (at least 64 states each).
-Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector<double>& price) {
+Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector<double>& price, double* top_out = nullptr) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   Problem P;
   const std::size_t n = 450 + rng() % 1500;
@@ -199,6 +199,7 @@ Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector
   price.resize(P.stages * P.controls);
   for (double& c : price) c = U(rng) < 0.08 ? kInf : 0.2 + U(rng);
   const double step = 0.6 / static_cast<double>(P.controls), top = 12.0 + 4.0 + U(rng);
+  if (top_out) *top_out = top;  // controls above 0 are not admissible at states above it
   const std::size_t M = P.modes;
   auto f = [&load, step, M](std::size_t k, std::size_t m, std::size_t u, double x) {
     const double gain = static_cast<double>(u) * step * (m + 1 == M || u == 0 ? 1.0 : 0.5);  // warming up: half
@@ -318,6 +319,40 @@ TEST_CASE("a transition shared by several modes is computed once per tile and ch
     }
   }
   CHECK(trials_with_sharing >= 5);
+}
+
+TEST_CASE("a control not admissible at the top states equals NaN successors there", "[dp][threads]") {
+  std::mt19937 rng(77);
+  for (int trial = 0; trial < 8; ++trial) {
+    std::vector<double> load, price;
+    double top = 0;
+    Problem P = random_problem(rng, load, price, &top);
+    P.threads = 1;
+    const Solution nan_successors = solve_problem(P);
+    // The same problem with the top states' NaN replaced by admissible_below: successors
+    // everywhere, and the first grid state above top (by hand) as the bound for controls above 0.
+    const Grid g = P.grid;
+    const std::size_t M = P.modes;
+    auto f = [&load, step = 0.6 / static_cast<double>(P.controls), M](std::size_t k, std::size_t m, std::size_t u, double x) {
+      const double gain = static_cast<double>(u) * step * (m + 1 == M || u == 0 ? 1.0 : 0.5);
+      return x + 0.05 * std::sin(0.8 * x) * 0.2 - load[k] + gain;
+    };
+    P.next_range = [f, g](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+      for (std::size_t j = 0; j < count; ++j) out[j] = f(k, m, u, g.at(first + j));
+    };
+    std::size_t above = 0;
+    while (above < g.n && !(g.at(above) > top)) ++above;
+    P.admissible_below = [above, g](std::size_t, std::size_t, std::size_t u) { return u > 0 ? above : g.n; };
+    for (std::size_t t : {1, 2}) {
+      P.threads = t;
+      const Solution s = solve_problem(P);
+      INFO("trial " << trial << ", " << t << " threads, top state " << above << " of " << g.n);
+      CHECK(same_bits(s.J0, nan_successors.J0));
+      CHECK(s.policy == nan_successors.policy);
+      CHECK(same_bits(s.boundary, nan_successors.boundary));
+      CHECK(s.infeasible_states == nan_successors.infeasible_states);
+    }
+  }
 }
 
 TEST_CASE("a callback's exception leaves the threaded DP as the first failing item's", "[dp][threads]") {
