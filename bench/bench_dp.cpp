@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
       bench(reg, "parallel problem: parallel_hev_jn1015_dp.yaml (JN1015, 660 x 401 SOC points x 81 torque splits, 1 s stages)",
             src + "/scenarios/examples/parallel_hev_jn1015_dp.yaml", sets, rep);
     if (which == "all" || which == "large_warmup") {
-      std::vector<std::string> w = {"genset.warmup_s=10", "strategy.model_start=true"};
+      std::vector<std::string> w = {"powertrain.genset.warmup_s=10", "strategy.model_start=true"};
       w.insert(w.end(), sets.begin(), sets.end());
       bench(reg, "large problem with the 10 s warm-up planned (11 modes)", src + "/bench/dp_large.yaml", w, rep);
     }

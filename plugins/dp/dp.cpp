@@ -21,11 +21,13 @@
 #include <hevsim/plugin.hpp>
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <sstream>
+#include <unordered_map>
 
 namespace {
 
@@ -719,20 +721,30 @@ private:
     // Problem::admissible_below), e.g. a start from off that spends the stage warming up draws
     // what staying off draws: the solver computes each once (Problem::transition).
     transition_.assign(stage_.size(), 0);
-    for (std::size_t s = 0; s < stages_; ++s)
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> seen;  // powers' hash -> first uses
+    for (std::size_t s = 0; s < stages_; ++s) {
+      seen.clear();
       for (std::size_t i = s * modes_ * C; i < (s + 1) * modes_ * C; ++i) {
-        transition_[i] = i;
         const StageControl& a = stage_[i];
-        for (std::size_t j = s * modes_ * C; j < i; ++j) {
+        const auto p0 = powers_.begin() + static_cast<long>(a.first_power), p1 = p0 + static_cast<long>(a.steps);
+        std::uint64_t h = 1469598103934665603ull ^ a.steps;  // FNV-1a over the powers' bits
+        for (auto p = p0; p != p1; ++p) {
+          std::uint64_t bits;
+          std::memcpy(&bits, &*p, sizeof bits);
+          h = (h ^ bits) * 1099511628211ull;
+        }
+        transition_[i] = i;
+        std::vector<std::size_t>& same_hash = seen[h];
+        for (std::size_t j : same_hash) {
           const StageControl& b = stage_[j];
-          if (transition_[j] == j && a.steps == b.steps &&
-              std::equal(powers_.begin() + static_cast<long>(a.first_power), powers_.begin() + static_cast<long>(a.first_power + a.steps),
-                         powers_.begin() + static_cast<long>(b.first_power))) {
+          if (a.steps == b.steps && std::equal(p0, p1, powers_.begin() + static_cast<long>(b.first_power))) {
             transition_[i] = j;
             break;
           }
         }
+        if (transition_[i] == i) same_hash.push_back(i);
       }
+    }
   }
 
   Params p_;

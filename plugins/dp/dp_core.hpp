@@ -434,26 +434,31 @@ private:
     // Transitions used by more than one (mode, control) get a slot (in order of first use).
     slots_ = 0;
     if (!P_.transition) return;
-    std::vector<std::pair<std::size_t, std::size_t>> uses;  // (transition, count)
-    std::vector<std::size_t> ids;
+    // Sorted (transition, order of use) pairs: the uses of one transition are neighbours. Why not
+    // a search per pair: a stage can have modes x controls of 10^3 and more (11 x 81).
+    std::vector<std::pair<std::size_t, std::size_t>> ids;
     for (std::size_t m = 0; m < M_; ++m)
-      for (const Allowed& a : allowed_[m]) {
-        const std::size_t id = P_.transition(k_, m, a.u);
-        ids.push_back(id);
-        auto it = std::find_if(uses.begin(), uses.end(), [id](const auto& p) { return p.first == id; });
-        if (it == uses.end()) uses.push_back({id, 1});
-        else ++it->second;
+      for (const Allowed& a : allowed_[m]) ids.push_back({P_.transition(k_, m, a.u), ids.size()});
+    std::vector<std::pair<std::size_t, std::size_t>> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    // A slot per transition used twice or more, in order of first use (a use's slot: its group's).
+    std::vector<std::size_t> group_first(ids.size()), group_size(ids.size());
+    for (std::size_t q = 0, e; q < sorted.size(); q = e) {
+      for (e = q; e < sorted.size() && sorted[e].first == sorted[q].first;) ++e;
+      for (std::size_t r = q; r < e; ++r) {
+        group_first[sorted[r].second] = sorted[q].second;  // the first use (lowest order)
+        group_size[sorted[r].second] = e - q;
       }
-    std::vector<std::size_t> slot_of(uses.size(), kOwn);
+    }
+    std::vector<std::size_t> slot_of(ids.size(), kOwn);  // by first use
     std::size_t i = 0;
     for (std::size_t m = 0; m < M_; ++m)
       for (Allowed& a : allowed_[m]) {
-        const std::size_t g = static_cast<std::size_t>(
-            std::find_if(uses.begin(), uses.end(), [&](const auto& p) { return p.first == ids[i]; }) - uses.begin());
+        const std::size_t f = group_first[i], size = group_size[i];
         ++i;
-        if (uses[g].second < 2) continue;
-        if (slot_of[g] == kOwn && slots_ < kMaxShared) slot_of[g] = slots_++;
-        a.slot = slot_of[g];
+        if (size < 2) continue;
+        if (slot_of[f] == kOwn && slots_ < kMaxShared) slot_of[f] = slots_++;
+        a.slot = slot_of[f];
       }
     for (Worker& w : workers_)
       if (w.shared_done.size() < slots_) {
