@@ -605,6 +605,14 @@ HEVSIM_AVX512_FN void look_up8(const ManyArgs& a, V x, V& voc, V& r) {
 // four divisions and a square root per iteration, too long for the core to keep enough
 // iterations in flight (measured: 2.8 -> 1.5 ns per state and step in bench_dp battery).
 constexpr std::size_t kBlock = 256;
+// The last states (fewer than eight) through the compiler's loop, which takes separate arrays.
+inline void tail(void (*f)(const ManyArgs&, std::size_t, const double* __restrict, double* __restrict), const ManyArgs& a,
+                 std::size_t n, const double* soc, double* out) {
+  double in[8], res[8];
+  std::copy(soc, soc + n, in);
+  f(a, n, in, res);
+  std::copy(res, res + n, out);
+}
 __attribute__((target("avx512f,avx2"))) void look_up_block(const ManyArgs& a, std::size_t c, const double* soc, double* voc_b, double* r_b) {
   for (std::size_t k = 0; k < c; k += 8) {
     V voc, r;
@@ -613,8 +621,9 @@ __attribute__((target("avx512f,avx2"))) void look_up_block(const ManyArgs& a, st
     _mm512_store_pd(r_b + k, r);
   }
 }
-__attribute__((target("avx512f,avx2"))) void predict_discharge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
-                                                                 double* __restrict out) {
+// In place (out == soc) or between separate arrays: each block's states are read before any of
+// its results is written.
+__attribute__((target("avx512f,avx2"))) void predict_discharge(const ManyArgs& a, std::size_t n, const double* soc, double* out) {
   const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
           v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_max = set(a.soc_max), two_pw = set(2.0 * a.pw), four = set(4.0),
           two = set(2.0), i_margin = set(a.i_rated * (1.0 + 1e-9));
@@ -660,10 +669,9 @@ __attribute__((target("avx512f,avx2"))) void predict_discharge(const ManyArgs& a
     _mm512_storeu_pd(out + j + k, sel(eq(x, x), c, x));
     }
   }
-  if (j < n) ::predict_discharge(a, n - j, soc + j, out + j);
+  if (j < n) tail(::predict_discharge, a, n - j, soc + j, out + j);
 }
-__attribute__((target("avx512f,avx2"))) void predict_charge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
-                                                              double* __restrict out) {
+__attribute__((target("avx512f,avx2"))) void predict_charge(const ManyArgs& a, std::size_t n, const double* soc, double* out) {
   const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
           v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_min = set(a.soc_min), two_pw = set(2.0 * a.pw), four = set(4.0),
           i_margin = set(a.i_rated * (1.0 + 1e-9));
@@ -699,7 +707,7 @@ __attribute__((target("avx512f,avx2"))) void predict_charge(const ManyArgs& a, s
     _mm512_storeu_pd(out + j + k, sel(eq(x, x), c, x));
     }
   }
-  if (j < n) ::predict_charge(a, n - j, soc + j, out + j);
+  if (j < n) tail(::predict_charge, a, n - j, soc + j, out + j);
 }
 #undef HEVSIM_AVX512_FN
 }  // namespace avx512
@@ -725,13 +733,13 @@ void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double po
   a.soc_lim = discharge ? p_.soc_min_pct : p_.soc_max_pct;
   a.soc_min = p_.soc_min_pct;
   a.soc_max = p_.soc_max_pct;
-  auto run = discharge ? predict_discharge : predict_charge;
-#ifdef HEVSIM_BATTERY_AVX512
-  if (avx512_) run = discharge ? avx512::predict_discharge : avx512::predict_charge;
-#endif
-  // Why the buffer: the DP steps its states in place (soc == out); the loop is written for
-  // separate arrays (__restrict) so that it vectorises without run-time overlap checks.
   const bool overlap = out < soc + n && soc < out + n;
+#ifdef HEVSIM_BATTERY_AVX512
+  if (avx512_ && (out == soc || !overlap)) return (discharge ? avx512::predict_discharge : avx512::predict_charge)(a, n, soc, out);
+#endif
+  auto run = discharge ? predict_discharge : predict_charge;
+  // Why the buffer: the DP steps its states in place (soc == out); the compiler's loop is written
+  // for separate arrays (__restrict) so that it vectorises without run-time overlap checks.
   if (!overlap) return run(a, n, soc, out);
   double buf[256];
   for (std::size_t f = 0; f < n; f += 256) {
