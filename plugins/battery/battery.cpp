@@ -621,39 +621,46 @@ __attribute__((target("avx512f,avx2"))) void look_up_block(const ManyArgs& a, st
     _mm512_store_pd(r_b + k, r);
   }
 }
-// In place (out == soc) or between separate arrays: each block's states are read before any of
-// its results is written.
-__attribute__((target("avx512f,avx2"))) void predict_discharge(const ManyArgs& a, std::size_t n, const double* soc, double* out) {
-  const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
-          v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_max = set(a.soc_max), two_pw = set(2.0 * a.pw), four = set(4.0),
-          two = set(2.0), i_margin = set(a.i_rated * (1.0 + 1e-9));
-  alignas(64) double voc_b[kBlock], r_b[kBlock];
-  std::size_t j = 0;
-  for (std::size_t c; (c = std::min(kBlock, (n - j) / 8 * 8)) > 0; j += c) {
-    look_up_block(a, c, soc + j, voc_b, r_b);
-    for (std::size_t k = 0; k < c; k += 8) {
-    const V x = _mm512_loadu_pd(soc + j + k);
-    const V voc = _mm512_load_pd(voc_b + k), r = _mm512_load_pd(r_b + k);
+// The SOC after the step from x (voc, r at x) with current cur, clamped as solve() clamps it to
+// [min(x, lo), max(x, hi)]; a NaN state stays NaN.
+struct Common {
+  V zero, pw, dt, aspp, i_rated, v_lim, soc_lim, two_pw, four, i_margin;
+  explicit HEVSIM_AVX512_FN Common(const ManyArgs& a)
+      : zero(_mm512_setzero_pd()), pw(set(a.pw)), dt(set(a.dt)), aspp(set(a.as_per_pct)), i_rated(set(a.i_rated)), v_lim(set(a.v_lim)),
+        soc_lim(set(a.soc_lim)), two_pw(set(2.0 * a.pw)), four(set(4.0)), i_margin(set(a.i_rated * (1.0 + 1e-9))) {}
+  HEVSIM_AVX512_FN V disc(V e, V r) const { return _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw)); }
+  HEVSIM_AVX512_FN V room(V from, V to) const {  // max(0, to - from) x as_per_pct
+    const V d = _mm512_sub_pd(to, from);
+    return _mm512_mul_pd(sel(lt(zero, d), d, zero), aspp);
+  }
+  HEVSIM_AVX512_FN V finish(V x, V voc, V cur, V lo, V hi) const {
+    const V o = _mm512_sub_pd(x, _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(voc, cur), dt), aspp));
+    const V l = sel(lt(lo, x), lo, x), h = sel(lt(x, hi), hi, x);
+    return sel(eq(x, x), sel(lt(o, l), l, sel(lt(h, o), h, o)), x);
+  }
+};
+struct Discharge : Common {
+  V two, soc_max;
+  explicit HEVSIM_AVX512_FN Discharge(const ManyArgs& a) : Common(a), two(set(2.0)), soc_max(set(a.soc_max)) {}
+  HEVSIM_AVX512_FN V operator()(V x, V voc, V r) const {
     const V e = voc;  // voc - 0.0: the same bits
-    const V disc = _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw));
+    const V disc = Common::disc(e, r);
     const M dok = ge(disc, zero);
     const V sq = _mm512_sqrt_pd(_mm512_maskz_mov_pd(dok, disc)), den = _mm512_add_pd(e, sq);
     const V q = _mm512_div_pd(two_pw, den);
-    V room = _mm512_sub_pd(x, soc_lim);
-    room = _mm512_mul_pd(sel(lt(zero, room), room, zero), aspp);
+    const V room = Common::room(soc_lim, x);
     const V two_r = _mm512_mul_pd(two, r), e_lim = _mm512_sub_pd(e, v_lim), vdt = _mm512_mul_pd(voc, dt);
-    V cur;
     // Where the rated current is certainly the lowest limit (the voltage-limit current, the peak-
     // power current and the SOC-room current each above it, by products with a margin of 1e-9
     // that no rounding can cross) and the root is regular, imax is i_rated and the three
     // divisions would not be selected: skipped, for all eight lanes or none.
     const M plain = static_cast<M>(dok & lt(zero, den) & lt(_mm512_mul_pd(i_margin, r), e_lim) & lt(_mm512_mul_pd(i_margin, two_r), e) &
                                    lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
+    V cur;
     if (plain == 0xFF) {
       cur = sel(lt(i_rated, q), i_rated, q);
     } else {
-      const V half = _mm512_div_pd(e, two_r);
-      const V peak = _mm512_maskz_mov_pd(lt(zero, e), half);
+      const V peak = _mm512_maskz_mov_pd(lt(zero, e), _mm512_div_pd(e, two_r));
       cur = sel(static_cast<M>(dok & lt(zero, den)), q, peak);
       V t = _mm512_div_pd(e_lim, r);
       t = sel(lt(zero, t), t, zero);
@@ -663,31 +670,18 @@ __attribute__((target("avx512f,avx2"))) void predict_discharge(const ManyArgs& a
       imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
       cur = sel(lt(imax, cur), imax, cur);
     }
-    const V o = _mm512_sub_pd(x, _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(voc, cur), dt), aspp));
-    const V lo = sel(lt(soc_lim, x), soc_lim, x), hi = sel(lt(x, soc_max), soc_max, x);
-    const V c = sel(lt(o, lo), lo, sel(lt(hi, o), hi, o));
-    _mm512_storeu_pd(out + j + k, sel(eq(x, x), c, x));
-    }
+    return finish(x, voc, cur, soc_lim, soc_max);
   }
-  if (j < n) tail(::predict_discharge, a, n - j, soc + j, out + j);
-}
-__attribute__((target("avx512f,avx2"))) void predict_charge(const ManyArgs& a, std::size_t n, const double* soc, double* out) {
-  const V zero = _mm512_setzero_pd(), pw = set(a.pw), dt = set(a.dt), aspp = set(a.as_per_pct), i_rated = set(a.i_rated),
-          v_lim = set(a.v_lim), soc_lim = set(a.soc_lim), soc_min = set(a.soc_min), two_pw = set(2.0 * a.pw), four = set(4.0),
-          i_margin = set(a.i_rated * (1.0 + 1e-9));
-  alignas(64) double voc_b[kBlock], r_b[kBlock];
-  std::size_t j = 0;
-  for (std::size_t c; (c = std::min(kBlock, (n - j) / 8 * 8)) > 0; j += c) {
-    look_up_block(a, c, soc + j, voc_b, r_b);
-    for (std::size_t k = 0; k < c; k += 8) {
-    const V x = _mm512_loadu_pd(soc + j + k);
-    const V voc = _mm512_load_pd(voc_b + k), r = _mm512_load_pd(r_b + k);
+};
+struct Charge : Common {
+  V soc_min;
+  explicit HEVSIM_AVX512_FN Charge(const ManyArgs& a) : Common(a), soc_min(set(a.soc_min)) {}
+  HEVSIM_AVX512_FN V operator()(V x, V voc, V r) const {
     const V e = voc;
-    const V disc = _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw));
+    const V disc = Common::disc(e, r);
     const V sq = _mm512_sqrt_pd(_mm512_maskz_mov_pd(ge(disc, zero), disc)), den = _mm512_add_pd(e, sq);
     V cur = _mm512_div_pd(two_pw, den);
-    V room = _mm512_sub_pd(soc_lim, x);
-    room = _mm512_mul_pd(sel(lt(zero, room), room, zero), aspp);
+    const V room = Common::room(x, soc_lim);
     const V lim_e = _mm512_sub_pd(v_lim, e), vdt = _mm512_mul_pd(voc, dt);
     // As in discharge: the voltage-limit and SOC-room currents certainly above the rated one.
     const M plain = static_cast<M>(lt(_mm512_mul_pd(i_margin, r), lim_e) & lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
@@ -701,14 +695,29 @@ __attribute__((target("avx512f,avx2"))) void predict_charge(const ManyArgs& a, s
     }
     const V neg = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(imax), _mm512_set1_epi64(INT64_MIN)));  // -imax
     cur = sel(lt(cur, neg), neg, cur);
-    const V o = _mm512_sub_pd(x, _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(voc, cur), dt), aspp));
-    const V lo = sel(lt(soc_min, x), soc_min, x), hi = sel(lt(x, soc_lim), soc_lim, x);
-    const V c = sel(lt(o, lo), lo, sel(lt(hi, o), hi, o));
-    _mm512_storeu_pd(out + j + k, sel(eq(x, x), c, x));
-    }
+    return finish(x, voc, cur, soc_min, soc_lim);
   }
-  if (j < n) tail(::predict_charge, a, n - j, soc + j, out + j);
+};
+// In place (out == soc) or between separate arrays: each block's states are read before any of
+// its results is written.
+template <class Step>
+__attribute__((target("avx512f,avx2"))) void in_blocks(const ManyArgs& a, std::size_t n, const double* soc, double* out,
+                                                         void (*scalar)(const ManyArgs&, std::size_t, const double* __restrict,
+                                                                        double* __restrict)) {
+  const Step step(a);
+  alignas(64) double voc_b[kBlock], r_b[kBlock];
+  std::size_t j = 0;
+  for (std::size_t c; (c = std::min(kBlock, (n - j) / 8 * 8)) > 0; j += c) {
+    look_up_block(a, c, soc + j, voc_b, r_b);
+    for (std::size_t k = 0; k < c; k += 8)
+      _mm512_storeu_pd(out + j + k, step(_mm512_loadu_pd(soc + j + k), _mm512_load_pd(voc_b + k), _mm512_load_pd(r_b + k)));
+  }
+  if (j < n) tail(scalar, a, n - j, soc + j, out + j);
 }
+void predict_discharge(const ManyArgs& a, std::size_t n, const double* soc, double* out) {
+  in_blocks<Discharge>(a, n, soc, out, ::predict_discharge);
+}
+void predict_charge(const ManyArgs& a, std::size_t n, const double* soc, double* out) { in_blocks<Charge>(a, n, soc, out, ::predict_charge); }
 #undef HEVSIM_AVX512_FN
 }  // namespace avx512
 #endif
