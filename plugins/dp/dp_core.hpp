@@ -226,9 +226,11 @@ double lowest_reaching(F&& f, double lo, double hi, double flo, double fhi, doub
 namespace detail {
 
 /// The backward pass of solve_problem(). Each stage is split into work items: the boundary root
-/// search of every mode, and (mode, chunk of states) pairs; each thread of the team runs its own
-/// items (make_plan), and the last thread to finish a stage joins the pieces in state order
-/// (policy runs, infeasible counts) and sets up the next stage while the others wait at the barrier.
+/// search of every mode, and chunks of states (every mode of a chunk in one item, so that a
+/// transition shared by modes is computed once per chunk; without next_range: whole modes, one per
+/// item); each thread of the team runs its own items (make_plan), and the last thread to finish a
+/// stage joins the pieces in state order (policy runs, infeasible counts) and sets up the next
+/// stage while the others wait at the barrier.
 class Solver {
 public:
   Solver(const Problem& P, Solution& s)
@@ -325,10 +327,10 @@ private:
   // near its own states, which the same thread wrote one stage earlier when it owns the same
   // states every stage; handed out dynamically, half of those reads came from the other core's
   // cache (measured: the kernel took 1.7 times the CPU time on 2 threads). So thread t owns the
-  // states cut_[t] .. cut_[t+1] - 1 of every mode, in chunks of at most tile_ (without
-  // next_range: whole modes, mode m on thread m % T), and the root search of mode m runs on thread
-  // T - 1 - m % T. rebalance() moves the cuts between stages; a thread that runs out of its own
-  // items takes its partners' (work()).
+  // states cut_[t] .. cut_[t+1] - 1 of every mode, in chunks of at most tile_, an item a chunk of
+  // every mode (without next_range: whole modes, mode m on thread m % T), and the root search of
+  // mode m runs on thread T - 1 - m % T. rebalance() moves the cuts between stages; a thread that
+  // runs out of its own items takes its partners' (work()).
   void make_plan() {
     const std::size_t T = team_;
     plan_.assign(T, {});
