@@ -601,9 +601,10 @@ HEVSIM_AVX512_FN void look_up8(const ManyArgs& a, V x, V& voc, V& r) {
   voc = _mm512_mul_pd(set(a.ns), _mm512_add_pd(o0, _mm512_mul_pd(w, _mm512_sub_pd(o1, o0))));
   r = _mm512_mul_pd(set(a.scale_r), _mm512_add_pd(r0, _mm512_mul_pd(w, _mm512_sub_pd(r1, r0))));
 }
-// Why two passes over blocks of states (the look-up, then the rest): one pass made a chain of
-// four divisions and a square root per iteration, too long for the core to keep enough
-// iterations in flight (measured: 2.8 -> 1.5 ns per state and step in bench_dp battery).
+// Why two passes over blocks of states (the look-up, then the rest): in one pass each iteration
+// chains a division, the look-up, a square root and up to four more divisions, and perf put the
+// time on the instructions waiting for them; split, the look-up's loads run ahead (measured in
+// bench_dp battery, tile 0.001 % apart: 2.5 -> 2.1 ns per state and step).
 constexpr std::size_t kBlock = 256;
 // The last states (fewer than eight) through the compiler's loop, which takes separate arrays.
 inline void tail(void (*f)(const ManyArgs&, std::size_t, const double* __restrict, double* __restrict), const ManyArgs& a,
