@@ -517,13 +517,17 @@ private:
       std::fill(jk + first, jk + first + count, kInf);
       std::fill(w.best.begin(), w.best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
       for (const Allowed& a : allowed_[m]) {
+        // The chunk's states that may use this control (Problem::admissible_below): none, no work.
+        const std::size_t usable = a.below <= first ? 0 : std::min(count, a.below - first);
+        if (usable == 0) continue;
         const bool own = a.slot == kOwn;
         double* xn = own ? w.xn.data() : &w.shared_x[a.slot * tile_];
         double* ex = own ? w.extra.data() : &w.shared_extra[a.slot * tile_];
         bool extra = false;
         if (own || !w.shared_done[a.slot]) {
-          if (P_.next_range_extra) extra = P_.next_range_extra(k_, m, a.u, first, count, xn, ex);
-          else if (P_.next_range) P_.next_range(k_, m, a.u, first, count, xn);
+          const std::size_t n = own ? usable : count;  // a shared one serves other pairs' states too
+          if (P_.next_range_extra) extra = P_.next_range_extra(k_, m, a.u, first, n, xn, ex);
+          else if (P_.next_range) P_.next_range(k_, m, a.u, first, n, xn);
           else P_.next(k_, m, a.u, xn);
           if (!own) {
             w.shared_done[a.slot] = 1;
@@ -534,7 +538,7 @@ private:
         }
         kernel::Relax r = a.r;
         r.first = first;
-        r.count = a.below <= first ? 0 : std::min(count, a.below - first);
+        r.count = usable;
         r.x = xn;
         r.jk = jk + first;
         r.best = w.best.data();
