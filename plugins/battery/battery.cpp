@@ -29,6 +29,7 @@
 #include <sstream>
 #include <string>
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define HEVSIM_BATTERY_AVX512 1  // predict_many()'s hand-written AVX-512 loops (namespace avx512)
 #if defined(__GNUC__) && !defined(__clang__)
 // GCC 12 warns inside its own AVX-512 intrinsics (the _mm*_undefined_* source operand).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -327,7 +328,7 @@ private:
   // predict_many() in the hand-written AVX-512 loops: on CPUs that have it, unless
   // HEVSIM_BATTERY_KERNEL=generic asks for the compiler's (comparisons, tests).
   bool avx512_ = [] {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#ifdef HEVSIM_BATTERY_AVX512
     const char* k = std::getenv("HEVSIM_BATTERY_KERNEL");
     if (k && std::string(k) == "generic") return false;
     __builtin_cpu_init();
@@ -557,8 +558,7 @@ HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double
 // inputs take a gather. Every arithmetic operation is the loop's own, in its order, so the result
 // is the same bit for bit (tested against predict(), with the compiler's loops forced by
 // HEVSIM_BATTERY_KERNEL=generic).
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define HEVSIM_BATTERY_AVX512 1
+#ifdef HEVSIM_BATTERY_AVX512
 namespace avx512 {
 #define HEVSIM_AVX512_FN __attribute__((target("avx512f,avx2"), always_inline)) inline
 using V = __m512d;

@@ -330,13 +330,10 @@ TEST_CASE("a control not admissible at the top states equals NaN successors ther
     P.threads = 1;
     const Solution nan_successors = solve_problem(P);
     // The same problem with the top states' NaN replaced by admissible_below: successors
-    // everywhere, and the first grid state above top (by hand) as the bound for controls above 0.
+    // everywhere (random_problem's next_one, which has no NaN), and the first grid state above
+    // top (by hand) as the bound for controls above 0.
     const Grid g = P.grid;
-    const std::size_t M = P.modes;
-    auto f = [&load, step = 0.6 / static_cast<double>(P.controls), M](std::size_t k, std::size_t m, std::size_t u, double x) {
-      const double gain = static_cast<double>(u) * step * (m + 1 == M || u == 0 ? 1.0 : 0.5);
-      return x + 0.05 * std::sin(0.8 * x) * 0.2 - load[k] + gain;
-    };
+    const auto f = P.next_one;
     P.next_range = [f, g](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
       for (std::size_t j = 0; j < count; ++j) out[j] = f(k, m, u, g.at(first + j));
     };
