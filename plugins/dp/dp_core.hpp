@@ -514,12 +514,18 @@ private:
     const std::size_t m0 = m_item == M_ ? 0 : m_item, m1 = m_item == M_ ? M_ : m_item + 1;
     for (std::size_t m = m0; m < m1; ++m) {
       double* jk = &Jk_[m * n_];
-      std::fill(jk + first, jk + first + count, kInf);
-      std::fill(w.best.begin(), w.best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
+      // Until a control has covered the whole chunk, jk and best hold nothing (Relax::fresh).
+      bool fresh = true;
+      auto fill = [&] {
+        std::fill(jk + first, jk + first + count, kInf);
+        std::fill(w.best.begin(), w.best.begin() + static_cast<long>(count), static_cast<double>(Policy::kNone));
+        fresh = false;
+      };
       for (const Allowed& a : allowed_[m]) {
         // The chunk's states that may use this control (Problem::admissible_below): none, no work.
         const std::size_t usable = a.below <= first ? 0 : std::min(count, a.below - first);
         if (usable == 0) continue;
+        if (fresh && usable < count) fill();
         const bool own = a.slot == kOwn;
         double* xn = own ? w.xn.data() : &w.shared_x[a.slot * tile_];
         double* ex = own ? w.extra.data() : &w.shared_extra[a.slot * tile_];
@@ -543,6 +549,9 @@ private:
         r.jk = jk + first;
         r.best = w.best.data();
         r.cost_i = extra ? ex : nullptr;
+        r.fresh = fresh;
+        r.none = static_cast<double>(Policy::kNone);
+        fresh = false;
         const std::size_t nd = (extra ? kernel::relax_scalar : relax_)(r, w.deferred.data());
         for (std::size_t d = 0; d < nd; ++d) {
           const std::size_t i = w.deferred[d];
@@ -553,6 +562,7 @@ private:
           }
         }
       }
+      if (fresh) fill();  // no control ran
       Piece& p = pieces_[m * chunks_.size() + c];
       Policy::runs_of(w.best.data(), first, count, p.runs);
       p.infeasible = kernel::count_infinite(jk + first, count);

@@ -32,6 +32,10 @@ struct Relax {
   double u = 0;                ///< this control's index, stored in best[]
   double* jk = nullptr;        ///< running minimum, count values
   double* best = nullptr;      ///< running argmin, count values
+  /// jk and best hold nothing yet (the first control of a chunk): every state is written, as if
+  /// jk held +inf and best `none`. Why: it spares the solver a fill of both before each chunk.
+  bool fresh = false;
+  double none = 0;             ///< with fresh: best[] of a state no control reaches
 };
 
 /// Each returns the number of deferred states and writes their grid indices to deferred[0..].

@@ -323,27 +323,41 @@ TEST_CASE("a transition shared by several modes is computed once per tile and ch
 
 TEST_CASE("a control not admissible at the top states equals NaN successors there", "[dp][threads]") {
   std::mt19937 rng(77);
-  for (int trial = 0; trial < 8; ++trial) {
+  for (int trial = 0; trial < 12; ++trial) {
     std::vector<double> load, price;
     double top = 0;
     Problem P = random_problem(rng, load, price, &top);
-    P.threads = 1;
-    const Solution nan_successors = solve_problem(P);
-    // The same problem with the top states' NaN replaced by admissible_below: successors
-    // everywhere (random_problem's next_one, which has no NaN), and the first grid state above
-    // top (by hand) as the bound for controls above 0.
     const Grid g = P.grid;
     const auto f = P.next_one;
+    const std::size_t C = P.controls;
+    // Which controls the top states may not use: those above 0 (eq. 14's rule); all but the last
+    // (so the first control of a chunk covers only part of it); none at all (top states with no
+    // control, hence infeasible).
+    const int pattern = trial % 3;
+    auto restricted = [pattern, C](std::size_t u) { return pattern == 0 ? u > 0 : pattern == 1 ? u + 1 != C : true; };
+    // The reference: NaN successors above top for the restricted controls.
+    P.next_range = [f, g, top, restricted](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+      for (std::size_t j = 0; j < count; ++j) {
+        const double x = g.at(first + j);
+        out[j] = restricted(u) && x > top ? std::nan("") : f(k, m, u, x);
+      }
+    };
+    P.threads = 1;
+    const Solution nan_successors = solve_problem(P);
+    // The same problem with the NaN replaced by admissible_below: successors everywhere
+    // (random_problem's next_one, which has no NaN), and the first grid state above top (by hand)
+    // as the bound for the restricted controls.
     P.next_range = [f, g](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
       for (std::size_t j = 0; j < count; ++j) out[j] = f(k, m, u, g.at(first + j));
     };
     std::size_t above = 0;
     while (above < g.n && !(g.at(above) > top)) ++above;
-    P.admissible_below = [above, g](std::size_t, std::size_t, std::size_t u) { return u > 0 ? above : g.n; };
+    REQUIRE(above < g.n);
+    P.admissible_below = [above, g, restricted](std::size_t, std::size_t, std::size_t u) { return restricted(u) ? above : g.n; };
     for (std::size_t t : {1, 2}) {
       P.threads = t;
       const Solution s = solve_problem(P);
-      INFO("trial " << trial << ", " << t << " threads, top state " << above << " of " << g.n);
+      INFO("trial " << trial << " (pattern " << pattern << "), " << t << " threads, top state " << above << " of " << g.n);
       CHECK(same_bits(s.J0, nan_successors.J0));
       CHECK(s.policy == nan_successors.policy);
       CHECK(same_bits(s.boundary, nan_successors.boundary));

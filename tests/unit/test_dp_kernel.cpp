@@ -25,7 +25,7 @@ struct Case {
 
 // Successors of every kind the DP produces: inside cells, on nodes and within the 1e-9 snap of
 // them, just off the grid, NaN, below the boundary, in the deferred cell; cost-to-go with
-// infeasible (inf) runs; counts that are not multiples of the vector width.
+// infeasible (inf) runs; counts that are not multiples of the vector width; fresh chunks.
 Case make_case(std::mt19937& rng, bool with_defer, bool with_boundary) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   Case c;
@@ -68,6 +68,14 @@ Case make_case(std::mt19937& rng, bool with_defer, bool with_boundary) {
   }
   r.cost = U(rng);
   r.u = static_cast<double>(rng() % 8);
+  // A fresh chunk (the first control): what jk and best hold must not matter. They hold a cost
+  // below every successor's, which a kernel that read them would keep.
+  r.fresh = rng() % 4 == 0;
+  r.none = 255;
+  if (r.fresh) {
+    std::fill(c.jk.begin(), c.jk.end(), -1.0);
+    std::fill(c.best.begin(), c.best.end(), 3.0);
+  }
   return c;
 }
 
@@ -124,6 +132,10 @@ TEST_CASE("the scalar DP kernel follows the interpolation rule", "[dp][kernel]")
   for (int trial = 0; trial < 300; ++trial) {
     Case c = make_case(rng, trial % 2 == 0, trial % 3 == 0);
     std::vector<double> jk = c.jk, best = c.best;
+    if (c.r.fresh) {  // as if the chunk held no cost yet: +inf, and "none" for the control
+      std::fill(jk.begin(), jk.end(), kInf);
+      std::fill(best.begin(), best.end(), 255.0);
+    }
     std::vector<std::uint32_t> expect_deferred;
     for (std::size_t t = 0; t < c.count; ++t) {
       const double x = c.x[t], s = (x - c.r.x0) * c.r.inv_dx;
