@@ -454,8 +454,7 @@ private:
     const double* pw = &powers_[sc.first_power];
     const bool strict = strict_limits_, penalty = penalty_limits_;
     thread_local std::vector<double> unmet;
-    bool any = false;
-    if (extra) std::fill(extra, extra + count, 0.0);
+    bool any = false;  // extra[] is written (zeroed first) once a state has a price: most tiles have none
     for (std::size_t j = 0; j < sc.steps; ++j) {
       // Why the bound: within it no state can be beyond its limits, and the fast paths apply.
       const bool maybe = strict || (penalty && pw[j] > safe_kw_);
@@ -480,8 +479,9 @@ private:
         if (unmet[i] == 0.0) continue;
         if (strict) x[i] = std::nan("");
         else if (unmet[i] > 0 && extra) {
-          extra[i] += p_.unmet_cost * unmet[i] * dt_ / 3600.0;
+          if (!any) std::fill(extra, extra + count, 0.0);
           any = true;
+          extra[i] += p_.unmet_cost * unmet[i] * dt_ / 3600.0;
         }
       }
     }

@@ -143,9 +143,10 @@ struct Problem {
   std::function<void(std::size_t, std::size_t, std::size_t, double*)> next;
   /// Optional, preferred: out[j] = f_k(m, x_(first+j), u) for j < count (the states in tiles).
   std::function<void(std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, double*)> next_range;
-  /// Optional, in place of next_range: also fills extra[j] >= 0, a cost of the transition that
-  /// depends on the state (0 for most; e.g. a price on power the battery cannot give), and returns
-  /// whether any of the tile's values is not 0 (then the tile runs the scalar kernel).
+  /// Optional, in place of next_range: also returns whether the transition has a cost that
+  /// depends on the state (e.g. a price on power the battery cannot give) for any of the tile's
+  /// states, and then fills extra[j] >= 0 with it for every j (0 for most); the tile then runs the
+  /// scalar kernel. When it returns false, extra[] is not read (it need not be written).
   std::function<bool(std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, double*, double*)> next_range_extra;
   /// Keep every stage's cost-to-go (Solution::J_all), for a forward pass that looks one stage ahead.
   bool keep_cost_to_go = false;
