@@ -334,7 +334,8 @@ private:
   // runs out of its own items takes its partners' (work()).
   void make_plan() {
     const std::size_t T = team_;
-    plan_.assign(T, {});
+    plan_.resize(T);
+    for (std::vector<Item>& p : plan_) p.clear();  // keeps their memory: this runs between most stages
     chunks_.clear();
     if (exact_)
       for (std::size_t m = 0; m < M_; ++m) plan_[T - 1 - m % T].push_back({true, m, 0});
@@ -374,7 +375,8 @@ private:
     }
     // Every thread done at tau: sum over t of (tau - fixed_t) / per_state_t = n.
     const double tau = (static_cast<double>(n_) + lag) / inv;
-    std::vector<std::size_t> cut(T + 1, 0);
+    std::vector<std::size_t>& cut = scratch_cut_;
+    cut.assign(T + 1, 0);
     double at = 0;
     for (std::size_t t = 0; t + 1 < T; ++t) {
       const double want = std::max(64.0, (tau - workers_[t].fixed_s) / workers_[t].per_state_s);
@@ -386,7 +388,7 @@ private:
     }
     cut[T] = n_;
     if (cut != cut_) {
-      cut_ = cut;
+      cut_.swap(cut);
       make_plan();
     }
   }
@@ -439,13 +441,19 @@ private:
     if (!P_.transition) return;
     // Sorted (transition, order of use) pairs: the uses of one transition are neighbours. Why not
     // a search per pair: a stage can have modes x controls of 10^3 and more (11 x 81).
-    std::vector<std::pair<std::size_t, std::size_t>> ids;
+    // (The vectors are members, so that the serial step between two stages allocates nothing.)
+    std::vector<std::pair<std::size_t, std::size_t>>& ids = scratch_ids_;
+    ids.clear();
     for (std::size_t m = 0; m < M_; ++m)
       for (const Allowed& a : allowed_[m]) ids.push_back({P_.transition(k_, m, a.u), ids.size()});
-    std::vector<std::pair<std::size_t, std::size_t>> sorted = ids;
+    std::vector<std::pair<std::size_t, std::size_t>>& sorted = scratch_sorted_;
+    sorted.assign(ids.begin(), ids.end());
     std::sort(sorted.begin(), sorted.end());
     // A slot per transition used twice or more, in order of first use (a use's slot: its group's).
-    std::vector<std::size_t> group_first(ids.size()), group_size(ids.size());
+    std::vector<std::size_t>& group_first = scratch_first_;
+    std::vector<std::size_t>& group_size = scratch_size_;
+    group_first.resize(ids.size());
+    group_size.resize(ids.size());
     for (std::size_t q = 0, e; q < sorted.size(); q = e) {
       for (e = q; e < sorted.size() && sorted[e].first == sorted[q].first;) ++e;
       for (std::size_t r = q; r < e; ++r) {
@@ -453,7 +461,8 @@ private:
         group_size[sorted[r].second] = e - q;
       }
     }
-    std::vector<std::size_t> slot_of(ids.size(), kOwn);  // by first use
+    std::vector<std::size_t>& slot_of = scratch_slot_;
+    slot_of.assign(ids.size(), kOwn);  // by first use
     std::size_t i = 0;
     for (std::size_t m = 0; m < M_; ++m)
       for (Allowed& a : allowed_[m]) {
@@ -653,6 +662,9 @@ private:
   std::vector<Chunk> chunks_;  // in state order
   std::vector<std::size_t> cut_;  // thread t's states: cut_[t] .. cut_[t+1] - 1 (with next_range)
   std::vector<std::vector<Item>> plan_;  // per thread
+  // begin_stage()'s and rebalance()'s working vectors, kept from stage to stage.
+  std::vector<std::pair<std::size_t, std::size_t>> scratch_ids_, scratch_sorted_;
+  std::vector<std::size_t> scratch_first_, scratch_size_, scratch_slot_, scratch_cut_;
   std::vector<Piece> pieces_;
   std::vector<Worker> workers_;
   std::vector<double> Jk_, bk_, Jbk_;
