@@ -3,6 +3,10 @@
 # formulation (bench/dp_numpy.py) and `bench_dp large` on 1 and on 2 threads, interleaved in
 # ROUNDS rounds (default 3; each hevsim figure is REPEAT runs, default 5); prints the medians, the
 # ratios NumPy / hevsim and hevsim's speed-up on 2 threads, and the machine.
+# The peer of the 2-thread speed-up: two 1-thread runs at once, as two processes that share
+# nothing. Their combined throughput over one run alone is what this machine's two cores give
+# this work when nothing is split (seen here from 1.8x to 2.0x: at times one of the two runs is
+# 20-30 % slower than alone); the speed-up is also printed as a share of it.
 # Run it with the build lock held, so that no build or test of another session competes:
 #   flock /tmp/hevsim-build.lock bench/dp_numpy_ratio.sh
 # hevsim's time is the whole run (planning, DP, forward run); NumPy's is its backward pass only.
@@ -26,12 +30,16 @@ for r in $(seq "$rounds"); do
   for t in 1 2; do
     "$bin/bench_dp" large --threads "$t" --repeat "$repeat" $same | sed -n "s/^  times (s):/t$t/p" >>"$work/hevsim.txt"
   done
+  "$bin/bench_dp" large --threads 1 --repeat "$repeat" $same | sed -n "s/^  times (s):/pa/p" >>"$work/hevsim.txt" &
+  "$bin/bench_dp" large --threads 1 --repeat "$repeat" $same | sed -n "s/^  times (s):/pb/p" >"$work/pair_b.txt"
+  wait
+  cat "$work/pair_b.txt" >>"$work/hevsim.txt"
   "$py" bench/dp_numpy.py "$work/run" "$work/load" >>"$work/numpy.jsonl"
 done
 "$py" - "$work" <<'PY'
 import json, pathlib, platform, statistics, sys, os, subprocess
 w = pathlib.Path(sys.argv[1])
-t = {"t1": [], "t2": []}
+t = {"t1": [], "t2": [], "pa": [], "pb": []}
 for line in (w / "hevsim.txt").read_text().split("\n"):
     if line:
         k, *v = line.split()
@@ -49,6 +57,10 @@ print(f"optimum: NumPy {r0['predicted_fuel_kwh']:.15g} kWh, hevsim {r0['hevsim_p
       f"differ from the run's (the run's bus capped the motor there; the plan sees no cap)")
 print(f"hevsim, 1 thread:  median {h1:.3f} s of {len(t['t1'])} runs ({min(t['t1']):.3f} .. {max(t['t1']):.3f})")
 print(f"hevsim, 2 threads: median {h2:.3f} s of {len(t['t2'])} runs ({min(t['t2']):.3f} .. {max(t['t2']):.3f}); speed-up {h1 / h2:.2f}x")
+pa, pb = statistics.median(t["pa"]), statistics.median(t["pb"])
+ceiling = h1 * (1 / pa + 1 / pb)
+print(f"two 1-thread runs at once: medians {pa:.3f} s and {pb:.3f} s: the two cores give {ceiling:.2f}x one alone; "
+      f"the 2-thread speed-up is {100 * h1 / h2 / ceiling:.0f} % of that")
 each = ", ".join("%.2f" % r["numpy_backward_pass_s"] for r in runs)
 print(f"NumPy:             median {npy:.2f} s of {len(runs)} runs ({each})")
 print(f"ratio NumPy / hevsim: {npy / h1:.1f}x on 1 thread, {npy / h2:.1f}x on 2 threads")
