@@ -433,6 +433,7 @@ private:
         }
         r.cost = c;
         r.u = static_cast<double>(u);
+        r.none = static_cast<double>(Policy::kNone);
         allowed_[m].push_back({r, u, mn, kOwn, P_.admissible_below ? P_.admissible_below(k_, m, u) : n_});
       }
     }
@@ -442,18 +443,17 @@ private:
     // Sorted (transition, order of use) pairs: the uses of one transition are neighbours. Why not
     // a search per pair: a stage can have modes x controls of 10^3 and more (11 x 81).
     // (The vectors are members, so that the serial step between two stages allocates nothing.)
-    std::vector<std::pair<std::size_t, std::size_t>>& ids = scratch_ids_;
-    ids.clear();
-    for (std::size_t m = 0; m < M_; ++m)
-      for (const Allowed& a : allowed_[m]) ids.push_back({P_.transition(k_, m, a.u), ids.size()});
     std::vector<std::pair<std::size_t, std::size_t>>& sorted = scratch_sorted_;
-    sorted.assign(ids.begin(), ids.end());
+    sorted.clear();
+    for (std::size_t m = 0; m < M_; ++m)
+      for (const Allowed& a : allowed_[m]) sorted.push_back({P_.transition(k_, m, a.u), sorted.size()});
     std::sort(sorted.begin(), sorted.end());
+    const std::size_t uses = sorted.size();
     // A slot per transition used twice or more, in order of first use (a use's slot: its group's).
     std::vector<std::size_t>& group_first = scratch_first_;
     std::vector<std::size_t>& group_size = scratch_size_;
-    group_first.resize(ids.size());
-    group_size.resize(ids.size());
+    group_first.resize(uses);
+    group_size.resize(uses);
     for (std::size_t q = 0, e; q < sorted.size(); q = e) {
       for (e = q; e < sorted.size() && sorted[e].first == sorted[q].first;) ++e;
       for (std::size_t r = q; r < e; ++r) {
@@ -462,7 +462,7 @@ private:
       }
     }
     std::vector<std::size_t>& slot_of = scratch_slot_;
-    slot_of.assign(ids.size(), kOwn);  // by first use
+    slot_of.assign(uses, kOwn);  // by first use
     std::size_t i = 0;
     for (std::size_t m = 0; m < M_; ++m)
       for (Allowed& a : allowed_[m]) {
@@ -560,7 +560,6 @@ private:
         r.best = w.best.data();
         r.cost_i = extra ? ex : nullptr;
         r.fresh = fresh;
-        r.none = static_cast<double>(Policy::kNone);
         fresh = false;
         const std::size_t nd = (extra ? kernel::relax_scalar : relax_)(r, w.deferred.data());
         for (std::size_t d = 0; d < nd; ++d) {
@@ -663,7 +662,7 @@ private:
   std::vector<std::size_t> cut_;  // thread t's states: cut_[t] .. cut_[t+1] - 1 (with next_range)
   std::vector<std::vector<Item>> plan_;  // per thread
   // begin_stage()'s and rebalance()'s working vectors, kept from stage to stage.
-  std::vector<std::pair<std::size_t, std::size_t>> scratch_ids_, scratch_sorted_;
+  std::vector<std::pair<std::size_t, std::size_t>> scratch_sorted_;
   std::vector<std::size_t> scratch_first_, scratch_size_, scratch_slot_, scratch_cut_;
   std::vector<Piece> pieces_;
   std::vector<Worker> workers_;
