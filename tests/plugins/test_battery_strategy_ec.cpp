@@ -202,32 +202,32 @@ TEST_CASE("battery.rint and thevenin: predict_many() equals predict() bit for bi
   for (const bool generic : {false, true}) {
     if (generic) ::setenv("HEVSIM_BATTERY_KERNEL", "generic", 1);
     else ::unsetenv("HEVSIM_BATTERY_KERNEL");
-  for (const std::string type : {"battery.rint", "battery.thevenin"})
-    for (const std::string& pack : {kSony + ", initial_soc_pct: 50", flat + ", initial_soc_pct: 50"}) {
-      auto b = battery(type, pack + (type == "battery.thevenin" ? ", r1_ohm: 0.01, tau_s: 20" : ""));
-      for (double pk : {0.0, -0.0, 1e-9, 12.0, 40.0, 90.0, 250.0, 1e6, -0.5, -15.0, -45.0, -200.0, -1e6, std::nan(""), HUGE_VAL}) {
-        for (double dt : {1.0, 10.0, 0.25}) {
-          std::vector<double> out(states.size()), inplace = states;
-          b->predict_many(states.data(), states.size(), pk, dt, out.data());
-          b->predict_many(inplace.data(), inplace.size(), pk, dt, inplace.data());
-          for (std::size_t i = 0; i < states.size(); ++i) {
-            double expect = states[i];
-            if (!std::isnan(states[i])) b->predict(states[i], pk, dt, expect);
-            INFO(type << " " << pack.substr(0, 20) << " SOC " << states[i] << " P " << pk << " kW dt " << dt);
-            REQUIRE(std::memcmp(&out[i], &expect, sizeof(double)) == 0);
-            REQUIRE(std::memcmp(&inplace[i], &expect, sizeof(double)) == 0);
-            ++compared;
-          }
-          // Pieces of every length the vector loops and the in-place buffer split differently.
-          for (std::size_t count : {1, 3, 7, 9, 255, 257, 513}) {
-            const std::size_t first = 5;
-            std::vector<double> part(states.begin() + first, states.begin() + first + count);
-            b->predict_many(part.data(), count, pk, dt, part.data());
-            REQUIRE(std::memcmp(part.data(), out.data() + first, count * sizeof(double)) == 0);
+    for (const std::string type : {"battery.rint", "battery.thevenin"})
+      for (const std::string& pack : {kSony + ", initial_soc_pct: 50", flat + ", initial_soc_pct: 50"}) {
+        auto b = battery(type, pack + (type == "battery.thevenin" ? ", r1_ohm: 0.01, tau_s: 20" : ""));
+        for (double pk : {0.0, -0.0, 1e-9, 12.0, 40.0, 90.0, 250.0, 1e6, -0.5, -15.0, -45.0, -200.0, -1e6, std::nan(""), HUGE_VAL}) {
+          for (double dt : {1.0, 10.0, 0.25}) {
+            std::vector<double> out(states.size()), inplace = states;
+            b->predict_many(states.data(), states.size(), pk, dt, out.data());
+            b->predict_many(inplace.data(), inplace.size(), pk, dt, inplace.data());
+            for (std::size_t i = 0; i < states.size(); ++i) {
+              double expect = states[i];
+              if (!std::isnan(states[i])) b->predict(states[i], pk, dt, expect);
+              INFO(type << " " << pack.substr(0, 20) << " SOC " << states[i] << " P " << pk << " kW dt " << dt);
+              REQUIRE(std::memcmp(&out[i], &expect, sizeof(double)) == 0);
+              REQUIRE(std::memcmp(&inplace[i], &expect, sizeof(double)) == 0);
+              ++compared;
+            }
+            // Pieces of every length the vector loops and the in-place buffer split differently.
+            for (std::size_t count : {1, 3, 7, 9, 255, 257, 513}) {
+              const std::size_t first = 5;
+              std::vector<double> part(states.begin() + first, states.begin() + first + count);
+              b->predict_many(part.data(), count, pk, dt, part.data());
+              REQUIRE(std::memcmp(part.data(), out.data() + first, count * sizeof(double)) == 0);
+            }
           }
         }
       }
-    }
   }
   ::unsetenv("HEVSIM_BATTERY_KERNEL");
   CHECK(compared == 2 * 2 * 2 * 15 * 3 * states.size());
