@@ -39,7 +39,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(nlohmann_json 3 REQUIRED)  # reading results files (framework/src/matrix_results.cpp)
+find_package(nlohmann_json 3 REQUIRED)  # reading results files (framework/matrix/)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(HevsimPlugin)

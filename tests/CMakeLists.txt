@@ -12,7 +12,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(${HEVSIM_DP_KERNEL_SOURCE} TARGET_DIRECTORY hevsim_unit_tests PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
 find_package(Threads REQUIRED)  # the DP solver's threads (plugins/dp/dp_threads.hpp)
-target_link_libraries(hevsim_unit_tests PRIVATE hevsim_kernel hevsim_kernel_headers hevsim_calibrate Catch2::Catch2WithMain Threads::Threads)
+target_link_libraries(hevsim_unit_tests PRIVATE hevsim_kernel hevsim_matrix hevsim_calibrate Catch2::Catch2WithMain Threads::Threads)
 target_include_directories(hevsim_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_unit_tests PRIVATE
   HEVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HEVSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
@@ -21,7 +21,7 @@ catch_discover_tests(hevsim_unit_tests)
 # Plugin tests load the built libraries through the real loader.
 file(GLOB HEVSIM_PLUGIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/*.cpp)
 add_executable(hevsim_plugin_tests ${HEVSIM_PLUGIN_TEST_SOURCES})
-target_link_libraries(hevsim_plugin_tests PRIVATE hevsim_kernel hevsim_kernel_headers hevsim_components Catch2::Catch2WithMain)
+target_link_libraries(hevsim_plugin_tests PRIVATE hevsim_kernel hevsim_components Catch2::Catch2WithMain)
 target_include_directories(hevsim_plugin_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_plugin_tests PRIVATE
   HEVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HEVSIM_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -1,14 +1,7 @@
 find_package(CLI11 CONFIG REQUIRED)
-# `hevsim calibrate` as a library (the CLI, the tests and the Python module call it): road-load and
-# efficiency-scale fits. Why PRIVATE Eigen: only calibrate_fit.cpp includes it, no header does.
-add_library(hevsim_calibrate STATIC calibrate/calibrate.cpp calibrate/calibrate_fit.cpp calibrate/calibrate_run.cpp
-  calibrate/calibrate_report.cpp)
-target_include_directories(hevsim_calibrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hevsim_calibrate PUBLIC hevsim_kernel hevsim_kernel_headers PRIVATE Eigen3::Eigen)
-
-# The command lines live here (hevsim, hevsim matrix); the kernel holds the library parts.
+# The command lines live here (hevsim and its subcommands); framework/ holds the libraries they call.
 add_executable(hevsim hevsim/main.cpp hevsim/matrix_cli.cpp hevsim/calibrate_cmd.cpp)
-target_link_libraries(hevsim PRIVATE hevsim_kernel hevsim_kernel_headers hevsim_calibrate CLI11::CLI11)
+target_link_libraries(hevsim PRIVATE hevsim_kernel hevsim_matrix hevsim_calibrate CLI11::CLI11)
 target_compile_definitions(hevsim PRIVATE HEVSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(hevsim PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" BUILD_WITH_INSTALL_RPATH ON)
 install(TARGETS hevsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

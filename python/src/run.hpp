@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "convert.hpp"
-#include "kernel/matrix.hpp"
+#include "matrix/matrix.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/session.hpp"

@@ -15,10 +15,10 @@ for x in lib/cmake/hevsim/hevsimConfig.cmake lib/cmake/hevsim/hevsimConfigVersio
          lib/cmake/hevsim/HevsimPlugin.cmake lib/cmake/hevsim/plugin_manifest.cpp.in include/hevsim/plugin.hpp; do
   [ -e "$p/$x" ] || bad "installed SDK lacks $x"
 done
-# Kernel-private headers (framework/src/kernel/*.hpp) are not part of the SDK.
+# Kernel-private headers (framework/kernel/include/kernel/*.hpp) are not part of the SDK.
 leaked=$(find "$p/include" -type f | grep -v '^'"$p"'/include/hevsim/[a-z_]*\.hpp$')
 [ -z "$leaked" ] && [ ! -e "$p/include/kernel" ] && [ ! -e "$p/include/hevsim/kernel" ] || bad "private headers installed: $leaked"
-for h in "$SRC"/framework/src/kernel/*.hpp; do
+for h in "$SRC"/framework/kernel/include/kernel/*.hpp; do
   [ -e "$p/include/hevsim/$(basename "$h")" ] && bad "kernel-private header $(basename "$h") installed"
 done
 ok

@@ -1,4 +1,4 @@
-// The calibration fit (tools/calibrate/*.cpp) on logs generated here from the road-load
+// The calibration fit (framework/calibrate/src/*.cpp) on logs generated here from the road-load
 // equation F = i m a + A + B v + C v^2, P = F v, with known parameters and Gaussian noise.
 #include "calibrate/calibrate.hpp"
 

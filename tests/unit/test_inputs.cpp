@@ -15,7 +15,7 @@
 #include <hevsim/table.hpp>
 #include <hevsim/text.hpp>
 
-#include "kernel/matrix.hpp"
+#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
 #include "kernel/plausibility.hpp"
 #include "kernel/run_checks.hpp"

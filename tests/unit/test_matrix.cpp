@@ -1,6 +1,6 @@
 // Scenario matrices: expansion (cartesian, zip, exclude, explicit cases), stable readable ids,
 // matrix-file diagnostics, tolerances.
-#include "kernel/matrix.hpp"
+#include "matrix/matrix.hpp"
 #include "kernel/registry.hpp"
 
 #include <catch2/catch.hpp>

@@ -1,6 +1,6 @@
 // `hevsim calibrate MODEL [LOG] --out DIR`: fits road-load parameters (or the motor map's
 // efficiency scale) of MODEL to the test log scenario LOG (docs/calibration.md). The fit itself is
-// the library call kernel::calibrate (framework/src/calibrate*.cpp); this file is its command line.
+// the library call kernel::calibrate (framework/calibrate/); this file is its command line.
 #include "calibrate_cmd.hpp"
 
 #include "calibrate/calibrate.hpp"

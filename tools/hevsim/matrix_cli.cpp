@@ -1,12 +1,12 @@
 // The `hevsim matrix` command line (run, list, validate, compare, merge); the work is done by the
-// framework's matrix library (framework/src/matrix*.cpp, docs/matrix.md).
+// framework's matrix library (framework/matrix/, docs/matrix.md).
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <memory>
 
 #include "cli.hpp"
 #include "kernel/logging.hpp"
-#include "kernel/matrix.hpp"
+#include "matrix/matrix.hpp"
 #include "kernel/scenario.hpp"
 
 namespace hevsim::cli {

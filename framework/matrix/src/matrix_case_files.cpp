@@ -9,7 +9,7 @@
 #include <hevsim/files.hpp>
 #include <hevsim/limits.hpp>
 
-#include "kernel/matrix_parts.hpp"
+#include "matrix_parts.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/yaml_io.hpp"

@@ -7,7 +7,7 @@
 #include <hevsim/text.hpp>
 #include <set>
 
-#include "kernel/matrix_parts.hpp"
+#include "matrix_parts.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/scenario.hpp"
 

@@ -17,7 +17,7 @@
 #include <set>
 #include <thread>
 
-#include "kernel/matrix_parts.hpp"
+#include "matrix_parts.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/run_checks.hpp"

@@ -15,7 +15,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "kernel/matrix.hpp"
+#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
 
 namespace fs = std::filesystem;

@@ -10,7 +10,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "kernel/matrix.hpp"
+#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
 
 namespace fs = std::filesystem;

@@ -1,6 +1,6 @@
 #pragma once
 // Kernel-private, shared by the matrix sources: a matrix file as read (matrix.cpp) before its
-// cases are built (matrix_cases.cpp). Everything else uses kernel/matrix.hpp.
+// cases are built (matrix_cases.cpp). Everything else uses matrix/matrix.hpp.
 #include <filesystem>
 #include <hevsim/diagnostics.hpp>
 #include <map>
@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "kernel/matrix.hpp"
+#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
 #include "kernel/recording.hpp"
 #include "kernel/runner.hpp"
