@@ -12,12 +12,6 @@
 //   HEVSIM_DP_KERNEL=scalar build/bin/bench_dp large    a narrower kernel, for comparison
 // The time covers the whole run_plant (planning, DP, forward run; plant build excluded): the DP's
 // backward pass dominates. Each problem also prints its plan against its simulation.
-#include "dp/dp_kernel.hpp"
-#include "dp/dp_threads.hpp"
-#include "kernel/registry.hpp"
-#include "kernel/runner.hpp"
-#include "kernel/scenario.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -25,6 +19,12 @@
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include "dp/dp_kernel.hpp"
+#include "dp/dp_threads.hpp"
+#include "kernel/registry.hpp"
+#include "kernel/runner.hpp"
+#include "kernel/scenario.hpp"
 
 using namespace hevsim;
 using namespace hevsim::kernel;
@@ -38,7 +38,8 @@ long peak_rss_kib() {
   return -1;
 }
 
-void bench(Registry& reg, const char* title, const std::string& scen, const std::vector<std::string>& sets, int repeat) {
+void bench(Registry& reg, const char* title, const std::string& scen, const std::vector<std::string>& sets,
+           int repeat) {
   Diagnostics d;
   Value resolved = resolve_scenario(load_scenario(scen, sets), reg, d);
   d.throw_if_any();
@@ -56,11 +57,13 @@ void bench(Registry& reg, const char* title, const std::string& scen, const std:
   const Json* st = r.summary.find("strategy");
   const double ev = st->find("evaluations")->number();
   const double pred = st->find("predicted_fuel_kwh")->number(), sim = r.summary.find_path("energy.fuel_kwh")->number();
-  std::printf("%s\n  %g stages x %g SOC points x %zu controls x %g modes = %.3g evaluations in %.3f s (median of %d): %.3g evaluations/s; "
-              "peak RSS %.0f MiB\n  predicted fuel %.4f kWh, simulated %.4f kWh (%+.2f %%); final SOC %.3f %%\n",
-              title, st->find("stages")->number(), st->find("soc_points")->number(), st->find("controls")->elements().size(),
-              st->find("modes")->number(), ev, s, repeat, ev / s, peak_rss_kib() / 1024.0, pred, sim, (sim / pred - 1) * 100,
-              r.summary.find_path("soc.final_pct")->number());
+  std::printf(
+      "%s\n  %g stages x %g SOC points x %zu controls x %g modes = %.3g evaluations in %.3f s (median of %d): %.3g "
+      "evaluations/s; "
+      "peak RSS %.0f MiB\n  predicted fuel %.4f kWh, simulated %.4f kWh (%+.2f %%); final SOC %.3f %%\n",
+      title, st->find("stages")->number(), st->find("soc_points")->number(), st->find("controls")->elements().size(),
+      st->find("modes")->number(), ev, s, repeat, ev / s, peak_rss_kib() / 1024.0, pred, sim, (sim / pred - 1) * 100,
+      r.summary.find_path("soc.final_pct")->number());
   if (repeat > 1) {
     std::printf("  times (s):");
     for (double t : times) std::printf(" %.3f", t);
@@ -89,7 +92,8 @@ void bench_battery(Registry& reg, const std::string& scen, const std::vector<std
       const double ts = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       x = grid;
       t0 = std::chrono::steady_clock::now();
-      for (std::size_t r = 0; r < reps; ++r) b.predict_many(x.data(), n, r % 2 ? p : -p, 1.0, x.data());  // in place, as the DP does
+      for (std::size_t r = 0; r < reps; ++r)
+        b.predict_many(x.data(), n, r % 2 ? p : -p, 1.0, x.data());  // in place, as the DP does
       const double pm = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::vector<double> y(n);
       x = grid;
@@ -99,16 +103,20 @@ void bench_battery(Registry& reg, const std::string& scen, const std::vector<std
         b.predict_many(y.data(), n, p, 1.0, x.data());
       }
       const double pm2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("battery, states %.4f %% apart, %s: prepared table %.2f ns, predict_many %.2f ns in place, %.2f ns between two arrays, "
-                  "per state and step (%zu states x %zu)\n",
-                  spacing, p > 0 ? "discharge first" : "charge first", ts / (n * reps) * 1e9, pm / (n * reps) * 1e9, pm2 / (n * reps) * 1e9,
-                  n, reps);
+      std::printf(
+          "battery, states %.4f %% apart, %s: prepared table %.2f ns, predict_many %.2f ns in place, %.2f ns between "
+          "two arrays, "
+          "per state and step (%zu states x %zu)\n",
+          spacing, p > 0 ? "discharge first" : "charge first", ts / (n * reps) * 1e9, pm / (n * reps) * 1e9,
+          pm2 / (n * reps) * 1e9, n, reps);
     }
   }
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: bench_dp [paper|large|large_warmup|parallel|all|battery] [--threads N] [--repeat R] [--set key=value]...\n");
+  std::fprintf(stderr,
+               "usage: bench_dp [paper|large|large_warmup|parallel|all|battery] [--threads N] [--repeat R] [--set "
+               "key=value]...\n");
   return 2;
 }
 }  // namespace
@@ -133,8 +141,7 @@ int main(int argc, char** argv) {
     } else if (a == "--set") {
       if (i + 1 >= argc) return usage();
       sets.push_back(argv[++i]);
-    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "parallel" || a == "all" ||
-               a == "battery") {
+    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "parallel" || a == "all" || a == "battery") {
       which = a;
     } else {
       return usage();
@@ -146,21 +153,25 @@ int main(int argc, char** argv) {
   const char* kernel = nullptr;
   hevsim_dp::kernel::relax_best(&kernel);
   try {
-    std::printf("DP kernel: %s; threads: %zu (asked %ld, 0 = auto)\n", kernel, hevsim_dp::threads::resolve(static_cast<std::size_t>(threads)),
-                threads);
+    std::printf("DP kernel: %s; threads: %zu (asked %ld, 0 = auto)\n", kernel,
+                hevsim_dp::threads::resolve(static_cast<std::size_t>(threads)), threads);
     Registry reg;
     reg.load_default();
     const int rep = static_cast<int>(repeat);
     if (which == "battery") bench_battery(reg, src + "/scenarios/paper/eec_3lap_dp_cs.yaml", sets);
     if (which == "both" || which == "all" || which == "paper")
-      bench(reg, "paper problem: eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)", src + "/scenarios/paper/eec_3lap_dp_cs.yaml",
-            sets, rep);
+      bench(reg, "paper problem: eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)",
+            src + "/scenarios/paper/eec_3lap_dp_cs.yaml", sets, rep);
     if (which == "both" || which == "all" || which == "large")
-      bench(reg, "large problem: bench/dp_large.yaml (3 laps whole trip, 1 s stages, 10,001 SOC points on 12-100 %, 8 controls, no warm-up)",
+      bench(reg,
+            "large problem: bench/dp_large.yaml (3 laps whole trip, 1 s stages, 10,001 SOC points on 12-100 %, 8 "
+            "controls, no warm-up)",
             src + "/bench/dp_large.yaml", sets, rep);
     if (which == "both" || which == "all" || which == "parallel")
-      bench(reg, "parallel problem: parallel_hev_jn1015_dp.yaml (JN1015, 660 x 401 SOC points x 81 torque splits, 1 s stages)",
-            src + "/scenarios/examples/parallel_hev_jn1015_dp.yaml", sets, rep);
+      bench(
+          reg,
+          "parallel problem: parallel_hev_jn1015_dp.yaml (JN1015, 660 x 401 SOC points x 81 torque splits, 1 s stages)",
+          src + "/scenarios/examples/parallel_hev_jn1015_dp.yaml", sets, rep);
     if (which == "all" || which == "large_warmup") {
       std::vector<std::string> w = {"powertrain.genset.warmup_s=10", "strategy.model_start=true"};
       w.insert(w.end(), sets.begin(), sets.end());

@@ -3,10 +3,7 @@
 // (kernel/recording.hpp) on the run's own series: formatting alone (into memory) and into a file.
 //   build/bin/bench_loop [SCENARIO] [REPEATS]
 // Plugins are built once; each repeat runs the whole trip (reset, prepare, loop, reports).
-#include "kernel/recording.hpp"
-#include "kernel/registry.hpp"
-#include "kernel/runner.hpp"
-#include "kernel/scenario.hpp"
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,14 +12,18 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
+#include "kernel/recording.hpp"
+#include "kernel/registry.hpp"
+#include "kernel/runner.hpp"
+#include "kernel/scenario.hpp"
 
 using namespace hevsim;
 using namespace hevsim::kernel;
 
 int main(int argc, char** argv) {
   std::string scen = argc > 1 ? argv[1] : std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_3lap_rule_based.yaml";
-  if (!std::filesystem::exists(scen)) scen = std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_cycle_analysis.yaml";
+  if (!std::filesystem::exists(scen))
+    scen = std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_cycle_analysis.yaml";
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 200;
   try {
     Registry reg;
@@ -56,15 +57,17 @@ int main(int argc, char** argv) {
       return v[v.size() / 2];
     };
     const double med = median(times), med_bare = median(bare);
-    std::printf("bench_loop %s\n  %zu steps per run, %d runs: median %.3f ms per run (min %.3f ms), %.2f million steps/s\n",
-                std::filesystem::path(scen).filename().c_str(), steps, repeats, med * 1e3,
-                *std::min_element(times.begin(), times.end()) * 1e3, static_cast<double>(steps) / med / 1e6);
-    std::printf("  without keeping the series (streamed runs): median %.3f ms, %.2f million steps/s (%.2fx)\n", med_bare * 1e3,
-                static_cast<double>(steps) / med_bare / 1e6, med / med_bare);
+    std::printf(
+        "bench_loop %s\n  %zu steps per run, %d runs: median %.3f ms per run (min %.3f ms), %.2f million steps/s\n",
+        std::filesystem::path(scen).filename().c_str(), steps, repeats, med * 1e3,
+        *std::min_element(times.begin(), times.end()) * 1e3, static_cast<double>(steps) / med / 1e6);
+    std::printf("  without keeping the series (streamed runs): median %.3f ms, %.2f million steps/s (%.2fx)\n",
+                med_bare * 1e3, static_cast<double>(steps) / med_bare / 1e6, med / med_bare);
 
     // The writer on this run's series: into memory (formatting alone) and into a new file.
     const std::string file =
-        (std::filesystem::temp_directory_path() / ("hevsim_bench_loop_" + std::to_string(::getpid()) + ".csv")).string();
+        (std::filesystem::temp_directory_path() / ("hevsim_bench_loop_" + std::to_string(::getpid()) + ".csv"))
+            .string();
     std::vector<double> to_mem, to_file;
     std::size_t bytes = 0;
     for (int i = 0; i < 23; ++i) {
@@ -92,8 +95,9 @@ int main(int argc, char** argv) {
     }
     std::filesystem::remove(file);
     const double mm = median(to_mem), mf = median(to_file);
-    std::printf("  timeseries.csv writer: %.2f MB per run; formatting %.0f MB/s, into a file %.0f MB/s (median of 20)\n",
-                static_cast<double>(bytes) / 1e6, static_cast<double>(bytes) / mm / 1e6, static_cast<double>(bytes) / mf / 1e6);
+    std::printf(
+        "  timeseries.csv writer: %.2f MB per run; formatting %.0f MB/s, into a file %.0f MB/s (median of 20)\n",
+        static_cast<double>(bytes) / 1e6, static_cast<double>(bytes) / mm / 1e6, static_cast<double>(bytes) / mf / 1e6);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_loop: %s\n", e.what());
     return 1;

@@ -7,16 +7,15 @@
 // Losses: motor, gear (the drive's), fuel_cell (P_H2 - P_fc). Balance: P_H2 + P_batt = wheel + losses + P_other.
 // Control `fc_power_kw`: candidates `power_levels` evenly spaced up to max_power_kw (and 0), so
 // strategy.dp and strategy.ecms run on it unchanged.
+#include <algorithm>
 #include <hevsim/checks.hpp>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 
-#include <algorithm>
-
 namespace {
 
 class FuelCellPowertrain final : public hevsim::Powertrain {
-public:
+ public:
   struct Params {
     hevsim::Value motor;
     double max_power_kw, min_power_kw;
@@ -26,18 +25,33 @@ public:
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.section("motor", &Params::motor, "motor", "Traction drive (a shipped component such as motor.map).");
-    s.number("max_power_kw", &Params::max_power_kw, "kW", "Largest net electrical power of the fuel-cell system.").def(80.0).gt(0).le(1000)
+    s.number("max_power_kw", &Params::max_power_kw, "kW", "Largest net electrical power of the fuel-cell system.")
+        .def(80.0)
+        .gt(0)
+        .le(1000)
         .reason("Example value: the class of a mid-size fuel-cell car's stack.");
-    s.number("min_power_kw", &Params::min_power_kw, "kW", "Lowest power while on (below it the system is off).").def(5.0).ge(0).le(1000)
+    s.number("min_power_kw", &Params::min_power_kw, "kW", "Lowest power while on (below it the system is off).")
+        .def(5.0)
+        .ge(0)
+        .le(1000)
         .reason("Example value: the system's own auxiliaries make lower net power wasteful.");
-    s.numbers("efficiency_fraction", &Params::efficiency_fraction, "", "Power fractions (P / max) of the efficiency curve, increasing.")
-        .def(std::vector<double>{0.05, 0.2, 0.5, 1.0}).min_items(2).reason("Example curve: a peak near 20 % load.");
+    s.numbers("efficiency_fraction", &Params::efficiency_fraction, "",
+              "Power fractions (P / max) of the efficiency curve, increasing.")
+        .def(std::vector<double>{0.05, 0.2, 0.5, 1.0})
+        .min_items(2)
+        .reason("Example curve: a peak near 20 % load.");
     s.numbers("efficiency", &Params::efficiency, "", "System efficiency (LHV) at those fractions.")
-        .def(std::vector<double>{0.45, 0.58, 0.52, 0.42}).min_items(2).reason("Example curve, typical of PEM systems.");
-    s.integer("power_levels", &Params::power_levels, "", "Candidates offered to strategies (besides off).").def(8).ge(1).le(200)
+        .def(std::vector<double>{0.45, 0.58, 0.52, 0.42})
+        .min_items(2)
+        .reason("Example curve, typical of PEM systems.");
+    s.integer("power_levels", &Params::power_levels, "", "Candidates offered to strategies (besides off).")
+        .def(8)
+        .ge(1)
+        .le(200)
         .reason("Enough for a DP to trade stack efficiency against battery losses.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
-      if (p.efficiency.size() != p.efficiency_fraction.size()) out.error("efficiency", "needs one value per efficiency_fraction");
+      if (p.efficiency.size() != p.efficiency_fraction.size())
+        out.error("efficiency", "needs one value per efficiency_fraction");
       if (!(p.min_power_kw < p.max_power_kw)) out.error("min_power_kw", "must be below max_power_kw");
     });
     return s;
@@ -54,13 +68,17 @@ public:
     v.max = p_.max_power_kw;
     v.candidates.push_back(0.0);
     for (int i = 0; i < p_.power_levels; ++i)
-      v.candidates.push_back(p_.min_power_kw + (p_.max_power_kw - p_.min_power_kw) * (p_.power_levels == 1 ? 1.0 : i / (p_.power_levels - 1.0)));
+      v.candidates.push_back(p_.min_power_kw + (p_.max_power_kw - p_.min_power_kw) *
+                                                   (p_.power_levels == 1 ? 1.0 : i / (p_.power_levels - 1.0)));
     return {v};
   }
   std::vector<std::string> loss_names() const override { return {"motor", "gear", "fuel_cell"}; }
   std::vector<std::string> channel_names() const override { return {"motor_elec_kw", "fc_power_kw"}; }
 
-  void begin(const hevsim::PowertrainRun& run) override { run_ = run; plan_.clear(); }
+  void begin(const hevsim::PowertrainRun& run) override {
+    run_ = run;
+    plan_.clear();
+  }
   void reset() override {}
   std::size_t mode() const override { return 0; }
   void plan_controls(const std::vector<hevsim::Control>&) const override {
@@ -90,9 +108,12 @@ public:
     const double other = bus.other_loads_kw(p > 0 ? hevsim::EngineState::delivering : hevsim::EngineState::off);
     // The drive within the bus's headroom (the battery's limits plus the fuel cell's output).
     double regen = 0, drive = 0;
-    if (d.wheel_power_kw[k] < 0) regen = std::max(0.0, bus.max_charge_kw() + other - p);
-    else drive = std::max(0.0, bus.max_discharge_kw() + p - other);
-    const hevsim::MotorStep m = hevsim::guarded(motor_type_, "step()", k, t, [&] { return motor_->step(d.wheel_power_kw[k], d.speed_mps[k], regen, drive); });
+    if (d.wheel_power_kw[k] < 0)
+      regen = std::max(0.0, bus.max_charge_kw() + other - p);
+    else
+      drive = std::max(0.0, bus.max_discharge_kw() + p - other);
+    const hevsim::MotorStep m = hevsim::guarded(
+        motor_type_, "step()", k, t, [&] { return motor_->step(d.wheel_power_kw[k], d.speed_mps[k], regen, drive); });
     hevsim::check_finite(m.elec_kw, motor_type_, k, t, "electrical power");
     out.fuel_kw = h2;
     out.battery_kw = m.elec_kw + other - p;
@@ -108,8 +129,10 @@ public:
     out.engine = p > 0 ? hevsim::EngineState::delivering : hevsim::EngineState::off;
   }
 
-private:
-  double power(double cmd) const { return cmd < p_.min_power_kw * 0.5 ? 0.0 : std::clamp(cmd, p_.min_power_kw, p_.max_power_kw); }
+ private:
+  double power(double cmd) const {
+    return cmd < p_.min_power_kw * 0.5 ? 0.0 : std::clamp(cmd, p_.min_power_kw, p_.max_power_kw);
+  }
   bool hydrogen(double p, double& h2) const {
     h2 = 0;
     if (p == 0.0) return true;

@@ -3,14 +3,13 @@
 // off when SOC reaches soc_off_pct. Unlike strategy.rule_based (one fixed operating point), the
 // power command ramps: it starts at start_kw once the gen-set generates and rises by
 // ramp_kw_per_s up to max_kw, so a long charge moves to the gen-set's stronger operating points.
-#include <hevsim/plugin.hpp>
-
 #include <algorithm>
+#include <hevsim/plugin.hpp>
 
 namespace {
 
 class ThermostatRamp final : public hevsim::Strategy {
-public:
+ public:
   struct Params {
     double soc_on_pct, soc_off_pct, start_kw, max_kw, ramp_kw_per_s;
   };
@@ -18,15 +17,23 @@ public:
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.number("soc_on_pct", &Params::soc_on_pct, "%", "The gen-set is commanded on below this SOC.")
-        .def(14.0).gt(0).lt(100);
+        .def(14.0)
+        .gt(0)
+        .lt(100);
     s.number("soc_off_pct", &Params::soc_off_pct, "%", "The gen-set is commanded off at or above this SOC.")
-        .def(17.0).gt(0).le(100);
+        .def(17.0)
+        .gt(0)
+        .le(100);
     s.number("start_kw", &Params::start_kw, "kW", "Electrical power requested when the gen-set starts generating.")
-        .def(10.0).gt(0).le(1000);
-    s.number("max_kw", &Params::max_kw, "kW", "Upper end of the power ramp.")
-        .def(30.0).gt(0).le(1000);
+        .def(10.0)
+        .gt(0)
+        .le(1000);
+    s.number("max_kw", &Params::max_kw, "kW", "Upper end of the power ramp.").def(30.0).gt(0).le(1000);
     s.number("ramp_kw_per_s", &Params::ramp_kw_per_s, "kW/s", "How fast the request rises while generating.")
-        .def(0.2).ge(0).le(100).reason("Example value: 10 kW to 30 kW in 100 s.");
+        .def(0.2)
+        .ge(0)
+        .le(100)
+        .reason("Example value: 10 kW to 30 kW in 100 s.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_on_pct < p.soc_off_pct)) out.error("soc_on_pct", "must be below soc_off_pct");
       if (!(p.start_kw <= p.max_kw)) out.error("start_kw", "must not exceed max_kw");
@@ -58,8 +65,8 @@ public:
   // The powertrain must offer a gen-set power command (a series hybrid).
   void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
     if (find(plan.controls) < 0)
-      report.error("type", "strategy.thermostat_ramp commands 'genset_cmd_kw'; powertrain '" +
-                                                            plan.powertrain_type + "' does not offer it");
+      report.error("type", "strategy.thermostat_ramp commands 'genset_cmd_kw'; powertrain '" + plan.powertrain_type +
+                               "' does not offer it");
   }
   void prepare(const hevsim::Plan& plan) override {
     const long i = find(plan.controls);
@@ -74,7 +81,7 @@ public:
     return j;
   }
 
-private:
+ private:
   static long find(const std::vector<hevsim::ControlVariable>& vars) {
     for (std::size_t i = 0; i < vars.size(); ++i)
       if (vars[i].name == "genset_cmd_kw") return static_cast<long>(i);

@@ -18,13 +18,12 @@
 // V = V_oc - V1 - R0 I. The step solves (7') with V_oc - V1 (V1 at the step start) in place of
 // V_oc, then advances V1 exactly for constant I: V1' = V1 e^{-dt/tau} + R1 I (1 - e^{-dt/tau}).
 // R1 = 0 keeps V1 = 0, so it reduces to battery.rint exactly.
-#include <hevsim/plugin.hpp>
-#include <hevsim/table.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <hevsim/plugin.hpp>
+#include <hevsim/table.hpp>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -46,17 +45,19 @@ using hevsim::format_number;
 
 // Cell OCV(SOC) and R(SOC) at a fixed temperature, from the CSV files.
 struct CellTables {
-  std::vector<double> soc, ocv;            // SOC fraction, V
+  std::vector<double> soc, ocv;             // SOC fraction, V
   std::vector<double> r_soc, r_chg, r_dis;  // SOC fraction, ohm (already at temperature)
 };
 
 std::vector<double> column_at_temperature(const hevsim::Grid2D& g, double temp_c, const std::string& key) {
   if (g.cols.size() < 1 || g.rows.size() < 2)
-    throw ConfigError(Mark{g.file, 1, 1}, key, "a resistance table needs at least two SOC rows and one temperature column (got " +
-                                                   std::to_string(g.rows.size()) + " x " + std::to_string(g.cols.size()) + ")");
+    throw ConfigError(Mark{g.file, 1, 1}, key,
+                      "a resistance table needs at least two SOC rows and one temperature column (got " +
+                          std::to_string(g.rows.size()) + " x " + std::to_string(g.cols.size()) + ")");
   if (temp_c < g.cols.front() || temp_c > g.cols.back())
-    throw ConfigError(Mark{g.file, 1, 1}, key, "temperature_c lies outside the table's " + format_number(g.cols.front()) + " .. " +
-                                                   format_number(g.cols.back()) + " degC (got " + format_number(temp_c) + ")");
+    throw ConfigError(Mark{g.file, 1, 1}, key,
+                      "temperature_c lies outside the table's " + format_number(g.cols.front()) + " .. " +
+                          format_number(g.cols.back()) + " degC (got " + format_number(temp_c) + ")");
   std::vector<double> out(g.rows.size());
   for (std::size_t r = 0; r < g.rows.size(); ++r) {
     if (g.cols.size() == 1) {
@@ -67,29 +68,36 @@ std::vector<double> column_at_temperature(const hevsim::Grid2D& g, double temp_c
       out[r] = g.at(r, c) + w * (g.at(r, c + 1) - g.at(r, c));
     }
     if (!(out[r] > 0))
-      throw ConfigError(Mark{g.file, static_cast<int>(r) + 2, 1}, key, "cell resistance must be > 0 ohm (got " + format_number(out[r]) + ")");
+      throw ConfigError(Mark{g.file, static_cast<int>(r) + 2, 1}, key,
+                        "cell resistance must be > 0 ohm (got " + format_number(out[r]) + ")");
   }
   for (double s : g.rows)
-    if (s < 0 || s > 1) throw ConfigError(Mark{g.file, 2, 1}, key, "SOC axis must lie in 0..1 (fraction) (got " + format_number(s) + ")");
+    if (s < 0 || s > 1)
+      throw ConfigError(Mark{g.file, 2, 1}, key, "SOC axis must lie in 0..1 (fraction) (got " + format_number(s) + ")");
   return out;
 }
 
-CellTables load_tables(const std::string& ocv_file, const std::string& chg_file, const std::string& dis_file, double temp_c,
-                       const std::string& section) {
+CellTables load_tables(const std::string& ocv_file, const std::string& chg_file, const std::string& dis_file,
+                       double temp_c, const std::string& section) {
   CellTables t;
   const std::string ocv_key = section + ".ocv_file";
   const hevsim::CsvTable o = hevsim::read_csv_table(ocv_file, Mark{ocv_file, 0, 0}, ocv_key);
   if (o.header.size() < 2 || o.rows() < 2)
-    throw ConfigError(Mark{ocv_file, 1, 1}, ocv_key, "an OCV table needs two columns (SOC fraction, volts) and at least two rows (got " +
-                                                        std::to_string(o.header.size()) + " columns, " + std::to_string(o.rows()) + " rows)");
+    throw ConfigError(Mark{ocv_file, 1, 1}, ocv_key,
+                      "an OCV table needs two columns (SOC fraction, volts) and at least two rows (got " +
+                          std::to_string(o.header.size()) + " columns, " + std::to_string(o.rows()) + " rows)");
   t.soc = o.columns[0];
   t.ocv = o.columns[1];
   for (std::size_t r = 0; r < o.rows(); ++r) {
     if (t.soc[r] < 0 || t.soc[r] > 1)
-      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be a fraction in 0..1 (got " + format_number(t.soc[r]) + ")");
+      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key,
+                        "SOC must be a fraction in 0..1 (got " + format_number(t.soc[r]) + ")");
     if (r > 0 && !(t.soc[r] > t.soc[r - 1]))
-      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key, "SOC must be strictly increasing (got " + format_number(t.soc[r]) + ")");
-    if (!(t.ocv[r] > 0)) throw ConfigError(Mark{ocv_file, o.lines[r], 2}, ocv_key, "OCV must be > 0 V (got " + format_number(t.ocv[r]) + ")");
+      throw ConfigError(Mark{ocv_file, o.lines[r], 1}, ocv_key,
+                        "SOC must be strictly increasing (got " + format_number(t.soc[r]) + ")");
+    if (!(t.ocv[r] > 0))
+      throw ConfigError(Mark{ocv_file, o.lines[r], 2}, ocv_key,
+                        "OCV must be > 0 V (got " + format_number(t.ocv[r]) + ")");
   }
   const hevsim::Grid2D gc = hevsim::read_grid_csv(chg_file, Mark{chg_file, 0, 0}, section + ".rint_charge_file");
   const hevsim::Grid2D gd = hevsim::read_grid_csv(dis_file, Mark{dis_file, 0, 0}, section + ".rint_discharge_file");
@@ -97,8 +105,8 @@ CellTables load_tables(const std::string& ocv_file, const std::string& chg_file,
   t.r_dis = column_at_temperature(gd, temp_c, section + ".rint_discharge_file");
   if (gc.rows != gd.rows)
     throw ConfigError(Mark{chg_file, 1, 1}, section + ".rint_charge_file",
-                      "charge and discharge tables must share the SOC axis (got " + std::to_string(gc.rows.size()) + " and " +
-                          std::to_string(gd.rows.size()) + " rows)");
+                      "charge and discharge tables must share the SOC axis (got " + std::to_string(gc.rows.size()) +
+                          " and " + std::to_string(gd.rows.size()) + " rows)");
   t.r_soc = gc.rows;
   return t;
 }
@@ -115,44 +123,82 @@ struct PackParams {
 
 template <class P>
 void declare_pack(hevsim::Spec<P>& s) {
-  s.path("ocv_file", &P::ocv_file, "Cell OCV table: CSV soc_fraction,ocv_V (e.g. data/components/battery_lfp_sony_us26650_ocv.csv).");
-  s.path("rint_charge_file", &P::rint_charge_file, "Cell charge resistance grid CSV, soc_fraction\\temperature_degC, ohm.");
-  s.path("rint_discharge_file", &P::rint_discharge_file, "Cell discharge resistance grid CSV, soc_fraction\\temperature_degC, ohm.");
-  s.number("temperature_c", &P::temperature_c, "degC", "Cell temperature: picks the resistance column (linear interpolation between columns).")
-      .def(25.0).ge(-40).le(80)
-      .reason("The paper gives no temperature and the model has no thermal state; 25 degC is the tables' reference column.");
-  s.integer("cells_series", static_cast<int P::*>(&P::cells_series), "", "Cells in series Ns (pack OCV = Ns ocv).").ge(1).le(1000);
-  s.integer("cells_parallel", static_cast<int P::*>(&P::cells_parallel), "", "Cells in parallel Np (pack R = Ns/Np R_cell).").ge(1).le(1000);
-  s.number("cell_capacity_ah", &P::cell_capacity_ah, "Ah", "Cell capacity (used only to derive capacity_kwh when that is 0).").gt(0).le(10000);
-  s.number("cell_nominal_v", &P::cell_nominal_v, "V", "Cell nominal voltage (used only to derive capacity_kwh when that is 0).")
-      .def(3.2).gt(0).le(10)
+  s.path("ocv_file", &P::ocv_file,
+         "Cell OCV table: CSV soc_fraction,ocv_V (e.g. data/components/battery_lfp_sony_us26650_ocv.csv).");
+  s.path("rint_charge_file", &P::rint_charge_file,
+         "Cell charge resistance grid CSV, soc_fraction\\temperature_degC, ohm.");
+  s.path("rint_discharge_file", &P::rint_discharge_file,
+         "Cell discharge resistance grid CSV, soc_fraction\\temperature_degC, ohm.");
+  s.number("temperature_c", &P::temperature_c, "degC",
+           "Cell temperature: picks the resistance column (linear interpolation between columns).")
+      .def(25.0)
+      .ge(-40)
+      .le(80)
+      .reason(
+          "The paper gives no temperature and the model has no thermal state; 25 degC is the tables' reference "
+          "column.");
+  s.integer("cells_series", static_cast<int P::*>(&P::cells_series), "", "Cells in series Ns (pack OCV = Ns ocv).")
+      .ge(1)
+      .le(1000);
+  s.integer("cells_parallel", static_cast<int P::*>(&P::cells_parallel), "",
+            "Cells in parallel Np (pack R = Ns/Np R_cell).")
+      .ge(1)
+      .le(1000);
+  s.number("cell_capacity_ah", &P::cell_capacity_ah, "Ah",
+           "Cell capacity (used only to derive capacity_kwh when that is 0).")
+      .gt(0)
+      .le(10000);
+  s.number("cell_nominal_v", &P::cell_nominal_v, "V",
+           "Cell nominal voltage (used only to derive capacity_kwh when that is 0).")
+      .def(3.2)
+      .gt(0)
+      .le(10)
       .reason("Sony US26650FTC1 nominal 3.2 V (data/components/PROVENANCE.md section 4).");
   s.number("capacity_kwh", &P::capacity_kwh, "kWh", "Pack capacity C_batt of eq. (8); 0 = Ns Np Q_cell V_nom / 1000.")
-      .def(0.0).ge(0).le(10000)
+      .def(0.0)
+      .ge(0)
+      .le(10000)
       .reason("0 derives the nominal energy from the cell layout; a scenario may set the paper's 18.9 kWh instead.");
-  s.number("initial_soc_pct", &P::initial_soc_pct, "%", "SOC at the start of the run (and after reset()).").ge(0).le(100);
-  s.number("max_discharge_current_a", &P::max_discharge_current_a, "A", "Pack discharge current limit (> 0).").gt(0).le(1e5);
-  s.number("max_charge_current_a", &P::max_charge_current_a, "A", "Pack charge current limit (magnitude, > 0).").gt(0).le(1e5);
+  s.number("initial_soc_pct", &P::initial_soc_pct, "%", "SOC at the start of the run (and after reset()).")
+      .ge(0)
+      .le(100);
+  s.number("max_discharge_current_a", &P::max_discharge_current_a, "A", "Pack discharge current limit (> 0).")
+      .gt(0)
+      .le(1e5);
+  s.number("max_charge_current_a", &P::max_charge_current_a, "A", "Pack charge current limit (magnitude, > 0).")
+      .gt(0)
+      .le(1e5);
   s.number("cell_v_min", &P::cell_v_min, "V", "Lowest cell terminal voltage while discharging.")
-      .def(2.0).gt(0).le(10)
+      .def(2.0)
+      .gt(0)
+      .le(10)
       .reason("Sony US26650FTC1 range 2.0-3.6 V (data/components/PROVENANCE.md section 4).");
   s.number("cell_v_max", &P::cell_v_max, "V", "Highest cell terminal voltage while charging.")
-      .def(3.6).gt(0).le(10)
+      .def(3.6)
+      .gt(0)
+      .le(10)
       .reason("Sony US26650FTC1 range 2.0-3.6 V (data/components/PROVENANCE.md section 4).");
   s.number("soc_min_pct", &P::soc_min_pct, "%", "Physical SOC floor: no discharge below it.")
-      .def(0.0).ge(0).le(100)
+      .def(0.0)
+      .ge(0)
+      .le(100)
       .reason("The tables span 0-100 %; the strategy's window (12-17 %) is kept by the strategy, not here.");
   s.number("soc_max_pct", &P::soc_max_pct, "%", "Physical SOC ceiling: no charge above it.")
-      .def(100.0).ge(0).le(100)
+      .def(100.0)
+      .ge(0)
+      .le(100)
       .reason("The tables span 0-100 %.");
   s.rule([](const P& p, hevsim::SpecChecker& out) {
     if (!(p.cell_v_min < p.cell_v_max))
-      out.error("cell_v_min", "must be below cell_v_max = " + format_number(p.cell_v_max) + " (got " + format_number(p.cell_v_min) + ")");
+      out.error("cell_v_min", "must be below cell_v_max = " + format_number(p.cell_v_max) + " (got " +
+                                  format_number(p.cell_v_min) + ")");
     if (!(p.soc_min_pct < p.soc_max_pct))
-      out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
+      out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " +
+                                   format_number(p.soc_min_pct) + ")");
     else if (p.initial_soc_pct < p.soc_min_pct || p.initial_soc_pct > p.soc_max_pct)
-      out.error("initial_soc_pct", "must lie within soc_min_pct .. soc_max_pct = " + format_number(p.soc_min_pct) + " .. " +
-                                       format_number(p.soc_max_pct) + " (got " + format_number(p.initial_soc_pct) + ")");
+      out.error("initial_soc_pct", "must lie within soc_min_pct .. soc_max_pct = " + format_number(p.soc_min_pct) +
+                                       " .. " + format_number(p.soc_max_pct) + " (got " +
+                                       format_number(p.initial_soc_pct) + ")");
   });
 }
 
@@ -161,11 +207,12 @@ constexpr std::size_t kDenseTables = 10001;
 
 // What one step (or prediction) does from a given state.
 struct Solved {
-  double current_a = 0, power_kw = 0, unmet_kw = 0, voc_v = 0, voltage_v = 0, loss_kw = 0, soc_next = 0, v1_next = 0, r_ohm = 0;
+  double current_a = 0, power_kw = 0, unmet_kw = 0, voc_v = 0, voltage_v = 0, loss_kw = 0, soc_next = 0, v1_next = 0,
+         r_ohm = 0;
 };
 
 class EquivalentCircuit : public hevsim::Battery {
-public:
+ public:
   EquivalentCircuit(const PackParams& p, double r1_cell, double tau_s, double dt, const std::string& section)
       : p_(p), dt_(dt), tau_(tau_s) {
     t_ = load_tables(p.ocv_file, p.rint_charge_file, p.rint_discharge_file, p.temperature_c, section);
@@ -176,12 +223,14 @@ public:
     cap_kwh_ = p.capacity_kwh > 0 ? p.capacity_kwh
                                   : p.cells_series * p.cells_parallel * p.cell_capacity_ah * p.cell_nominal_v / 1000.0;
     if (!(cap_kwh_ > 0))
-      throw ConfigError(Mark{}, section + ".capacity_kwh", "pack capacity must be > 0 kWh (got " + format_number(cap_kwh_) + ")");
+      throw ConfigError(Mark{}, section + ".capacity_kwh",
+                        "pack capacity must be > 0 kWh (got " + format_number(cap_kwh_) + ")");
     const double voc_lo = ocv_cell(t_.soc.front()), voc_hi = ocv_cell(t_.soc.back());
     if (p.cell_v_max <= voc_lo || p.cell_v_min >= voc_hi)
       throw ConfigError(Mark{}, section + ".cell_v_min",
-                        "cell voltage limits leave no usable OCV range (" + p.ocv_file + ": " + format_number(voc_lo) + " .. " + format_number(voc_hi) + " V, got " +
-                            format_number(p.cell_v_min) + " .. " + format_number(p.cell_v_max) + ")");
+                        "cell voltage limits leave no usable OCV range (" + p.ocv_file + ": " + format_number(voc_lo) +
+                            " .. " + format_number(voc_hi) + " V, got " + format_number(p.cell_v_min) + " .. " +
+                            format_number(p.cell_v_max) + ")");
     reset();
   }
 
@@ -250,8 +299,10 @@ public:
     const double pw = power_kw * 1000.0;
     double i = 0;
     const double disc = e * e - 4.0 * r * pw;
-    if (disc >= 0 && e + std::sqrt(disc) > 0) i = 2.0 * pw / (e + std::sqrt(disc));
-    else i = e > 0 ? e / (2.0 * r) : 0.0;  // beyond the peak-power point: the current of peak power
+    if (disc >= 0 && e + std::sqrt(disc) > 0)
+      i = 2.0 * pw / (e + std::sqrt(disc));
+    else
+      i = e > 0 ? e / (2.0 * r) : 0.0;  // beyond the peak-power point: the current of peak power
     // Limits: current, terminal voltage, SOC window over this step.
     const double as_per_pct = 3.6e6 * cap_kwh_ / 100.0;  // J per % SOC
     if (discharge) {
@@ -289,7 +340,7 @@ public:
     return s;
   }
 
-private:
+ private:
   // Why dense tables: when every table knot lies on a 0.01 % SOC grid (the shipped tables do),
   // linear interpolation on that uniform grid gives the same piecewise-linear curve with an O(1)
   // look-up instead of a search; the optimisers call this hundreds of millions of times.
@@ -359,8 +410,9 @@ private:
 #define HEVSIM_CLONES
 #endif
 HEVSIM_CLONES void step_discharge(std::size_t n, double pw, double dt, double soc_min, const double* __restrict soc,
-                                  const double* __restrict voc, const double* __restrict r4, const double* __restrict imax,
-                                  const double* __restrict room, const double* __restrict k, double* __restrict out) {
+                                  const double* __restrict voc, const double* __restrict r4,
+                                  const double* __restrict imax, const double* __restrict room,
+                                  const double* __restrict k, double* __restrict out) {
   const double two_pw = 2.0 * pw, inv_dt = 1.0 / dt;
   for (std::size_t i = 0; i < n; ++i) {
     double disc = voc[i] * voc[i] - r4[i] * pw;
@@ -391,13 +443,14 @@ HEVSIM_CLONES void step_charge(std::size_t n, double pw, double dt, double soc_m
 }
 
 class PreparedStates final : public hevsim::BatteryStepTable {
-public:
+ public:
   struct State {
     double soc, voc, rd, rc, imax_d, imax_c, room_d, room_c, k;
   };
   // Why arrays of fields, and only these: the loops vectorise, and for a 10,001-state DP grid the
   // arrays a step reads (6 x 80 kB) stay in the core's cache together with the DP's own.
-  PreparedStates(const std::vector<State>& s, double soc_min, double soc_max) : n_(s.size()), soc_min_(soc_min), soc_max_(soc_max) {
+  PreparedStates(const std::vector<State>& s, double soc_min, double soc_max)
+      : n_(s.size()), soc_min_(soc_min), soc_max_(soc_max) {
     for (auto* v : {&soc_, &voc_, &r4d_, &r4c_, &imax_d_, &imax_c_, &room_d_, &room_c_, &k_}) v->resize(n_);
     for (std::size_t i = 0; i < n_; ++i) {
       soc_[i] = s[i].soc;
@@ -423,7 +476,8 @@ public:
       step_charge(count, pw, dt, soc_max_, &soc_[f], &voc_[f], &r4c_[f], &imax_c_[f], &room_c_[f], &k_[f], out);
   }
 
-  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out, double* unmet) const override {
+  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out,
+            double* unmet) const override {
     step(power_kw, dt, first, count, out);
     // The power beyond the limits, as solve() reports it (the current limited as above).
     if (!std::isfinite(power_kw)) power_kw = 0;
@@ -445,7 +499,7 @@ public:
     }
   }
 
-private:
+ private:
   std::size_t n_;
   double soc_min_, soc_max_;
   std::vector<double> soc_, voc_, r4d_, r4c_, imax_d_, imax_c_, room_d_, room_c_, k_;
@@ -461,7 +515,8 @@ std::unique_ptr<hevsim::BatteryStepTable> EquivalentCircuit::prepare_states(cons
     x.voc = ns_ * ocv_cell(frac);
     x.rd = scale_r_ * r_cell(frac, true);
     x.rc = scale_r_ * r_cell(frac, false);
-    x.imax_d = std::min({p_.max_discharge_current_a, std::max(0.0, (x.voc - ns_ * p_.cell_v_min) / x.rd), x.voc / (2.0 * x.rd)});
+    x.imax_d = std::min(
+        {p_.max_discharge_current_a, std::max(0.0, (x.voc - ns_ * p_.cell_v_min) / x.rd), x.voc / (2.0 * x.rd)});
     x.imax_c = std::min(p_.max_charge_current_a, std::max(0.0, (ns_ * p_.cell_v_max - x.voc) / x.rc));
     x.room_d = std::max(0.0, soc[i] - p_.soc_min_pct) * as_per_pct / x.voc;
     x.room_c = std::max(0.0, p_.soc_max_pct - soc[i]) * as_per_pct / x.voc;
@@ -493,7 +548,8 @@ __attribute__((always_inline)) inline void look_up(const ManyArgs& a, double x, 
   voc = a.ns * (a.ocv[i] + w * (a.ocv[i + 1] - a.ocv[i]));
   r = a.scale_r * (a.r[i] + w * (a.r[i + 1] - a.r[i]));
 }
-HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const double* __restrict soc, double* __restrict out) {
+HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
+                                     double* __restrict out) {
   const double pw = a.pw, dt = a.dt;
   for (std::size_t j = 0; j < n; ++j) {
     const double x = soc[j];
@@ -521,7 +577,8 @@ HEVSIM_CLONES void predict_discharge(const ManyArgs& a, std::size_t n, const dou
     out[j] = x == x ? c : x;
   }
 }
-HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double* __restrict soc, double* __restrict out) {
+HEVSIM_CLONES void predict_charge(const ManyArgs& a, std::size_t n, const double* __restrict soc,
+                                  double* __restrict out) {
   const double pw = a.pw, dt = a.dt;
   for (std::size_t j = 0; j < n; ++j) {
     const double x = soc[j];
@@ -607,14 +664,15 @@ HEVSIM_AVX512_FN void look_up8(const ManyArgs& a, V x, V& voc, V& r) {
 // bench_dp battery, tile 0.001 % apart: 2.5 -> 2.1 ns per state and step).
 constexpr std::size_t kBlock = 256;
 // The last states (fewer than eight) through the compiler's loop, which takes separate arrays.
-inline void tail(void (*f)(const ManyArgs&, std::size_t, const double* __restrict, double* __restrict), const ManyArgs& a,
-                 std::size_t n, const double* soc, double* out) {
+inline void tail(void (*f)(const ManyArgs&, std::size_t, const double* __restrict, double* __restrict),
+                 const ManyArgs& a, std::size_t n, const double* soc, double* out) {
   double in[8], res[8];
   std::copy(soc, soc + n, in);
   f(a, n, in, res);
   std::copy(res, res + n, out);
 }
-__attribute__((target("avx512f,avx2"))) void look_up_block(const ManyArgs& a, std::size_t c, const double* soc, double* voc_b, double* r_b) {
+__attribute__((target("avx512f,avx2"))) void look_up_block(const ManyArgs& a, std::size_t c, const double* soc,
+                                                           double* voc_b, double* r_b) {
   for (std::size_t k = 0; k < c; k += 8) {
     V voc, r;
     look_up8(a, _mm512_loadu_pd(soc + k), voc, r);
@@ -627,9 +685,19 @@ __attribute__((target("avx512f,avx2"))) void look_up_block(const ManyArgs& a, st
 struct Common {
   V zero, pw, dt, aspp, i_rated, v_lim, soc_lim, two_pw, four, i_margin;
   explicit HEVSIM_AVX512_FN Common(const ManyArgs& a)
-      : zero(_mm512_setzero_pd()), pw(set(a.pw)), dt(set(a.dt)), aspp(set(a.as_per_pct)), i_rated(set(a.i_rated)), v_lim(set(a.v_lim)),
-        soc_lim(set(a.soc_lim)), two_pw(set(2.0 * a.pw)), four(set(4.0)), i_margin(set(a.i_rated * (1.0 + 1e-9))) {}
-  HEVSIM_AVX512_FN V disc(V e, V r) const { return _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw)); }
+      : zero(_mm512_setzero_pd()),
+        pw(set(a.pw)),
+        dt(set(a.dt)),
+        aspp(set(a.as_per_pct)),
+        i_rated(set(a.i_rated)),
+        v_lim(set(a.v_lim)),
+        soc_lim(set(a.soc_lim)),
+        two_pw(set(2.0 * a.pw)),
+        four(set(4.0)),
+        i_margin(set(a.i_rated * (1.0 + 1e-9))) {}
+  HEVSIM_AVX512_FN V disc(V e, V r) const {
+    return _mm512_sub_pd(_mm512_mul_pd(e, e), _mm512_mul_pd(_mm512_mul_pd(four, r), pw));
+  }
   HEVSIM_AVX512_FN V room(V from, V to) const {  // max(0, to - from) x as_per_pct
     const V d = _mm512_sub_pd(to, from);
     return _mm512_mul_pd(sel(lt(zero, d), d, zero), aspp);
@@ -655,8 +723,9 @@ struct Discharge : Common {
     // power current and the SOC-room current each above it, by products with a margin of 1e-9
     // that no rounding can cross) and the root is regular, imax is i_rated and the three
     // divisions would not be selected: skipped, for all eight lanes or none.
-    const M plain = static_cast<M>(dok & lt(zero, den) & lt(_mm512_mul_pd(i_margin, r), e_lim) & lt(_mm512_mul_pd(i_margin, two_r), e) &
-                                   lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
+    const M plain =
+        static_cast<M>(dok & lt(zero, den) & lt(_mm512_mul_pd(i_margin, r), e_lim) &
+                       lt(_mm512_mul_pd(i_margin, two_r), e) & lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
     V cur;
     if (plain == 0xFF) {
       cur = sel(lt(i_rated, q), i_rated, q);
@@ -685,7 +754,8 @@ struct Charge : Common {
     const V room = Common::room(x, soc_lim);
     const V lim_e = _mm512_sub_pd(v_lim, e), vdt = _mm512_mul_pd(voc, dt);
     // As in discharge: the voltage-limit and SOC-room currents certainly above the rated one.
-    const M plain = static_cast<M>(lt(_mm512_mul_pd(i_margin, r), lim_e) & lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
+    const M plain =
+        static_cast<M>(lt(_mm512_mul_pd(i_margin, r), lim_e) & lt(zero, voc) & lt(_mm512_mul_pd(i_margin, vdt), room));
     V imax = i_rated;
     if (plain != 0xFF) {
       V t = _mm512_div_pd(lim_e, r);
@@ -694,7 +764,8 @@ struct Charge : Common {
       const V rl = _mm512_div_pd(room, vdt);
       imax = sel(static_cast<M>(lt(zero, voc) & lt(rl, imax)), rl, imax);
     }
-    const V neg = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(imax), _mm512_set1_epi64(INT64_MIN)));  // -imax
+    const V neg =
+        _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(imax), _mm512_set1_epi64(INT64_MIN)));  // -imax
     cur = sel(lt(cur, neg), neg, cur);
     return finish(x, voc, cur, soc_min, soc_lim);
   }
@@ -703,29 +774,34 @@ struct Charge : Common {
 // its results is written.
 template <class Step>
 __attribute__((target("avx512f,avx2"))) void in_blocks(const ManyArgs& a, std::size_t n, const double* soc, double* out,
-                                                         void (*scalar)(const ManyArgs&, std::size_t, const double* __restrict,
-                                                                        double* __restrict)) {
+                                                       void (*scalar)(const ManyArgs&, std::size_t,
+                                                                      const double* __restrict, double* __restrict)) {
   const Step step(a);
   alignas(64) double voc_b[kBlock], r_b[kBlock];
   std::size_t j = 0;
   for (std::size_t c; (c = std::min(kBlock, (n - j) / 8 * 8)) > 0; j += c) {
     look_up_block(a, c, soc + j, voc_b, r_b);
     for (std::size_t k = 0; k < c; k += 8)
-      _mm512_storeu_pd(out + j + k, step(_mm512_loadu_pd(soc + j + k), _mm512_load_pd(voc_b + k), _mm512_load_pd(r_b + k)));
+      _mm512_storeu_pd(out + j + k,
+                       step(_mm512_loadu_pd(soc + j + k), _mm512_load_pd(voc_b + k), _mm512_load_pd(r_b + k)));
   }
   if (j < n) tail(scalar, a, n - j, soc + j, out + j);
 }
 void predict_discharge(const ManyArgs& a, std::size_t n, const double* soc, double* out) {
   in_blocks<Discharge>(a, n, soc, out, ::predict_discharge);
 }
-void predict_charge(const ManyArgs& a, std::size_t n, const double* soc, double* out) { in_blocks<Charge>(a, n, soc, out, ::predict_charge); }
+void predict_charge(const ManyArgs& a, std::size_t n, const double* soc, double* out) {
+  in_blocks<Charge>(a, n, soc, out, ::predict_charge);
+}
 #undef HEVSIM_AVX512_FN
 }  // namespace avx512
 #endif
 
-void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double power_kw, double dt_s, double* out) const {
+void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double power_kw, double dt_s,
+                                     double* out) const {
   if (!dense_ || !(dt_s > 0)) {
-    for (std::size_t i = 0; i < n; ++i) out[i] = soc[i] == soc[i] ? solve(soc[i], 0.0, power_kw, dt_s).soc_next : soc[i];
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = soc[i] == soc[i] ? solve(soc[i], 0.0, power_kw, dt_s).soc_next : soc[i];
     return;
   }
   if (!std::isfinite(power_kw)) power_kw = 0;  // as solve()
@@ -745,7 +821,8 @@ void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double po
   a.soc_max = p_.soc_max_pct;
   const bool overlap = out < soc + n && soc < out + n;
 #ifdef HEVSIM_BATTERY_AVX512
-  if (avx512_ && (out == soc || !overlap)) return (discharge ? avx512::predict_discharge : avx512::predict_charge)(a, n, soc, out);
+  if (avx512_ && (out == soc || !overlap))
+    return (discharge ? avx512::predict_discharge : avx512::predict_charge)(a, n, soc, out);
 #endif
   auto run = discharge ? predict_discharge : predict_charge;
   // Why the buffer: the DP steps its states in place (soc == out); the compiler's loop is written
@@ -760,7 +837,7 @@ void EquivalentCircuit::predict_many(const double* soc, std::size_t n, double po
 }
 
 class RintBattery final : public EquivalentCircuit {
-public:
+ public:
   struct Params : PackParams {};
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -771,24 +848,31 @@ public:
 };
 
 class TheveninBattery final : public EquivalentCircuit {
-public:
+ public:
   struct Params : PackParams {
     double r1_ohm = 0, c1_f = 0, tau_s = 0;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     declare_pack(s);
-    s.number("r1_ohm", &Params::r1_ohm, "ohm", "Cell RC-pair resistance R1 (pack: Ns/Np R1); 0 reduces to battery.rint.").ge(0).le(10);
+    s.number("r1_ohm", &Params::r1_ohm, "ohm",
+             "Cell RC-pair resistance R1 (pack: Ns/Np R1); 0 reduces to battery.rint.")
+        .ge(0)
+        .le(10);
     s.number("c1_f", &Params::c1_f, "F", "Cell RC-pair capacitance C1 (pack: Np/Ns C1); give c1_f or tau_s.")
-        .def(0.0).ge(0).le(1e7)
+        .def(0.0)
+        .ge(0)
+        .le(1e7)
         .reason("0 = not given: tau_s is used instead.");
     s.number("tau_s", &Params::tau_s, "s", "RC time constant R1 C1 (the same for cell and pack); give c1_f or tau_s.")
-        .def(0.0).ge(0).le(1e6)
+        .def(0.0)
+        .ge(0)
+        .le(1e6)
         .reason("0 = not given: c1_f is used instead.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (p.r1_ohm > 0 && (p.c1_f > 0) == (p.tau_s > 0))
-        out.error("tau_s", "give exactly one of c1_f and tau_s (> 0) when r1_ohm > 0 (got c1_f " + format_number(p.c1_f) + ", tau_s " +
-                               format_number(p.tau_s) + ")");
+        out.error("tau_s", "give exactly one of c1_f and tau_s (> 0) when r1_ohm > 0 (got c1_f " +
+                               format_number(p.c1_f) + ", tau_s " + format_number(p.tau_s) + ")");
     });
     return s;
   }
@@ -807,7 +891,7 @@ public:
 // Energy: the chemical power is V I; the loss V I - P = R I_t^2 + (c - 1) V I_t (resistive plus
 // coulombic), >= 0 in both directions. Tables are linear in SOC, extrapolated beyond their ends.
 class TableBattery final : public hevsim::Battery {
-public:
+ public:
   struct Params {
     std::string file, soc_column, ocv_column, r_discharge_column, r_charge_column;
     double capacity_ah, capacity_kwh, initial_soc_pct, coulombic_efficiency_charge, coulombic_efficiency_discharge,
@@ -815,33 +899,59 @@ public:
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.path("file", &Params::file, "Pack table CSV over SOC (fraction 0..1): OCV [V], discharge and charge resistance [ohm].");
+    s.path("file", &Params::file,
+           "Pack table CSV over SOC (fraction 0..1): OCV [V], discharge and charge resistance [ohm].");
     s.string("soc_column", &Params::soc_column, "SOC column (fraction).").def("soc");
     s.string("ocv_column", &Params::ocv_column, "Open-circuit voltage column [V].").def("ocv_v");
-    s.string("r_discharge_column", &Params::r_discharge_column, "Discharge resistance column [ohm].").def("r_discharge_ohm");
+    s.string("r_discharge_column", &Params::r_discharge_column, "Discharge resistance column [ohm].")
+        .def("r_discharge_ohm");
     s.string("r_charge_column", &Params::r_charge_column, "Charge resistance column [ohm].").def("r_charge_ohm");
     s.number("capacity_ah", &Params::capacity_ah, "Ah", "Charge capacity Q.").gt(0).le(1e5);
     s.number("capacity_kwh", &Params::capacity_kwh, "kWh", "Energy capacity for reports; 0 = Q x OCV at 50 % SOC.")
-        .def(0.0).ge(0).le(1e4)
+        .def(0.0)
+        .ge(0)
+        .le(1e4)
         .reason("A charge-counted pack's energy is not a table entry; Q times the mid-SOC OCV is its nominal energy.");
     s.number("initial_soc_pct", &Params::initial_soc_pct, "%", "SOC at the start of the run.").ge(0).le(100);
-    s.number("coulombic_efficiency_charge", &Params::coulombic_efficiency_charge, "", "Share of the charging current stored.")
-        .def(0.9).gt(0).le(1)
+    s.number("coulombic_efficiency_charge", &Params::coulombic_efficiency_charge, "",
+             "Share of the charging current stored.")
+        .def(0.9)
+        .gt(0)
+        .le(1)
         .reason("MODEL.md: c = 0.9 when charging.");
-    s.number("coulombic_efficiency_discharge", &Params::coulombic_efficiency_discharge, "", "Factor on the discharging current.")
-        .def(1.0).ge(1).le(2)
+    s.number("coulombic_efficiency_discharge", &Params::coulombic_efficiency_discharge, "",
+             "Factor on the discharging current.")
+        .def(1.0)
+        .ge(1)
+        .le(2)
         .reason("MODEL.md: c = 1 when discharging.");
     s.number("max_discharge_current_a", &Params::max_discharge_current_a, "A", "Discharge current limit on I (> 0).")
-        .def(100.0).gt(0).le(1e5).reason("MODEL.md: I > 100 A is infeasible.");
+        .def(100.0)
+        .gt(0)
+        .le(1e5)
+        .reason("MODEL.md: I > 100 A is infeasible.");
     s.number("max_charge_current_a", &Params::max_charge_current_a, "A", "Charge current limit on -I (> 0).")
-        .def(125.0).gt(0).le(1e5).reason("MODEL.md: -I > 125 A is infeasible.");
-    s.number("soc_min_pct", &Params::soc_min_pct, "%", "Physical SOC floor.").def(0.0).ge(0).le(100).reason("The table's range.");
-    s.number("soc_max_pct", &Params::soc_max_pct, "%", "Physical SOC ceiling.").def(100.0).ge(0).le(100).reason("The table's range.");
+        .def(125.0)
+        .gt(0)
+        .le(1e5)
+        .reason("MODEL.md: -I > 125 A is infeasible.");
+    s.number("soc_min_pct", &Params::soc_min_pct, "%", "Physical SOC floor.")
+        .def(0.0)
+        .ge(0)
+        .le(100)
+        .reason("The table's range.");
+    s.number("soc_max_pct", &Params::soc_max_pct, "%", "Physical SOC ceiling.")
+        .def(100.0)
+        .ge(0)
+        .le(100)
+        .reason("The table's range.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_min_pct < p.soc_max_pct))
-        out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
+        out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " +
+                                     format_number(p.soc_min_pct) + ")");
       else if (p.initial_soc_pct < p.soc_min_pct || p.initial_soc_pct > p.soc_max_pct)
-        out.error("initial_soc_pct", "must lie within soc_min_pct .. soc_max_pct (got " + format_number(p.initial_soc_pct) + ")");
+        out.error("initial_soc_pct",
+                  "must lie within soc_min_pct .. soc_max_pct (got " + format_number(p.initial_soc_pct) + ")");
     });
     return s;
   }
@@ -860,7 +970,8 @@ public:
     if (soc_.size() < 2) throw ConfigError(Mark{p.file, 1, 1}, "file", "needs at least two rows");
     for (std::size_t r = 0; r < soc_.size(); ++r) {
       const Mark m{p.file, t.lines[r], 1};
-      if (r > 0 && !(soc_[r] > soc_[r - 1])) throw ConfigError(m, "soc_column", "SOC must be strictly increasing (got " + format_number(soc_[r]) + ")");
+      if (r > 0 && !(soc_[r] > soc_[r - 1]))
+        throw ConfigError(m, "soc_column", "SOC must be strictly increasing (got " + format_number(soc_[r]) + ")");
       if (!(ocv_[r] > 0)) throw ConfigError(m, "ocv_column", "OCV must be > 0 V (got " + format_number(ocv_[r]) + ")");
       if (!(rd_[r] > 0) || !(rc_[r] > 0)) throw ConfigError(m, "r_discharge_column", "resistances must be > 0 ohm");
     }
@@ -879,7 +990,9 @@ public:
     soc_now_ = b.soc_pct;
     return b;
   }
-  hevsim::BatteryStep predict_step(double soc_pct, double power_kw, double dt_s) const override { return solve(soc_pct, power_kw, dt_s); }
+  hevsim::BatteryStep predict_step(double soc_pct, double power_kw, double dt_s) const override {
+    return solve(soc_pct, power_kw, dt_s);
+  }
 
   hevsim::BatteryStep solve(double soc, double power_kw, double dt) const {
     hevsim::BatteryStep b;
@@ -892,7 +1005,7 @@ public:
     const double pw = power_kw * 1000.0;
     const double disc = v * v - 4.0 * r * pw;
     double it = disc >= 0 ? 2.0 * pw / (v + std::sqrt(disc)) : v / (2.0 * r);  // beyond peak power: its current
-    const double q_as = p_.capacity_ah * 3600.0;  // A s per 100 % SOC
+    const double q_as = p_.capacity_ah * 3600.0;                               // A s per 100 % SOC
     if (dis) {
       double imax = p_.max_discharge_current_a / c;
       if (dt > 0) imax = std::min(imax, std::max(0.0, soc - p_.soc_min_pct) / 100.0 * q_as / (c * dt));
@@ -931,7 +1044,7 @@ public:
   }
   const Params& params() const { return p_; }
 
-private:
+ private:
   double table(const std::vector<double>& y, double f) const {
     const std::size_t i = hevsim::find_interval(soc_, f);
     return y[i] + (f - soc_[i]) / (soc_[i + 1] - soc_[i]) * (y[i + 1] - y[i]);
@@ -964,7 +1077,7 @@ HEVSIM_CLONES void table_step(std::size_t n, double pw, double c_dt_per_q, doubl
 }
 
 class TablePrepared final : public hevsim::BatteryStepTable {
-public:
+ public:
   TablePrepared(const TableBattery& b, const double* soc, std::size_t n)
       : b_(b), soc_(soc, soc + n), v_(n), r4d_(n), r4c_(n), room_d_(n), room_c_(n) {
     const auto& p = b.params();
@@ -983,11 +1096,12 @@ public:
   void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out) const override {
     run(power_kw, dt, first, count, out, nullptr);
   }
-  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out, double* unmet) const override {
+  void step(double power_kw, double dt, std::size_t first, std::size_t count, double* out,
+            double* unmet) const override {
     run(power_kw, dt, first, count, out, unmet);
   }
 
-private:
+ private:
   void run(double power_kw, double dt, std::size_t first, std::size_t count, double* out, double* unmet) const {
     const auto& p = b_.params();
     if (!std::isfinite(power_kw)) power_kw = 0;
@@ -998,8 +1112,8 @@ private:
     thread_local std::vector<double> delivered;
     delivered.resize(count);
     const std::size_t f = first;
-    table_step(count, power_kw * 1000.0, c * dt / q_as * 100.0, dt > 0 ? 1.0 / (c * dt) : 1e300, imax, dis ? 1.0 : -1.0, &soc_[f],
-               &v_[f], dis ? &r4d_[f] : &r4c_[f], dis ? &room_d_[f] : &room_c_[f], out, delivered.data());
+    table_step(count, power_kw * 1000.0, c * dt / q_as * 100.0, dt > 0 ? 1.0 / (c * dt) : 1e300, imax, dis ? 1.0 : -1.0,
+               &soc_[f], &v_[f], dis ? &r4d_[f] : &r4c_[f], dis ? &room_d_[f] : &room_c_[f], out, delivered.data());
     if (!unmet) return;
     for (std::size_t j = 0; j < count; ++j) {
       double u = power_kw - delivered[j] / 1000.0;
@@ -1017,6 +1131,9 @@ std::unique_ptr<hevsim::BatteryStepTable> TableBattery::prepare_states(const dou
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Battery, RintBattery, "battery.rint", "Internal-resistance pack, eq. (7)-(8): OCV(SOC) + R(SOC, T), current/voltage/SOC limits")
-HEVSIM_PLUGIN(hevsim::Battery, TheveninBattery, "battery.thevenin", "Thevenin pack: eq. (7)-(8) with one RC pair (R1, C1 or tau)")
-HEVSIM_PLUGIN(hevsim::Battery, TableBattery, "battery.table", "Pack tables over SOC (OCV, charge/discharge resistance), charge counted with coulombic efficiency")
+HEVSIM_PLUGIN(hevsim::Battery, RintBattery, "battery.rint",
+              "Internal-resistance pack, eq. (7)-(8): OCV(SOC) + R(SOC, T), current/voltage/SOC limits")
+HEVSIM_PLUGIN(hevsim::Battery, TheveninBattery, "battery.thevenin",
+              "Thevenin pack: eq. (7)-(8) with one RC pair (R1, C1 or tau)")
+HEVSIM_PLUGIN(hevsim::Battery, TableBattery, "battery.table",
+              "Pack tables over SOC (OCV, charge/discharge resistance), charge counted with coulombic efficiency")

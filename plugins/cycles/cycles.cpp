@@ -1,11 +1,10 @@
 // Drive-cycle plugins: cycle.csv (a speed trace file), cycle.standard (the EPA traces shipped in
 // data/cycles, see data/cycles/PROVENANCE.md) and cycle.composite (segments, laps, pauses).
+#include <cmath>
+#include <filesystem>
 #include <hevsim/limits.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
-
-#include <cmath>
-#include <filesystem>
 
 namespace {
 
@@ -59,14 +58,15 @@ void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::s
 }
 
 /// Reads a speed trace; every problem is reported at its line in the CSV file.
-CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::string& key, const std::string& time_col,
-                      const std::string& speed_col, const std::string& unit, const std::string& grade_col,
-                      const std::string& grade_unit, const std::string& gear_col = "") {
+CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::string& key,
+                      const std::string& time_col, const std::string& speed_col, const std::string& unit,
+                      const std::string& grade_col, const std::string& grade_unit, const std::string& gear_col = "") {
   const hevsim::CsvTable t = hevsim::read_csv_table(file, named_at, key);
   auto need = [&](const std::string& c) {
     const int i = t.index(c);
     if (i < 0) {
-      throw ConfigError(Mark{file, 1, 1}, key, "no column '" + c + "' in the header (columns: " + t.columns_text() + ")");
+      throw ConfigError(Mark{file, 1, 1}, key,
+                        "no column '" + c + "' in the header (columns: " + t.columns_text() + ")");
     }
     return static_cast<std::size_t>(i);
   };
@@ -83,8 +83,8 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
     tr.speed_mps.push_back(v * scale);
     if (r > 0 && !(tr.time_s[r] > tr.time_s[r - 1]))
       d.error(Mark{file, t.lines[r], 1}, key,
-              std::string(tr.time_s[r] == tr.time_s[r - 1] ? "duplicated" : "non-monotonic") + " time: " +
-                  std::to_string(tr.time_s[r]) + " s after " + std::to_string(tr.time_s[r - 1]) + " s");
+              std::string(tr.time_s[r] == tr.time_s[r - 1] ? "duplicated" : "non-monotonic") +
+                  " time: " + std::to_string(tr.time_s[r]) + " s after " + std::to_string(tr.time_s[r - 1]) + " s");
     if (d.size() >= 20) break;
   }
   if (t.rows() < 2) d.error(Mark{file, t.lines.empty() ? 1 : t.lines[0], 1}, key, "a cycle needs at least two samples");
@@ -102,7 +102,8 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
     for (std::size_t r = 0; r < t.rows(); ++r) {
       const double g = t.columns[gi][r];
       if (!(g >= 1 && g <= 20 && g == std::floor(g))) {
-        d.error(Mark{file, t.lines[r], 1}, key, "gear must be a whole number 1 .. 20 (got " + hevsim::format_number(g) + ")");
+        d.error(Mark{file, t.lines[r], 1}, key,
+                "gear must be a whole number 1 .. 20 (got " + hevsim::format_number(g) + ")");
         if (d.size() >= 20) break;
         continue;
       }
@@ -114,7 +115,7 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
 }
 
 class CsvCycle final : public hevsim::Cycle {
-public:
+ public:
   struct Params {
     std::string file, time_column, speed_column, speed_unit, grade_column, grade_unit, gear_column;
   };
@@ -125,23 +126,29 @@ public:
     s.string("speed_column", &Params::speed_column, "Name of the speed column.").def("speed_mps");
     s.choice("speed_unit", &Params::speed_unit, {"mps", "kmh", "mph"}, "Unit of the speed column.").def("mps");
     s.string("grade_column", &Params::grade_column, "Optional road-grade column (\"\" for flat road).").def("");
-    s.choice("grade_unit", &Params::grade_unit, {"pct", "deg", "rad"}, "Unit of the grade column (pct = 100 tan(alpha)).").def("pct");
-    s.string("gear_column", &Params::gear_column, "Optional column of prescribed gears 1, 2, ... (\"\" for none).").def("")
-        .reason("Most traces leave the gear to the vehicle; some (the Japanese 10-15 mode of the DP literature) prescribe it.");
+    s.choice("grade_unit", &Params::grade_unit, {"pct", "deg", "rad"},
+             "Unit of the grade column (pct = 100 tan(alpha)).")
+        .def("pct");
+    s.string("gear_column", &Params::gear_column, "Optional column of prescribed gears 1, 2, ... (\"\" for none).")
+        .def("")
+        .reason(
+            "Most traces leave the gear to the vehicle; some (the Japanese 10-15 mode of the DP literature) prescribe "
+            "it.");
     return s;
   }
   CsvCycle(const Params& p, hevsim::Context&) {
-    trace_ = read_trace(p.file, Mark{p.file, 0, 0}, "cycle.file", p.time_column, p.speed_column, p.speed_unit, p.grade_column,
-                        p.grade_unit, p.gear_column);
+    trace_ = read_trace(p.file, Mark{p.file, 0, 0}, "cycle.file", p.time_column, p.speed_column, p.speed_unit,
+                        p.grade_column, p.grade_unit, p.gear_column);
   }
   CycleTrace trace() const override { return trace_; }
 
-private:
+ private:
   CycleTrace trace_;
 };
 
 const std::vector<std::string>& standard_names() {
-  static const std::vector<std::string> n = {"udds", "ftp75", "hwfet", "us06", "us06_city", "us06_highway", "505", "eec"};
+  static const std::vector<std::string> n = {"udds",      "ftp75",        "hwfet", "us06",
+                                             "us06_city", "us06_highway", "505",   "eec"};
   return n;
 }
 
@@ -170,7 +177,7 @@ CycleTrace standard_trace(const std::string& name, const std::string& data_dir) 
 }
 
 class StandardCycle final : public hevsim::Cycle {
-public:
+ public:
   struct Params {
     std::string name;
   };
@@ -184,12 +191,12 @@ public:
   StandardCycle(const Params& p, hevsim::Context& ctx) : trace_(standard_trace(p.name, ctx.data_dir())) {}
   CycleTrace trace() const override { return trace_; }
 
-private:
+ private:
   CycleTrace trace_;
 };
 
 class CompositeCycle final : public hevsim::Cycle {
-public:
+ public:
   struct Params {
     std::vector<hevsim::Value> segments;
     int laps = 1;
@@ -211,8 +218,9 @@ public:
     const double total = per_lap * p.laps;
     if (total > static_cast<double>(hevsim::limits::kTraceSamples))
       throw ConfigError(Mark{}, "laps",
-                        std::to_string(p.laps) + " laps of " + std::to_string(static_cast<unsigned long long>(per_lap)) +
-                            " samples make a trace of " + hevsim::format_number(total) + " samples, more than the limit of " +
+                        std::to_string(p.laps) + " laps of " +
+                            std::to_string(static_cast<unsigned long long>(per_lap)) + " samples make a trace of " +
+                            hevsim::format_number(total) + " samples, more than the limit of " +
                             std::to_string(hevsim::limits::kTraceSamples));
     trace_.name = "composite";
     for (int lap = 0; lap < p.laps; ++lap)
@@ -226,12 +234,15 @@ public:
   }
   CycleTrace trace() const override { return trace_; }
 
-private:
+ private:
   CycleTrace trace_;
 };
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Cycle, CsvCycle, "cycle.csv", "Speed trace from a CSV file (time, speed, optional grade and gear)")
-HEVSIM_PLUGIN(hevsim::Cycle, StandardCycle, "cycle.standard", "EPA drive cycles shipped with hevsim (UDDS, FTP-75, HWFET, US06, ...)")
-HEVSIM_PLUGIN(hevsim::Cycle, CompositeCycle, "cycle.composite", "Cycle segments in sequence, repeated for laps, with optional pauses")
+HEVSIM_PLUGIN(hevsim::Cycle, CsvCycle, "cycle.csv",
+              "Speed trace from a CSV file (time, speed, optional grade and gear)")
+HEVSIM_PLUGIN(hevsim::Cycle, StandardCycle, "cycle.standard",
+              "EPA drive cycles shipped with hevsim (UDDS, FTP-75, HWFET, US06, ...)")
+HEVSIM_PLUGIN(hevsim::Cycle, CompositeCycle, "cycle.composite",
+              "Cycle segments in sequence, repeated for laps, with optional pauses")

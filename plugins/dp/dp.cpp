@@ -15,19 +15,18 @@
 // unit, as gen-set powers in kW, or as the paper's dSOC per period in % of C_batt, eq. 14-16);
 // empty takes the powertrain's candidates, or `control_levels` evenly spaced values over the
 // variable's range. Further control variables (a gear) take all their candidates (product).
-#include "dp_core.hpp"
-
-#include <hevsim/limits.hpp>
-#include <hevsim/plugin.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <hevsim/limits.hpp>
+#include <hevsim/plugin.hpp>
 #include <map>
 #include <sstream>
 #include <unordered_map>
+
+#include "dp_core.hpp"
 
 namespace {
 
@@ -37,7 +36,7 @@ using namespace hevsim_dp;
 using hevsim::format_number;
 
 class DpStrategy final : public hevsim::Strategy {
-public:
+ public:
   struct Params {
     std::string scope, control_unit, terminal, terminal_reference, controls_reading, battery_limits, forward;
     double cs_threshold_pct, soc_min_pct, soc_max_pct, soc_resolution_pct, decision_period_s, terminal_soc_pct,
@@ -51,84 +50,150 @@ public:
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.choice("scope", &Params::scope, {"cs_only", "whole_trip"},
-             "cs_only: charge-deplete (the least-fuel control) until SOC < cs_threshold_pct, then optimise; whole_trip: optimise from the start.")
-        .def("cs_only").reason("The paper optimises the CS part only (section 2.4).");
-    s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "SOC below which CD ends (scope cs_only).").def(14.0).gt(0).lt(100)
+             "cs_only: charge-deplete (the least-fuel control) until SOC < cs_threshold_pct, then optimise; "
+             "whole_trip: optimise from the start.")
+        .def("cs_only")
+        .reason("The paper optimises the CS part only (section 2.4).");
+    s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "SOC below which CD ends (scope cs_only).")
+        .def(14.0)
+        .gt(0)
+        .lt(100)
         .reason("Paper: CS kicked in below 14.00 %.");
-    s.number("soc_min_pct", &Params::soc_min_pct, "%", "SOC_min of constraint (13): lower grid bound.").def(12.0).ge(0).lt(100)
+    s.number("soc_min_pct", &Params::soc_min_pct, "%", "SOC_min of constraint (13): lower grid bound.")
+        .def(12.0)
+        .ge(0)
+        .lt(100)
         .reason("Paper: SOC_low = 12 %.");
-    s.number("soc_max_pct", &Params::soc_max_pct, "%", "SOC_max of constraint (13): upper grid bound.").def(17.0).gt(0).le(100)
+    s.number("soc_max_pct", &Params::soc_max_pct, "%", "SOC_max of constraint (13): upper grid bound.")
+        .def(17.0)
+        .gt(0)
+        .le(100)
         .reason("Paper: SOC_high = 17 %.");
-    s.number("soc_resolution_pct", &Params::soc_resolution_pct, "%", "SOC grid step.").def(0.0025).gt(0).le(5)
-        .reason("0.0025 % (2001 points on 12-17 %) puts every paper scenario's fuel within 0.05 % of the converged optimum "
-                "(0.0005 %); 0.01 % was 0.06-0.07 % above it on two of them (docs/dp.md, grid convergence).");
-    s.number("decision_period_s", &Params::decision_period_s, "s", "Time between decisions (a whole number of time steps).")
-        .def(10.0).gt(0).le(3600).reason("Paper: decisions per 10 s.");
-    s.choice("control_unit", &Params::control_unit, {"native", "dsoc_pct", "power_kw"},
-             "Meaning of `controls`: the first control variable's own unit (native), SOC gained per period in % of C_batt "
-             "(paper eq. 14-16, for a control in kW), or kW (a control in kW).")
+    s.number("soc_resolution_pct", &Params::soc_resolution_pct, "%", "SOC grid step.")
+        .def(0.0025)
+        .gt(0)
+        .le(5)
+        .reason(
+            "0.0025 % (2001 points on 12-17 %) puts every paper scenario's fuel within 0.05 % of the converged optimum "
+            "(0.0005 %); 0.01 % was 0.06-0.07 % above it on two of them (docs/dp.md, grid convergence).");
+    s.number("decision_period_s", &Params::decision_period_s, "s",
+             "Time between decisions (a whole number of time steps).")
+        .def(10.0)
+        .gt(0)
+        .le(3600)
+        .reason("Paper: decisions per 10 s.");
+    s.choice(
+         "control_unit", &Params::control_unit, {"native", "dsoc_pct", "power_kw"},
+         "Meaning of `controls`: the first control variable's own unit (native), SOC gained per period in % of C_batt "
+         "(paper eq. 14-16, for a control in kW), or kW (a control in kW).")
         .def("native");
-    s.numbers("controls", &Params::controls, "", "Values of the first control variable to decide among; empty = the powertrain's candidates.")
+    s.numbers("controls", &Params::controls, "",
+              "Values of the first control variable to decide among; empty = the powertrain's candidates.")
         .def_empty()
-        .reason("The powertrain's own candidates (a series gen-set: off and its operating points). The paper's set is "
-                "0 + MATLAB 0.294:0.051:0.567 in dsoc_pct (six values and the 0: 'seven operating points'), which the "
-                "paper scenarios give. Controls outside the variable's range are dropped and reported.");
-    s.integer("control_levels", &Params::control_levels, "", "When > 0 and `controls` is empty: this many evenly spaced values over the first control variable's range.")
-        .def(0).ge(0).le(250)
+        .reason(
+            "The powertrain's own candidates (a series gen-set: off and its operating points). The paper's set is "
+            "0 + MATLAB 0.294:0.051:0.567 in dsoc_pct (six values and the 0: 'seven operating points'), which the "
+            "paper scenarios give. Controls outside the variable's range are dropped and reported.");
+    s.integer(
+         "control_levels", &Params::control_levels, "",
+         "When > 0 and `controls` is empty: this many evenly spaced values over the first control variable's range.")
+        .def(0)
+        .ge(0)
+        .le(250)
         .reason("0 = the powertrain's candidates; a torque split is usually searched on 21, 41 or 81 levels.");
-    s.string("controls_reading", &Params::controls_reading, "Free text: which reading of the paper's control set this is.").def("");
-    s.boolean("top_rule", &Params::top_rule, "Eq. (14): only a zero control when SOC_k + top_rule_margin_pct >= SOC_max.")
-        .def(false).reason("The paper's rule for its gen-set dSOC controls; off for other control variables.");
-    s.number("top_rule_margin_pct", &Params::top_rule_margin_pct, "%", "The 0.567 of eq. (14).").def(0.567).ge(0).le(100);
+    s.string("controls_reading", &Params::controls_reading,
+             "Free text: which reading of the paper's control set this is.")
+        .def("");
+    s.boolean("top_rule", &Params::top_rule,
+              "Eq. (14): only a zero control when SOC_k + top_rule_margin_pct >= SOC_max.")
+        .def(false)
+        .reason("The paper's rule for its gen-set dSOC controls; off for other control variables.");
+    s.number("top_rule_margin_pct", &Params::top_rule_margin_pct, "%", "The 0.567 of eq. (14).")
+        .def(0.567)
+        .ge(0)
+        .le(100);
     s.choice("terminal", &Params::terminal, {"at_least", "equal", "free"},
              "Terminal SOC constraint: at_least (SOC_N >= target), equal (|SOC_N - target| <= tolerance), free.")
-        .def("at_least").reason("The paper's DP ends at the CS entry SOC (14.00 %): charge sustained, nothing extra stored.");
-    s.number("terminal_soc_pct", &Params::terminal_soc_pct, "%", "Terminal target; -1 = the SOC that terminal_reference names.")
-        .def(-1.0).ge(-1).le(100);
-    s.choice("terminal_reference", &Params::terminal_reference, {"cs_entry", "dp_start"},
-             "With terminal_soc_pct -1: the target is the SOC at CS entry (the first step below cs_threshold_pct, as the "
-             "rule-based and ECMS strategies report it) or where the DP starts (the next decision-period boundary).")
+        .def("at_least")
+        .reason("The paper's DP ends at the CS entry SOC (14.00 %): charge sustained, nothing extra stored.");
+    s.number("terminal_soc_pct", &Params::terminal_soc_pct, "%",
+             "Terminal target; -1 = the SOC that terminal_reference names.")
+        .def(-1.0)
+        .ge(-1)
+        .le(100);
+    s.choice(
+         "terminal_reference", &Params::terminal_reference, {"cs_entry", "dp_start"},
+         "With terminal_soc_pct -1: the target is the SOC at CS entry (the first step below cs_threshold_pct, as the "
+         "rule-based and ECMS strategies report it) or where the DP starts (the next decision-period boundary).")
         .def("cs_entry")
-        .reason("One reference for every strategy compared: the CS entry SOC, which the rule-based strategy reports and ECMS "
-                "steers back to; the DP start lies up to a decision period later and lower.");
-    s.number("terminal_tolerance_pct", &Params::terminal_tolerance_pct, "%", "Tolerance of terminal: equal.").def(0.05).ge(0).le(100);
-    s.choice("battery_limits", &Params::battery_limits, {"penalty", "infeasible", "clamp"},
-             "A decision that asks the battery beyond its limits: penalty (the battery delivers what it can and each kWh it "
-             "cannot give costs unmet_cost kWh of fuel: the run misses the trace by it), infeasible (MODEL.md's problem "
-             "statement for the parallel example), or clamp (no cost: free energy, the old behaviour).")
+        .reason(
+            "One reference for every strategy compared: the CS entry SOC, which the rule-based strategy reports and "
+            "ECMS "
+            "steers back to; the DP start lies up to a decision period later and lower.");
+    s.number("terminal_tolerance_pct", &Params::terminal_tolerance_pct, "%", "Tolerance of terminal: equal.")
+        .def(0.05)
+        .ge(0)
+        .le(100);
+    s.choice(
+         "battery_limits", &Params::battery_limits, {"penalty", "infeasible", "clamp"},
+         "A decision that asks the battery beyond its limits: penalty (the battery delivers what it can and each kWh "
+         "it "
+         "cannot give costs unmet_cost kWh of fuel: the run misses the trace by it), infeasible (MODEL.md's problem "
+         "statement for the parallel example), or clamp (no cost: free energy, the old behaviour).")
         .def("penalty")
-        .reason("The run keeps within the limits by missing the trace; a plan that could avoid that must see its cost.");
-    s.number("unmet_cost", &Params::unmet_cost, "kWh/kWh", "Fuel energy charged per kWh of traction the battery cannot give (battery_limits penalty).")
-        .def(100.0).ge(0).le(1e6)
-        .reason("Far above any gen-set's fuel per electric kWh (about 4 at 26 % efficiency): the plan keeps the trace wherever "
-                "some decision can; finite, so a trip with peaks nothing can carry still has a plan.");
+        .reason(
+            "The run keeps within the limits by missing the trace; a plan that could avoid that must see its cost.");
+    s.number("unmet_cost", &Params::unmet_cost, "kWh/kWh",
+             "Fuel energy charged per kWh of traction the battery cannot give (battery_limits penalty).")
+        .def(100.0)
+        .ge(0)
+        .le(1e6)
+        .reason(
+            "Far above any gen-set's fuel per electric kWh (about 4 at 26 % efficiency): the plan keeps the trace "
+            "wherever "
+            "some decision can; finite, so a trip with peaks nothing can carry still has a plan.");
     s.choice("forward", &Params::forward, {"lookahead", "policy"},
-             "The run's decisions: lookahead (each control's cost plus the next stage's cost-to-go at the run's own SOC) or "
+             "The run's decisions: lookahead (each control's cost plus the next stage's cost-to-go at the run's own "
+             "SOC) or "
              "policy (the stored decision of the nearest grid state).")
         .def("lookahead")
-        .reason("The nearest grid state's decision drifts from the plan on coarse grids; looking a stage ahead from the "
-                "true SOC follows it (falls back to policy when keeping every stage's cost-to-go would exceed 160 MB).");
+        .reason(
+            "The nearest grid state's decision drifts from the plan on coarse grids; looking a stage ahead from the "
+            "true SOC follows it (falls back to policy when keeping every stage's cost-to-go would exceed 160 MB).");
     s.boolean("model_start", &Params::model_start,
               "Plan with the powertrain's modes (a gen-set's start transient, warm-up): adds the mode to the state.")
-        .def(true).reason("The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
+        .def(true)
+        .reason(
+            "The forward simulation warms the gen-set up after every start; ignoring it makes the plan optimistic.");
     // (issue 15, threads) Kept apart so it carries over into a rewritten plugin as it is.
-    s.integer("threads", &Params::threads, "", "Threads for the backward pass (0 = the run's share of the cores: HEVSIM_THREADS when set, else every core, or cores / jobs in a matrix).")
-        .def(0).ge(0).le(1024)
-        .reason("The solution is bit-identical for any count (tests/unit/test_dp_core.cpp), so the default uses what the run "
-                "may use; a matrix divides the cores among its jobs itself.");
+    s.integer("threads", &Params::threads, "",
+              "Threads for the backward pass (0 = the run's share of the cores: HEVSIM_THREADS when set, else every "
+              "core, or cores / jobs in a matrix).")
+        .def(0)
+        .ge(0)
+        .le(1024)
+        .reason(
+            "The solution is bit-identical for any count (tests/unit/test_dp_core.cpp), so the default uses what the "
+            "run "
+            "may use; a matrix divides the cores among its jobs itself.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_min_pct < p.soc_max_pct))
-        out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " + format_number(p.soc_min_pct) + ")");
-      if (p.controls.size() > 250) out.error("controls", "at most 250 controls (got " + std::to_string(p.controls.size()) + ")");
+        out.error("soc_min_pct", "must be below soc_max_pct = " + format_number(p.soc_max_pct) + " (got " +
+                                     format_number(p.soc_min_pct) + ")");
+      if (p.controls.size() > 250)
+        out.error("controls", "at most 250 controls (got " + std::to_string(p.controls.size()) + ")");
       // Grid size before anything is allocated (the stages are checked in check_plant()).
-      if (p.soc_min_pct < p.soc_max_pct && (p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct + 1 > hevsim::limits::kDpSocPoints)
-        out.error("soc_resolution_pct", "gives " + format_number(std::floor((p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct) + 1) +
-                                            " SOC points on " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
-                                            " %, more than the limit of " + std::to_string(hevsim::limits::kDpSocPoints) + " (got " +
-                                            format_number(p.soc_resolution_pct) + ")");
+      if (p.soc_min_pct < p.soc_max_pct &&
+          (p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct + 1 > hevsim::limits::kDpSocPoints)
+        out.error("soc_resolution_pct",
+                  "gives " + format_number(std::floor((p.soc_max_pct - p.soc_min_pct) / p.soc_resolution_pct) + 1) +
+                      " SOC points on " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
+                      " %, more than the limit of " + std::to_string(hevsim::limits::kDpSocPoints) + " (got " +
+                      format_number(p.soc_resolution_pct) + ")");
       if (p.terminal_soc_pct >= 0 && (p.terminal_soc_pct < p.soc_min_pct || p.terminal_soc_pct > p.soc_max_pct))
-        out.error("terminal_soc_pct", "must lie in the SOC window " + format_number(p.soc_min_pct) + " .. " + format_number(p.soc_max_pct) +
-                                          " (got " + format_number(p.terminal_soc_pct) + ")");
+        out.error("terminal_soc_pct", "must lie in the SOC window " + format_number(p.soc_min_pct) + " .. " +
+                                          format_number(p.soc_max_pct) + " (got " + format_number(p.terminal_soc_pct) +
+                                          ")");
       if (p.control_unit != "native")
         for (std::size_t i = 0; i < p.controls.size(); ++i)
           if (!(p.controls[i] >= 0))
@@ -144,7 +209,8 @@ public:
     const double spp = p.decision_period_s / dt;
     if (std::fabs(spp - std::round(spp)) > 1e-9)
       throw hevsim::ConfigError(hevsim::Mark{}, "strategy.decision_period_s",
-                                "must be a whole number of time steps of " + format_number(dt) + " s (got " + format_number(p.decision_period_s) + ")");
+                                "must be a whole number of time steps of " + format_number(dt) + " s (got " +
+                                    format_number(p.decision_period_s) + ")");
     spp_ = static_cast<std::size_t>(std::llround(spp));
   }
 
@@ -153,7 +219,8 @@ public:
   /// points x stages x modes beyond limits::kDpGridPoints is refused.
   void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
     if (!plan.battery) {
-      report.error("type", "strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type + "' runs without a battery");
+      report.error("type", "strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type +
+                               "' runs without a battery");
       return;
     }
     const ControlSet cs = control_set(plan);
@@ -167,10 +234,11 @@ public:
       const double u = d.find("control")->number(), x = d.find("value")->number();
       std::size_t i = 0;
       while (i < p_.controls.size() && p_.controls[i] != u) ++i;
-      const std::string what = p_.control_unit == "dsoc_pct" ? format_number(u) + " % of " + format_number(plan.battery->capacity_kwh()) +
-                                                                   " kWh per " + format_number(p_.decision_period_s) + " s = " +
-                                                                   format_number(std::round(x * 100) / 100) + " " + unit
-                                                             : format_number(x) + " " + unit;
+      const std::string what = p_.control_unit == "dsoc_pct"
+                                   ? format_number(u) + " % of " + format_number(plan.battery->capacity_kwh()) +
+                                         " kWh per " + format_number(p_.decision_period_s) +
+                                         " s = " + format_number(std::round(x * 100) / 100) + " " + unit
+                                   : format_number(x) + " " + unit;
       report.warning(i < p_.controls.size() ? "controls[" + std::to_string(i) + "]" : "controls",
                      "control " + what + " is dropped: " + d.find("reason")->string());
     }
@@ -178,20 +246,25 @@ public:
     for (const auto& c : cs.set) any_on = any_on || c.value[0] != 0.0;
     if (!any_on && !cs.dropped.elements().empty())
       report.warning("controls", "every control but 0 is dropped, so the DP can only choose 0" +
-                                     std::string(p_.control_unit == "dsoc_pct" ? " (dsoc_pct controls scale with 1 / decision_period_s)" : ""));
+                                     std::string(p_.control_unit == "dsoc_pct"
+                                                     ? " (dsoc_pct controls scale with 1 / decision_period_s)"
+                                                     : ""));
     const double points = std::floor((p_.soc_max_pct - p_.soc_min_pct) / p_.soc_resolution_pct + 1e-9) + 1;
     const double stages = std::ceil(static_cast<double>(plan.intervals) * plan.dt_s / p_.decision_period_s);
     const double modes = p_.model_start && plan.powertrain ? static_cast<double>(plan.powertrain->modes()) : 1.0;
     if (points * stages * modes > static_cast<double>(hevsim::limits::kDpGridPoints))
-      report.error("soc_resolution_pct", format_number(points) + " SOC points x " + format_number(stages) + " stages x up to " +
-                                             format_number(modes) + " modes = " + format_number(points * stages * modes) +
-                                             " grid points, more than the limit of " + std::to_string(hevsim::limits::kDpGridPoints) +
-                                             " (a coarser soc_resolution_pct or a longer decision_period_s)");
+      report.error("soc_resolution_pct",
+                   format_number(points) + " SOC points x " + format_number(stages) + " stages x up to " +
+                       format_number(modes) + " modes = " + format_number(points * stages * modes) +
+                       " grid points, more than the limit of " + std::to_string(hevsim::limits::kDpGridPoints) +
+                       " (a coarser soc_resolution_pct or a longer decision_period_s)");
   }
 
   void prepare(const hevsim::Plan& plan) override {
     const auto t0 = std::chrono::steady_clock::now();
-    if (!plan.battery) throw RuntimeError("strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type + "' runs without a battery");
+    if (!plan.battery)
+      throw RuntimeError("strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type +
+                         "' runs without a battery");
     pt_ = plan.powertrain;
     obd_ = plan.obd;
     const hevsim::Battery& batt = *plan.battery;
@@ -251,8 +324,9 @@ public:
       return;
     }
     if (start_soc_ < p_.soc_min_pct - 1e-9 || start_soc_ > p_.soc_max_pct + 1e-9)
-      throw RuntimeError("strategy.dp: the DP starts at t = " + format_number(plan.time_s[k0_]) + " s with SOC " + format_number(start_soc_) +
-                         " %, outside the window " + format_number(p_.soc_min_pct) + " .. " + format_number(p_.soc_max_pct) + " %");
+      throw RuntimeError("strategy.dp: the DP starts at t = " + format_number(plan.time_s[k0_]) + " s with SOC " +
+                         format_number(start_soc_) + " %, outside the window " + format_number(p_.soc_min_pct) +
+                         " .. " + format_number(p_.soc_max_pct) + " %");
     build_stages(n, mode);
 
     Grid g;
@@ -280,8 +354,8 @@ public:
     for (double x : grid_x) safe_kw_ = std::min(safe_kw_, batt.predict_step(x, 1e18, dt_).power_kw);
     const std::size_t M = modes_;
     auto at = [this](std::size_t s, std::size_t m, std::size_t u) -> const StageControl& { return stage(s, m, u); };
-    auto next_range_extra = [this](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out,
-                                   double* extra) {
+    auto next_range_extra = [this](std::size_t s, std::size_t m, std::size_t u, std::size_t first, std::size_t count,
+                                   double* out, double* extra) {
       return advance(stage(s, m, u), out, count, from_grid_.get(), first, extra);
     };
     auto next_one = [this](std::size_t s, std::size_t m, std::size_t u, double x) {
@@ -298,11 +372,16 @@ public:
     P.controls = set_.size();
     P.next_range_extra = next_range_extra;
     // Eq. (14): generating controls are not admissible from top_from_ on.
-    P.admissible_below = [this, n = g.n](std::size_t, std::size_t, std::size_t u) { return set_[u].value[0] > 0 ? top_from_ : n; };
-    P.transition = [this](std::size_t s, std::size_t m, std::size_t u) { return transition_[(s * modes_ + m) * set_.size() + u]; };
+    P.admissible_below = [this, n = g.n](std::size_t, std::size_t, std::size_t u) {
+      return set_[u].value[0] > 0 ? top_from_ : n;
+    };
+    P.transition = [this](std::size_t s, std::size_t m, std::size_t u) {
+      return transition_[(s * modes_ + m) * set_.size() + u];
+    };
     P.next_one = next_one;
     // Why a limit: the forward pass that looks a stage ahead keeps every stage's cost-to-go.
-    lookahead_ = p_.forward == "lookahead" && static_cast<double>(stages_ + 1) * static_cast<double>(M) * static_cast<double>(g.n) <= kKeepLimit;
+    lookahead_ = p_.forward == "lookahead" &&
+                 static_cast<double>(stages_ + 1) * static_cast<double>(M) * static_cast<double>(g.n) <= kKeepLimit;
     P.keep_cost_to_go = lookahead_;
     P.cost = cost;
     P.next_mode = next_mode;
@@ -333,18 +412,21 @@ public:
       std::string where;
       if (first_all_infeasible_ >= 0) {
         const std::size_t a = k0_ + static_cast<std::size_t>(first_all_infeasible_) * spp_;
-        where = "; from t = " + format_number(plan.time_s[a]) + " s on, no SOC in " + format_number(p_.soc_min_pct) + " .. " +
-                format_number(p_.soc_max_pct) + " % can stay in the window and meet the terminal constraint (first infeasible time)";
+        where = "; from t = " + format_number(plan.time_s[a]) + " s on, no SOC in " + format_number(p_.soc_min_pct) +
+                " .. " + format_number(p_.soc_max_pct) +
+                " % can stay in the window and meet the terminal constraint (first infeasible time)";
       }
-      throw RuntimeError("strategy.dp: no feasible schedule from SOC " + format_number(start_soc_) + " % at t = " + format_number(plan.time_s[k0_]) +
-                         " s: the SOC window " + format_number(p_.soc_min_pct) + " .. " + format_number(p_.soc_max_pct) +
+      throw RuntimeError("strategy.dp: no feasible schedule from SOC " + format_number(start_soc_) +
+                         " % at t = " + format_number(plan.time_s[k0_]) + " s: the SOC window " +
+                         format_number(p_.soc_min_pct) + " .. " + format_number(p_.soc_max_pct) +
                          " % is too tight for the load with these controls" + where);
     }
     solved_ = true;
     fallbacks_ = 0;
     std::ostringstream os;
     os << "strategy.dp: " << stages_ << " stages x " << g.n << " SOC points x " << set_.size() << " controls x " << M
-       << " modes solved in " << solve_seconds_ << " s (" << sol_.kernel << " kernel); predicted fuel " << predicted_fuel_kwh_ << " kWh";
+       << " modes solved in " << solve_seconds_ << " s (" << sol_.kernel << " kernel); predicted fuel "
+       << predicted_fuel_kwh_ << " kWh";
     log_.info(os.str());
   }
 
@@ -356,7 +438,8 @@ public:
       u_ = 0;
     }
     // Mode: CS from the first step below the threshold (or from the start for whole_trip).
-    if (cs_actual_ < 0 && (p_.scope == "whole_trip" || in.soc_pct < p_.cs_threshold_pct)) cs_actual_ = static_cast<long>(k);
+    if (cs_actual_ < 0 && (p_.scope == "whole_trip" || in.soc_pct < p_.cs_threshold_pct))
+      cs_actual_ = static_cast<long>(k);
     out.mode = cs_actual_ >= 0 ? 1 : 0;
     if (!solved_ || k < k0_) {
       out.control = set_.empty() ? hevsim::Control{} : set_[cd_control(k, p_.model_start ? in.powertrain_mode : 0)];
@@ -370,8 +453,10 @@ public:
       std::size_t m = 0;
       if (p_.model_start) {
         const auto it = dense_.find(in.powertrain_mode);
-        if (it != dense_.end()) m = it->second;
-        else ++fallbacks_;
+        if (it != dense_.end())
+          m = it->second;
+        else
+          ++fallbacks_;
       }
       std::uint8_t u = lookahead_ ? best_ahead(s, m, in.soc_pct) : std::uint8_t{255};
       if (u == 255) u = sol_.u(s, i0, m);
@@ -401,7 +486,8 @@ public:
       cj["control"] = control_value_[u];
       cj["value"] = set_[u].value[0];
       if (var_unit_ == "kW") cj["power_kw"] = set_[u].value[0];
-      if (u < first_fuel_kw_.size() && first_fuel_kw_[u] == first_fuel_kw_[u]) cj["fuel_kw_at_start"] = first_fuel_kw_[u];
+      if (u < first_fuel_kw_.size() && first_fuel_kw_[u] == first_fuel_kw_[u])
+        cj["fuel_kw_at_start"] = first_fuel_kw_[u];
       c.push_back(cj);
     }
     j["controls"] = c;
@@ -432,7 +518,7 @@ public:
     return j;
   }
 
-private:
+ private:
   /// One (stage, mode, control): its steps' battery powers, fuel cost and the mode after it.
   struct StageControl {
     std::size_t first_power = 0, steps = 0, next_mode = 0;
@@ -440,7 +526,9 @@ private:
   };
 
   static constexpr double kKeepLimit = 2e7;  // doubles of kept cost-to-go (160 MB)
-  const StageControl& stage(std::size_t s, std::size_t m, std::size_t u) const { return stage_[(s * modes_ + m) * set_.size() + u]; }
+  const StageControl& stage(std::size_t s, std::size_t m, std::size_t u) const {
+    return stage_[(s * modes_ + m) * set_.size() + u];
+  }
 
   /// Runs `count` states through a stage under one control: the battery plugin's own prediction,
   /// step by step. With `table`, the states are grid states first .. first + count - 1 and their
@@ -449,8 +537,8 @@ private:
   /// can; under `infeasible` the transition is infeasible (NaN); under `penalty` (discharge side:
   /// the run misses the trace by it) extra[i] gets unmet_cost x the energy. Returns whether any
   /// extra is not 0. Thread-safe (strategy.dp's backward pass calls it from several threads).
-  bool advance(const StageControl& sc, double* x, std::size_t count, const hevsim::BatteryStepTable* table, std::size_t first,
-               double* extra) const {
+  bool advance(const StageControl& sc, double* x, std::size_t count, const hevsim::BatteryStepTable* table,
+               std::size_t first, double* extra) const {
     const double* pw = &powers_[sc.first_power];
     const bool strict = strict_limits_, penalty = penalty_limits_;
     thread_local std::vector<double> unmet;
@@ -459,8 +547,10 @@ private:
       // Why the bound: within it no state can be beyond its limits, and the fast paths apply.
       const bool maybe = strict || (penalty && pw[j] > safe_kw_);
       if (!maybe) {
-        if (j == 0 && table) table->step(pw[0], dt_, first, count, x);
-        else batt_->predict_many(x, count, pw[j], dt_, x);
+        if (j == 0 && table)
+          table->step(pw[0], dt_, first, count, x);
+        else
+          batt_->predict_many(x, count, pw[j], dt_, x);
         continue;
       }
       unmet.resize(count);
@@ -477,7 +567,8 @@ private:
       }
       for (std::size_t i = 0; i < count; ++i) {
         if (unmet[i] == 0.0) continue;
-        if (strict) x[i] = std::nan("");
+        if (strict)
+          x[i] = std::nan("");
         else if (unmet[i] > 0 && extra) {
           if (!any) std::fill(extra, extra + count, 0.0);
           any = true;
@@ -497,7 +588,8 @@ private:
     for (std::size_t u = 0; u < set_.size(); ++u) {
       const StageControl& sc = stage(s, m, u);
       if (!(sc.cost < kInf)) continue;
-      if (p_.top_rule && set_[u].value[0] > 0 && soc + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12) continue;  // eq. (14)
+      if (p_.top_rule && set_[u].value[0] > 0 && soc + p_.top_rule_margin_pct >= p_.soc_max_pct - 1e-12)
+        continue;  // eq. (14)
       double x = soc, extra = 0;
       advance(sc, &x, 1, nullptr, 0, &extra);
       if (!(x >= p_.soc_min_pct - 1e-9 && x <= p_.soc_max_pct + 1e-9)) continue;
@@ -533,7 +625,9 @@ private:
     predicted_final_soc_ = x;
   }
 
-  bool runs(hevsim::EngineState e) const { return obd_ ? obd_->counts_as_running(e) : e == hevsim::EngineState::delivering; }
+  bool runs(hevsim::EngineState e) const {
+    return obd_ ? obd_->counts_as_running(e) : e == hevsim::EngineState::delivering;
+  }
 
   /// The decision set: values of the first control variable (from `controls`, the candidates or
   /// `control_levels`) times the candidates of any further variable; those outside the first
@@ -552,8 +646,8 @@ private:
     }
     const hevsim::ControlVariable& v0 = plan.controls.front();
     if (p_.control_unit != "native" && v0.unit != "kW") {
-      out.error = "control_unit " + p_.control_unit + " needs a control in kW; powertrain '" + plan.powertrain_type + "' decides '" +
-                  v0.name + "' [" + (v0.unit.empty() ? std::string("-") : v0.unit) + "]";
+      out.error = "control_unit " + p_.control_unit + " needs a control in kW; powertrain '" + plan.powertrain_type +
+                  "' decides '" + v0.name + "' [" + (v0.unit.empty() ? std::string("-") : v0.unit) + "]";
       return out;
     }
     if (p_.control_unit == "dsoc_pct" && !plan.battery) {
@@ -561,11 +655,13 @@ private:
       return out;
     }
     std::vector<double> given, values, kept;
-    if (!p_.controls.empty()) given = p_.controls;
+    if (!p_.controls.empty())
+      given = p_.controls;
     else if (p_.control_levels > 0)
       for (int i = 0; i < p_.control_levels; ++i)
         given.push_back(p_.control_levels == 1 ? v0.min : v0.min + (v0.max - v0.min) * i / (p_.control_levels - 1));
-    else given = v0.candidates;
+    else
+      given = v0.candidates;
     const double period_h = p_.decision_period_s / 3600.0;
     const double cap_kwh = plan.battery ? plan.battery->capacity_kwh() : 0.0;
     for (double u : given) {
@@ -585,8 +681,8 @@ private:
       values.push_back(x);
     }
     if (values.empty()) {
-      out.error = "no control is within the range of '" + v0.name + "' (" + format_number(v0.min) + " .. " + format_number(v0.max) + " " +
-                  v0.unit + ")";
+      out.error = "no control is within the range of '" + v0.name + "' (" + format_number(v0.min) + " .. " +
+                  format_number(v0.max) + " " + v0.unit + ")";
       return out;
     }
     // Further variables: every combination of their candidates.
@@ -753,16 +849,18 @@ private:
   std::vector<double> first_fuel_kw_;  // per control: its fuel at the first planned interval (running mode)
   const hevsim::Powertrain* pt_ = nullptr;
   const hevsim::ObdScheduler* obd_ = nullptr;
-  std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0, start_mode_ = 0;
+  std::size_t spp_ = 1, k0_ = 0, stages_ = 0, cs_entry_ = 0, modes_ = 1, infeasible_total_ = 0, fallbacks_ = 0,
+              start_mode_ = 0;
   long first_all_infeasible_ = -1, cs_actual_ = -1;
-  double dt_ = 1, start_soc_ = 0, cs_entry_soc_ = 0, predicted_cost_kwh_ = 0, predicted_unmet_kwh_ = 0, predicted_final_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0, obd_kw_ = 0;
+  double dt_ = 1, start_soc_ = 0, cs_entry_soc_ = 0, predicted_cost_kwh_ = 0, predicted_unmet_kwh_ = 0,
+         predicted_final_soc_ = 0, target_ = 0, predicted_fuel_kwh_ = 0, solve_seconds_ = 0, obd_kw_ = 0;
   std::vector<hevsim::Control> set_;
   std::vector<double> control_value_;
   std::string var_name_, var_unit_;
   hevsim::Json dropped_ = hevsim::Json::array();
   std::vector<StageControl> stage_;
   std::vector<double> powers_;
-  std::vector<std::size_t> transition_;  // per (stage, mode, control): the first with the same transition
+  std::vector<std::size_t> transition_;       // per (stage, mode, control): the first with the same transition
   std::map<std::size_t, std::size_t> dense_;  // powertrain mode -> DP mode
   const hevsim::Battery* batt_ = nullptr;
   std::unique_ptr<hevsim::BatteryStepTable> from_grid_;  // the grid's prepared states (this run)
@@ -777,5 +875,6 @@ private:
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Strategy, DpStrategy, "strategy.dp",
-              "Dynamic programming over SOC (paper eq. 9-16) on any powertrain's controls, then a forward run of its policy")
+HEVSIM_PLUGIN(
+    hevsim::Strategy, DpStrategy, "strategy.dp",
+    "Dynamic programming over SOC (paper eq. 9-16) on any powertrain's controls, then a forward run of its policy")

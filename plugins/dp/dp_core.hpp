@@ -4,10 +4,6 @@
 //   J_k(x) = min_u { c_k(u) + J_k+1(f_k(x, u)) },  J_k+1 interpolated linearly between grid points.
 // Infeasible is +inf and is counted and reported, never replaced by a large penalty.
 // Plugin-internal (also compiled into the tests, which compare it with exhaustive enumeration).
-#include "dp_kernel.hpp"
-#include "dp_policy.hpp"
-#include "dp_threads.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +17,10 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "dp_kernel.hpp"
+#include "dp_policy.hpp"
+#include "dp_threads.hpp"
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -44,15 +44,17 @@ struct BigTableAllocator {
     if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_alloc();
     const std::size_t bytes = n * sizeof(T);
     if (bytes < 2 * kHuge) return static_cast<T*>(::operator new(bytes));
-    void* p = ::operator new(bytes, std::align_val_t{kHuge});
+    void* p = ::operator new (bytes, std::align_val_t{kHuge});
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     madvise(p, bytes / kHuge * kHuge, MADV_HUGEPAGE);  // a hint: without huge pages nothing changes
 #endif
     return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t n) noexcept {
-    if (n * sizeof(T) < 2 * kHuge) ::operator delete(p);
-    else ::operator delete(p, std::align_val_t{kHuge});
+    if (n * sizeof(T) < 2 * kHuge)
+      ::operator delete(p);
+    else
+      ::operator delete (p, std::align_val_t{kHuge});
   }
   template <class U>
   void construct(U* p) noexcept {
@@ -97,8 +99,8 @@ inline double interp(const Grid& g, const double* J, double x) {
 struct Solution {
   Grid grid;
   std::size_t stages = 0, controls = 0, modes = 1;
-  Policy policy;  ///< rows m * stages + k, states 0 .. n-1; Policy::kNone = infeasible
-  std::vector<double> J0;            ///< cost-to-go at stage 0, modes x n
+  Policy policy;           ///< rows m * stages + k, states 0 .. n-1; Policy::kNone = infeasible
+  std::vector<double> J0;  ///< cost-to-go at stage 0, modes x n
   /// With Problem::keep_cost_to_go: the cost-to-go of stage k (0 .. stages) and mode m at
   /// J_all[(k * modes + m) * n], its boundary point and value at Jb_all[k * modes + m].
   std::vector<double, BigTableAllocator<double>> J_all;  ///< every row written by the solver (keep())
@@ -118,8 +120,8 @@ struct Solution {
 /// in the last stage". `next(k, m, u, out)` fills out[i] = f_k(m, x_i, u) for every grid point
 /// (NaN = infeasible transition), or `next_range` the same for a tile of them (preferred: the
 /// solver then runs every control over one cache-sized tile of states at a time); `cost(k, m, u)`
-/// is the stage cost (+inf = control not allowed); `next_mode(k, m, u)` the mode after stage k; `terminal_low` the lowest terminal state (states
-/// below it are infeasible; -inf for none).
+/// is the stage cost (+inf = control not allowed); `next_mode(k, m, u)` the mode after stage k; `terminal_low` the
+/// lowest terminal state (states below it are infeasible; -inf for none).
 ///
 /// Why a boundary line: with plain interpolation a state whose successor falls between an
 /// infeasible and a feasible node counts as infeasible, so the feasible set erodes by up to a grid
@@ -147,10 +149,11 @@ struct Problem {
   /// depends on the state (e.g. a price on power the battery cannot give) for any of the tile's
   /// states, and then fills extra[j] >= 0 with it for every j (0 for most); the tile then runs the
   /// scalar kernel. When it returns false, extra[] is not read (it need not be written).
-  std::function<bool(std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, double*, double*)> next_range_extra;
+  std::function<bool(std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, double*, double*)>
+      next_range_extra;
   /// Keep every stage's cost-to-go (Solution::J_all), for a forward pass that looks one stage ahead.
   bool keep_cost_to_go = false;
-  std::size_t tile = 512;  ///< states per tile with next_range
+  std::size_t tile = 512;                                                         ///< states per tile with next_range
   std::function<double(std::size_t, std::size_t, std::size_t, double)> next_one;  // optional
   std::function<double(std::size_t, std::size_t, std::size_t)> cost;
   std::function<std::size_t(std::size_t, std::size_t, std::size_t)> next_mode;
@@ -233,7 +236,7 @@ namespace detail {
 /// stage joins the pieces in state order (policy runs, infeasible counts) and sets up the next
 /// stage while the others wait at the barrier.
 class Solver {
-public:
+ public:
   Solver(const Problem& P, Solution& s)
       : P_(P), g_(P.grid), s_(s), n_(P.grid.n), M_(P.modes), exact_(static_cast<bool>(P.next_one)) {
     relax_ = kernel::relax_best(&s_.kernel);
@@ -283,7 +286,7 @@ public:
 
   std::vector<double> Jn_, bn_, Jbn_;  ///< after run(): stage 0
 
-private:
+ private:
   bool ranged() const { return static_cast<bool>(P_.next_range) || static_cast<bool>(P_.next_range_extra); }
   /// With keep_cost_to_go: the cost-to-go now in Jn_ (and its boundary) as stage k's.
   void keep(std::size_t k) {
@@ -297,7 +300,7 @@ private:
   struct Allowed {  // per allowed control of a (stage, mode): the kernel's arguments and the next mode
     kernel::Relax r;
     std::size_t u, mn;
-    std::size_t slot;  // its shared transition's place in Worker::shared, or kOwn: computed for itself
+    std::size_t slot;   // its shared transition's place in Worker::shared, or kOwn: computed for itself
     std::size_t below;  // states from here on may not use it (Problem::admissible_below)
   };
   static constexpr std::size_t kOwn = static_cast<std::size_t>(-1);
@@ -347,7 +350,8 @@ private:
         for (std::size_t t = 0; t <= T; ++t) cut_.push_back(t == T ? n_ : (n_ * t / T) / 8 * 8);
       for (std::size_t t = 0; t < T; ++t) {
         const std::size_t c0 = chunks_.size();
-        for (std::size_t f = cut_[t]; f < cut_[t + 1]; f += tile_) chunks_.push_back({f, std::min(tile_, cut_[t + 1] - f)});
+        for (std::size_t f = cut_[t]; f < cut_[t + 1]; f += tile_)
+          chunks_.push_back({f, std::min(tile_, cut_[t + 1] - f)});
         // Every mode of a chunk in one item: the modes' shared transitions are computed once.
         for (std::size_t c = c0; c < chunks_.size(); ++c) plan_[t].push_back({false, M_, c});
       }
@@ -542,9 +546,12 @@ private:
         bool extra = false;
         if (own || !w.shared_done[a.slot]) {
           const std::size_t n = own ? usable : count;  // a shared one serves other pairs' states too
-          if (P_.next_range_extra) extra = P_.next_range_extra(k_, m, a.u, first, n, xn, ex);
-          else if (P_.next_range) P_.next_range(k_, m, a.u, first, n, xn);
-          else P_.next(k_, m, a.u, xn);
+          if (P_.next_range_extra)
+            extra = P_.next_range_extra(k_, m, a.u, first, n, xn, ex);
+          else if (P_.next_range)
+            P_.next_range(k_, m, a.u, first, n, xn);
+          else
+            P_.next(k_, m, a.u, xn);
           if (!own) {
             w.shared_done[a.slot] = 1;
             w.shared_any[a.slot] = extra;
@@ -564,7 +571,8 @@ private:
         const std::size_t nd = (extra ? kernel::relax_scalar : relax_)(r, w.deferred.data());
         for (std::size_t d = 0; d < nd; ++d) {
           const std::size_t i = w.deferred[d];
-          const double j = cost_to_go(g_, r.jn, bn_[a.mn], Jbn_[a.mn], xn[i - first]) + r.cost + (extra ? ex[i - first] : 0.0);
+          const double j =
+              cost_to_go(g_, r.jn, bn_[a.mn], Jbn_[a.mn], xn[i - first]) + r.cost + (extra ? ex[i - first] : 0.0);
           if (j < jk[i]) {
             jk[i] = j;
             w.best[i - first] = r.u;
@@ -634,7 +642,8 @@ private:
             }
           } catch (...) {
             // The first failure in (root searches, then modes and states) order is the one reported.
-            error_.record(it.root ? it.m : M_ + (it.m == M_ ? it.c : it.m * chunks_.size() + it.c), std::current_exception());
+            error_.record(it.root ? it.m : M_ + (it.m == M_ ? it.c : it.m * chunks_.size() + it.c),
+                          std::current_exception());
           }
         }
       }
@@ -658,8 +667,8 @@ private:
   const bool exact_;
   kernel::RelaxFn relax_ = nullptr;
   std::size_t tile_ = 0, team_ = 1, k_ = 0;
-  std::vector<Chunk> chunks_;  // in state order
-  std::vector<std::size_t> cut_;  // thread t's states: cut_[t] .. cut_[t+1] - 1 (with next_range)
+  std::vector<Chunk> chunks_;            // in state order
+  std::vector<std::size_t> cut_;         // thread t's states: cut_[t] .. cut_[t+1] - 1 (with next_range)
   std::vector<std::vector<Item>> plan_;  // per thread
   // begin_stage()'s and rebalance()'s working vectors, kept from stage to stage.
   std::vector<std::pair<std::size_t, std::size_t>> scratch_sorted_;
@@ -668,9 +677,9 @@ private:
   std::vector<Worker> workers_;
   std::vector<double> Jk_, bk_, Jbk_;
   std::vector<std::vector<Allowed>> allowed_;
-  std::size_t slots_ = 0;  // shared transitions of stage k_ (begin_stage)
+  std::size_t slots_ = 0;                // shared transitions of stage k_ (begin_stage)
   threads::Barrier* barrier_ = nullptr;  // run()'s, while it runs
-  struct alignas(64) Counter {  // one cache line each: the owners take from them all the time
+  struct alignas(64) Counter {           // one cache line each: the owners take from them all the time
     std::atomic<std::size_t> value{0};
   };
   std::unique_ptr<Counter[]> next_;  // per thread: the next item of its plan to hand out
@@ -745,8 +754,8 @@ inline Solution solve(const Grid& g, std::size_t stages, std::size_t controls,
                       const std::function<bool(double)>& terminal_ok) {
   return solve_modes(
       g, stages, 1, controls, [&](std::size_t k, std::size_t, std::size_t u, double* out) { next(k, u, out); },
-      [&](std::size_t k, std::size_t, std::size_t u) { return cost(k, u); }, [](std::size_t, std::size_t) { return std::size_t{0}; },
-      terminal_ok);
+      [&](std::size_t k, std::size_t, std::size_t u) { return cost(k, u); },
+      [](std::size_t, std::size_t) { return std::size_t{0}; }, terminal_ok);
 }
 
 }  // namespace hevsim_dp

@@ -111,8 +111,9 @@ __attribute__((target("avx2"))) std::size_t relax_avx2_t(const Relax& r, std::ui
   const __m256d x0 = _mm256_set1_pd(r.x0), inv = _mm256_set1_pd(r.inv_dx), neg_snap = _mm256_set1_pd(-kSnap),
                 top = _mm256_set1_pd(grid_top(r)), x_min = _mm256_set1_pd(r.x_min), dlo = _mm256_set1_pd(r.defer_lo),
                 dhi = _mm256_set1_pd(r.defer_hi), snap = _mm256_set1_pd(kSnap), one_snap = _mm256_set1_pd(1.0 - kSnap),
-                zero = _mm256_setzero_pd(), last_cell = _mm256_set1_pd(static_cast<double>(r.n - 2)), inf = _mm256_set1_pd(kInfD),
-                cost = _mm256_set1_pd(r.cost), u = _mm256_set1_pd(r.u), none = _mm256_set1_pd(r.none);
+                zero = _mm256_setzero_pd(), last_cell = _mm256_set1_pd(static_cast<double>(r.n - 2)),
+                inf = _mm256_set1_pd(kInfD), cost = _mm256_set1_pd(r.cost), u = _mm256_set1_pd(r.u),
+                none = _mm256_set1_pd(r.none);
   const __m128i lane = _mm_setr_epi32(0, 1, 2, 3);
   const DeferWindow win = defer_window(r);
   const double* __restrict xs = r.x;
@@ -132,7 +133,8 @@ __attribute__((target("avx2"))) std::size_t relax_avx2_t(const Relax& r, std::ui
     const int id0 = _mm_cvtsi128_si32(id);
     __m256d a, b;
     bool test = Defer;
-    if (__builtin_expect(_mm_movemask_epi8(_mm_cmpeq_epi32(id, _mm_add_epi32(_mm_set1_epi32(id0), lane))) == 0xFFFF, 1)) {
+    if (__builtin_expect(_mm_movemask_epi8(_mm_cmpeq_epi32(id, _mm_add_epi32(_mm_set1_epi32(id0), lane))) == 0xFFFF,
+                         1)) {
       a = _mm256_loadu_pd(jn + id0);  // consecutive cells: id0 + 3 <= n - 2
       b = _mm256_loadu_pd(jn + id0 + 1);
       test = Defer && id0 + 3 >= win.lo && id0 <= win.hi;
@@ -166,8 +168,9 @@ __attribute__((target("avx512f,avx2"))) std::size_t relax_avx512_t(const Relax& 
   const __m512d x0 = _mm512_set1_pd(r.x0), inv = _mm512_set1_pd(r.inv_dx), neg_snap = _mm512_set1_pd(-kSnap),
                 top = _mm512_set1_pd(grid_top(r)), x_min = _mm512_set1_pd(r.x_min), dlo = _mm512_set1_pd(r.defer_lo),
                 dhi = _mm512_set1_pd(r.defer_hi), snap = _mm512_set1_pd(kSnap), one_snap = _mm512_set1_pd(1.0 - kSnap),
-                zero = _mm512_setzero_pd(), last_cell = _mm512_set1_pd(static_cast<double>(r.n - 2)), cost = _mm512_set1_pd(r.cost),
-                u = _mm512_set1_pd(r.u), inf = _mm512_set1_pd(kInfD), none = _mm512_set1_pd(r.none);
+                zero = _mm512_setzero_pd(), last_cell = _mm512_set1_pd(static_cast<double>(r.n - 2)),
+                cost = _mm512_set1_pd(r.cost), u = _mm512_set1_pd(r.u), inf = _mm512_set1_pd(kInfD),
+                none = _mm512_set1_pd(r.none);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const DeferWindow win = defer_window(r);
   const double* __restrict xs = r.x;
@@ -178,15 +181,17 @@ __attribute__((target("avx512f,avx2"))) std::size_t relax_avx512_t(const Relax& 
   for (; i + 8 <= r.count; i += 8) {
     const __m512d x = _mm512_loadu_pd(xs + i);
     const __m512d s = _mm512_mul_pd(_mm512_sub_pd(x, x0), inv);
-    __mmask8 ok = static_cast<__mmask8>(_mm512_cmp_pd_mask(s, neg_snap, _CMP_GE_OQ) & _mm512_cmp_pd_mask(s, top, _CMP_LE_OQ) &
-                                        _mm512_cmp_pd_mask(x, x_min, _CMP_GE_OQ));
+    __mmask8 ok =
+        static_cast<__mmask8>(_mm512_cmp_pd_mask(s, neg_snap, _CMP_GE_OQ) & _mm512_cmp_pd_mask(s, top, _CMP_LE_OQ) &
+                              _mm512_cmp_pd_mask(x, x_min, _CMP_GE_OQ));
     const __m512d sc = _mm512_min_pd(_mm512_max_pd(_mm512_add_pd(s, snap), zero), last_cell);
     const __m256i id = _mm512_cvttpd_epi32(sc);
     const __m512d w = _mm512_sub_pd(s, _mm512_cvtepi32_pd(id));
     const int id0 = _mm_cvtsi128_si32(_mm256_castsi256_si128(id));
     __m512d a, b;
     bool test = Defer;
-    if (__builtin_expect(_mm256_movemask_epi8(_mm256_cmpeq_epi32(id, _mm256_add_epi32(_mm256_set1_epi32(id0), lane))) == -1, 1)) {
+    if (__builtin_expect(
+            _mm256_movemask_epi8(_mm256_cmpeq_epi32(id, _mm256_add_epi32(_mm256_set1_epi32(id0), lane))) == -1, 1)) {
       a = _mm512_loadu_pd(jn + id0);  // consecutive cells: id0 + 7 <= n - 2
       b = _mm512_loadu_pd(jn + id0 + 1);
       test = Defer && id0 + 7 >= win.lo && id0 <= win.hi;
@@ -209,7 +214,8 @@ __attribute__((target("avx512f,avx2"))) std::size_t relax_avx512_t(const Relax& 
     _mm512_storeu_pd(jk + i, _mm512_mask_blend_pd(better, old, j));
     _mm512_storeu_pd(best + i, _mm512_mask_blend_pd(better, Fresh ? none : _mm512_loadu_pd(best + i), u));
     if (test)
-      for (unsigned m = dfr; m; m &= m - 1) deferred[nd++] = static_cast<std::uint32_t>(r.first + i + static_cast<std::size_t>(__builtin_ctz(m)));
+      for (unsigned m = dfr; m; m &= m - 1)
+        deferred[nd++] = static_cast<std::uint32_t>(r.first + i + static_cast<std::size_t>(__builtin_ctz(m)));
   }
   return relax_tail(r, i, deferred, nd);
 }

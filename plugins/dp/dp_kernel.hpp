@@ -19,23 +19,23 @@ namespace hevsim_dp {
 namespace kernel {
 
 struct Relax {
-  std::size_t n = 0;           ///< grid nodes (>= 2)
-  std::size_t first = 0;       ///< grid index of the first state relaxed here
-  std::size_t count = 0;       ///< states relaxed here: first .. first + count - 1
-  const double* x = nullptr;   ///< successor of each of those states, count values
-  const double* jn = nullptr;  ///< cost-to-go at the next stage's nodes, n values
-  double x0 = 0, inv_dx = 1;   ///< grid origin and 1 / spacing
-  double x_min = 0;            ///< lowest admissible successor
+  std::size_t n = 0;                  ///< grid nodes (>= 2)
+  std::size_t first = 0;              ///< grid index of the first state relaxed here
+  std::size_t count = 0;              ///< states relaxed here: first .. first + count - 1
+  const double* x = nullptr;          ///< successor of each of those states, count values
+  const double* jn = nullptr;         ///< cost-to-go at the next stage's nodes, n values
+  double x0 = 0, inv_dx = 1;          ///< grid origin and 1 / spacing
+  double x_min = 0;                   ///< lowest admissible successor
   double defer_lo = 1, defer_hi = 0;  ///< grid-coordinate range left to the caller (empty: lo > hi)
-  double cost = 0;             ///< stage cost of this control
-  const double* cost_i = nullptr;  ///< extra cost per state (count values), or none; relax_scalar only
-  double u = 0;                ///< this control's index, stored in best[]
-  double* jk = nullptr;        ///< running minimum, count values
-  double* best = nullptr;      ///< running argmin, count values
+  double cost = 0;                    ///< stage cost of this control
+  const double* cost_i = nullptr;     ///< extra cost per state (count values), or none; relax_scalar only
+  double u = 0;                       ///< this control's index, stored in best[]
+  double* jk = nullptr;               ///< running minimum, count values
+  double* best = nullptr;             ///< running argmin, count values
   /// jk and best hold nothing yet (the first control of a chunk): every state is written, as if
   /// jk held +inf and best `none`. Why: it spares the solver a fill of both before each chunk.
   bool fresh = false;
-  double none = 0;             ///< with fresh: best[] of a state no control reaches
+  double none = 0;  ///< with fresh: best[] of a state no control reaches
 };
 
 /// Each returns the number of deferred states and writes their grid indices to deferred[0..].

@@ -1,12 +1,12 @@
 #pragma once
 // The DP's policy store: the optimal control of every (mode, stage, state) as runs along the SOC
 // grid. Plugin-internal (also compiled into the tests).
-#include "dp_kernel.hpp"
-
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include "dp_kernel.hpp"
 
 namespace hevsim_dp {
 
@@ -17,7 +17,7 @@ namespace hevsim_dp {
 /// solve; the runs are built from the solver's argmin row in the same pass that counts infeasible
 /// states.
 class Policy {
-public:
+ public:
   static constexpr std::uint8_t kNone = 255;  ///< no feasible control
   /// A stretch of states with one control, from state `start` to the next run's start.
   struct Run {
@@ -34,7 +34,8 @@ public:
     // Most pieces are one run throughout: a vectorised scan says so.
     if (kernel::count_changes(best, count) == 0) return;
     for (std::size_t i = 1; i < count; ++i)
-      if (best[i] != best[i - 1]) out.push_back({static_cast<std::uint32_t>(from + i), static_cast<std::uint8_t>(best[i])});
+      if (best[i] != best[i - 1])
+        out.push_back({static_cast<std::uint32_t>(from + i), static_cast<std::uint8_t>(best[i])});
   }
 
   void reset(std::size_t rows) {
@@ -84,7 +85,7 @@ public:
     return true;
   }
 
-private:
+ private:
   std::vector<std::uint32_t> off_, len_, start_;
   std::vector<std::uint8_t> u_;
   std::vector<Run> scratch_;

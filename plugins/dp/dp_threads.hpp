@@ -49,7 +49,7 @@ inline std::size_t resolve(std::size_t requested) {
 /// run four threads that wait for each other at every stage's barrier. The solution does not depend
 /// on the count.
 class Share {
-public:
+ public:
   Share() { active().fetch_add(1, std::memory_order_acq_rel); }
   ~Share() { active().fetch_sub(1, std::memory_order_acq_rel); }
   Share(const Share&) = delete;
@@ -62,7 +62,7 @@ public:
     return c == 0 ? 1 : c;
   }
 
-private:
+ private:
   static std::atomic<std::size_t>& active() {
     static std::atomic<std::size_t> a{0};
     return a;
@@ -82,7 +82,7 @@ inline void cpu_relax() {
 /// briefly (a DP stage lasts tens of microseconds, a sleep and wake-up about as long), then blocks
 /// on a condition variable (so a descheduled partner on a busy machine costs no spinning core).
 class Barrier {
-public:
+ public:
   explicit Barrier(std::size_t n) : n_(n) {}
   template <class F>
   void arrive_and_wait(F&& last) {
@@ -105,7 +105,7 @@ public:
     cv_.wait(lock, [&] { return gen_.load(std::memory_order_acquire) != gen; });
   }
 
-private:
+ private:
   static constexpr int kSpin = 2500;  // pause instructions: about 50 us here (20 ns each on this Zen 5)
   const std::size_t n_;
   std::atomic<std::size_t> arrived_{0};
@@ -143,7 +143,7 @@ void run_team(std::size_t n, F&& body) {
 /// The first failure of a stage, by work-item index, so the exception a solve throws does not
 /// depend on which thread met it first.
 class FirstError {
-public:
+ public:
   void record(std::size_t item, std::exception_ptr e) {
     std::lock_guard<std::mutex> lock(m_);
     if (!error_ || item < item_) {
@@ -157,7 +157,7 @@ public:
     if (error_) std::rethrow_exception(error_);
   }
 
-private:
+ private:
   std::mutex m_;
   std::size_t item_ = 0;
   std::exception_ptr error_;

@@ -9,12 +9,11 @@
 // fuel/electric ratio of its most efficient operating point).
 // Guards keep the window: below soc_low_pct the candidate that charges most is forced, above
 // soc_high_pct the one with the least fuel. Power a candidate would ask beyond the battery's present
-// discharge limit (trace miss in the run) costs unmet_cost per kW. Minimum engine on and off times are respected (on: the
-// candidate runs the engine). CD (scope cs_only) as in the rule-based strategy: the least-fuel
-// candidate until SOC < cs_threshold_pct, then CS for good.
-#include <hevsim/plugin.hpp>
-
+// discharge limit (trace miss in the run) costs unmet_cost per kW. Minimum engine on and off times are respected (on:
+// the candidate runs the engine). CD (scope cs_only) as in the rule-based strategy: the least-fuel candidate until SOC
+// < cs_threshold_pct, then CS for good.
 #include <cmath>
+#include <hevsim/plugin.hpp>
 #include <limits>
 
 namespace {
@@ -22,7 +21,7 @@ namespace {
 using hevsim::format_number;
 
 class Ecms final : public hevsim::Strategy {
-public:
+ public:
   struct Params {
     std::string scope;
     double cs_threshold_pct, soc_target_pct, soc_low_pct, soc_high_pct, s0, kp_per_pct, ki_per_pct_s, decision_period_s,
@@ -30,36 +29,75 @@ public:
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.choice("scope", &Params::scope, {"cs_only", "whole_trip"}, "cs_only: the least-fuel control until SOC < cs_threshold_pct.")
-        .def("cs_only").reason("As the paper's strategies: CD first, then CS.");
-    s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "SOC below which CS starts.").def(14.0).gt(0).lt(100)
+    s.choice("scope", &Params::scope, {"cs_only", "whole_trip"},
+             "cs_only: the least-fuel control until SOC < cs_threshold_pct.")
+        .def("cs_only")
+        .reason("As the paper's strategies: CD first, then CS.");
+    s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "SOC below which CS starts.")
+        .def(14.0)
+        .gt(0)
+        .lt(100)
         .reason("Paper: 14 %.");
     s.number("soc_target_pct", &Params::soc_target_pct, "%", "SOC the feedback steers to; -1 = the SOC at CS entry.")
-        .def(-1.0).ge(-1).le(100).reason("Charge sustaining: end where CS began, as the DP's terminal constraint does.");
-    s.number("soc_low_pct", &Params::soc_low_pct, "%", "Guard: below it the candidate that charges the battery most is forced.").def(12.0).ge(0).lt(100)
+        .def(-1.0)
+        .ge(-1)
+        .le(100)
+        .reason("Charge sustaining: end where CS began, as the DP's terminal constraint does.");
+    s.number("soc_low_pct", &Params::soc_low_pct, "%",
+             "Guard: below it the candidate that charges the battery most is forced.")
+        .def(12.0)
+        .ge(0)
+        .lt(100)
         .reason("Paper SOC_low.");
-    s.number("soc_high_pct", &Params::soc_high_pct, "%", "Guard: above it the least-fuel candidate is forced (a gen-set: off).").def(17.0).gt(0).le(100)
+    s.number("soc_high_pct", &Params::soc_high_pct, "%",
+             "Guard: above it the least-fuel candidate is forced (a gen-set: off).")
+        .def(17.0)
+        .gt(0)
+        .le(100)
         .reason("Paper SOC_high.");
-    s.number("s0", &Params::s0, "kW/kW", "Base equivalence factor (fuel kW per battery kW); 0 = the cheapest fuel per battery kW any candidate offers.")
-        .def(0.0).ge(0).le(20).reason("The cheapest way to make battery energy (a gen-set: its best point's fuel/electric ratio) prices it.");
-    s.number("kp_per_pct", &Params::kp_per_pct, "1/%", "Proportional SOC feedback on s.").def(0.5).ge(0).le(100)
+    s.number(
+         "s0", &Params::s0, "kW/kW",
+         "Base equivalence factor (fuel kW per battery kW); 0 = the cheapest fuel per battery kW any candidate offers.")
+        .def(0.0)
+        .ge(0)
+        .le(20)
+        .reason("The cheapest way to make battery energy (a gen-set: its best point's fuel/electric ratio) prices it.");
+    s.number("kp_per_pct", &Params::kp_per_pct, "1/%", "Proportional SOC feedback on s.")
+        .def(0.5)
+        .ge(0)
+        .le(100)
         .reason("Tuned on the E&EC laps: holds the SOC within about 1 % of the target (docs/ecms.md).");
-    s.number("ki_per_pct_s", &Params::ki_per_pct_s, "1/(% s)", "Integral SOC feedback on s.").def(0.0005).ge(0).le(10)
+    s.number("ki_per_pct_s", &Params::ki_per_pct_s, "1/(% s)", "Integral SOC feedback on s.")
+        .def(0.0005)
+        .ge(0)
+        .le(10)
         .reason("Small: removes the steady SOC offset over a lap without oscillating.");
-    s.number("decision_period_s", &Params::decision_period_s, "s", "Time between decisions.").def(1.0).gt(0).le(3600)
+    s.number("decision_period_s", &Params::decision_period_s, "s", "Time between decisions.")
+        .def(1.0)
+        .gt(0)
+        .le(3600)
         .reason("Per step; the minimum on/off times still apply.");
-    s.number("min_on_time_s", &Params::min_on_time_s, "s", "No off command within this time of the last on command.").def(10.0).ge(0)
+    s.number("min_on_time_s", &Params::min_on_time_s, "s", "No off command within this time of the last on command.")
+        .def(10.0)
+        .ge(0)
         .reason("Paper: 10 s.");
-    s.number("min_off_time_s", &Params::min_off_time_s, "s", "No on command within this time of the last off command.").def(10.0).ge(0)
+    s.number("min_off_time_s", &Params::min_off_time_s, "s", "No on command within this time of the last off command.")
+        .def(10.0)
+        .ge(0)
         .reason("Paper: 10 s.");
     s.number("unmet_cost", &Params::unmet_cost, "kW/kW",
-             "Fuel-power equivalent of each kW a candidate would ask beyond the battery's present discharge limit (then trace miss).")
-        .def(100.0).ge(0).le(1e6)
-        .reason("Far above any gen-set's fuel per electric kW (about 4 at 26 % efficiency): the candidate that keeps the "
-                "trace wins whenever one does; finite, so that a peak no candidate can carry still has a choice.");
+             "Fuel-power equivalent of each kW a candidate would ask beyond the battery's present discharge limit "
+             "(then trace miss).")
+        .def(100.0)
+        .ge(0)
+        .le(1e6)
+        .reason(
+            "Far above any gen-set's fuel per electric kW (about 4 at 26 % efficiency): the candidate that keeps the "
+            "trace wins whenever one does; finite, so that a peak no candidate can carry still has a choice.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_low_pct < p.soc_high_pct))
-        out.error("soc_low_pct", "must be below soc_high_pct = " + format_number(p.soc_high_pct) + " (got " + format_number(p.soc_low_pct) + ")");
+        out.error("soc_low_pct", "must be below soc_high_pct = " + format_number(p.soc_high_pct) + " (got " +
+                                     format_number(p.soc_low_pct) + ")");
     });
     return s;
   }
@@ -67,7 +105,8 @@ public:
 
   hevsim::StrategyOutput decide(const hevsim::StrategyInput& in) override {
     if (in.step == 0) reset_state();
-    if (!pt_ || set_.empty()) throw hevsim::RuntimeError("strategy.ecms: prepare() was not called or the powertrain offers no control");
+    if (!pt_ || set_.empty())
+      throw hevsim::RuntimeError("strategy.ecms: prepare() was not called or the powertrain offers no control");
     hevsim::StrategyOutput out;
     if (!cs_ && (p_.scope == "whole_trip" || in.soc_pct < p_.cs_threshold_pct)) {
       cs_ = true;
@@ -93,7 +132,8 @@ public:
         hevsim::Flows f;
         pt_->evaluate(in.step, pt_->running_mode(set_[u]), set_[u], f);
         if (!f.feasible) continue;
-        const double h = f.fuel_kw + s * f.battery_kw + (f.battery_kw > pmax ? p_.unmet_cost * (f.battery_kw - pmax) : 0.0);
+        const double h =
+            f.fuel_kw + s * f.battery_kw + (f.battery_kw > pmax ? p_.unmet_cost * (f.battery_kw - pmax) : 0.0);
         if (h < hbest) {
           hbest = h;
           best = u;
@@ -129,7 +169,9 @@ public:
     pt_ = plan.powertrain;
     battery_ = plan.battery;
     set_ = candidates(plan.controls);
-    if (set_.empty()) throw hevsim::RuntimeError("strategy.ecms: powertrain '" + plan.powertrain_type + "' offers no control to decide");
+    if (set_.empty())
+      throw hevsim::RuntimeError("strategy.ecms: powertrain '" + plan.powertrain_type +
+                                 "' offers no control to decide");
     pt_->plan_controls(set_);
     // Which candidates run the engine (for the minimum on/off times), and the cheapest fuel per
     // kW of battery power saved against the least-fuel candidate, both in steady operation.
@@ -175,7 +217,7 @@ public:
     return j;
   }
 
-private:
+ private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   /// Every combination of the control variables' candidates.
   static std::vector<hevsim::Control> candidates(const std::vector<hevsim::ControlVariable>& vars) {
@@ -224,7 +266,8 @@ private:
   const hevsim::Battery* battery_ = nullptr;
   std::vector<hevsim::Control> set_;
   std::vector<bool> engine_on_;
-  double s0_ = 0, integral_ = 0, next_decision_ = -1e18, last_change_ = -1e18, target_ = 0, entry_time_ = -1, s_min_ = 0, s_max_ = 0;
+  double s0_ = 0, integral_ = 0, next_decision_ = -1e18, last_change_ = -1e18, target_ = 0, entry_time_ = -1,
+         s_min_ = 0, s_max_ = 0;
   bool cs_ = false;
   std::size_t choice_ = 0, starts_ = 0;
 };
@@ -232,4 +275,5 @@ private:
 }  // namespace
 
 HEVSIM_PLUGIN(hevsim::Strategy, Ecms, "strategy.ecms",
-              "Adaptive ECMS on any powertrain: per decision, the candidate control minimising fuel + s * battery power, s adapted by SOC feedback")
+              "Adaptive ECMS on any powertrain: per decision, the candidate control minimising fuel + s * battery "
+              "power, s adapted by SOC feedback")

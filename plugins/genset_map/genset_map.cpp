@@ -5,12 +5,11 @@
 //   n_gen = belt_ratio * n_eng,  T_gen = T * belt_eff / belt_ratio,  P_gen_in = P_eng * belt_eff
 //   P_elec = P_gen_in * eta_gen(n_gen, T_gen),  P_fuel = P_eng / eta_eng
 // Balance, by construction each step: fuel = elec + engine_loss + generator_loss.
+#include <algorithm>
+#include <cmath>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
-
-#include <algorithm>
-#include <cmath>
 #include <sstream>
 
 namespace {
@@ -21,7 +20,7 @@ using hevsim::GensetState;
 using hevsim::format_number;
 
 class MapGenset final : public hevsim::Genset {
-public:
+ public:
   struct Params {
     hevsim::Value engine_map, generator_map;
     double fuel_lhv_mj_per_kg, belt_ratio, belt_efficiency, engine_speed_rpm, engine_max_torque_nm, max_elec_kw;
@@ -36,60 +35,97 @@ public:
               "Engine BSFC [g/kWh] over engine speed [rpm] x brake torque [N m] (quantity: bsfc_g_per_kwh).");
     s.section("generator_map", &Params::generator_map, "map",
               "Generator + inverter efficiency over generator speed [rpm] x input torque [N m] (eq. 6).");
-    s.number("fuel_lhv_mj_per_kg", &Params::fuel_lhv_mj_per_kg, "MJ/kg", "Fuel lower heating value (= kJ/g) for eq. (5).")
-        .def(43.0).gt(0).le(150)
-        .reason("data/components/diesel_fuel_properties.yaml: ADVISOR FC_CI37 (the BSFC map's own source) uses 43.0 MJ/kg.");
-    s.number("belt_ratio", &Params::belt_ratio, "", "Generator speed / engine speed (the paper: 2.7).").def(2.7).gt(0).le(20);
+    s.number("fuel_lhv_mj_per_kg", &Params::fuel_lhv_mj_per_kg, "MJ/kg",
+             "Fuel lower heating value (= kJ/g) for eq. (5).")
+        .def(43.0)
+        .gt(0)
+        .le(150)
+        .reason(
+            "data/components/diesel_fuel_properties.yaml: ADVISOR FC_CI37 (the BSFC map's own source) uses 43.0 "
+            "MJ/kg.");
+    s.number("belt_ratio", &Params::belt_ratio, "", "Generator speed / engine speed (the paper: 2.7).")
+        .def(2.7)
+        .gt(0)
+        .le(20);
     s.number("belt_efficiency", &Params::belt_efficiency, "", "Belt drive efficiency between engine and generator.")
-        .def(1.0).gt(0).le(1)
+        .def(1.0)
+        .gt(0)
+        .le(1)
         .reason("The paper gives none and its Fig. 7 merges the two maps directly; 1.0 ignores belt losses.");
     s.number("engine_speed_rpm", &Params::engine_speed_rpm, "rpm",
              "The one engine speed the operating points are chosen at (the paper selects points at one gen-set speed).")
-        .def(4000).gt(0).le(20000)
-        .reason("The paper does not publish its speed; 4000 rpm is the lowest engine-map speed whose full torque "
-                "gives more than 25 kW electrical (the paper's 20 and 23.5 kW DP points fit), at 0.28 gen-set "
-                "efficiency against the merged map's best 0.294 near 3000 rpm (see docs/components.md).");
+        .def(4000)
+        .gt(0)
+        .le(20000)
+        .reason(
+            "The paper does not publish its speed; 4000 rpm is the lowest engine-map speed whose full torque "
+            "gives more than 25 kW electrical (the paper's 20 and 23.5 kW DP points fit), at 0.28 gen-set "
+            "efficiency against the merged map's best 0.294 near 3000 rpm (see docs/components.md).");
     s.number("engine_max_torque_nm", &Params::engine_max_torque_nm, "N m",
              "Largest engine torque used (0 = the top of the engine map's torque axis).")
-        .def(0.0).ge(0).le(10000)
+        .def(0.0)
+        .ge(0)
+        .le(10000)
         .reason("No extra limit by default: the BSFC map's top column and full_load_file bound the torque.");
     // Why required: an optional path parameter (empty default) is not supported by the kernel.
-    s.path("full_load_file", &Params::full_load_file, "Engine full-load (maximum torque) curve CSV: speed_rpm + full_load_column.");
-    s.string("full_load_column", &Params::full_load_column, "Torque column of full_load_file [N m].").def("max_torque_Nm");
-    s.number("full_load_speed_scale", &Params::full_load_speed_scale, "", "Speed scale of the full-load curve (= engine_map x_scale).")
-        .def(1.0).gt(0).le(100)
+    s.path("full_load_file", &Params::full_load_file,
+           "Engine full-load (maximum torque) curve CSV: speed_rpm + full_load_column.");
+    s.string("full_load_column", &Params::full_load_column, "Torque column of full_load_file [N m].")
+        .def("max_torque_Nm");
+    s.number("full_load_speed_scale", &Params::full_load_speed_scale, "",
+             "Speed scale of the full-load curve (= engine_map x_scale).")
+        .def(1.0)
+        .gt(0)
+        .le(100)
         .reason("Must equal the engine map's x_scale so that curve and map describe the same scaled engine.");
-    s.number("full_load_torque_scale", &Params::full_load_torque_scale, "", "Torque scale of the full-load curve (= engine_map y_scale).")
-        .def(1.0).gt(0).le(100)
+    s.number("full_load_torque_scale", &Params::full_load_torque_scale, "",
+             "Torque scale of the full-load curve (= engine_map y_scale).")
+        .def(1.0)
+        .gt(0)
+        .le(100)
         .reason("Must equal the engine map's y_scale so that curve and map describe the same scaled engine.");
     s.number("max_elec_kw", &Params::max_elec_kw, "kW",
              "Largest electrical output offered (0 = what the maps give at engine_speed_rpm and full torque).")
-        .def(0.0).ge(0).le(10000)
+        .def(0.0)
+        .ge(0)
+        .le(10000)
         .reason("By default the limit follows from the maps rather than a second, possibly inconsistent number.");
     s.numbers("point_powers_kw", &Params::point_powers_kw, "kW",
               "Electrical powers of the operating points offered to strategies, at engine_speed_rpm.")
         .def(std::vector<double>{10, 15, 20, 25})
         .min_items(1)
-        .reason("The paper's DP points (about 20-38.6 kW) exceed what a 33 kW engine can deliver electrically; "
-                "these span the feasible range at 4000 rpm. Scenarios set their own.");
-    s.number("warmup_s", &Params::warmup_s, "s", "After a start the engine runs without torque this long before generating.")
-        .def(10.0).ge(0).le(3600)
+        .reason(
+            "The paper's DP points (about 20-38.6 kW) exceed what a 33 kW engine can deliver electrically; "
+            "these span the feasible range at 4000 rpm. Scenarios set their own.");
+    s.number("warmup_s", &Params::warmup_s, "s",
+             "After a start the engine runs without torque this long before generating.")
+        .def(10.0)
+        .ge(0)
+        .le(3600)
         .reason("The paper gives no warm-up time; 10 s matches its 10 s minimum on-time and its 10 s OBD spin.");
     s.number("warmup_fuel_kw", &Params::warmup_fuel_kw, "kW", "Fuel power burnt while warming up (no torque).")
-        .def(5.0).ge(0).le(1000)
-        .reason("Not in the paper; about 0.5 L/h idle fuel of a 1.5 L diesel: 0.5 * 0.85 kg/L * 43 MJ/kg / 3600 = 5.1 kW.");
+        .def(5.0)
+        .ge(0)
+        .le(1000)
+        .reason(
+            "Not in the paper; about 0.5 L/h idle fuel of a 1.5 L diesel: 0.5 * 0.85 kg/L * 43 MJ/kg / 3600 = 5.1 kW.");
     s.number("warmup_spin_kw", &Params::warmup_spin_kw, "kW",
              "Electrical power drawn from the bus while warming up (the generator spins with the engine).")
-        .def(0.0).ge(0).le(1000)
-        .reason("The fired engine turns itself; 0 keeps the cost in fuel only. OBD spins (engine unfired) are the "
-                "OBD plugin's cost, not this one's.");
+        .def(0.0)
+        .ge(0)
+        .le(1000)
+        .reason(
+            "The fired engine turns itself; 0 keeps the cost in fuel only. OBD spins (engine unfired) are the "
+            "OBD plugin's cost, not this one's.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       for (std::size_t i = 0; i < p.point_powers_kw.size(); ++i) {
         if (!(p.point_powers_kw[i] > 0))
-          out.error("point_powers_kw", "operating-point powers must be > 0 (got " + format_number(p.point_powers_kw[i]) + ")");
+          out.error("point_powers_kw",
+                    "operating-point powers must be > 0 (got " + format_number(p.point_powers_kw[i]) + ")");
         if (i > 0 && !(p.point_powers_kw[i] > p.point_powers_kw[i - 1]))
           out.error("point_powers_kw", "operating-point powers must be strictly increasing (got " +
-                                           format_number(p.point_powers_kw[i]) + " after " + format_number(p.point_powers_kw[i - 1]) + ")");
+                                           format_number(p.point_powers_kw[i]) + " after " +
+                                           format_number(p.point_powers_kw[i - 1]) + ")");
       }
     });
     return s;
@@ -99,18 +135,20 @@ public:
     eng_ = ctx.create<hevsim::Map>(p.engine_map);
     gen_ = ctx.create<hevsim::Map>(p.generator_map);
     if (eng_->quantity() != "bsfc_g_per_kwh")
-      throw ConfigError(p.engine_map.mark(), "engine_map.quantity", "the engine map must hold BSFC (got " + eng_->quantity() + ")");
+      throw ConfigError(p.engine_map.mark(), "engine_map.quantity",
+                        "the engine map must hold BSFC (got " + eng_->quantity() + ")");
     if (gen_->quantity() != "efficiency")
       throw ConfigError(p.generator_map.mark(), "generator_map.quantity",
                         "the generator map must hold efficiency (got " + gen_->quantity() + ")");
     const auto ex = eng_->x_axis(), ey = eng_->y_axis();
     if (p.engine_speed_rpm < ex.min || p.engine_speed_rpm > ex.max)
       throw ConfigError(p.engine_map.mark(), "engine_speed_rpm",
-                        "outside the engine map's speed axis [" + format_number(ex.min) + ", " + format_number(ex.max) + "] rpm (got " +
-                            format_number(p.engine_speed_rpm) + ")");
+                        "outside the engine map's speed axis [" + format_number(ex.min) + ", " + format_number(ex.max) +
+                            "] rpm (got " + format_number(p.engine_speed_rpm) + ")");
     tmax_ = p.engine_max_torque_nm > 0 ? std::min(p.engine_max_torque_nm, ey.max) : ey.max;
     {
-      const hevsim::CsvTable t = hevsim::read_csv_table(p.full_load_file, hevsim::Mark{p.full_load_file, 0, 0}, "full_load_file");
+      const hevsim::CsvTable t =
+          hevsim::read_csv_table(p.full_load_file, hevsim::Mark{p.full_load_file, 0, 0}, "full_load_file");
       const int si = t.index("speed_rpm"), ti = t.index(p.full_load_column);
       if (si < 0 || ti < 0)
         throw ConfigError(hevsim::Mark{p.full_load_file, 1, 1}, "full_load_column",
@@ -119,7 +157,8 @@ public:
       for (std::size_t r = 1; r < n.size(); ++r)
         if (!(n[r] > n[r - 1]))
           throw ConfigError(hevsim::Mark{p.full_load_file, t.lines[r], 1}, "full_load_file",
-                            "speeds must be strictly increasing (got " + format_number(n[r]) + " after " + format_number(n[r - 1]) + ")");
+                            "speeds must be strictly increasing (got " + format_number(n[r]) + " after " +
+                                format_number(n[r - 1]) + ")");
       for (double& x : n) x *= p.full_load_speed_scale;
       for (double& x : tq) x *= p.full_load_torque_scale;
       full_n_ = n;
@@ -131,7 +170,8 @@ public:
       // A map look-up failed while building the merged map: the maps do not cover each other.
       throw ConfigError(p.generator_map.mark(), "generator_map",
                         std::string("the maps do not cover the gen-set's range; scale them (x_scale / y_scale) or "
-                                    "use out_of_range: clamp (got: ") + e.what() + ")");
+                                    "use out_of_range: clamp (got: ") +
+                            e.what() + ")");
     }
     reset();
   }
@@ -140,13 +180,15 @@ public:
     const double full = elec_at(p.engine_speed_rpm, tmax(p.engine_speed_rpm));
     if (p.max_elec_kw > full)
       throw ConfigError(p.engine_map.mark(), "max_elec_kw",
-                        "more than the maps give at " + format_number(p.engine_speed_rpm) + " rpm and " + format_number(tmax(p.engine_speed_rpm)) +
-                            " N m: " + format_number(full) + " kW (got " + format_number(p.max_elec_kw) + ")");
+                        "more than the maps give at " + format_number(p.engine_speed_rpm) + " rpm and " +
+                            format_number(tmax(p.engine_speed_rpm)) + " N m: " + format_number(full) + " kW (got " +
+                            format_number(p.max_elec_kw) + ")");
     max_elec_ = p.max_elec_kw > 0 ? p.max_elec_kw : full;
     for (double pk : p.point_powers_kw) {
       if (pk > max_elec_)
-        throw ConfigError(p.engine_map.mark(), "point_powers_kw",
-                          "operating point above max_elec_kw " + format_number(max_elec_) + " kW (got " + format_number(pk) + ")");
+        throw ConfigError(
+            p.engine_map.mark(), "point_powers_kw",
+            "operating point above max_elec_kw " + format_number(max_elec_) + " kW (got " + format_number(pk) + ")");
       points_.push_back(point(pk));
     }
     build_merged_map();
@@ -345,7 +387,7 @@ public:
   /// The merged gen-set map (Fig. 7) on a 15 x 12 speed x torque grid.
   const hevsim::Json& merged_map() const { return merged_; }
 
-private:
+ private:
   Params p_;
   mutable double cache_elec_ = -1.0;  // last point() asked for, and its result
   mutable hevsim::GensetPoint cache_point_;

@@ -6,14 +6,13 @@
 // by value_scale (1 by default: the values are kept; `hevsim calibrate` fits it for a motor map).
 // For a speed x torque map this rescales a machine to a new rating: speed by x_scale, torque by
 // y_scale, hence power (T * omega) by x_scale * y_scale.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <hevsim/files.hpp>
 #include <hevsim/limits.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
-
-#include <algorithm>
-#include <atomic>
-#include <cmath>
 #include <sstream>
 
 namespace {
@@ -43,7 +42,8 @@ hevsim::Map::Axis axis_from(const std::string& header, const std::vector<double>
 Mark cell_mark(const std::string& file, std::size_t r, std::size_t c) {
   std::string text, err;
   // Why the checked reader: the file was read once already, but may have been replaced since.
-  if (!hevsim::read_regular_file(file, hevsim::limits::kDataFileBytes, "data files", text, err)) return Mark{file, 0, 0};
+  if (!hevsim::read_regular_file(file, hevsim::limits::kDataFileBytes, "data files", text, err))
+    return Mark{file, 0, 0};
   std::istringstream in(text);
   std::string line;
   int ln = 0;
@@ -71,7 +71,7 @@ Mark cell_mark(const std::string& file, std::size_t r, std::size_t c) {
 }
 
 class CsvMap final : public hevsim::Map {
-public:
+ public:
   struct Params {
     std::string file, quantity, out_of_range;
     double x_scale, y_scale, value_scale;
@@ -88,14 +88,20 @@ public:
         .def("error")
         .reason("Failing loudly is the safe default; scenarios opt into clamping explicitly.");
     s.number("x_scale", &Params::x_scale, "", "Row-axis (speed) scale factor: stored x becomes x_scale * x.")
-        .def(1.0).gt(0).le(1000)
+        .def(1.0)
+        .gt(0)
+        .le(1000)
         .reason("1 keeps the source map; power of a speed x torque map scales by x_scale * y_scale.");
     s.number("y_scale", &Params::y_scale, "", "Column-axis (torque) scale factor: stored y becomes y_scale * y.")
-        .def(1.0).gt(0).le(1000)
+        .def(1.0)
+        .gt(0)
+        .le(1000)
         .reason("1 keeps the source map; power of a speed x torque map scales by x_scale * y_scale.");
     s.number("value_scale", &Params::value_scale, "",
              "Multiplies every value (an efficiency map scaled so that no value exceeds 1).")
-        .def(1.0).gt(0).le(10)
+        .def(1.0)
+        .gt(0)
+        .le(10)
         .reason("1 keeps the source map; `hevsim calibrate --fit motor_efficiency_scale` fits it from a test log.");
     s.boolean("mirror_negative_y", &Params::mirror_negative_y,
               "value(x, -y) = value(x, y) for a grid with no negative column-axis values (symmetric losses, "
@@ -121,15 +127,17 @@ public:
     if (p.mirror_negative_y && g_.cols.front() < 0)
       d.error(Mark{p.file, 1, 1}, "mirror_negative_y",
               "mirroring needs a grid without negative column-axis values; this grid has its own negative "
-              "quadrant (got " + g_.col_axis + " from " + format_number(g_.cols.front()) + ")");
+              "quadrant (got " +
+                  g_.col_axis + " from " + format_number(g_.cols.front()) + ")");
     d.throw_if_any();
     if (p.value_scale != 1.0) {
       double top = 0;
       for (double& v : g_.values) top = std::max(top, v *= p.value_scale);
       if (p.quantity == "efficiency" && top > 1.0)
-        throw ConfigError(Mark{p.file, 1, 1}, "value_scale", "value_scale " + format_number(p.value_scale) +
-                          " lifts the largest efficiency to " + format_number(top) + " (> 1); it must be <= " +
-                          format_number(p.value_scale / top) + " for this map");
+        throw ConfigError(Mark{p.file, 1, 1}, "value_scale",
+                          "value_scale " + format_number(p.value_scale) + " lifts the largest efficiency to " +
+                              format_number(top) + " (> 1); it must be <= " + format_number(p.value_scale / top) +
+                              " for this map");
     }
     for (double& x : g_.rows) x *= p.x_scale;
     for (double& y : g_.cols) y *= p.y_scale;
@@ -146,16 +154,16 @@ public:
     const bool xo = x < g_.rows.front() || x > g_.rows.back();
     const bool yo = y < g_.cols.front() || y > g_.cols.back();
     if (std::isnan(x) || std::isnan(y))
-      throw hevsim::RuntimeError("map " + g_.file + ": look-up at NaN (got " + xa_.name + " " + format_number(x) + ", " +
-                                 ya_.name + " " + format_number(y) + ")");
+      throw hevsim::RuntimeError("map " + g_.file + ": look-up at NaN (got " + xa_.name + " " + format_number(x) +
+                                 ", " + ya_.name + " " + format_number(y) + ")");
     if (xo || yo) {
       if (p_.out_of_range == "error") {
         const auto& a = xo ? xa_ : ya_;
         const double v = xo ? x : y;
         const double lo = xo ? g_.rows.front() : g_.cols.front(), hi = xo ? g_.rows.back() : g_.cols.back();
         throw hevsim::RuntimeError("map " + g_.file + ": " + a.name + " " + format_number(v) + " " + a.unit +
-                                   " is outside the " + a.name + " axis [" + format_number(lo) + ", " + format_number(hi) + "] " +
-                                   a.unit + " (out_of_range: error)");
+                                   " is outside the " + a.name + " axis [" + format_number(lo) + ", " +
+                                   format_number(hi) + "] " + a.unit + " (out_of_range: error)");
       }
       ++clamps_;
       x = std::min(std::max(x, g_.rows.front()), g_.rows.back());
@@ -173,7 +181,7 @@ public:
   std::string quantity() const override { return p_.quantity; }
   std::size_t clamp_count() const override { return clamps_.load(); }
 
-private:
+ private:
   Params p_;
   hevsim::Grid2D g_;
   hevsim::AxisIndex row_index_, col_index_;  // over g_.rows / g_.cols (set once g_ is final)

@@ -6,12 +6,11 @@
 //   regen:    P_mech = |P_wheel| * eta_gear (into the motor), P_elec = P_mech * eta(n, T < 0),
 //             capped by the bus limit and max_regen_power_kw; the rest is friction braking.
 // Balance, by construction: elec = wheel + loss + gear_loss;  request = wheel + shortfall - friction.
+#include <algorithm>
+#include <cmath>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
-
-#include <algorithm>
-#include <cmath>
 #include <sstream>
 
 namespace {
@@ -22,7 +21,7 @@ using hevsim::Mark;
 using hevsim::format_number;
 
 class MapMotor final : public hevsim::Motor {
-public:
+ public:
   struct Params {
     hevsim::Value efficiency_map;
     std::string torque_limits_file, torque_column, speed_column;
@@ -33,28 +32,42 @@ public:
     s.section("efficiency_map", &Params::efficiency_map, "map",
               "Motor + inverter efficiency over motor speed [rpm] x shaft torque [N m] (eq. 4). Its own x_scale / "
               "y_scale must match speed_scale / torque_scale; it needs negative torque (mirror_negative_y) for regen.");
-    s.path("torque_limits_file", &Params::torque_limits_file, "CSV with a speed column [rpm] and a peak-torque column [N m].");
+    s.path("torque_limits_file", &Params::torque_limits_file,
+           "CSV with a speed column [rpm] and a peak-torque column [N m].");
     s.string("speed_column", &Params::speed_column, "Speed column of the torque-limits file [rpm].").def("speed_rpm");
     s.string("torque_column", &Params::torque_column, "Peak (motoring and regenerating) torque column [N m].")
         .def("max_peak_torque_Nm");
     s.number("speed_scale", &Params::speed_scale, "", "Scales the limit curve's speeds (use the map's x_scale too).")
-        .def(1.88).gt(0).le(100)
-        .reason("UQM PowerPhase 100 data stop at 4400 rpm; a 7.82:1 gear on a 0.326 m wheel needs 8272 rpm at "
-                "130 km/h, so 4400 * 1.88 = 8272 rpm.");
+        .def(1.88)
+        .gt(0)
+        .le(100)
+        .reason(
+            "UQM PowerPhase 100 data stop at 4400 rpm; a 7.82:1 gear on a 0.326 m wheel needs 8272 rpm at "
+            "130 km/h, so 4400 * 1.88 = 8272 rpm.");
     s.number("torque_scale", &Params::torque_scale, "", "Scales the limit curve's torques (use the map's y_scale too).")
-        .def(0.524).gt(0).le(100)
+        .def(0.524)
+        .gt(0)
+        .le(100)
         .reason("Keeps the paper's 100 kW peak: the file peaks at 101.5 kW, 101.5 * 1.88 * 0.524 = 100.0 kW.");
     s.number("gear_ratio", &Params::gear_ratio, "", "Single-speed reduction, motor : wheel (the paper: 7.82).")
-        .def(7.82).gt(0).le(50);
+        .def(7.82)
+        .gt(0)
+        .le(50);
     s.number("gear_efficiency", &Params::gear_efficiency, "", "Gear efficiency, applied in both directions.")
-        .def(0.97).gt(0).le(1)
+        .def(0.97)
+        .gt(0)
+        .le(1)
         .reason("Not in the paper; 0.97 is typical of a single-stage helical reduction with differential.");
     s.number("wheel_radius_m", &Params::wheel_radius_m, "m", "Loaded (rolling) wheel radius.")
-        .def(0.326).gt(0).le(2)
+        .def(0.326)
+        .gt(0)
+        .le(2)
         .reason("Not in the paper; a 2013 Malibu 225/50R17 tire is 0.328 m unloaded, about 0.326 m rolling.");
     s.number("max_regen_power_kw", &Params::max_regen_power_kw, "kW",
              "Extra cap on regenerated electrical power (0 = none beyond the bus limit given each step).")
-        .def(0.0).ge(0).le(10000)
+        .def(0.0)
+        .ge(0)
+        .le(10000)
         .reason("The paper limits regen current only through the bus (gen-set charging), which the kernel passes in.");
     return s;
   }
@@ -67,12 +80,15 @@ public:
     if (!(map_->y_axis().min < 0))
       throw ConfigError(p.efficiency_map.mark(), "efficiency_map.mirror_negative_y",
                         "the efficiency map has no negative torque, needed for regenerative braking; set "
-                        "mirror_negative_y: true (got torque axis from " + format_number(map_->y_axis().min) + ")");
-    const hevsim::CsvTable t = hevsim::read_csv_table(p.torque_limits_file, Mark{p.torque_limits_file, 0, 0}, "torque_limits_file");
+                        "mirror_negative_y: true (got torque axis from " +
+                            format_number(map_->y_axis().min) + ")");
+    const hevsim::CsvTable t =
+        hevsim::read_csv_table(p.torque_limits_file, Mark{p.torque_limits_file, 0, 0}, "torque_limits_file");
     const int si = t.index(p.speed_column), ti = t.index(p.torque_column);
     if (si < 0 || ti < 0) {
       throw ConfigError(Mark{p.torque_limits_file, 1, 1}, si < 0 ? "speed_column" : "torque_column",
-                        "no column '" + (si < 0 ? p.speed_column : p.torque_column) + "' in the header (got " + t.columns_text() + ")");
+                        "no column '" + (si < 0 ? p.speed_column : p.torque_column) + "' in the header (got " +
+                            t.columns_text() + ")");
     }
     lim_n_ = t.columns[si];
     lim_t_ = t.columns[ti];
@@ -82,18 +98,20 @@ public:
                           "peak torque must be >= 0 (got " + format_number(lim_t_[r]) + ")");
       if (r > 0 && !(lim_n_[r] > lim_n_[r - 1]))
         throw ConfigError(Mark{p.torque_limits_file, t.lines[r], 1}, "speed_column",
-                          "speeds must be strictly increasing (got " + format_number(lim_n_[r]) + " after " + format_number(lim_n_[r - 1]) + ")");
+                          "speeds must be strictly increasing (got " + format_number(lim_n_[r]) + " after " +
+                              format_number(lim_n_[r - 1]) + ")");
     }
     for (double& n : lim_n_) n *= p.speed_scale;
     for (double& t : lim_t_) t *= p.torque_scale;
     // Why a warning only: the map and the curve may come from files with different speed ranges.
     const double map_top = map_->x_axis().max;
     if (std::fabs(map_top - lim_n_.back()) > 1e-6 * std::max(1.0, lim_n_.back()))
-      ctx.log().warn("efficiency map speed axis ends at " + format_number(map_top) + " rpm but the scaled torque curve at " +
-                     format_number(lim_n_.back()) + " rpm: check that the map's x_scale equals speed_scale");
+      ctx.log().warn("efficiency map speed axis ends at " + format_number(map_top) +
+                     " rpm but the scaled torque curve at " + format_number(lim_n_.back()) +
+                     " rpm: check that the map's x_scale equals speed_scale");
     if (lim_n_.size() < 2)
-      throw ConfigError(Mark{p.torque_limits_file, 1, 1}, "torque_limits_file", "needs at least two rows (got " +
-                        std::to_string(lim_n_.size()) + ")");
+      throw ConfigError(Mark{p.torque_limits_file, 1, 1}, "torque_limits_file",
+                        "needs at least two rows (got " + std::to_string(lim_n_.size()) + ")");
     lim_index_ = hevsim::AxisIndex(lim_n_);
   }
 
@@ -183,7 +201,7 @@ public:
     return s;
   }
 
-private:
+ private:
   /// The torque in [0, tmax] whose electrical power equals `cap` (kW), given the power `p_tmax`
   /// at tmax (> cap): sign +1 motoring
   /// (P = T w / eta(T)), -1 generating (P = T w eta(-T)); the power rises with torque. Fixed-point

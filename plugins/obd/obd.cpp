@@ -12,15 +12,14 @@
 // energy_kwh() is events() * event_energy_kwh exactly; the drawn sum equals it to round-off.
 // A step belongs to the interval its start time lies in; it is the interval's last step when it
 // reaches the interval's end. An unfinished last interval gets no event. interval_s >= dt.
-#include <hevsim/plugin.hpp>
-
 #include <cmath>
+#include <hevsim/plugin.hpp>
 #include <sstream>
 
 namespace {
 
 class NoObd final : public hevsim::ObdScheduler {
-public:
+ public:
   using Params = hevsim::NoParams;
   static hevsim::Spec<Params> spec() { return {}; }
   NoObd(const Params&, hevsim::Context&) {}
@@ -32,24 +31,34 @@ public:
 };
 
 class PeriodicSpin final : public hevsim::ObdScheduler {
-public:
+ public:
   struct Params {
     double event_energy_kwh, interval_s;
     bool warmup_counts_as_running;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.number("event_energy_kwh", &Params::event_energy_kwh, "kWh", "HV bus energy of one OBD event (spinning the engine).")
-        .def(0.00497).ge(0).le(10)
+    s.number("event_energy_kwh", &Params::event_energy_kwh, "kWh",
+             "HV bus energy of one OBD event (spinning the engine).")
+        .def(0.00497)
+        .ge(0)
+        .le(10)
         .reason("Paper section 2.4: 0.00497 kWh per event, the energy of spinning the engine for 10 s.");
-    s.number("interval_s", &Params::interval_s, "s", "Length of the intervals (aligned to t = 0); one event per interval without generation.")
-        .def(10.0).gt(0).le(86400)
+    s.number("interval_s", &Params::interval_s, "s",
+             "Length of the intervals (aligned to t = 0); one event per interval without generation.")
+        .def(10.0)
+        .gt(0)
+        .le(86400)
         .reason("Paper section 2.4: an event in every 10 s interval in which the gen-set does not generate.");
     s.boolean("warmup_counts_as_running", &Params::warmup_counts_as_running,
-              "Whether an interval in which the engine only runs fired without delivering power (start, warm-up) needs no event.")
+              "Whether an interval in which the engine only runs fired without delivering power (start, warm-up) needs "
+              "no event.")
         .def(false)
-        .reason("Paper section 2.4: 'The OBD event is performed in every 10-second interval when the gen-set does not operate to "
-                "generate electricity': a warming-up gen-set does not generate, so the interval gets its event (docs/battery_strategy_ec.md).");
+        .reason(
+            "Paper section 2.4: 'The OBD event is performed in every 10-second interval when the gen-set does not "
+            "operate to "
+            "generate electricity': a warming-up gen-set does not generate, so the interval gets its event "
+            "(docs/battery_strategy_ec.md).");
     return s;
   }
   PeriodicSpin(const Params& p, hevsim::Context& ctx) : p_(p) {
@@ -95,7 +104,7 @@ public:
   std::size_t events() const override { return events_; }
   double energy_kwh() const override { return static_cast<double>(events_) * p_.event_energy_kwh; }
 
-private:
+ private:
   Params p_;
   std::size_t events_ = 0;
   long current_ = -1;
@@ -105,4 +114,5 @@ private:
 }  // namespace
 
 HEVSIM_PLUGIN(hevsim::ObdScheduler, NoObd, "obd.none", "No OBD events")
-HEVSIM_PLUGIN(hevsim::ObdScheduler, PeriodicSpin, "obd.periodic_spin", "One gen-set spin event per interval without generation (paper section 2.4)")
+HEVSIM_PLUGIN(hevsim::ObdScheduler, PeriodicSpin, "obd.periodic_spin",
+              "One gen-set spin event per interval without generation (paper section 2.4)")

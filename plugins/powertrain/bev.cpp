@@ -5,16 +5,15 @@
 // loads (the rest of a motoring request is trace miss), and regenerates at most what the battery
 // can take plus the other loads (the rest is friction braking). No controls, one mode.
 // Balance per interval, exact: P_batt = wheel + motor + gear losses + P_other.
+#include <algorithm>
 #include <hevsim/checks.hpp>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 
-#include <algorithm>
-
 namespace {
 
 class BevPowertrain final : public hevsim::Powertrain {
-public:
+ public:
   struct Params {
     hevsim::Value motor;
   };
@@ -30,7 +29,9 @@ public:
 
   std::vector<hevsim::ControlVariable> control_space() const override { return {}; }
   std::vector<std::string> loss_names() const override { return {"motor", "gear"}; }
-  std::vector<std::string> channel_names() const override { return {"motor_elec_kw", "motor_speed_rpm", "motor_torque_nm"}; }
+  std::vector<std::string> channel_names() const override {
+    return {"motor_elec_kw", "motor_speed_rpm", "motor_torque_nm"};
+  }
 
   void begin(const hevsim::PowertrainRun& run) override {
     run_ = run;
@@ -59,8 +60,10 @@ public:
     const hevsim::Demand& d = *run_.demand;
     double regen_cap = 0, drive_cap = 0;
     if (d.at == hevsim::LoadPoint::wheel) {
-      if (d.wheel_power_kw[k] < 0) regen_cap = std::max(0.0, bus.max_charge_kw() + other);
-      else if (d.wheel_power_kw[k] > 0) drive_cap = std::max(0.0, bus.max_discharge_kw() - other);
+      if (d.wheel_power_kw[k] < 0)
+        regen_cap = std::max(0.0, bus.max_charge_kw() + other);
+      else if (d.wheel_power_kw[k] > 0)
+        drive_cap = std::max(0.0, bus.max_discharge_kw() - other);
     }
     const hevsim::MotorStep m = traction(k, regen_cap, drive_cap);
     hevsim::check_finite(m.elec_kw, motor_type_, k, t, "electrical power");
@@ -82,7 +85,7 @@ public:
     return j;
   }
 
-private:
+ private:
   /// The drive's step, or the measured electrical load as a step without losses.
   hevsim::MotorStep traction(std::size_t k, double regen_cap, double drive_cap) const {
     const hevsim::Demand& d = *run_.demand;

@@ -10,21 +10,20 @@
 // Control: none, or `gear` with gear_source control. Losses: engine, gear, engine_drag, clutch,
 // alternator, inertia (J_e w dw, either sign). Balance per interval, exact:
 //   fuel = wheel + losses + P_other,  wheel = delivered wheel power + friction braking.
-#include "gearbox.hpp"
-
+#include <algorithm>
+#include <cmath>
 #include <hevsim/checks.hpp>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 
-#include <algorithm>
-#include <cmath>
+#include "gearbox.hpp"
 
 namespace {
 
 using hevsim_powertrain::GearboxParams;
 
 class ConventionalPowertrain final : public hevsim::Powertrain {
-public:
+ public:
   struct Params : GearboxParams {
     hevsim::Value engine;
     bool start_stop = false;
@@ -33,11 +32,16 @@ public:
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.section("engine", &Params::engine, "engine", "Combustion engine (e.g. engine.curves).");
-    hevsim_powertrain::declare_gearbox(s, "schedule", "A conventional car shifts by itself; US test cycles prescribe no gears.");
+    hevsim_powertrain::declare_gearbox(s, "schedule",
+                                       "A conventional car shifts by itself; US test cycles prescribe no gears.");
     s.boolean("start_stop", &Params::start_stop, "Engine off at standstill (when the bus has nothing to power).")
-        .def(false).reason("Off by default: the simplest conventional car idles at standstill.");
-    s.number("alternator_efficiency", &Params::alternator_efficiency, "", "Mechanical to electrical efficiency for the accessories.")
-        .def(0.6).gt(0).le(1)
+        .def(false)
+        .reason("Off by default: the simplest conventional car idles at standstill.");
+    s.number("alternator_efficiency", &Params::alternator_efficiency, "",
+             "Mechanical to electrical efficiency for the accessories.")
+        .def(0.6)
+        .gt(0)
+        .le(1)
         .reason("Typical claw-pole alternator efficiency at part load (50-65 %).");
     return s;
   }
@@ -57,13 +61,16 @@ public:
     return c;
   }
   bool needs_battery() const override { return false; }
-  std::vector<std::string> loss_names() const override { return {"engine", "gear", "engine_drag", "clutch", "alternator", "inertia"}; }
+  std::vector<std::string> loss_names() const override {
+    return {"engine", "gear", "engine_drag", "clutch", "alternator", "inertia"};
+  }
   std::vector<std::string> channel_names() const override { return {"gear", "engine_speed_rad_s", "engine_torque_nm"}; }
 
   void begin(const hevsim::PowertrainRun& run) override {
     run_ = run;
     if (run.demand->at != hevsim::LoadPoint::wheel)
-      throw hevsim::RuntimeError("powertrain.conventional needs the load at the wheels (got a measured electrical load)");
+      throw hevsim::RuntimeError(
+          "powertrain.conventional needs the load at the wheels (got a measured electrical load)");
     gears_ = hevsim_powertrain::plan_gears(p_, *run.demand, "powertrain.conventional");
   }
   void reset() override { fuel_kj_ = 0; }
@@ -92,11 +99,14 @@ public:
     return j;
   }
 
-private:
+ private:
   void compute(std::size_t k, const hevsim::Control& c, double other, hevsim::Flows& out) const {
     const hevsim::Demand& d = *run_.demand;
-    const int gear = gears_[k] > 0 ? gears_[k] : std::clamp(static_cast<int>(std::lround(c.value[0])), 1, static_cast<int>(p_.gear_ratios.size()));
-    const hevsim_powertrain::ShaftLoad L = hevsim_powertrain::shaft_load(p_, gear, d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k]);
+    const int gear = gears_[k] > 0 ? gears_[k]
+                                   : std::clamp(static_cast<int>(std::lround(c.value[0])), 1,
+                                                static_cast<int>(p_.gear_ratios.size()));
+    const hevsim_powertrain::ShaftLoad L =
+        hevsim_powertrain::shaft_load(p_, gear, d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k]);
     const double w_idle = engine_->idle_speed_rad_s();
     const double alt_in = other / p_.alternator_efficiency;  // kW the accessories take from the engine
     out.other_loads_kw = other;
@@ -140,7 +150,8 @@ private:
       out.trace_miss_kw = std::max(0.0, L.wheel_kw - wheel);
       out.loss_kw[0] = fuel - te * w_eng / 1000.0;
       out.loss_kw[1] = gear_loss;
-      out.loss_kw[3] = (te - tg - inertia - t_acc) * w_eng / 1000.0 + tg * (w_eng - L.w) / 1000.0;  // clutch slip (and rounding)
+      out.loss_kw[3] =
+          (te - tg - inertia - t_acc) * w_eng / 1000.0 + tg * (w_eng - L.w) / 1000.0;  // clutch slip (and rounding)
       out.loss_kw[5] = inertia * w_eng / 1000.0;
       out.channel[1] = w_eng;
       out.channel[2] = te;

@@ -6,10 +6,9 @@
 // The ratios include the final drive. The gear of an interval comes from the cycle (a prescribed
 // gear column), from a shift schedule on shaft speed (upshift above, downshift below, with
 // hysteresis), or from the strategy (a control variable).
-#include <hevsim/plugin.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <hevsim/plugin.hpp>
 #include <string>
 #include <vector>
 
@@ -25,25 +24,37 @@ template <class P>
 void declare_gearbox(hevsim::Spec<P>& s, const char* default_source, const char* source_reason) {
   s.numbers("gear_ratios", &P::gear_ratios, "", "Overall ratio of each gear, final drive included (gear 1 first).")
       .def(std::vector<double>{17, 9.6, 6.3, 4.6, 3.7, 3.5})
-      .gt(0).min_items(1)
+      .gt(0)
+      .min_items(1)
       .reason("parallel_hev_example/MODEL.md: 17, 9.6, 6.3, 4.6, 3.7, 3.5.");
-  s.number("gear_efficiency", &P::gear_efficiency, "", "Gearbox efficiency, both directions.").def(0.95).gt(0).le(1)
+  s.number("gear_efficiency", &P::gear_efficiency, "", "Gearbox efficiency, both directions.")
+      .def(0.95)
+      .gt(0)
+      .le(1)
       .reason("MODEL.md: 0.95.");
   s.number("wheel_radius_m", &P::wheel_radius_m, "m", "Wheel radius.").def(0.3).gt(0).le(2).reason("MODEL.md: 0.3 m.");
   s.choice("gear_source", &P::gear_source, {"cycle", "schedule", "control"},
-           "cycle: the cycle's prescribed gear; schedule: shift on shaft speed; control: the strategy chooses (a control variable).")
+           "cycle: the cycle's prescribed gear; schedule: shift on shaft speed; control: the strategy chooses (a "
+           "control variable).")
       .def(default_source)
       .reason(source_reason);
-  s.number("upshift_shaft_speed_rad_s", &P::upshift_shaft_speed_rad_s, "rad/s", "Schedule: shift up when the shaft would turn faster.")
-      .def(300.0).gt(0).le(5000)
+  s.number("upshift_shaft_speed_rad_s", &P::upshift_shaft_speed_rad_s, "rad/s",
+           "Schedule: shift up when the shaft would turn faster.")
+      .def(300.0)
+      .gt(0)
+      .le(5000)
       .reason("A shift point near the example engine's best efficiency (MODEL.md's table peaks at 224-392 rad/s).");
-  s.number("downshift_shaft_speed_rad_s", &P::downshift_shaft_speed_rad_s, "rad/s", "Schedule: shift down when the shaft would turn slower.")
-      .def(150.0).ge(0).le(5000)
+  s.number("downshift_shaft_speed_rad_s", &P::downshift_shaft_speed_rad_s, "rad/s",
+           "Schedule: shift down when the shaft would turn slower.")
+      .def(150.0)
+      .ge(0)
+      .le(5000)
       .reason("Above the example engine's 100 rad/s idle speed, with hysteresis to the upshift speed.");
   s.rule([](const P& p, hevsim::SpecChecker& out) {
     if (!(p.downshift_shaft_speed_rad_s < p.upshift_shaft_speed_rad_s))
-      out.error("downshift_shaft_speed_rad_s", "must be below upshift_shaft_speed_rad_s = " + hevsim::format_number(p.upshift_shaft_speed_rad_s) +
-                                                   " (got " + hevsim::format_number(p.downshift_shaft_speed_rad_s) + ")");
+      out.error("downshift_shaft_speed_rad_s",
+                "must be below upshift_shaft_speed_rad_s = " + hevsim::format_number(p.upshift_shaft_speed_rad_s) +
+                    " (got " + hevsim::format_number(p.downshift_shaft_speed_rad_s) + ")");
   });
 }
 
@@ -68,11 +79,12 @@ inline std::vector<int> plan_gears(const GearboxParams& g, const hevsim::Demand&
   if (g.gear_source == "control") return out;
   if (g.gear_source == "cycle") {
     if (d.gear.size() != n)
-      throw hevsim::RuntimeError(who + ": gear_source cycle, but the cycle prescribes no gears (cycle.csv gear_column)");
+      throw hevsim::RuntimeError(who +
+                                 ": gear_source cycle, but the cycle prescribes no gears (cycle.csv gear_column)");
     for (std::size_t k = 0; k < n; ++k) {
       if (d.gear[k] < 1 || d.gear[k] > top)
-        throw hevsim::RuntimeError(who + ": the cycle prescribes gear " + std::to_string(d.gear[k]) + " at interval " + std::to_string(k) +
-                                   "; the gearbox has " + std::to_string(top));
+        throw hevsim::RuntimeError(who + ": the cycle prescribes gear " + std::to_string(d.gear[k]) + " at interval " +
+                                   std::to_string(k) + "; the gearbox has " + std::to_string(top));
       out[k] = d.gear[k];
     }
     return out;
@@ -90,9 +102,9 @@ inline std::vector<int> plan_gears(const GearboxParams& g, const hevsim::Demand&
 
 /// The gearbox side of one interval in gear g.
 struct ShaftLoad {
-  double w = 0;       ///< shaft speed, rad/s
-  double dw = 0;      ///< shaft acceleration, rad/s^2
-  double tg = 0;      ///< torque the gearbox asks of the shaft, N m
+  double w = 0;         ///< shaft speed, rad/s
+  double dw = 0;        ///< shaft acceleration, rad/s^2
+  double tg = 0;        ///< torque the gearbox asks of the shaft, N m
   double wheel_kw = 0;  ///< requested wheel power
 };
 

@@ -17,21 +17,20 @@
 // Losses: machine, engine, gear, engine_drag (T_e0 w while coupled), inertia (the rotating parts'
 // kinetic energy J w dw, either sign). Balance per interval, exact:
 //   fuel + P_batt = wheel + losses + P_other,  wheel = delivered wheel power + friction braking
-#include "gearbox.hpp"
-
+#include <algorithm>
+#include <cmath>
 #include <hevsim/checks.hpp>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 
-#include <algorithm>
-#include <cmath>
+#include "gearbox.hpp"
 
 namespace {
 
 using hevsim_powertrain::GearboxParams;
 
 class ParallelPowertrain final : public hevsim::Powertrain {
-public:
+ public:
   struct Params : GearboxParams {
     hevsim::Value engine, machine;
     int split_levels = 21;
@@ -39,10 +38,15 @@ public:
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.section("engine", &Params::engine, "engine", "Combustion engine on the shaft (e.g. engine.curves).");
-    s.section("machine", &Params::machine, "machine", "Electric machine on the shaft, always coupled (e.g. machine.map).");
-    hevsim_powertrain::declare_gearbox(s, "cycle", "The DP literature's example (JN1015) prescribes the gear per sample.");
-    s.integer("split_levels", &Params::split_levels, "", "Candidates of the torque split offered to strategies: evenly spaced over -1 .. 1.")
-        .def(21).ge(2).le(251)
+    s.section("machine", &Params::machine, "machine",
+              "Electric machine on the shaft, always coupled (e.g. machine.map).");
+    hevsim_powertrain::declare_gearbox(s, "cycle",
+                                       "The DP literature's example (JN1015) prescribes the gear per sample.");
+    s.integer("split_levels", &Params::split_levels, "",
+              "Candidates of the torque split offered to strategies: evenly spaced over -1 .. 1.")
+        .def(21)
+        .ge(2)
+        .le(251)
         .reason("MODEL.md: e.g. 21, 41 or 81 levels; a DP's control_levels may ask for others.");
     return s;
   }
@@ -60,7 +64,9 @@ public:
     u.min = -1;
     u.max = 1;
     for (int i = 0; i < p_.split_levels; ++i) u.candidates.push_back(-1.0 + 2.0 * i / (p_.split_levels - 1));
-    u.help = "Share of the shaft torque the machine gives (1: electric, engine decoupled; 0: engine only; < 0: the engine charges).";
+    u.help =
+        "Share of the shaft torque the machine gives (1: electric, engine decoupled; 0: engine only; < 0: the engine "
+        "charges).";
     std::vector<hevsim::ControlVariable> out{u};
     if (p_.gear_source == "control") out.push_back(hevsim_powertrain::gear_control(p_));
     return out;
@@ -71,9 +77,17 @@ public:
     c.value[1] = 1.0;
     return c;
   }
-  std::vector<std::string> loss_names() const override { return {"machine", "engine", "gear", "engine_drag", "inertia"}; }
+  std::vector<std::string> loss_names() const override {
+    return {"machine", "engine", "gear", "engine_drag", "inertia"};
+  }
   std::vector<std::string> channel_names() const override {
-    return {"gear", "shaft_speed_rad_s", "shaft_torque_nm", "engine_torque_nm", "machine_torque_nm", "machine_elec_kw", "torque_split_applied"};
+    return {"gear",
+            "shaft_speed_rad_s",
+            "shaft_torque_nm",
+            "engine_torque_nm",
+            "machine_torque_nm",
+            "machine_elec_kw",
+            "torque_split_applied"};
   }
 
   void begin(const hevsim::PowertrainRun& run) override {
@@ -100,9 +114,8 @@ public:
     Split s = split(k, c);
     // Whether the engine will deliver power in this interval decides the OBD scheduler's draw.
     const double other = bus.other_loads_kw(s.te > 0 ? hevsim::EngineState::delivering : hevsim::EngineState::off);
-    hevsim::guarded(machine_type_, "electrical_kw()", k, t, [&] {
-      hevsim::guarded(engine_type_, "fuel_kw()", k, t, [&] { enforce(s, bus, other); });
-    });
+    hevsim::guarded(machine_type_, "electrical_kw()", k, t,
+                    [&] { hevsim::guarded(engine_type_, "fuel_kw()", k, t, [&] { enforce(s, bus, other); }); });
     finish(s, &bus, out);
     hevsim::check_finite(out.battery_kw, machine_type_, k, t, "electrical power");
     hevsim::check_finite(out.fuel_kw, engine_type_, k, t, "fuel power");
@@ -121,7 +134,7 @@ public:
     return j;
   }
 
-private:
+ private:
   /// One interval's shaft torques under a split, before (planning) or after (run) the limits.
   struct Split {
     hevsim_powertrain::ShaftLoad load;
@@ -151,10 +164,13 @@ private:
     s.drag = s.coupled ? engine_->drag_torque_nm(w) : 0.0;
     s.t = s.load.tg + s.inertia + s.drag;
     s.tm = s.u * s.t;
-    if (s.t > 0) s.te = (1 - s.u) * s.t;
-    else s.brake = (1 - s.u) * s.t;
+    if (s.t > 0)
+      s.te = (1 - s.u) * s.t;
+    else
+      s.brake = (1 - s.u) * s.t;
     // Feasibility as MODEL.md states it.
-    if (s.te > 0 && (w < engine_->idle_speed_rad_s() || s.te > engine_->max_torque_nm(w) * (1 + 1e-12) || w > engine_->max_speed_rad_s()))
+    if (s.te > 0 && (w < engine_->idle_speed_rad_s() || s.te > engine_->max_torque_nm(w) * (1 + 1e-12) ||
+                     w > engine_->max_speed_rad_s()))
       s.feasible = false;
     if (s.tm > 0 && s.t < 0) s.feasible = false;
     if (s.feasible && !machine_->electrical_kw(w, s.tm, s.elec_kw)) s.feasible = false;
@@ -177,8 +193,10 @@ private:
     if (std::isnan(elec(s.tm))) s.tm = 0;
     // The bus: motoring within what the battery can deliver, charging within what it can take.
     const double p = elec(s.tm) + other;
-    if (s.tm > 0 && p > bus.max_discharge_kw()) s.tm = torque_for(w, s.tm, std::max(0.0, bus.max_discharge_kw() - other), elec);
-    else if (s.tm < 0 && p < -bus.max_charge_kw()) s.tm = torque_for(w, s.tm, -(bus.max_charge_kw() + other), elec);
+    if (s.tm > 0 && p > bus.max_discharge_kw())
+      s.tm = torque_for(w, s.tm, std::max(0.0, bus.max_discharge_kw() - other), elec);
+    else if (s.tm < 0 && p < -bus.max_charge_kw())
+      s.tm = torque_for(w, s.tm, -(bus.max_charge_kw() + other), elec);
     s.elec_kw = elec(s.tm);
     // The engine takes the rest when it can; the brakes whatever is left of braking.
     if (s.t > 0) {
@@ -254,5 +272,6 @@ private:
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Powertrain, ParallelPowertrain, "powertrain.parallel",
-              "Pre-transmission parallel hybrid: engine (with clutch) and machine on one shaft before a multi-speed gearbox")
+HEVSIM_PLUGIN(
+    hevsim::Powertrain, ParallelPowertrain, "powertrain.parallel",
+    "Pre-transmission parallel hybrid: engine (with clutch) and machine on one shaft before a multi-speed gearbox")

@@ -7,12 +7,11 @@
 // 1 generating, 2 .. W warming up with 1 .. W-1 steps of the start transient done (W = the
 // transient's length in steps), so planners see each start's warm-up as the run does.
 // Balance per interval, exact: fuel + P_batt = wheel + motor + gear + engine + generator losses + P_other.
+#include <algorithm>
+#include <cmath>
 #include <hevsim/checks.hpp>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
-
-#include <algorithm>
-#include <cmath>
 
 namespace {
 
@@ -20,7 +19,7 @@ using hevsim::format_number;
 using hevsim::GensetState;
 
 class SeriesPowertrain final : public hevsim::Powertrain {
-public:
+ public:
   struct Params {
     hevsim::Value motor, genset;
     double max_regen_current_a;
@@ -31,7 +30,9 @@ public:
     s.section("genset", &Params::genset, "genset", "Engine + generator (eq. 5-6).");
     s.number("max_regen_current_a", &Params::max_regen_current_a, "A",
              "Battery charge-current limit for regenerative braking plus gen-set charging (0: battery limit only).")
-        .def(0.0).ge(0).le(1e5)
+        .def(0.0)
+        .ge(0)
+        .le(1e5)
         .reason("The paper limits regen current while the gen-set charges but gives no number.");
     return s;
   }
@@ -60,8 +61,8 @@ public:
   }
   std::vector<std::string> loss_names() const override { return {"motor", "gear", "engine", "generator"}; }
   std::vector<std::string> channel_names() const override {
-    return {"motor_elec_kw", "motor_speed_rpm", "motor_torque_nm", "bus_load_kw", "genset_state",
-            "genset_elec_kw", "engine_speed_rpm", "engine_torque_nm"};
+    return {"motor_elec_kw", "motor_speed_rpm", "motor_torque_nm",  "bus_load_kw",
+            "genset_state",  "genset_elec_kw",  "engine_speed_rpm", "engine_torque_nm"};
   }
   std::size_t modes() const override { return warm_steps_ > 1 ? warm_steps_ + 1 : 2; }
   std::string mode_name(std::size_t m) const override {
@@ -118,8 +119,10 @@ public:
     out.battery_kw = load - gen_frac * pw + fw * start_.bus_kw;
     out.fuel_kw = fw * start_.fuel_kw + gen_frac * fuel;
     out.engine = gen_frac > 0 ? hevsim::EngineState::delivering : hevsim::EngineState::fired;
-    if (warm_left - tw <= 1e-9 * dt_) out.mode_after = 1;
-    else out.mode_after = m == 0 ? 2 : m + 1;
+    if (warm_left - tw <= 1e-9 * dt_)
+      out.mode_after = 1;
+    else
+      out.mode_after = m == 0 ? 2 : m + 1;
   }
 
   void step(std::size_t k, const hevsim::Control& c, hevsim::Bus& bus, hevsim::Flows& out) override {
@@ -134,7 +137,8 @@ public:
     const hevsim::GensetStep g = hevsim::guarded(genset_type_, "step()", k, t, [&] { return genset_->step(cmd, dt_); });
     hevsim::check_finite(g.elec_kw, genset_type_, k, t, "electrical power");
     hevsim::check_finite(g.fuel_kw, genset_type_, k, t, "fuel power");
-    if (g.fuel_kw < 0) [[unlikely]] hevsim::fault(genset_type_, k, t, "negative fuel power", g.fuel_kw);
+    if (g.fuel_kw < 0) [[unlikely]]
+      hevsim::fault(genset_type_, k, t, "negative fuel power", g.fuel_kw);
     const hevsim::EngineState engine = g.state == GensetState::generating ? hevsim::EngineState::delivering
                                        : g.state == GensetState::warmup   ? hevsim::EngineState::fired
                                                                           : hevsim::EngineState::off;
@@ -198,8 +202,10 @@ public:
     }
     out.mode_after = mode_;
     const double h = dt_ / 3600.0;
-    if (traction < 0) e_regen_ -= traction * h;
-    else e_trac_ += traction * h;
+    if (traction < 0)
+      e_regen_ -= traction * h;
+    else
+      e_trac_ += traction * h;
     e_gen_ += g.elec_kw * h;
   }
 
@@ -214,7 +220,7 @@ public:
     return j;
   }
 
-private:
+ private:
   static constexpr double kNoCap = 1e18;
   /// The traction load per interval as planners see it. Why no regen cap: the charge the battery
   /// can take depends on the SOC path a planner is choosing; the battery's prediction applies it.

@@ -9,17 +9,24 @@ namespace {
 constexpr double kKmPerMile = 1.609344, kLitrePerUsGallon = 3.785411784;
 
 class FuelEconomy final : public hevsim::Report {
-public:
+ public:
   struct Params {
     double fuel_lhv_mj_per_kg, fuel_density_kg_per_l;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.number("fuel_lhv_mj_per_kg", &Params::fuel_lhv_mj_per_kg, "MJ/kg", "Fuel lower heating value (= kJ/g); the engine's.")
-        .def(42.5).gt(0).le(150)
-        .reason("The shipped gasoline-engine example's value (parallel_hev_example/MODEL.md: 42.5 MJ/kg); set the engine's own.");
+    s.number("fuel_lhv_mj_per_kg", &Params::fuel_lhv_mj_per_kg, "MJ/kg",
+             "Fuel lower heating value (= kJ/g); the engine's.")
+        .def(42.5)
+        .gt(0)
+        .le(150)
+        .reason(
+            "The shipped gasoline-engine example's value (parallel_hev_example/MODEL.md: 42.5 MJ/kg); set the engine's "
+            "own.");
     s.number("fuel_density_kg_per_l", &Params::fuel_density_kg_per_l, "kg/L", "Fuel density for volumes.")
-        .def(0.745).gt(0).le(2)
+        .def(0.745)
+        .gt(0)
+        .le(2)
         .reason("Gasoline (E0) at 15 degC, 0.72-0.77 kg/L (EN 228 range); diesel is about 0.83.");
     return s;
   }
@@ -28,7 +35,8 @@ public:
   hevsim::Json compute(const hevsim::RunRecord& run) const override {
     const hevsim::Json* e = run.summary ? run.summary->find_path("energy.fuel_kwh") : nullptr;
     const hevsim::Json* d = run.summary ? run.summary->find_path("cycle.distance_km") : nullptr;
-    if (!e || !d) throw hevsim::RuntimeError("report.fuel_economy: the run has no energy.fuel_kwh (a powertrain run is needed)");
+    if (!e || !d)
+      throw hevsim::RuntimeError("report.fuel_economy: the run has no energy.fuel_kwh (a powertrain run is needed)");
     const double g = e->number() * 3600.0 / p_.fuel_lhv_mj_per_kg;
     const double litres = g / 1000.0 / p_.fuel_density_kg_per_l;
     const double km = d->number();
@@ -45,7 +53,7 @@ public:
     return j;
   }
 
-private:
+ private:
   Params p_;
 };
 

@@ -55,7 +55,7 @@ Conversion conversion(const TripSums& t, const Settings& s, const std::string& w
   throw RuntimeError("report.sae_j1711: " + what +
                      " needs an energy-to-fuel efficiency for its SOC correction, but the run has " +
                      (t.has_genset ? "no positive gen-set output per fuel (sum genset_elec_kw / sum fuel_kw)"
-                                       : "no genset_elec_kw column") +
+                                   : "no genset_elec_kw column") +
                      "; set soc_correction_efficiency in the report section");
 }
 
@@ -326,7 +326,8 @@ Json cycle_by_cycle(const TripSums& t, const TripSums* cs_test, const Settings& 
   for (std::size_t i = 0; i < nc; ++i)
     if (cycle_row(sums[i], t.cycles[i], i, s, rows[i]) && first_cs == nc) first_cs = i;
   if (first_cs != t.first_cs_cycle)
-    throw RuntimeError("report.sae_j1711: the trip was summed with another end-of-CD criterion than it is reported with");
+    throw RuntimeError(
+        "report.sae_j1711: the trip was summed with another end-of-CD criterion than it is reported with");
   const std::size_t n_cd = first_cs;
   // The transition cycle: the last CD cycle when CS cycles follow it or the strategy entered CS in it.
   const bool has_transition = n_cd > 0 && (n_cd < nc || sums[n_cd - 1].any_cs);

@@ -80,16 +80,16 @@ struct TripSums {
   double initial_soc_pct = 0;  ///< SOC before interval 0 (the caller sets it)
   bool has_genset = false;     ///< the run has a genset_elec_kw column
   std::vector<Cycle> cycles;
-  std::vector<Sums> cycle;     ///< per cycle
-  Sums cd, cs;                 ///< by the strategy's mode_cs
+  std::vector<Sums> cycle;  ///< per cycle
+  Sums cd, cs;              ///< by the strategy's mode_cs
   Sums all;
   /// cycle_by_cycle: the first cycle meeting the charge-sustaining criterion (cycles.size(): none)
   /// and the sums from its first interval to the end.
   std::size_t first_cs_cycle = 0;
   Sums cs_test;
-  long first_cs = -1;              ///< the first interval with mode_cs != 0 (-1: none)
-  double soc_before_cs = 0;        ///< SOC after interval first_cs - 1 (when first_cs > 0)
-  double final_soc_pct = 0;        ///< SOC after the last interval
+  long first_cs = -1;                    ///< the first interval with mode_cs != 0 (-1: none)
+  double soc_before_cs = 0;              ///< SOC after interval first_cs - 1 (when first_cs > 0)
+  double final_soc_pct = 0;              ///< SOC after the last interval
   double gen_kwh = 0, gen_fuel_kwh = 0;  ///< over the intervals with fuel: gen-set output, fuel
 };
 
@@ -130,7 +130,9 @@ Json paper_trip_level(const TripSums& trip, const Settings& s);
 Json cycle_by_cycle(const TripSums& trip, const TripSums* cs_test, const Settings& s);
 
 /// The same from views (tests).
-inline Json paper_trip_level(const TripView& trip, const Settings& s) { return paper_trip_level(summarize(trip, s), s); }
+inline Json paper_trip_level(const TripView& trip, const Settings& s) {
+  return paper_trip_level(summarize(trip, s), s);
+}
 inline Json cycle_by_cycle(const TripView& trip, const TripView* cs_test, const Settings& s) {
   if (!cs_test) return cycle_by_cycle(summarize(trip, s), nullptr, s);
   const TripSums cs = summarize(*cs_test, s);

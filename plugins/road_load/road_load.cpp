@@ -10,9 +10,8 @@
 // Discretisation (docs/metrics.md): speed is linear between samples; over interval k
 //   v = (v_k + v_k+1) / 2,  a = (v_k+1 - v_k) / dt,
 //   F_k = m_i a + m g sin(alpha_k) + C v^2 + B v + A [v > 0],  P_k = F_k v.
-#include <hevsim/plugin.hpp>
-
 #include <cmath>
+#include <hevsim/plugin.hpp>
 #include <optional>
 
 namespace {
@@ -21,7 +20,7 @@ constexpr double kNewtonPerLbf = 4.4482216152605;  // exact by definition (avoir
 constexpr double kMpsPerMph = 0.44704;             // exact by definition
 
 class RoadLoad final : public hevsim::Vehicle {
-public:
+ public:
   struct Coefficients {
     std::string units;
     std::optional<double> a_n, b_n_per_mps, c_n_per_mps2, a_lbf, b_lbf_per_mph, c_lbf_per_mph2;
@@ -38,12 +37,22 @@ public:
              "si: a_n, b_n_per_mps, c_n_per_mps2; epa_lbf_mph: a_lbf, b_lbf_per_mph, c_lbf_per_mph2 (the EPA test car "
              "list's units; converted with 1 lbf = 4.4482216152605 N, 1 mph = 0.44704 m/s).")
         .def("si");
-    s.optional_number("a_n", &Coefficients::a_n, "N", "A: speed-independent resistance (applied while moving).").ge(0).le(1e5);
-    s.optional_number("b_n_per_mps", &Coefficients::b_n_per_mps, "N/(m/s)", "B: resistance per unit speed.").ge(-1e4).le(1e4);
-    s.optional_number("c_n_per_mps2", &Coefficients::c_n_per_mps2, "N/(m/s)^2", "C: resistance per unit speed squared.").ge(0).le(1e3);
+    s.optional_number("a_n", &Coefficients::a_n, "N", "A: speed-independent resistance (applied while moving).")
+        .ge(0)
+        .le(1e5);
+    s.optional_number("b_n_per_mps", &Coefficients::b_n_per_mps, "N/(m/s)", "B: resistance per unit speed.")
+        .ge(-1e4)
+        .le(1e4);
+    s.optional_number("c_n_per_mps2", &Coefficients::c_n_per_mps2, "N/(m/s)^2", "C: resistance per unit speed squared.")
+        .ge(0)
+        .le(1e3);
     s.optional_number("a_lbf", &Coefficients::a_lbf, "lbf", "A in EPA units (Target Coef A).").ge(0).le(2e4);
-    s.optional_number("b_lbf_per_mph", &Coefficients::b_lbf_per_mph, "lbf/mph", "B in EPA units (Target Coef B).").ge(-1e3).le(1e3);
-    s.optional_number("c_lbf_per_mph2", &Coefficients::c_lbf_per_mph2, "lbf/mph^2", "C in EPA units (Target Coef C).").ge(0).le(1e2);
+    s.optional_number("b_lbf_per_mph", &Coefficients::b_lbf_per_mph, "lbf/mph", "B in EPA units (Target Coef B).")
+        .ge(-1e3)
+        .le(1e3);
+    s.optional_number("c_lbf_per_mph2", &Coefficients::c_lbf_per_mph2, "lbf/mph^2", "C in EPA units (Target Coef C).")
+        .ge(0)
+        .le(1e2);
     return s;
   }
   static hevsim::Spec<Params> spec() {
@@ -52,20 +61,27 @@ public:
              "Vehicle mass m (the paper: 2100 kg curb, 2800 kg test mass). It sets the inertia m_i a and grade terms; "
              "with coefficients, A/B/C are used as given (EPA targets already hold the test vehicle's own mass) and "
              "the reported equivalent Crr is A / (m g) with this mass.")
-        .gt(0).le(100000);
+        .gt(0)
+        .le(100000);
     s.number("rotating_inertia_factor", &Params::rotating_inertia_factor, "",
              "Factor i in m_i = m i (eq. 2) for rotating parts.")
-        .def(1.0).ge(1.0).le(2.0)
+        .def(1.0)
+        .ge(1.0)
+        .le(2.0)
         .reason("The paper gives no value; 1.0 leaves rotating inertia out, as a pure road-load trace does.");
     s.optional_number("cd_a_m2", &Params::cd_a_m2, "m^2",
                       "Drag coefficient times frontal area (the paper: 0.75). Give cd_a_m2 and crr, or coefficients.")
-        .gt(0).le(20);
+        .gt(0)
+        .le(20);
     s.optional_number("crr", &Params::crr, "", "Rolling resistance coefficient (the paper: 0.009).").ge(0).le(0.1);
     s.group("coefficients", &Params::coefficients, coefficients_spec(),
             "Road-load coefficients F = A + B v + C v^2 instead of cd_a_m2 / crr (e.g. the EPA test car list's target "
             "coefficients, which are measured at the test vehicle's own mass: the inertia term stays m_i a with "
             "mass_kg). Reported as equivalent_cd_a_m2 = 2 C / rho and equivalent_crr = A / (m g).");
-    s.number("air_density_kg_m3", &Params::air_density_kg_m3, "kg/m^3", "Air density rho.").def(1.2).gt(0).le(2)
+    s.number("air_density_kg_m3", &Params::air_density_kg_m3, "kg/m^3", "Air density rho.")
+        .def(1.2)
+        .gt(0)
+        .le(2)
         .reason("Not given by the paper; 1.2 kg/m^3 is dry air near 20 C at sea level.");
     s.number("gravity_m_s2", &Params::gravity_m_s2, "m/s^2", "Gravitational acceleration g.").def(9.81).gt(0).le(20);
     s.rule([](const Params& p, hevsim::SpecChecker& out) { check_form(p, out); });
@@ -74,26 +90,39 @@ public:
 
   static void check_form(const Params& p, hevsim::SpecChecker& out) {
     if (p.coefficients && (p.cd_a_m2 || p.crr)) {
-      out.error("coefficients", std::string("give either coefficients (A, B, C) or cd_a_m2 and crr, not both (got coefficients and ") +
-                                    (p.cd_a_m2 && p.crr ? "cd_a_m2, crr" : p.cd_a_m2 ? "cd_a_m2" : "crr") + ")");
+      out.error("coefficients",
+                std::string("give either coefficients (A, B, C) or cd_a_m2 and crr, not both (got coefficients and ") +
+                    (p.cd_a_m2 && p.crr ? "cd_a_m2, crr"
+                     : p.cd_a_m2        ? "cd_a_m2"
+                                        : "crr") +
+                    ")");
     }
     if (!p.coefficients) {
-      if (!p.cd_a_m2 && !p.crr) out.error("cd_a_m2", "missing road load: give cd_a_m2 and crr, or coefficients {a_n, b_n_per_mps, c_n_per_mps2}");
-      else if (!p.cd_a_m2) out.error("cd_a_m2", "missing required key 'cd_a_m2' [m^2] (crr is given)");
-      else if (!p.crr) out.error("crr", "missing required key 'crr' (cd_a_m2 is given)");
+      if (!p.cd_a_m2 && !p.crr)
+        out.error("cd_a_m2",
+                  "missing road load: give cd_a_m2 and crr, or coefficients {a_n, b_n_per_mps, c_n_per_mps2}");
+      else if (!p.cd_a_m2)
+        out.error("cd_a_m2", "missing required key 'cd_a_m2' [m^2] (crr is given)");
+      else if (!p.crr)
+        out.error("crr", "missing required key 'crr' (cd_a_m2 is given)");
       return;
     }
     const Coefficients& c = *p.coefficients;
     const bool epa = c.units == "epa_lbf_mph";
-    const char* const want[3] = {epa ? "a_lbf" : "a_n", epa ? "b_lbf_per_mph" : "b_n_per_mps", epa ? "c_lbf_per_mph2" : "c_n_per_mps2"};
-    const char* const other[3] = {epa ? "a_n" : "a_lbf", epa ? "b_n_per_mps" : "b_lbf_per_mph", epa ? "c_n_per_mps2" : "c_lbf_per_mph2"};
-    const std::optional<double> have[3] = {epa ? c.a_lbf : c.a_n, epa ? c.b_lbf_per_mph : c.b_n_per_mps, epa ? c.c_lbf_per_mph2 : c.c_n_per_mps2};
-    const std::optional<double> wrong[3] = {epa ? c.a_n : c.a_lbf, epa ? c.b_n_per_mps : c.b_lbf_per_mph, epa ? c.c_n_per_mps2 : c.c_lbf_per_mph2};
+    const char* const want[3] = {epa ? "a_lbf" : "a_n", epa ? "b_lbf_per_mph" : "b_n_per_mps",
+                                 epa ? "c_lbf_per_mph2" : "c_n_per_mps2"};
+    const char* const other[3] = {epa ? "a_n" : "a_lbf", epa ? "b_n_per_mps" : "b_lbf_per_mph",
+                                  epa ? "c_n_per_mps2" : "c_lbf_per_mph2"};
+    const std::optional<double> have[3] = {epa ? c.a_lbf : c.a_n, epa ? c.b_lbf_per_mph : c.b_n_per_mps,
+                                           epa ? c.c_lbf_per_mph2 : c.c_n_per_mps2};
+    const std::optional<double> wrong[3] = {epa ? c.a_n : c.a_lbf, epa ? c.b_n_per_mps : c.b_lbf_per_mph,
+                                            epa ? c.c_n_per_mps2 : c.c_lbf_per_mph2};
     bool ok = true;
     for (int i = 0; i < 3; ++i) {
       if (wrong[i]) {
-        out.error(std::string("coefficients.") + other[i], std::string("'") + other[i] + "' is not in units: " + c.units + "; give " +
-                                                               want[i] + (epa ? "" : " (or set units: epa_lbf_mph)"));
+        out.error(std::string("coefficients.") + other[i], std::string("'") + other[i] +
+                                                               "' is not in units: " + c.units + "; give " + want[i] +
+                                                               (epa ? "" : " (or set units: epa_lbf_mph)"));
         ok = false;
       }
       if (!have[i]) {
@@ -106,7 +135,8 @@ public:
     // Why: EPA targets may have B < 0 (a curve-fit artefact); the force must still resist at every speed.
     if (f.b < 0 && f.b * f.b > 4.0 * f.a * f.c)
       out.error(std::string("coefficients.") + want[1],
-                "A + B v + C v^2 would be negative at some speed (B^2 > 4 A C): not a road load (got " + hevsim::format_number(*have[1]) + ")");
+                "A + B v + C v^2 would be negative at some speed (B^2 > 4 A C): not a road load (got " +
+                    hevsim::format_number(*have[1]) + ")");
   }
 
   struct Abc {
@@ -171,12 +201,13 @@ public:
     return j;
   }
 
-private:
+ private:
   Params p_;
   Abc abc_;
 };
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Vehicle, RoadLoad, "vehicle.road_load",
-              "Road-load model, eq. (1)-(3): inertia, grade, aero drag, rolling resistance (CdA/Crr or A/B/C coefficients)")
+HEVSIM_PLUGIN(
+    hevsim::Vehicle, RoadLoad, "vehicle.road_load",
+    "Road-load model, eq. (1)-(3): inertia, grade, aero drag, rolling resistance (CdA/Crr or A/B/C coefficients)")

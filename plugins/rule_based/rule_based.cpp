@@ -9,7 +9,6 @@
 // The gen-set handles crank and warm-up; this strategy only commands its power (control
 // genset_cmd_kw of a series powertrain; 0 = off).
 #include <hevsim/plugin.hpp>
-
 #include <limits>
 #include <sstream>
 
@@ -18,31 +17,53 @@ namespace {
 using hevsim::format_number;
 
 class RuleBased final : public hevsim::Strategy {
-public:
+ public:
   struct Params {
     double cs_threshold_pct, soc_high_pct, soc_low_pct, min_on_time_s, min_off_time_s, operating_point_kw;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%", "CS starts when SOC falls below this; in CS the gen-set starts below it.")
-        .def(14.0).gt(0).lt(100).reason("Paper section 3.2: CS kicked in once SOC fell below 14.00 %.");
+    s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%",
+             "CS starts when SOC falls below this; in CS the gen-set starts below it.")
+        .def(14.0)
+        .gt(0)
+        .lt(100)
+        .reason("Paper section 3.2: CS kicked in once SOC fell below 14.00 %.");
     s.number("soc_high_pct", &Params::soc_high_pct, "%", "SOC_high: the gen-set is commanded off at or above it.")
-        .def(17.0).gt(0).le(100).reason("Paper section 3.2: SOC_high = 17 %.");
+        .def(17.0)
+        .gt(0)
+        .le(100)
+        .reason("Paper section 3.2: SOC_high = 17 %.");
     s.number("soc_low_pct", &Params::soc_low_pct, "%", "SOC_low: floor of the CS window; crossings are reported.")
-        .def(12.0).ge(0).lt(100).reason("Paper section 3.2: SOC_low = 12 %.");
+        .def(12.0)
+        .ge(0)
+        .lt(100)
+        .reason("Paper section 3.2: SOC_low = 12 %.");
     s.number("min_on_time_s", &Params::min_on_time_s, "s", "No off command within this time of the last on command.")
-        .def(10.0).ge(0).le(3600).reason("Paper section 2.4: the gen-set is not turned off within 10 s of turning on.");
+        .def(10.0)
+        .ge(0)
+        .le(3600)
+        .reason("Paper section 2.4: the gen-set is not turned off within 10 s of turning on.");
     s.number("min_off_time_s", &Params::min_off_time_s, "s", "No on command within this time of the last off command.")
-        .def(10.0).ge(0).le(3600).reason("Paper section 2.4: '... and vice versa' (10 s).");
-    s.number("operating_point_kw", &Params::operating_point_kw, "kW", "Electrical power requested from the gen-set while on.")
-        .def(20.0).gt(0).le(1000)
-        .reason("The paper only says the point was chosen conservatively; 20 kW is the lowest point of its DP set "
-                "(0.294 % per 10 s of 18.9 kWh), which it keeps at the rule-based gen-set speed.");
+        .def(10.0)
+        .ge(0)
+        .le(3600)
+        .reason("Paper section 2.4: '... and vice versa' (10 s).");
+    s.number("operating_point_kw", &Params::operating_point_kw, "kW",
+             "Electrical power requested from the gen-set while on.")
+        .def(20.0)
+        .gt(0)
+        .le(1000)
+        .reason(
+            "The paper only says the point was chosen conservatively; 20 kW is the lowest point of its DP set "
+            "(0.294 % per 10 s of 18.9 kWh), which it keeps at the rule-based gen-set speed.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_low_pct < p.cs_threshold_pct))
-        out.error("soc_low_pct", "must be below cs_threshold_pct = " + format_number(p.cs_threshold_pct) + " (got " + format_number(p.soc_low_pct) + ")");
+        out.error("soc_low_pct", "must be below cs_threshold_pct = " + format_number(p.cs_threshold_pct) + " (got " +
+                                     format_number(p.soc_low_pct) + ")");
       if (!(p.cs_threshold_pct < p.soc_high_pct))
-        out.error("cs_threshold_pct", "must be below soc_high_pct = " + format_number(p.soc_high_pct) + " (got " + format_number(p.cs_threshold_pct) + ")");
+        out.error("cs_threshold_pct", "must be below soc_high_pct = " + format_number(p.soc_high_pct) + " (got " +
+                                          format_number(p.cs_threshold_pct) + ")");
     });
     return s;
   }
@@ -53,15 +74,18 @@ public:
       const std::string& pt_type = plan.powertrain_type;
       std::string have;
       for (const auto& v : plan.controls) have += (have.empty() ? "" : ", ") + v.name;
-      report.error("type",
-                                "strategy.rule_based commands a gen-set (control 'genset_cmd_kw', a series powertrain); powertrain '" +
-                                    pt_type + "' offers " + (have.empty() ? std::string("no controls") : have));
+      report.error(
+          "type",
+          "strategy.rule_based commands a gen-set (control 'genset_cmd_kw', a series powertrain); powertrain '" +
+              pt_type + "' offers " + (have.empty() ? std::string("no controls") : have));
     }
   }
   void prepare(const hevsim::Plan& plan) override {
     reset();
     const long i = find_control(plan.controls);
-    if (i < 0) throw hevsim::RuntimeError("strategy.rule_based: powertrain '" + plan.powertrain_type + "' has no control 'genset_cmd_kw'");
+    if (i < 0)
+      throw hevsim::RuntimeError("strategy.rule_based: powertrain '" + plan.powertrain_type +
+                                 "' has no control 'genset_cmd_kw'");
     index_ = static_cast<std::size_t>(i);
   }
 
@@ -114,7 +138,7 @@ public:
     return j;
   }
 
-private:
+ private:
   static long find_control(const std::vector<hevsim::ControlVariable>& vars) {
     for (std::size_t i = 0; i < vars.size(); ++i)
       if (vars[i].name == "genset_cmd_kw") return static_cast<long>(i);
@@ -137,4 +161,5 @@ private:
 
 }  // namespace
 
-HEVSIM_PLUGIN(hevsim::Strategy, RuleBased, "strategy.rule_based", "Rule-based CD/CS (paper section 2.4): SOC window, 10 s min on/off, one operating point")
+HEVSIM_PLUGIN(hevsim::Strategy, RuleBased, "strategy.rule_based",
+              "Rule-based CD/CS (paper section 2.4): SOC window, 10 s min on/off, one operating point")

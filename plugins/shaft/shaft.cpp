@@ -11,11 +11,10 @@
 //   P_el = T w / eta(w, |T|) when motoring (T >= 0), T w eta(w, |T|) when generating; at w = 0 no
 //   power flows (MODEL.md: eta = 1 there); outside the map or beyond the torque curve the point is infeasible.
 // The figures and rules of the shipped parallel example: data/components/parallel_hev_example/MODEL.md.
+#include <cmath>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/table.hpp>
-
-#include <cmath>
 
 namespace {
 
@@ -45,11 +44,13 @@ const std::vector<double>& column(const hevsim::CsvTable& t, const std::string& 
 
 /// Speeds strictly increasing, at least two rows.
 void check_axis(const hevsim::CsvTable& t, const std::vector<double>& s, const std::string& key) {
-  if (s.size() < 2) throw ConfigError(Mark{t.file, 1, 1}, key, "needs at least two rows (got " + std::to_string(s.size()) + ")");
+  if (s.size() < 2)
+    throw ConfigError(Mark{t.file, 1, 1}, key, "needs at least two rows (got " + std::to_string(s.size()) + ")");
   for (std::size_t r = 1; r < s.size(); ++r)
     if (!(s[r] > s[r - 1]))
-      throw ConfigError(Mark{t.file, t.lines[r], 1}, key,
-                        "speeds must be strictly increasing (got " + format_number(s[r]) + " after " + format_number(s[r - 1]) + ")");
+      throw ConfigError(
+          Mark{t.file, t.lines[r], 1}, key,
+          "speeds must be strictly increasing (got " + format_number(s[r]) + " after " + format_number(s[r - 1]) + ")");
 }
 
 /// The speed column of a curves file in rad/s (speed_unit rad_s or rpm), checked as an axis.
@@ -62,7 +63,7 @@ std::vector<double> speed_axis(const hevsim::CsvTable& t, const std::string& nam
 }
 
 class CurvesEngine final : public hevsim::Engine {
-public:
+ public:
   struct Params {
     std::string file, speed_column, speed_unit, max_torque_column, drag_torque_column, efficiency_column, fuel_model;
     hevsim::Value bsfc_map;
@@ -70,34 +71,54 @@ public:
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
-    s.path("file", &Params::file, "Engine curves CSV: speed, maximum torque [N m], drag torque [N m] (and efficiency).");
+    s.path("file", &Params::file,
+           "Engine curves CSV: speed, maximum torque [N m], drag torque [N m] (and efficiency).");
     s.string("speed_column", &Params::speed_column, "Speed column of the curves file.").def("speed_rad_s");
-    s.choice("speed_unit", &Params::speed_unit, {"rad_s", "rpm"}, "Unit of the speed column (and of a BSFC map's speed axis).")
+    s.choice("speed_unit", &Params::speed_unit, {"rad_s", "rpm"},
+             "Unit of the speed column (and of a BSFC map's speed axis).")
         .def("rad_s");
-    s.string("max_torque_column", &Params::max_torque_column, "Maximum brake torque column [N m].").def("max_torque_nm");
+    s.string("max_torque_column", &Params::max_torque_column, "Maximum brake torque column [N m].")
+        .def("max_torque_nm");
     s.string("drag_torque_column", &Params::drag_torque_column, "Drag (motoring, fuel cut) torque column [N m], >= 0.")
         .def("drag_torque_nm");
     s.choice("fuel_model", &Params::fuel_model, {"efficiency_curve", "bsfc_map"},
              "efficiency_curve: efficiency over speed from the curves file; bsfc_map: BSFC over speed x torque.")
         .def("efficiency_curve")
-        .reason("The DP literature's example engine (parallel_hev_example/MODEL.md) gives its efficiency along one line.");
-    s.string("efficiency_column", &Params::efficiency_column, "Efficiency column (fuel_model efficiency_curve).").def("efficiency");
-    s.section("bsfc_map", &Params::bsfc_map, "map", "BSFC [g/kWh] over speed x brake torque (fuel_model bsfc_map).").def_empty();
+        .reason(
+            "The DP literature's example engine (parallel_hev_example/MODEL.md) gives its efficiency along one line.");
+    s.string("efficiency_column", &Params::efficiency_column, "Efficiency column (fuel_model efficiency_curve).")
+        .def("efficiency");
+    s.section("bsfc_map", &Params::bsfc_map, "map", "BSFC [g/kWh] over speed x brake torque (fuel_model bsfc_map).")
+        .def_empty();
     s.number("idle_speed_rad_s", &Params::idle_speed_rad_s, "rad/s", "Idle speed: no brake torque below it.")
-        .def(100.0).ge(0).le(2000)
+        .def(100.0)
+        .ge(0)
+        .le(2000)
         .reason("parallel_hev_example/MODEL.md: engine torque is infeasible while w < 100 rad/s.");
-    s.number("max_speed_rad_s", &Params::max_speed_rad_s, "rad/s", "Highest engine speed (0: no limit; the curves extrapolate).")
-        .def(0.0).ge(0).le(5000)
+    s.number("max_speed_rad_s", &Params::max_speed_rad_s, "rad/s",
+             "Highest engine speed (0: no limit; the curves extrapolate).")
+        .def(0.0)
+        .ge(0)
+        .le(5000)
         .reason("MODEL.md extrapolates the curves beyond the table instead of limiting the speed.");
     s.number("inertia_kg_m2", &Params::inertia_kg_m2, "kg m^2", "Rotating inertia (acts on the shaft when coupled).")
-        .def(0.14).ge(0).le(100)
+        .def(0.14)
+        .ge(0)
+        .le(100)
         .reason("MODEL.md: engine inertia 0.14 kg m^2.");
     s.number("fuel_lhv_mj_per_kg", &Params::fuel_lhv_mj_per_kg, "MJ/kg", "Fuel lower heating value (= kJ/g).")
-        .def(42.5).gt(0).le(150)
+        .def(42.5)
+        .gt(0)
+        .le(150)
         .reason("MODEL.md: 42.5 MJ/kg.");
-    s.number("idle_fuel_kw", &Params::idle_fuel_kw, "kW", "Fuel power while idling without load; -1 = the fuel to turn the drag torque at idle speed.")
-        .def(-1.0).ge(-1).le(1000)
-        .reason("The curves give the drag at idle speed; burning the fuel for it is the idle of an efficiency-curve engine.");
+    s.number("idle_fuel_kw", &Params::idle_fuel_kw, "kW",
+             "Fuel power while idling without load; -1 = the fuel to turn the drag torque at idle speed.")
+        .def(-1.0)
+        .ge(-1)
+        .le(1000)
+        .reason(
+            "The curves give the drag at idle speed; burning the fuel for it is the idle of an efficiency-curve "
+            "engine.");
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (p.fuel_model == "bsfc_map" && p.bsfc_map.is_null())
         out.error("bsfc_map", "fuel_model bsfc_map needs a bsfc_map section (got none)");
@@ -111,18 +132,24 @@ public:
     tmax_ = column(t, p.max_torque_column, "max_torque_column");
     drag_ = column(t, p.drag_torque_column, "drag_torque_column");
     for (std::size_t r = 0; r < t.rows(); ++r) {
-      if (!(tmax_[r] >= 0)) throw ConfigError(Mark{p.file, t.lines[r], 1}, "max_torque_column", "maximum torque must be >= 0 (got " + format_number(tmax_[r]) + ")");
-      if (!(drag_[r] >= 0)) throw ConfigError(Mark{p.file, t.lines[r], 1}, "drag_torque_column", "drag torque must be >= 0 (got " + format_number(drag_[r]) + ")");
+      if (!(tmax_[r] >= 0))
+        throw ConfigError(Mark{p.file, t.lines[r], 1}, "max_torque_column",
+                          "maximum torque must be >= 0 (got " + format_number(tmax_[r]) + ")");
+      if (!(drag_[r] >= 0))
+        throw ConfigError(Mark{p.file, t.lines[r], 1}, "drag_torque_column",
+                          "drag torque must be >= 0 (got " + format_number(drag_[r]) + ")");
     }
     if (p.fuel_model == "efficiency_curve") {
       eta_ = column(t, p.efficiency_column, "efficiency_column");
       for (std::size_t r = 0; r < t.rows(); ++r)
         if (!(eta_[r] > 0 && eta_[r] <= 1))
-          throw ConfigError(Mark{p.file, t.lines[r], 1}, "efficiency_column", "efficiency must lie in (0, 1] (got " + format_number(eta_[r]) + ")");
+          throw ConfigError(Mark{p.file, t.lines[r], 1}, "efficiency_column",
+                            "efficiency must lie in (0, 1] (got " + format_number(eta_[r]) + ")");
     } else {
       map_ = ctx.create<hevsim::Map>(p.bsfc_map);
       if (map_->quantity() != "bsfc_g_per_kwh")
-        throw ConfigError(p.bsfc_map.mark(), "bsfc_map.quantity", "the engine map must hold BSFC (got " + map_->quantity() + ")");
+        throw ConfigError(p.bsfc_map.mark(), "bsfc_map.quantity",
+                          "the engine map must hold BSFC (got " + map_->quantity() + ")");
     }
     idle_fuel_ = p.idle_fuel_kw >= 0 ? p.idle_fuel_kw : -1.0;
     if (idle_fuel_ < 0) {
@@ -146,7 +173,7 @@ public:
     return fuel(w, torque, out);
   }
 
-private:
+ private:
   bool fuel(double w, double torque, double& out) const {
     const double mech_kw = torque * w / 1000.0;
     if (map_) {
@@ -169,7 +196,7 @@ private:
 };
 
 class MapMachine final : public hevsim::Machine {
-public:
+ public:
   struct Params {
     hevsim::Value efficiency_map;
     std::string torque_limits_file, speed_column, torque_column, speed_unit;
@@ -182,10 +209,13 @@ public:
     s.path("torque_limits_file", &Params::torque_limits_file, "CSV of speed and maximum |torque| [N m].");
     s.string("speed_column", &Params::speed_column, "Speed column of the torque-limits file.").def("speed_rad_s");
     s.string("torque_column", &Params::torque_column, "Maximum torque column [N m].").def("max_torque_nm");
-    s.choice("speed_unit", &Params::speed_unit, {"rad_s", "rpm"}, "Unit of the map's speed axis and the limits' speed column.")
+    s.choice("speed_unit", &Params::speed_unit, {"rad_s", "rpm"},
+             "Unit of the map's speed axis and the limits' speed column.")
         .def("rad_s");
     s.number("inertia_kg_m2", &Params::inertia_kg_m2, "kg m^2", "Rotor inertia (always on the shaft).")
-        .def(0.03).ge(0).le(100)
+        .def(0.03)
+        .ge(0)
+        .le(100)
         .reason("MODEL.md: motor inertia 0.03 kg m^2.");
     return s;
   }
@@ -193,13 +223,16 @@ public:
   MapMachine(const Params& p, hevsim::Context& ctx) : p_(p) {
     map_ = ctx.create<hevsim::Map>(p.efficiency_map);
     if (map_->quantity() != "efficiency")
-      throw ConfigError(p.efficiency_map.mark(), "efficiency_map.quantity", "the machine needs an efficiency map (got " + map_->quantity() + ")");
-    const hevsim::CsvTable t = hevsim::read_csv_table(p.torque_limits_file, Mark{p.torque_limits_file, 0, 0}, "torque_limits_file");
+      throw ConfigError(p.efficiency_map.mark(), "efficiency_map.quantity",
+                        "the machine needs an efficiency map (got " + map_->quantity() + ")");
+    const hevsim::CsvTable t =
+        hevsim::read_csv_table(p.torque_limits_file, Mark{p.torque_limits_file, 0, 0}, "torque_limits_file");
     w_ = speed_axis(t, p.speed_column, p.speed_unit);
     tmax_ = column(t, p.torque_column, "torque_column");
     for (std::size_t r = 0; r < t.rows(); ++r)
       if (!(tmax_[r] >= 0))
-        throw ConfigError(Mark{p.torque_limits_file, t.lines[r], 1}, "torque_column", "maximum torque must be >= 0 (got " + format_number(tmax_[r]) + ")");
+        throw ConfigError(Mark{p.torque_limits_file, t.lines[r], 1}, "torque_column",
+                          "maximum torque must be >= 0 (got " + format_number(tmax_[r]) + ")");
     const auto xa = map_->x_axis(), ya = map_->y_axis();
     w_map_max_ = xa.max / (p.speed_unit == "rpm" ? kRpmPerRadS : 1.0);
     w_map_min_ = xa.min / (p.speed_unit == "rpm" ? kRpmPerRadS : 1.0);
@@ -222,7 +255,7 @@ public:
     return true;
   }
 
-private:
+ private:
   Params p_;
   hevsim::Owned<hevsim::Map> map_;
   std::vector<double> w_, tmax_;

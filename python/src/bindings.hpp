@@ -35,8 +35,8 @@ PYBIND11_MODULE(_core, m) {
   m.def("plugins", &plugins);
   m.def("describe", &describe, py::arg("type"));
   m.def("matrix_check", &matrix_check, py::arg("file"), py::arg("allow"));
-  m.def("matrix_run", &matrix_run, py::arg("matrix"), py::arg("out"), py::arg("jobs"), py::arg("resume"), py::arg("shard_k"),
-        py::arg("shard_n"), py::arg("allow"));
+  m.def("matrix_run", &matrix_run, py::arg("matrix"), py::arg("out"), py::arg("jobs"), py::arg("resume"),
+        py::arg("shard_k"), py::arg("shard_n"), py::arg("allow"));
 
   py::class_<RunPy>(m, "_Run")
       .def_property_readonly("summary_json", [](const RunPy& r) { return r.summary_json; })

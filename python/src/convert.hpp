@@ -45,7 +45,8 @@ inline void set_config_error(const ConfigError& e) {
 /// Raises hevsim.RunError(message), chained to `cause` (the Python exception behind it) when given;
 /// a KeyboardInterrupt or SystemExit behind it is raised as it is (Ctrl-C stops a run with a Python strategy).
 [[noreturn]] inline void raise_run_error(const std::string& message, const py::object& cause) {
-  if (cause && !PyObject_IsInstance(cause.ptr(), PyExc_Exception) && PyObject_IsInstance(cause.ptr(), PyExc_BaseException)) {
+  if (cause && !PyObject_IsInstance(cause.ptr(), PyExc_Exception) &&
+      PyObject_IsInstance(cause.ptr(), PyExc_BaseException)) {
     PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(cause.ptr())), cause.ptr());
     throw py::error_already_set();
   }

@@ -51,7 +51,8 @@ void matrix_check(const std::string& file, bool allow) {
 }
 
 /// `hevsim matrix run` through the kernel's matrix API (what the CLI calls).
-int matrix_run(const std::string& file, const std::string& out, int jobs, bool resume, int shard_k, int shard_n, bool allow) {
+int matrix_run(const std::string& file, const std::string& out, int jobs, bool resume, int shard_k, int shard_n,
+               bool allow) {
   kernel::MatrixRunOptions o;
   o.matrix = file;
   o.out = out;

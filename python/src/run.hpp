@@ -1,16 +1,16 @@
 // Scenarios from Python: the session, strategy.python, sources (files and dicts), run and validate.
 // Included once, by module.cpp (one translation unit).
 #pragma once
-#include "kernel/run_checks.hpp"
 #include <filesystem>
 #include <hevsim/plugin.hpp>
 #include <optional>
 
 #include "convert.hpp"
-#include "matrix/matrix.hpp"
 #include "kernel/paths.hpp"
+#include "kernel/run_checks.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/session.hpp"
+#include "matrix/matrix.hpp"
 #include "strategy.hpp"
 
 namespace hevsim::python {
@@ -201,7 +201,9 @@ void install_strategy(Plant& plant, Value& resolved, py::object obj) {
   struct Collect final : PlantReport {
     Diagnostics errors;
     Mark at;
-    void error(const std::string& key, const std::string& message) override { errors.error(at, join_path("strategy", key), message); }
+    void error(const std::string& key, const std::string& message) override {
+      errors.error(at, join_path("strategy", key), message);
+    }
     void warning(const std::string&, const std::string&) override {}
   } report;
   report.at = Mark{"<strategy=" + mod + "." + qual + ">", 0, 0};

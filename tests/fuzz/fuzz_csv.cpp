@@ -1,15 +1,15 @@
 // libFuzzer targets for the CSV readers: FUZZ_GRID selects read_grid_csv (maps), otherwise
 // read_csv_table (cycles). The input is written to a file because the readers take paths.
 // ConfigError is the expected outcome for bad input; anything else is a finding.
-#include <hevsim/table.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <hevsim/table.hpp>
 #include <string>
-#include <unistd.h>
 
 using namespace hevsim;
 

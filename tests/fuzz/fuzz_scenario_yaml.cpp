@@ -1,13 +1,13 @@
 // libFuzzer target: YAML text -> value tree -> scenario validation against the built-in plugins
 // (kernel::parse_yaml_text + resolve_scenario). Any ConfigError is an expected outcome; a crash,
 // a sanitizer report, or another exception escaping is a finding.
-#include "kernel/registry.hpp"
-#include "kernel/scenario.hpp"
-#include "kernel/yaml_io.hpp"
-
 #include <cstddef>
 #include <cstdint>
 #include <string>
+
+#include "kernel/registry.hpp"
+#include "kernel/scenario.hpp"
+#include "kernel/yaml_io.hpp"
 
 using namespace hevsim;
 

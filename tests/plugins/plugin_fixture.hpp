@@ -1,19 +1,17 @@
 #pragma once
 // Test helpers: a registry loaded from the built plugin folder, and plugins made from YAML text
 // through the same validation and creation path as `hevsim run`.
+#include <catch2/catch.hpp>
+#include <hevsim/plugin.hpp>
+#include <sstream>
+#include <string>
+
 #include "kernel/logging.hpp"
 #include "kernel/plant.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/yaml_io.hpp"
-
-#include <hevsim/plugin.hpp>
-
-#include <catch2/catch.hpp>
-
-#include <sstream>
-#include <string>
 
 namespace hevsim::test {
 
@@ -39,7 +37,7 @@ inline Value resolve(const std::string& yaml, const std::string& role) {
 
 namespace detail {
 class TestContext final : public Context {
-public:
+ public:
   Logger& log() override { return named_logger("test"); }
   std::string data_dir() const override { return std::string(HEVSIM_SOURCE_DIR) + "/data"; }
   double time_step_s() const override { return 1.0; }

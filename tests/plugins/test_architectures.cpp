@@ -2,19 +2,17 @@
 // swapped, one strategy.dp section on two architectures, DP against enumeration on a small
 // parallel problem, DP against the rule-based strategy and ECMS on the parallel example, and the
 // parallel model against MODEL.md's equations evaluated here by hand.
-#include "plugin_fixture.hpp"
-
-#include <hevsim/components.hpp>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <hevsim/components.hpp>
 #include <sstream>
 
-#include <unistd.h>
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 namespace fs = std::filesystem;
@@ -62,7 +60,9 @@ void check_balance(const kernel::RunResult& r) {
   for (std::size_t k = 0; k < fuel->size(); ++k) {
     lhs += (*fuel)[k] * dt;
     if (batt) lhs += ((*batt)[k] + (*r.series.column("battery_loss_kw"))[k]) * dt;
-    rhs += ((*r.series.column("wheel_delivered_kw"))[k] + (*r.series.column("accessory_kw"))[k] + (*r.series.column("obd_kw"))[k]) * dt;
+    rhs += ((*r.series.column("wheel_delivered_kw"))[k] + (*r.series.column("accessory_kw"))[k] +
+            (*r.series.column("obd_kw"))[k]) *
+           dt;
     for (const auto& n : names)
       if (n.size() > 8 && n.compare(n.size() - 8, 8, "_loss_kw") == 0) rhs += (*r.series.column(n))[k] * dt;
   }
@@ -84,15 +84,21 @@ std::string arch_scenario(const std::string& cycle, const std::string& powertrai
   extends += "]";
   std::string pt = "powertrain:\n  type: powertrain." + powertrain + "\n";
   if (powertrain == "parallel")
-    pt += "  gear_source: schedule\n  machine:\n    type: machine.map\n    efficiency_map: {type: map.csv, file: " + kSrc +
-          "/data/components/parallel_hev_example/motor_efficiency.csv, quantity: efficiency}\n    torque_limits_file: " + kSrc +
-          "/data/components/parallel_hev_example/motor_max_torque.csv\n";
+    pt +=
+        "  gear_source: schedule\n  machine:\n    type: machine.map\n    efficiency_map: {type: map.csv, file: " +
+        kSrc +
+        "/data/components/parallel_hev_example/motor_efficiency.csv, quantity: efficiency}\n    torque_limits_file: " +
+        kSrc + "/data/components/parallel_hev_example/motor_max_torque.csv\n";
   if (powertrain == "conventional") pt += "  gear_source: schedule\n";
   if (powertrain == "parallel")
-    battery = "battery: {type: battery.table, file: " + kSrc + "/data/components/parallel_hev_example/battery.csv, capacity_ah: 6, initial_soc_pct: 55}\n";
+    battery = "battery: {type: battery.table, file: " + kSrc +
+              "/data/components/parallel_hev_example/battery.csv, capacity_ah: 6, initial_soc_pct: 55}\n";
   if (powertrain == "series" || powertrain == "bev") battery = "battery: {initial_soc_pct: 60}\n";
   std::string strategy;
-  if (powertrain == "series") strategy = "strategy: {type: strategy.rule_based, cs_threshold_pct: 55, soc_low_pct: 50, soc_high_pct: 60, operating_point_kw: 25}\n";
+  if (powertrain == "series")
+    strategy =
+        "strategy: {type: strategy.rule_based, cs_threshold_pct: 55, soc_low_pct: 50, soc_high_pct: 60, "
+        "operating_point_kw: 25}\n";
   if (powertrain == "parallel") strategy = "strategy: {type: strategy.parallel_rules}\n";
   return "hevsim: 1\nextends: " + extends + "\ncycle: " + cycle + "\n" + pt + battery + strategy;
 }
@@ -123,7 +129,8 @@ TEST_CASE("the shipped scenarios balance their energy with unmet power present o
       check_balance(run_file(e.path().string()));
     }
   // Limits that bind hard: the run misses the trace, unmet stays 0, the balance still closes.
-  const auto r = test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based.yaml", {"battery.max_discharge_current_a=60"});
+  const auto r =
+      test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based.yaml", {"battery.max_discharge_current_a=60"});
   check_balance(r);
   CHECK(num(r, "energy.battery_unmet_kwh") == 0.0);
   CHECK(num(r, "energy.trace_miss_kwh") > 1.0);
@@ -133,7 +140,8 @@ TEST_CASE("one strategy.dp section runs on the series and the parallel powertrai
   const std::string dp =
       "strategy={type: strategy.dp, scope: whole_trip, soc_min_pct: 40, soc_max_pct: 70, soc_resolution_pct: 0.05, "
       "decision_period_s: 10, terminal: at_least, model_start: false}";
-  const auto series = test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based.yaml", {dp, "battery.initial_soc_pct=55"});
+  const auto series =
+      test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based.yaml", {dp, "battery.initial_soc_pct=55"});
   const auto parallel = test::run_scenario("scenarios/examples/parallel_hev_jn1015.yaml", {dp});
   for (const auto* r : {&series, &parallel}) {
     CHECK(r->summary.find_path("strategy.type")->string() == "strategy.dp");
@@ -206,7 +214,8 @@ TEST_CASE("powertrain.parallel against MODEL.md's equations evaluated by hand", 
     while (i + 2 < mw.size() && w >= mw[i + 1]) ++i;
     while (j + 2 < mt.size() && t >= mt[j + 1]) ++j;
     const double a = (w - mw[i]) / (mw[i + 1] - mw[i]), b = (t - mt[j]) / (mt[j + 1] - mt[j]);
-    return (1 - a) * (1 - b) * me[i][j] + a * (1 - b) * me[i + 1][j] + (1 - a) * b * me[i][j + 1] + a * b * me[i + 1][j + 1];
+    return (1 - a) * (1 - b) * me[i][j] + a * (1 - b) * me[i + 1][j] + (1 - a) * b * me[i][j + 1] +
+           a * b * me[i + 1][j + 1];
   };
   const std::vector<double> ratios = {17, 9.6, 6.3, 4.6, 3.7, 3.5};
   const auto& d = pp.run.demand;
@@ -243,7 +252,8 @@ TEST_CASE("powertrain.parallel against MODEL.md's equations evaluated by hand", 
       CHECK(f.battery_kw == Approx(pm_kw).epsilon(1e-10));
       // The battery's current and SOC change for that power (battery.csv at SOC 55 %, c = 1 or 0.9).
       const double Vo = lerp({0.4, 0.6}, {245, 250}, 0.55, false);
-      const double R = pm_kw > 0 ? lerp({0.4, 0.6}, {0.40, 0.30}, 0.55, false) : lerp({0.4, 0.6}, {0.85, 1.00}, 0.55, false);
+      const double R =
+          pm_kw > 0 ? lerp({0.4, 0.6}, {0.40, 0.30}, 0.55, false) : lerp({0.4, 0.6}, {0.85, 1.00}, 0.55, false);
       const double cc = pm_kw > 0 ? 1.0 : 0.9;
       const double I = cc * (Vo - std::sqrt(Vo * Vo - 4 * R * pm_kw * 1000)) / (2 * R);
       const BatteryStep b = pp.plant.battery()->predict_step(55.0, pm_kw, 1.0);
@@ -255,15 +265,22 @@ TEST_CASE("powertrain.parallel against MODEL.md's equations evaluated by hand", 
   CHECK(checked == 6);
 }
 
-TEST_CASE("strategy.dp equals enumeration on a small parallel problem (6 stages x 5 split levels)", "[architecture][dp]") {
+TEST_CASE("strategy.dp equals enumeration on a small parallel problem (6 stages x 5 split levels)",
+          "[architecture][dp]") {
   // A short trace: 7 samples at 1 s, second gear, accelerating and cruising.
-  const std::string cyc = write("short.csv", "time_s,speed_mps,gear\n0,2,2\n1,3,2\n2,4,2\n3,5,2\n4,5.5,2\n5,6,2\n6,6,2\n");
-  const std::string scen = write("short.yaml", "hevsim: 1\nextends: " + kSrc + "/scenarios/examples/parallel_hev_jn1015.yaml\ncycle: {type: cycle.csv, file: " +
-                                                   cyc + ", gear_column: gear}\n");
+  const std::string cyc =
+      write("short.csv", "time_s,speed_mps,gear\n0,2,2\n1,3,2\n2,4,2\n3,5,2\n4,5.5,2\n5,6,2\n6,6,2\n");
+  const std::string scen =
+      write("short.yaml", "hevsim: 1\nextends: " + kSrc +
+                              "/scenarios/examples/parallel_hev_jn1015.yaml\ncycle: {type: cycle.csv, file: " + cyc +
+                              ", gear_column: gear}\n");
   const double res = 0.0005;
-  const std::vector<std::string> sets = {"strategy={type: strategy.dp, scope: whole_trip, soc_min_pct: 54.5, soc_max_pct: 55.5, "
-                                         "soc_resolution_pct: " + str(res) + ", decision_period_s: 1, control_levels: 5, "
-                                         "terminal: at_least, terminal_soc_pct: 54.99, battery_limits: infeasible, model_start: false}"};
+  const std::vector<std::string> sets = {
+      "strategy={type: strategy.dp, scope: whole_trip, soc_min_pct: 54.5, soc_max_pct: 55.5, "
+      "soc_resolution_pct: " +
+      str(res) +
+      ", decision_period_s: 1, control_levels: 5, "
+      "terminal: at_least, terminal_soc_pct: 54.99, battery_limits: infeasible, model_start: false}"};
   const auto r = run_file(scen, sets);
   const double dp = num(r, "strategy.predicted_fuel_kwh");
   // Enumeration with the same plant: every sequence of the five levels, SOC window at every stage.
@@ -305,16 +322,19 @@ TEST_CASE("strategy.dp equals enumeration on a small parallel problem (6 stages 
   CHECK(dp >= best * (1 - 2e-4));
 }
 
-TEST_CASE("on the parallel example the DP is no worse than the rule-based strategy and ECMS, converges, and its run agrees with its plan",
-          "[architecture][dp]") {
+TEST_CASE(
+    "on the parallel example the DP is no worse than the rule-based strategy and ECMS, converges, and its run agrees "
+    "with its plan",
+    "[architecture][dp]") {
   const std::string base = "scenarios/examples/parallel_hev_jn1015_dp.yaml";
-  for (const char* other : {"scenarios/examples/parallel_hev_jn1015_rule_based.yaml", "scenarios/examples/parallel_hev_jn1015_ecms.yaml"}) {
+  for (const char* other :
+       {"scenarios/examples/parallel_hev_jn1015_rule_based.yaml", "scenarios/examples/parallel_hev_jn1015_ecms.yaml"}) {
     INFO(other);
     const auto o = test::run_scenario(other);
     const double lo = std::floor(num(o, "soc.min_pct")) - 1, hi = std::ceil(num(o, "soc.max_pct")) + 1;
-    const auto dp = test::run_scenario(base, {"strategy.soc_min_pct=" + str(lo), "strategy.soc_max_pct=" + str(hi),
-                                              "strategy.soc_resolution_pct=0.01", "strategy.terminal=at_least",
-                                              "strategy.terminal_soc_pct=" + str(num(o, "soc.final_pct"))});
+    const auto dp = test::run_scenario(
+        base, {"strategy.soc_min_pct=" + str(lo), "strategy.soc_max_pct=" + str(hi), "strategy.soc_resolution_pct=0.01",
+               "strategy.terminal=at_least", "strategy.terminal_soc_pct=" + str(num(o, "soc.final_pct"))});
     CHECK(num(dp, "soc.final_pct") >= num(o, "soc.final_pct") - 0.02);
     CHECK(num(dp, "energy.fuel_kwh") <= num(o, "energy.fuel_kwh"));
   }
@@ -334,7 +354,8 @@ TEST_CASE("on the parallel example the DP is no worse than the rule-based strate
   CHECK(std::fabs(fuel[3] - fuel[2]) < 1e-3 * fuel[3]);
 }
 
-TEST_CASE("a conventional car reports fuel economy in L/100 km and mpg on UDDS and HWFET", "[architecture][conventional]") {
+TEST_CASE("a conventional car reports fuel economy in L/100 km and mpg on UDDS and HWFET",
+          "[architecture][conventional]") {
   for (const char* c : {"udds", "hwfet"}) {
     INFO(c);
     const auto r = test::run_scenario(std::string("scenarios/examples/conventional_") + c + ".yaml");

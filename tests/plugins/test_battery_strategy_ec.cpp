@@ -1,13 +1,12 @@
 // Tests of battery.rint / battery.thevenin, strategy.rule_based, obd.* (report.sae_j1711: test_sae_j1711.cpp).
-#include "plugin_fixture.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <random>
 #include <vector>
+
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 
@@ -36,9 +35,9 @@ Owned<Battery> battery(const std::string& type, const std::string& extra) {
 TEST_CASE("battery.rint: current from power matches the hand-solved quadratic", "[battery]") {
   SECTION("Sony tables at SOC 50 %, 25 degC") {
     auto b = battery("battery.rint", kSony + ", initial_soc_pct: 50");
-    const double voc = 98 * 3.29947505072677;     // ocv.csv row soc 0.5
-    const double r = 98.0 / 20.0 * 0.047827935;   // rint_discharge row 0.5, 25 degC column
-    const double p = 40000.0;                     // W
+    const double voc = 98 * 3.29947505072677;    // ocv.csv row soc 0.5
+    const double r = 98.0 / 20.0 * 0.047827935;  // rint_discharge row 0.5, 25 degC column
+    const double p = 40000.0;                    // W
     const double i = (voc - std::sqrt(voc * voc - 4 * r * p)) / (2 * r);
     const BatteryStep s = b->step(40.0, 1.0);
     CHECK(s.voc_v == Approx(voc).epsilon(1e-12));
@@ -67,16 +66,19 @@ TEST_CASE("battery.rint: current from power matches the hand-solved quadratic", 
     CHECK(s.current_a == Approx((voc - std::sqrt(voc * voc - 4 * r * 10000.0)) / (2 * r)).epsilon(1e-10));
   }
   SECTION("flat tables: 30 kW from 330 V, 0.6 ohm") {
-    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400");
+    auto b = battery("battery.rint",
+                     kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400");
     const BatteryStep s = b->step(30.0, 1.0);
-    CHECK(s.current_a == Approx((330.0 - std::sqrt(330.0 * 330.0 - 4 * 0.6 * 30000.0)) / 1.2).epsilon(1e-12));  // 114.92 A
+    CHECK(s.current_a ==
+          Approx((330.0 - std::sqrt(330.0 * 330.0 - 4 * 0.6 * 30000.0)) / 1.2).epsilon(1e-12));  // 114.92 A
     CHECK(b->capacity_kwh() == 10.0);
   }
 }
 
 TEST_CASE("battery.rint: current, voltage, power and SOC limits with unmet power reported", "[battery]") {
   SECTION("current limits") {
-    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 100, max_charge_current_a: 50");
+    auto b = battery("battery.rint",
+                     kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 100, max_charge_current_a: 50");
     // Discharge at 100 A: 330*100 - 0.6*100^2 = 27 kW.
     CHECK(b->max_discharge_kw() == Approx(27.0).epsilon(1e-12));
     // Charge at 50 A: 330*50 + 0.5*50^2 = 17.75 kW.
@@ -94,13 +96,17 @@ TEST_CASE("battery.rint: current, voltage, power and SOC limits with unmet power
     CHECK(b->predict(50, 20.0, 1.0, next));
   }
   SECTION("beyond the peak-power point Voc^2 / 4R") {
-    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 1000, max_charge_current_a: 400, cell_v_min: 0.1");
+    auto b = battery(
+        "battery.rint",
+        kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 1000, max_charge_current_a: 400, cell_v_min: 0.1");
     const BatteryStep s = b->step(60.0, 1.0);  // peak 330^2 / 2.4 = 45.375 kW
     CHECK(s.power_kw == Approx(45.375).epsilon(1e-12));
     CHECK(s.unmet_kw == Approx(60.0 - 45.375).epsilon(1e-12));
   }
   SECTION("cell voltage limits") {
-    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400, cell_v_min: 3.0, cell_v_max: 3.4");
+    auto b = battery("battery.rint", kFlat +
+                                         ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: "
+                                         "400, cell_v_min: 3.0, cell_v_max: 3.4");
     // Discharge: (330 - 300) / 0.6 = 50 A -> 15 kW. Charge: (340 - 330) / 0.5 = 20 A -> 6.8 kW.
     CHECK(b->max_discharge_kw() == Approx(15.0).epsilon(1e-12));
     CHECK(b->max_charge_kw() == Approx(6.8).epsilon(1e-12));
@@ -110,13 +116,16 @@ TEST_CASE("battery.rint: current, voltage, power and SOC limits with unmet power
   }
   SECTION("SOC floor and ceiling") {
     // 10 kWh, 330 V: 1 % SOC = 360000 J; at SOC 10.01 % only 3600 J above the 10 % floor.
-    auto b = battery("battery.rint", kFlat + ", initial_soc_pct: 10.01, soc_min_pct: 10, max_discharge_current_a: 400, max_charge_current_a: 400");
+    auto b = battery(
+        "battery.rint",
+        kFlat + ", initial_soc_pct: 10.01, soc_min_pct: 10, max_discharge_current_a: 400, max_charge_current_a: 400");
     const BatteryStep s = b->step(10.0, 1.0);
     CHECK(s.current_a == Approx(3600.0 / 330.0).epsilon(1e-9));
     CHECK(s.soc_pct == Approx(10.0).epsilon(1e-12));
     CHECK(s.unmet_kw > 0);
     CHECK(b->max_discharge_kw() == Approx(0.0).margin(1e-9));
-    auto c = battery("battery.rint", kFlat + ", initial_soc_pct: 100, max_discharge_current_a: 400, max_charge_current_a: 400");
+    auto c = battery("battery.rint",
+                     kFlat + ", initial_soc_pct: 100, max_discharge_current_a: 400, max_charge_current_a: 400");
     CHECK(c->max_charge_kw() == 0.0);
     CHECK(c->step(-5.0, 1.0).unmet_kw == Approx(-5.0));
   }
@@ -143,13 +152,15 @@ TEST_CASE("battery.rint: SOC follows eq. (8) from Voc and I over a sequence", "[
   CHECK(b->soc_pct() == 80.0);
 }
 
-TEST_CASE("battery.rint: the prepared step table gives predict()'s SOC, limits included, on any state range", "[battery]") {
+TEST_CASE("battery.rint: the prepared step table gives predict()'s SOC, limits included, on any state range",
+          "[battery]") {
   // The optimisers' fast path (prepare_states + step) against the stateless prediction, on the Sony
   // pack (dense tables) and the flat one, across the SOC floor/ceiling, current, voltage and
   // peak-power limits, in discharge and charge; NaN states stay NaN.
-  for (const std::string& pack : {kSony + ", initial_soc_pct: 50",
-                                  kFlat + ", initial_soc_pct: 50, soc_min_pct: 10, soc_max_pct: 95, max_discharge_current_a: 120, "
-                                          "max_charge_current_a: 60, cell_v_min: 3.1, cell_v_max: 3.45"}) {
+  for (const std::string& pack :
+       {kSony + ", initial_soc_pct: 50",
+        kFlat + ", initial_soc_pct: 50, soc_min_pct: 10, soc_max_pct: 95, max_discharge_current_a: 120, "
+                "max_charge_current_a: 60, cell_v_min: 3.1, cell_v_max: 3.45"}) {
     auto b = battery("battery.rint", pack);
     std::vector<double> states;
     for (int i = 0; i <= 400; ++i) states.push_back(0.25 * i);  // 0 .. 100 %
@@ -191,21 +202,27 @@ TEST_CASE("battery.rint and thevenin: predict_many() equals predict() bit for bi
   // AVX-512 one where the CPU has it, and the compiler's with HEVSIM_BATTERY_KERNEL=generic).
   std::mt19937 rng(15);
   std::uniform_real_distribution<double> U(0.0, 1.0);
-  std::vector<double> states{0.0, 100.0, 10.0, 95.0, 10.0005, 94.9999, 50.0, -3.0, 104.0, 0.004, 99.996, std::nan(""), 12.0, 17.0};
+  std::vector<double> states{0.0,  100.0, 10.0,  95.0,   10.0005,      94.9999, 50.0,
+                             -3.0, 104.0, 0.004, 99.996, std::nan(""), 12.0,    17.0};
   for (int i = 0; i < 3000; ++i) states.push_back(i % 5 == 0 ? 12.0 + 5.0 * U(rng) : 100.0 * U(rng));
   for (double from : {9.9, 12.0, 49.9973, 94.98, 99.95})
     for (double gap : {0.001, 0.0004, 0.0013, 0.0085, 0.0099})
       for (int i = 0; i < 100; ++i) states.push_back(from + gap * i);
-  const std::string flat = kFlat + ", soc_min_pct: 10, soc_max_pct: 95, max_discharge_current_a: 120, max_charge_current_a: 60, "
-                                   "cell_v_min: 3.1, cell_v_max: 3.45";
+  const std::string flat =
+      kFlat +
+      ", soc_min_pct: 10, soc_max_pct: 95, max_discharge_current_a: 120, max_charge_current_a: 60, "
+      "cell_v_min: 3.1, cell_v_max: 3.45";
   std::size_t compared = 0;
   for (const bool generic : {false, true}) {
-    if (generic) ::setenv("HEVSIM_BATTERY_KERNEL", "generic", 1);
-    else ::unsetenv("HEVSIM_BATTERY_KERNEL");
+    if (generic)
+      ::setenv("HEVSIM_BATTERY_KERNEL", "generic", 1);
+    else
+      ::unsetenv("HEVSIM_BATTERY_KERNEL");
     for (const std::string type : {"battery.rint", "battery.thevenin"})
       for (const std::string& pack : {kSony + ", initial_soc_pct: 50", flat + ", initial_soc_pct: 50"}) {
         auto b = battery(type, pack + (type == "battery.thevenin" ? ", r1_ohm: 0.01, tau_s: 20" : ""));
-        for (double pk : {0.0, -0.0, 1e-9, 12.0, 40.0, 90.0, 250.0, 1e6, -0.5, -15.0, -45.0, -200.0, -1e6, std::nan(""), HUGE_VAL}) {
+        for (double pk : {0.0, -0.0, 1e-9, 12.0, 40.0, 90.0, 250.0, 1e6, -0.5, -15.0, -45.0, -200.0, -1e6, std::nan(""),
+                          HUGE_VAL}) {
           for (double dt : {1.0, 10.0, 0.25}) {
             std::vector<double> out(states.size()), inplace = states;
             b->predict_many(states.data(), states.size(), pk, dt, out.data());
@@ -254,7 +271,10 @@ TEST_CASE("battery.thevenin reduces to battery.rint when R1 = 0", "[battery]") {
 
 TEST_CASE("battery.thevenin: RC voltage follows the exact exponential update", "[battery]") {
   // Flat tables, 100s10p: R0 = 0.6 ohm, R1 = 10 * 0.01 = 0.1 ohm; tau = R1 C1 = 0.01 * 1000 = 10 s.
-  auto t = battery("battery.thevenin", kFlat + ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400, r1_ohm: 0.01, c1_f: 1000");
+  auto t = battery(
+      "battery.thevenin",
+      kFlat +
+          ", initial_soc_pct: 50, max_discharge_current_a: 400, max_charge_current_a: 400, r1_ohm: 0.01, c1_f: 1000");
   double v1 = 0;
   for (int k = 0; k < 30; ++k) {
     const BatteryStep s = t->step(20.0, 1.0);
@@ -368,11 +388,12 @@ TEST_CASE("battery: invalid parameters give ConfigError", "[battery][config]") {
   CHECK_THROWS_AS(battery("battery.rint", kSony + ", initial_soc_pct: 50, temperature_c: 70"), ConfigError);
   CHECK_THROWS_AS(battery("battery.rint", kSony), ConfigError);  // initial_soc_pct is required
   CHECK_THROWS_AS(battery("battery.thevenin", kSony + ", initial_soc_pct: 50, r1_ohm: 0.01"), ConfigError);
-  CHECK_THROWS_AS(battery("battery.rint",
-                          "ocv_file: data/components/nope.csv, rint_charge_file: data/components/nope.csv, "
-                          "rint_discharge_file: data/components/nope.csv, cells_series: 98, cells_parallel: 20, "
-                          "cell_capacity_ah: 3, max_discharge_current_a: 1, max_charge_current_a: 1, initial_soc_pct: 50"),
-                  ConfigError);
+  CHECK_THROWS_AS(
+      battery("battery.rint",
+              "ocv_file: data/components/nope.csv, rint_charge_file: data/components/nope.csv, "
+              "rint_discharge_file: data/components/nope.csv, cells_series: 98, cells_parallel: 20, "
+              "cell_capacity_ah: 3, max_discharge_current_a: 1, max_charge_current_a: 1, initial_soc_pct: 50"),
+      ConfigError);
   try {
     battery("battery.rint", kSony + ", initial_soc_pct: 50, temperature_c: 70");
   } catch (const ConfigError& e) {
@@ -381,7 +402,8 @@ TEST_CASE("battery: invalid parameters give ConfigError", "[battery][config]") {
 }
 
 TEST_CASE("scenario fragment battery_lfp_18p9kwh.yaml builds an 18.9 kWh pack", "[battery][scenario]") {
-  Value root = kernel::load_scenario(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/components/battery_lfp_18p9kwh.yaml", {});
+  Value root =
+      kernel::load_scenario(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/components/battery_lfp_18p9kwh.yaml", {});
   Diagnostics d;
   Value sec = kernel::resolve_section(*root.find("battery"), "battery", "battery", test::registry(), d);
   d.throw_if_any();

@@ -1,13 +1,11 @@
 // The bus's limits: the series powertrain keeps within the battery's present headroom (this step's
 // gen-set output and OBD draw included), planners see the cost of power the battery cannot give,
 // and the strategies compared share one terminal reference.
-#include "plugin_fixture.hpp"
-
+#include <catch2/catch.hpp>
+#include <cmath>
 #include <hevsim/components.hpp>
 
-#include <catch2/catch.hpp>
-
-#include <cmath>
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 
@@ -16,7 +14,7 @@ using test::num;
 
 /// A bus with fixed limits and loads, counting the calls.
 class FixedBus final : public Bus {
-public:
+ public:
   FixedBus(double dis, double chg, double other) : dis_(dis), chg_(chg), other_(other) {}
   double max_discharge_kw() override { return dis_; }
   double max_charge_kw() override { return chg_; }
@@ -29,15 +27,17 @@ public:
   int calls = 0;
   EngineState engine = EngineState::off;
 
-private:
+ private:
   double dis_, chg_, other_;
 };
 }  // namespace
 
-TEST_CASE("powertrain.series gives the motor the bus's present headroom, OBD and gen-set of this step included", "[bus]") {
+TEST_CASE("powertrain.series gives the motor the bus's present headroom, OBD and gen-set of this step included",
+          "[bus]") {
   // The paper's series plant on a made-up trace: braking at 15 m/s, then driving hard.
   const auto base = test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based.yaml");
-  Value root = kernel::load_scenario(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_1lap_cs_rule_based.yaml", {});
+  Value root =
+      kernel::load_scenario(std::string(HEVSIM_SOURCE_DIR) + "/scenarios/paper/eec_1lap_cs_rule_based.yaml", {});
   Diagnostics d;
   Value resolved = kernel::resolve_scenario(root, test::registry(), d);
   d.throw_if_any();
@@ -93,7 +93,8 @@ TEST_CASE("powertrain.series gives the motor the bus's present headroom, OBD and
 }
 
 TEST_CASE("strategy.dp sees the cost of power the battery cannot give, and its run follows its plan", "[bus][dp]") {
-  const auto clamp = test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml", {"strategy.battery_limits=clamp", "strategy.forward=policy"});
+  const auto clamp = test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml",
+                                        {"strategy.battery_limits=clamp", "strategy.forward=policy"});
   const auto pen = test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml");
   // Without a price the plan leans on power from nowhere; with it the run misses the trace less.
   CHECK(num(pen, "energy.trace_miss_kwh") < num(clamp, "energy.trace_miss_kwh") - 0.01);
@@ -105,12 +106,14 @@ TEST_CASE("strategy.dp sees the cost of power the battery cannot give, and its r
   // The cost the DP minimised is its fuel plus the price of what it leaves unmet: the path's sum
   // against the cost-to-go interpolated on the 0.01 % grid at the start, which differ by the
   // interpolation (0.03 % here).
-  CHECK(num(pen, "strategy.predicted_cost_kwh") ==
-        Approx(num(pen, "strategy.predicted_fuel_kwh") + 100.0 * num(pen, "strategy.predicted_unmet_kwh")).epsilon(1e-3));
+  CHECK(
+      num(pen, "strategy.predicted_cost_kwh") ==
+      Approx(num(pen, "strategy.predicted_fuel_kwh") + 100.0 * num(pen, "strategy.predicted_unmet_kwh")).epsilon(1e-3));
   CHECK(num(pen, "strategy.predicted_unmet_kwh") > 0);
 }
 
-TEST_CASE("the DP, ECMS and rule-based runs of three laps share one terminal reference: the CS entry SOC", "[bus][dp]") {
+TEST_CASE("the DP, ECMS and rule-based runs of three laps share one terminal reference: the CS entry SOC",
+          "[bus][dp]") {
   const auto rb = test::run_scenario("scenarios/paper/eec_3lap_rule_based.yaml");
   const auto dp = test::run_scenario("scenarios/paper/eec_3lap_dp_cs.yaml");
   const auto ec = test::run_scenario("scenarios/paper/eec_3lap_ecms_cs.yaml");
@@ -125,7 +128,8 @@ TEST_CASE("the DP, ECMS and rule-based runs of three laps share one terminal ref
 
 TEST_CASE("obd.periodic_spin: warm-up intervals count as running only when told", "[bus][obd]") {
   const auto lit = test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based_obd.yaml");
-  const auto warm = test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based_obd.yaml", {"obd.warmup_counts_as_running=true"});
+  const auto warm =
+      test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based_obd.yaml", {"obd.warmup_counts_as_running=true"});
   // The gen-set starts several times; each start's 10 s warm-up overlaps one or two OBD intervals.
   const double starts = num(lit, "powertrain.genset.starts");
   REQUIRE(starts >= 2);

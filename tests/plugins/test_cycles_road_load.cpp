@@ -1,12 +1,11 @@
 // The loader against broken fixture libraries; cycle plugins against the data; road load against
 // hand calculations.
-#include "plugin_fixture.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 namespace fs = std::filesystem;
@@ -42,7 +41,8 @@ TEST_CASE("loader: a library without a manifest", "[loader]") {
   CHECK_THAT(load_error("no_manifest"), Catch::Contains("no hevsim manifest") && Catch::Contains("hevsim_add_plugin"));
 }
 TEST_CASE("loader: a library built for another ABI", "[loader]") {
-  CHECK_THAT(load_error("wrong_abi"), Catch::Contains("built for plugin ABI 999, this hevsim uses ABI " + std::to_string(hevsim::kAbiVersion)));
+  CHECK_THAT(load_error("wrong_abi"),
+             Catch::Contains("built for plugin ABI 999, this hevsim uses ABI " + std::to_string(hevsim::kAbiVersion)));
 }
 TEST_CASE("loader: a library registering one type twice", "[loader]") {
   CHECK_THAT(load_error("twice"), Catch::Contains("registers type 'obd.fixture_twice' twice"));
@@ -61,7 +61,8 @@ TEST_CASE("loader: a plugin that throws in its constructor", "[loader]") {
   Value resolved = kernel::resolve_scenario(root, reg, d);
   REQUIRE(d.empty());
   CHECK_THROWS_WITH(kernel::build_plant(resolved, reg),
-                    Catch::Contains("plugin 'vehicle.fixture_throws'") && Catch::Contains("failed in its constructor: fixture constructor failure"));
+                    Catch::Contains("plugin 'vehicle.fixture_throws'") &&
+                        Catch::Contains("failed in its constructor: fixture constructor failure"));
 }
 TEST_CASE("loader: objects keep their library alive", "[loader]") {
   Owned<Vehicle> v;
@@ -69,8 +70,8 @@ TEST_CASE("loader: objects keep their library alive", "[loader]") {
     kernel::Registry reg;
     reg.load_dir(bad("good"), true, "test");
     Diagnostics d;
-    Value sec = kernel::resolve_section(kernel::parse_yaml_text("{type: vehicle.fixture_constant, power_kw: 3}", "x"), "vehicle",
-                                        "vehicle", reg, d);
+    Value sec = kernel::resolve_section(kernel::parse_yaml_text("{type: vehicle.fixture_constant, power_kw: 3}", "x"),
+                                        "vehicle", "vehicle", reg, d);
     test::detail::TestContext ctx;
     const kernel::TypeInfo* ti = reg.find("vehicle.fixture_constant");
     v = Owned<Vehicle>(static_cast<Vehicle*>(ti->create(sec, ctx).release()), PluginDeleter{ti->library_handle});
@@ -79,7 +80,8 @@ TEST_CASE("loader: objects keep their library alive", "[loader]") {
 }
 
 TEST_CASE("standard cycle distances match the EPA data", "[cycle]") {
-  const std::vector<std::pair<const char*, double>> expect = {{"udds", 11.990}, {"hwfet", 16.507}, {"us06", 12.888}, {"505", 5.779}};
+  const std::vector<std::pair<const char*, double>> expect = {
+      {"udds", 11.990}, {"hwfet", 16.507}, {"us06", 12.888}, {"505", 5.779}};
   for (const auto& [name, km] : expect) {
     auto r = test::run_scenario(std::string("scenarios/cycles/") + name + ".yaml");
     INFO(name);
@@ -95,7 +97,8 @@ TEST_CASE("cycle.csv: units, resampling and rejections point into the file", "[c
   fs::create_directories(dir);
   const std::string f = (dir / "kmh.csv").string();
   std::ofstream(f) << "t,v,g\n0,0,0\n2,36,1\n4,36,1\n";
-  auto c = test::make<Cycle>("{type: cycle.csv, file: '" + f + "', time_column: t, speed_column: v, speed_unit: kmh, grade_column: g}");
+  auto c = test::make<Cycle>("{type: cycle.csv, file: '" + f +
+                             "', time_column: t, speed_column: v, speed_unit: kmh, grade_column: g}");
   const CycleTrace tr = c->trace();
   CHECK(tr.speed_mps[1] == Approx(10.0));
   CHECK(tr.grade_rad[1] == Approx(std::atan(0.01)));
@@ -112,9 +115,11 @@ TEST_CASE("cycle.csv: units, resampling and rejections point into the file", "[c
     }
     return std::string();
   };
-  CHECK_THAT(bad_file("nonmono.csv", "time_s,speed_mps\n0,0\n2,1\n1,1\n"), Catch::Contains("nonmono.csv:4:1: error: cycle.file: non-monotonic time"));
+  CHECK_THAT(bad_file("nonmono.csv", "time_s,speed_mps\n0,0\n2,1\n1,1\n"),
+             Catch::Contains("nonmono.csv:4:1: error: cycle.file: non-monotonic time"));
   CHECK_THAT(bad_file("dup.csv", "time_s,speed_mps\n0,0\n1,1\n1,1\n"), Catch::Contains("duplicated time"));
-  CHECK_THAT(bad_file("neg.csv", "time_s,speed_mps\n0,0\n1,-1\n"), Catch::Contains("neg.csv:3:1: error: cycle.file: negative speed"));
+  CHECK_THAT(bad_file("neg.csv", "time_s,speed_mps\n0,0\n1,-1\n"),
+             Catch::Contains("neg.csv:3:1: error: cycle.file: negative speed"));
   CHECK_THAT(bad_file("empty.csv", ""), Catch::Contains("file is empty"));
   CHECK_THAT(bad_file("ragged.csv", "time_s,speed_mps\n0,0\n1\n"), Catch::Contains("row has 1 cells, header has 2"));
   CHECK_THAT(bad_file("nan.csv", "time_s,speed_mps\n0,0\n1,NaN\n"), Catch::Contains("not a finite number (got 'NaN')"));
@@ -143,7 +148,8 @@ TEST_CASE("road load under constant acceleration matches the closed-form sum", "
 }
 
 TEST_CASE("road load on a trapezoid: braking energy and standstill", "[road_load]") {
-  auto v = test::make<Vehicle>("{type: vehicle.road_load, mass_kg: 1500, cd_a_m2: 0.6, crr: 0.01, rotating_inertia_factor: 1.05}");
+  auto v = test::make<Vehicle>(
+      "{type: vehicle.road_load, mass_kg: 1500, cd_a_m2: 0.6, crr: 0.01, rotating_inertia_factor: 1.05}");
   // 0 -> 20 m/s in 4 s, 3 s cruise, 20 -> 0 in 4 s, 2 s standstill.
   const Demand d = v->demand(trace_of({0, 5, 10, 15, 20, 20, 20, 20, 15, 10, 5, 0, 0, 0}), 1.0);
   const double aero = 0.5 * 1.2 * 0.6, roll = 1500 * 9.81 * 0.01, mi = 1500 * 1.05;
@@ -151,7 +157,8 @@ TEST_CASE("road load on a trapezoid: braking energy and standstill", "[road_load
   for (double p : d.wheel_power_kw) (p > 0 ? pos : neg) += p * 1000;
   // Acceleration intervals: v = 2.5, 7.5, 12.5, 17.5 at a = 5; cruise 3 x 20; deceleration the
   // same speeds at a = -5 (net force negative at all of them, so all braking); standstill 0.
-  const double sv = 2.5 + 7.5 + 12.5 + 17.5, sv3 = std::pow(2.5, 3) + std::pow(7.5, 3) + std::pow(12.5, 3) + std::pow(17.5, 3);
+  const double sv = 2.5 + 7.5 + 12.5 + 17.5,
+               sv3 = std::pow(2.5, 3) + std::pow(7.5, 3) + std::pow(12.5, 3) + std::pow(17.5, 3);
   const double acc = mi * 5 * sv + aero * sv3 + roll * sv;
   const double cruise = 3 * (aero * 400 + roll) * 20;
   const double brake = -mi * 5 * sv + aero * sv3 + roll * sv;

@@ -1,11 +1,10 @@
 // strategy.dp and strategy.ecms on the shipped paper scenarios: never worse than the rule-based
 // strategy under the same constraints, OBD costs, grid convergence, prediction vs simulation.
-#include "plugin_fixture.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <sstream>
+
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 
@@ -16,9 +15,10 @@ using test::str;
 /// terminal floor, its control options, per-second decisions.
 kernel::RunResult dp_like(const std::string& dp_scenario, const kernel::RunResult& other, const std::string& controls) {
   const double lo = std::floor(num(other, "soc.min_pct") * 10) / 10 - 0.1;
-  return test::run_scenario(dp_scenario, {"strategy.soc_min_pct=" + str(lo), "strategy.soc_max_pct=17.4",
-                                          "strategy.terminal_soc_pct=" + str(num(other, "soc.final_pct")), "strategy.control_unit=power_kw",
-                                          "strategy.controls=" + controls, "strategy.top_rule=false", "strategy.decision_period_s=1"});
+  return test::run_scenario(
+      dp_scenario, {"strategy.soc_min_pct=" + str(lo), "strategy.soc_max_pct=17.4",
+                    "strategy.terminal_soc_pct=" + str(num(other, "soc.final_pct")), "strategy.control_unit=power_kw",
+                    "strategy.controls=" + controls, "strategy.top_rule=false", "strategy.decision_period_s=1"});
 }
 }  // namespace
 
@@ -29,7 +29,8 @@ TEST_CASE("DP is never worse than rule-based under the same constraints", "[dp][
   for (const auto& [rb_file, dp_file] : cases) {
     INFO(rb_file);
     const auto rb = test::run_scenario(rb_file);
-    const auto dp = dp_like(dp_file, rb, "[0, " + str(num(rb, "strategy.operating_point_kw")) + "]");  // the rule-based point and off
+    const auto dp = dp_like(
+        dp_file, rb, "[0, " + str(num(rb, "strategy.operating_point_kw")) + "]");  // the rule-based point and off
     CHECK(num(dp, "soc.final_pct") >= num(rb, "soc.final_pct") - 0.01);
     CHECK(num(dp, "energy.fuel_kwh") <= num(rb, "energy.fuel_kwh"));
     // And the paper-setup DP keeps its window where the rule-based strategy does not.
@@ -80,8 +81,9 @@ TEST_CASE("DP prediction agrees with the forward simulation", "[dp]") {
 TEST_CASE("DP cost converges as the SOC grid is refined", "[dp][grid]") {
   std::vector<double> cost;
   for (const char* res : {"0.08", "0.04", "0.02", "0.01", "0.005"})
-    cost.push_back(num(test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml", {std::string("strategy.soc_resolution_pct=") + res}),
-                       "strategy.predicted_cost_kwh"));  // the optimum itself, not the path the run took
+    cost.push_back(num(
+        test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml", {std::string("strategy.soc_resolution_pct=") + res}),
+        "strategy.predicted_cost_kwh"));  // the optimum itself, not the path the run took
   for (std::size_t i = 0; i < cost.size(); ++i) INFO("grid " << i << ": " << cost[i]);
   // A finer grid finds a cost at least as low (within interpolation error), successive changes
   // shrink, and the last refinement moves the cost by less than 0.2 %.
@@ -91,8 +93,10 @@ TEST_CASE("DP cost converges as the SOC grid is refined", "[dp][grid]") {
 }
 
 TEST_CASE("an infeasible DP problem names the first infeasible time", "[dp]") {
-  CHECK_THROWS_WITH(test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml", {"strategy.soc_min_pct=13.9", "strategy.soc_max_pct=14.1"}),
-                    Catch::Contains("no feasible schedule") && Catch::Contains("first infeasible time") && Catch::Contains("from t = "));
+  CHECK_THROWS_WITH(test::run_scenario("scenarios/paper/eec_1lap_cs_dp.yaml",
+                                       {"strategy.soc_min_pct=13.9", "strategy.soc_max_pct=14.1"}),
+                    Catch::Contains("no feasible schedule") && Catch::Contains("first infeasible time") &&
+                        Catch::Contains("from t = "));
 }
 
 TEST_CASE("ECMS keeps 10 s between gen-set state changes and charge-sustains", "[ecms]") {

@@ -1,14 +1,12 @@
 // Tests of map.csv, motor.map and genset.map (docs/components.md).
-#include "plugin_fixture.hpp"
-
-#include <hevsim/components.hpp>
-#include <hevsim/table.hpp>
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <hevsim/components.hpp>
+#include <hevsim/table.hpp>
+
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 
@@ -94,7 +92,8 @@ TEST_CASE("map.csv scaling moves the axes and keeps values, so power scales by x
   auto base = test::make<Map>("{type: map.csv, file: " + kEff + "}");
   auto sc = test::make<Map>("{type: map.csv, file: " + kEff + ", x_scale: 1.88, y_scale: 0.524}");
   for (double x : {0.0, 130.0, 1750.0, 2999.0, 4400.0})
-    for (double y : {0.0, 37.5, 212.5, 599.0}) REQUIRE(sc->at(1.88 * x, 0.524 * y) == Approx(base->at(x, y)).epsilon(1e-12));
+    for (double y : {0.0, 37.5, 212.5, 599.0})
+      REQUIRE(sc->at(1.88 * x, 0.524 * y) == Approx(base->at(x, y)).epsilon(1e-12));
   CHECK(sc->x_axis().max == Approx(4400 * 1.88));
   CHECK(sc->y_axis().max == Approx(600 * 0.524));
   // Corner power T*omega of the scaled grid = unscaled corner power * 1.88 * 0.524.
@@ -295,9 +294,9 @@ TEST_CASE("genset.map balances fuel = elec + engine loss + generator loss every 
 }
 
 TEST_CASE("genset.map warm-up: runs without torque for warmup_s, then generates, and counts", "[genset]") {
-  auto g = test::make<Genset>(genset_yaml(", warmup_s: 10, warmup_fuel_kw: 4, engine_speed_rpm: 3000, point_powers_kw: [12]",
-                                          "data/components/generator_mannesmann_gc_pm63_eff.csv",
-                                          ", x_scale: 2.45455, y_scale: 0.2379"));
+  auto g = test::make<Genset>(
+      genset_yaml(", warmup_s: 10, warmup_fuel_kw: 4, engine_speed_rpm: 3000, point_powers_kw: [12]",
+                  "data/components/generator_mannesmann_gc_pm63_eff.csv", ", x_scale: 2.45455, y_scale: 0.2379"));
   GensetCommand on{true, 12.0};
   for (int k = 0; k < 10; ++k) {
     const GensetStep s = g->step(on, 1.0);
@@ -346,12 +345,12 @@ TEST_CASE("genset.map fuel_for matches a hand calculation at an engine-map node"
 
 TEST_CASE("genset.map rejects maps that do not cover it and infeasible points", "[genset]") {
   // The unscaled PM63 stops at 5500 rpm; 2.7 x 4000 rpm is beyond it.
-  Diagnostic d = config_error([] {
-    test::make<Genset>(genset_yaml("", "data/components/generator_mannesmann_gc_pm63_eff.csv", ""));
-  });
+  Diagnostic d = config_error(
+      [] { test::make<Genset>(genset_yaml("", "data/components/generator_mannesmann_gc_pm63_eff.csv", "")); });
   CHECK(d.path == "generator_map");
   d = config_error([] {
-    test::make<Genset>(genset_yaml(", point_powers_kw: [10, 60]", "data/components/generator_mannesmann_gc_pm63_eff.csv",
+    test::make<Genset>(genset_yaml(", point_powers_kw: [10, 60]",
+                                   "data/components/generator_mannesmann_gc_pm63_eff.csv",
                                    ", x_scale: 2.45455, y_scale: 0.2379"));
   });
   CHECK(d.path == "point_powers_kw");

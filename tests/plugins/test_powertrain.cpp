@@ -1,10 +1,9 @@
 // Whole-vehicle runs of the shipped paper scenarios: energy balance, eq. (8), rule-based timing.
-#include "plugin_fixture.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
+
+#include "plugin_fixture.hpp"
 
 using namespace hevsim;
 
@@ -34,7 +33,8 @@ TEST_CASE("SOC follows eq. (8) from the logged Voc and current", "[powertrain][s
   CHECK(r.summary.find_path("soc.final_pct")->number() == Approx(logged.back()));
 }
 
-TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes, window kept where the gen-set can", "[powertrain][rule_based]") {
+TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes, window kept where the gen-set can",
+          "[powertrain][rule_based]") {
   const auto r = test::run_scenario("scenarios/paper/eec_3lap_rule_based.yaml");
   const auto& mode = col(r, "mode_cs");
   const auto& cmd = col(r, "genset_cmd_kw");
@@ -67,7 +67,8 @@ TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes,
     }
     if (soc[k] > high && soc[k] > soc[k - 1]) {
       bool recent_on = false;
-      for (std::size_t j = k >= 11 ? k - 11 : 0; j < k; ++j) recent_on = recent_on || (cmd[j] > 0 && (j == 0 || cmd[j - 1] == 0));
+      for (std::size_t j = k >= 11 ? k - 11 : 0; j < k; ++j)
+        recent_on = recent_on || (cmd[j] > 0 && (j == 0 || cmd[j - 1] == 0));
       const bool crossing = cmd[k] > 0 && soc[k - 1] <= high;  // the step that crosses SOC_high, before the off command
       CHECK((recent_on || crossing || load[k] < 0));
     }

@@ -1,11 +1,10 @@
 // The calibration fit (framework/calibrate/src/*.cpp) on logs generated here from the road-load
 // equation F = i m a + A + B v + C v^2, P = F v, with known parameters and Gaussian noise.
-#include "calibrate/calibrate.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
+
+#include "calibrate/calibrate.hpp"
 
 using namespace hevsim;
 using namespace hevsim::kernel;
@@ -22,7 +21,8 @@ std::vector<RoadLoadSample> synthetic_log(unsigned seed, double noise_w, double 
   std::normal_distribution<double> noise(0.0, noise_w);
   std::vector<RoadLoadSample> out;
   double v = 0;
-  const double plan[][2] = {{1.5, 10}, {0, 20}, {0.8, 15}, {0, 30}, {-1.2, 10}, {0.5, 20}, {0, 25}, {-2, 12}, {1, 18}, {-1.5, 15}};
+  const double plan[][2] = {{1.5, 10}, {0, 20}, {0.8, 15}, {0, 30}, {-1.2, 10},
+                            {0.5, 20}, {0, 25}, {-2, 12},  {1, 18}, {-1.5, 15}};
   for (int rep = 0; rep < 4; ++rep)
     for (const auto& seg : plan)
       for (int s = 0; s < static_cast<int>(seg[1]); ++s) {
@@ -31,7 +31,8 @@ std::vector<RoadLoadSample> synthetic_log(unsigned seed, double noise_w, double 
         RoadLoadSample x;
         x.speed_mps = 0.5 * (v + v1);
         x.accel_mps2 = v1 - v;
-        const double f = kI * kMass * x.accel_mps2 + (x.speed_mps > 0 ? a_n : 0) + b * x.speed_mps + c * x.speed_mps * x.speed_mps;
+        const double f =
+            kI * kMass * x.accel_mps2 + (x.speed_mps > 0 ? a_n : 0) + b * x.speed_mps + c * x.speed_mps * x.speed_mps;
         x.power_w = f * x.speed_mps + noise(rng);
         out.push_back(x);
         v = v1;
@@ -60,7 +61,8 @@ const FittedParameter& param(const FitReport& r, const std::string& n) {
   throw 0;
 }
 
-std::string fit_error(const std::vector<RoadLoadSample>& s, const RoadLoadValues& m, const std::vector<std::string>& names, bool coast = false) {
+std::string fit_error(const std::vector<RoadLoadSample>& s, const RoadLoadValues& m,
+                      const std::vector<std::string>& names, bool coast = false) {
   try {
     fit_road_load(s, m, names, coast, 1.0);
   } catch (const CalibrationError& e) {
@@ -71,7 +73,8 @@ std::string fit_error(const std::vector<RoadLoadSample>& s, const RoadLoadValues
 
 }  // namespace
 
-TEST_CASE("calibrate: A, B, C recovered from a noisy synthetic wheel-power log within their standard errors", "[calibrate]") {
+TEST_CASE("calibrate: A, B, C recovered from a noisy synthetic wheel-power log within their standard errors",
+          "[calibrate]") {
   const auto log = synthetic_log(16, 300.0);
   const FitReport r = fit_road_load(log, model_guess(), {"a_n", "b_n_per_mps", "c_n_per_mps2"}, false, 1.0);
   const double truth[] = {kA, kB, kC};
@@ -94,7 +97,8 @@ TEST_CASE("calibrate: the stated standard errors cover the truth as often as a n
   RoadLoadValues m = model_guess();
   m.b_n_per_mps = kB;  // B held at its true value; A and C fitted
   for (int s = 0; s < runs; ++s) {
-    const FitReport r = fit_road_load(synthetic_log(1000u + static_cast<unsigned>(s), 300.0), m, {"a_n", "c_n_per_mps2"}, false, 1.0);
+    const FitReport r =
+        fit_road_load(synthetic_log(1000u + static_cast<unsigned>(s), 300.0), m, {"a_n", "c_n_per_mps2"}, false, 1.0);
     const auto& a = r.params[0];
     const double dev = std::fabs(a.value - kA) / a.standard_error;
     within1 += dev <= 1.0;
@@ -124,8 +128,10 @@ TEST_CASE("calibrate: mass factor, CdA and Crr recovered with the inertia term f
 TEST_CASE("calibrate: a log without accelerations says the mass is not identifiable", "[calibrate]") {
   const auto steady = synthetic_log(3, 100.0, kA, kB, kC, false);
   for (const auto& s : steady) REQUIRE(s.accel_mps2 == 0.0);
-  const std::string e = fit_error(steady, model_guess(), {"rotating_inertia_factor", "a_n", "b_n_per_mps", "c_n_per_mps2"});
-  CHECK_THAT(e, Catch::Contains("rotating_inertia_factor (the mass factor) is not identifiable") && Catch::Contains("no accelerations"));
+  const std::string e =
+      fit_error(steady, model_guess(), {"rotating_inertia_factor", "a_n", "b_n_per_mps", "c_n_per_mps2"});
+  CHECK_THAT(e, Catch::Contains("rotating_inertia_factor (the mass factor) is not identifiable") &&
+                    Catch::Contains("no accelerations"));
   // Without the mass factor the same log identifies A, B, C (it holds 7 speeds).
   const FitReport r = fit_road_load(steady, model_guess(), {"a_n", "b_n_per_mps", "c_n_per_mps2"}, false, 1.0);
   CHECK(std::fabs(r.params[2].value - kC) <= 3 * r.params[2].standard_error);
@@ -135,8 +141,10 @@ TEST_CASE("calibrate: collinear parameters are named (one speed only)", "[calibr
   std::vector<RoadLoadSample> one_speed;
   for (int k = 0; k < 50; ++k) one_speed.push_back({20.0, 0.0, 0.0, (kA + kB * 20 + kC * 400) * 20 + 10.0 * (k % 3)});
   CHECK_THAT(fit_error(one_speed, model_guess(), {"a_n", "b_n_per_mps", "c_n_per_mps2"}),
-             Catch::Contains("a_n, b_n_per_mps, c_n_per_mps2 are not identifiable together") && Catch::Contains("1 distinct speed"));
-  CHECK_THAT(fit_error(one_speed, model_guess(), {"rotating_inertia_factor", "cd_a_m2"}, true), Catch::Contains("not identifiable from a coast-down"));
+             Catch::Contains("a_n, b_n_per_mps, c_n_per_mps2 are not identifiable together") &&
+                 Catch::Contains("1 distinct speed"));
+  CHECK_THAT(fit_error(one_speed, model_guess(), {"rotating_inertia_factor", "cd_a_m2"}, true),
+             Catch::Contains("not identifiable from a coast-down"));
 }
 
 TEST_CASE("calibrate: bounds hold, and the bounded optimum satisfies Kuhn-Tucker", "[calibrate]") {
@@ -174,7 +182,8 @@ TEST_CASE("calibrate: bounds hold, and the bounded optimum satisfies Kuhn-Tucker
   const auto log = synthetic_log(5, 50.0);
   RoadLoadValues m = model_guess();
   m.mass_kg = 3000;  // far too heavy: the data ask for i < 1
-  const FitReport r = fit_road_load(log, m, {"rotating_inertia_factor", "a_n", "b_n_per_mps", "c_n_per_mps2"}, false, 1.0);
+  const FitReport r =
+      fit_road_load(log, m, {"rotating_inertia_factor", "a_n", "b_n_per_mps", "c_n_per_mps2"}, false, 1.0);
   CHECK(param(r, "rotating_inertia_factor").value == 1.0);
   CHECK(param(r, "rotating_inertia_factor").at_bound);
 }
@@ -182,9 +191,11 @@ TEST_CASE("calibrate: bounds hold, and the bounded optimum satisfies Kuhn-Tucker
 TEST_CASE("calibrate: a log that asks for negative resistance is infeasible", "[calibrate]") {
   auto log = synthetic_log(11, 100.0);
   for (auto& s : log) s.power_w = -s.power_w;  // the power's sign reversed
-  CHECK_THAT(fit_error(log, model_guess(), {"a_n", "b_n_per_mps", "c_n_per_mps2"}), Catch::Contains("no physical road load fits this log"));
-  CHECK_THAT(fit_error(std::vector<RoadLoadSample>(2, RoadLoadSample{10, 0, 0, 1000}), model_guess(), {"a_n", "c_n_per_mps2"}),
-             Catch::Contains("only 2 usable intervals"));
+  CHECK_THAT(fit_error(log, model_guess(), {"a_n", "b_n_per_mps", "c_n_per_mps2"}),
+             Catch::Contains("no physical road load fits this log"));
+  CHECK_THAT(
+      fit_error(std::vector<RoadLoadSample>(2, RoadLoadSample{10, 0, 0, 1000}), model_guess(), {"a_n", "c_n_per_mps2"}),
+      Catch::Contains("only 2 usable intervals"));
 }
 
 TEST_CASE("calibrate: a coast-down (no tractive force) recovers A, B, C from the decelerations", "[calibrate]") {
@@ -207,7 +218,8 @@ TEST_CASE("calibrate: a coast-down (no tractive force) recovers A, B, C from the
   const FitReport r = fit_road_load(log, m, {"a_n", "b_n_per_mps", "c_n_per_mps2"}, true, 1.0);
   CHECK(r.method == "coastdown");
   // A drive cycle is no coast-down: refused rather than fitted.
-  CHECK_THAT(fit_error(synthetic_log(4, 10.0), m, {"a_n", "b_n_per_mps", "c_n_per_mps2"}, true), Catch::Contains("not a coast-down"));
+  CHECK_THAT(fit_error(synthetic_log(4, 10.0), m, {"a_n", "b_n_per_mps", "c_n_per_mps2"}, true),
+             Catch::Contains("not a coast-down"));
   CHECK(r.residual_unit == "N");
   const double truth[] = {kA, kB, kC};
   for (std::size_t j = 0; j < 3; ++j) {

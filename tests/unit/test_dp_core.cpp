@@ -1,21 +1,19 @@
 // The DP solver against exhaustive enumeration of every control sequence.
-#include "dp/dp_core.hpp"
-
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <atomic>
-#include <memory>
-
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "dp/dp_core.hpp"
 
 using namespace hevsim_dp;
 
@@ -24,7 +22,9 @@ struct Small {
   // 6 stages x 3 controls on a 0..10 grid; transitions land on grid points so interpolation is exact.
   std::vector<double> load{1, 2, 0, 2, 1, 1};
   bool obd = false;  // OBD variant: an extra unit drawn in every stage without generation
-  double next(std::size_t k, std::size_t u, double x) const { return x + static_cast<double>(u) - load[k] - (obd && u == 0 ? 1.0 : 0.0); }
+  double next(std::size_t k, std::size_t u, double x) const {
+    return x + static_cast<double>(u) - load[k] - (obd && u == 0 ? 1.0 : 0.0);
+  }
   double cost(std::size_t k, std::size_t u) const { return u == 0 ? 0.0 : u * (1.0 + 0.1 * k) + (u == 2 ? 0.35 : 0.0); }
 };
 
@@ -112,7 +112,10 @@ TEST_CASE("linear interpolation of the cost-to-go", "[dp]") {
   CHECK(std::isinf(interp(g, J, -0.1)));
 }
 
-TEST_CASE("DP with an on/off memory and start costs equals enumeration; the boundary line changes nothing on grid-exact problems", "[dp]") {
+TEST_CASE(
+    "DP with an on/off memory and start costs equals enumeration; the boundary line changes nothing on grid-exact "
+    "problems",
+    "[dp]") {
   Small p;
   const double start_cost = 0.7;
   Grid g{0.0, 1.0, 11};
@@ -128,7 +131,9 @@ TEST_CASE("DP with an on/off memory and start costs equals enumeration; the boun
   P.next = [&](std::size_t k, std::size_t m, std::size_t u, double* out) {
     for (std::size_t i = 0; i < g.n; ++i) out[i] = next1(k, m, u, g.at(i));
   };
-  P.cost = [&](std::size_t k, std::size_t m, std::size_t u) { return p.cost(k, u) + (u > 0 && m == 0 ? start_cost : 0.0); };
+  P.cost = [&](std::size_t k, std::size_t m, std::size_t u) {
+    return p.cost(k, u) + (u > 0 && m == 0 ? start_cost : 0.0);
+  };
   P.next_mode = [](std::size_t, std::size_t, std::size_t u) { return u > 0 ? std::size_t{1} : std::size_t{0}; };
   P.terminal_low = 4.0;
   const Solution plain = solve_problem(P);
@@ -185,7 +190,8 @@ namespace {
 // A random problem with everything the solver's threads split: several modes (a start memory),
 // an exact boundary, a disallowed control, NaN successors (a top rule), a terminal floor between
 // nodes and a grid big enough for 7 threads (at least 64 states each).
-Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector<double>& price, double* top_out = nullptr) {
+Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector<double>& price,
+                       double* top_out = nullptr) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   Problem P;
   const std::size_t n = 450 + rng() % 1500;
@@ -203,10 +209,11 @@ Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector
   const std::size_t M = P.modes;
   auto f = [&load, step, M](std::size_t k, std::size_t m, std::size_t u, double x) {
     const double gain = static_cast<double>(u) * step * (m + 1 == M || u == 0 ? 1.0 : 0.5);  // warming up: half
-    return x + 0.05 * std::sin(0.8 * x) * 0.2 - load[k] + gain;  // increasing in x
+    return x + 0.05 * std::sin(0.8 * x) * 0.2 - load[k] + gain;                              // increasing in x
   };
   const Grid g = P.grid;
-  P.next_range = [f, g, top](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+  P.next_range = [f, g, top](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count,
+                             double* out) {
     for (std::size_t j = 0; j < count; ++j) {
       const double x = g.at(first + j);
       out[j] = u > 0 && x > top ? std::nan("") : f(k, m, u, x);
@@ -218,7 +225,9 @@ Problem random_problem(std::mt19937& rng, std::vector<double>& load, std::vector
     if (u == 0) return 0.0;
     return price[k * C + u] * static_cast<double>(u) + (m == 0 ? 0.3 : 0.0);
   };
-  P.next_mode = [M](std::size_t, std::size_t m, std::size_t u) { return u == 0 ? std::size_t{0} : std::min(m + 1, M - 1); };
+  P.next_mode = [M](std::size_t, std::size_t m, std::size_t u) {
+    return u == 0 ? std::size_t{0} : std::min(m + 1, M - 1);
+  };
   P.terminal_low = 13.0 + U(rng);
   return P;
 }
@@ -241,13 +250,14 @@ TEST_CASE("the DP's solution is bit-identical for 1, 2, 3 and 7 threads", "[dp][
     std::size_t infeasible = 0;
     for (std::size_t c : one.infeasible_states) infeasible += c;
     with_infeasible += infeasible > 0;
-    for (double x : one.boundary) with_boundary_cells += std::isfinite(x) && std::fmod((x - P.grid.x0) / P.grid.dx, 1.0) > 1e-6;
+    for (double x : one.boundary)
+      with_boundary_cells += std::isfinite(x) && std::fmod((x - P.grid.x0) / P.grid.dx, 1.0) > 1e-6;
     with_varied_policy += one.policy.runs() > 2 * one.policy.rows();
     for (std::size_t t : {2, 3, 7}) {
       P.threads = t;
       const Solution s = solve_problem(P);
-      INFO("trial " << trial << ", " << t << " threads, n " << P.grid.n << ", modes " << P.modes << ", controls " << P.controls << ", tile "
-                    << P.tile << ", infeasible states " << infeasible);
+      INFO("trial " << trial << ", " << t << " threads, n " << P.grid.n << ", modes " << P.modes << ", controls "
+                    << P.controls << ", tile " << P.tile << ", infeasible states " << infeasible);
       CHECK(s.threads == std::min(t, P.grid.n / 64));
       CHECK(same_bits(s.J0, one.J0));
       CHECK(s.policy == one.policy);
@@ -277,7 +287,8 @@ TEST_CASE("a transition shared by several modes is computed once per tile and ch
     P.transition = [M](std::size_t, std::size_t m, std::size_t u) { return 2 * u + (u == 0 || m + 1 == M ? 0 : 1); };
     const auto inner = P.next_range;
     auto calls = std::make_shared<std::atomic<std::size_t>>(0);
-    P.next_range = [inner, calls](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+    P.next_range = [inner, calls](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count,
+                                  double* out) {
       ++*calls;
       inner(k, m, u, first, count, out);
     };
@@ -336,7 +347,8 @@ TEST_CASE("a control not admissible at the top states equals NaN successors ther
     const int pattern = trial % 3;
     auto restricted = [pattern, C](std::size_t u) { return pattern == 0 ? u > 0 : pattern == 1 ? u + 1 != C : true; };
     // The reference: NaN successors above top for the restricted controls.
-    P.next_range = [f, g, top, restricted](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+    P.next_range = [f, g, top, restricted](std::size_t k, std::size_t m, std::size_t u, std::size_t first,
+                                           std::size_t count, double* out) {
       for (std::size_t j = 0; j < count; ++j) {
         const double x = g.at(first + j);
         out[j] = restricted(u) && x > top ? std::nan("") : f(k, m, u, x);
@@ -347,17 +359,21 @@ TEST_CASE("a control not admissible at the top states equals NaN successors ther
     // The same problem with the NaN replaced by admissible_below: successors everywhere
     // (random_problem's next_one, which has no NaN), and the first grid state above top (by hand)
     // as the bound for the restricted controls.
-    P.next_range = [f, g](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+    P.next_range = [f, g](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count,
+                          double* out) {
       for (std::size_t j = 0; j < count; ++j) out[j] = f(k, m, u, g.at(first + j));
     };
     std::size_t above = 0;
     while (above < g.n && !(g.at(above) > top)) ++above;
     REQUIRE(above < g.n);
-    P.admissible_below = [above, g, restricted](std::size_t, std::size_t, std::size_t u) { return restricted(u) ? above : g.n; };
+    P.admissible_below = [above, g, restricted](std::size_t, std::size_t, std::size_t u) {
+      return restricted(u) ? above : g.n;
+    };
     for (std::size_t t : {1, 2}) {
       P.threads = t;
       const Solution s = solve_problem(P);
-      INFO("trial " << trial << " (pattern " << pattern << "), " << t << " threads, top state " << above << " of " << g.n);
+      INFO("trial " << trial << " (pattern " << pattern << "), " << t << " threads, top state " << above << " of "
+                    << g.n);
       CHECK(same_bits(s.J0, nan_successors.J0));
       CHECK(s.policy == nan_successors.policy);
       CHECK(same_bits(s.boundary, nan_successors.boundary));
@@ -376,7 +392,8 @@ TEST_CASE("a callback's exception leaves the threaded DP as the first failing it
   // naming its own lowest failing state; the lowest states' message wins whichever thread gets
   // there first (and however the states are chunked: the threads' ranges move with their timing).
   P.tile = 64;
-  P.next_range = [inner, bad_stage](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count, double* out) {
+  P.next_range = [inner, bad_stage](std::size_t k, std::size_t m, std::size_t u, std::size_t first, std::size_t count,
+                                    double* out) {
     if (k == bad_stage && first + count > 130)
       throw std::runtime_error("battery failed at state " + std::to_string(std::max<std::size_t>(first, 130)));
     inner(k, m, u, first, count, out);
@@ -397,7 +414,8 @@ TEST_CASE("HEVSIM_THREADS sets the DP's automatic thread count; a bad value is a
   for (const char* bad : {"0", "x", "2.5", "-1", "1025", ""}) {
     ::setenv("HEVSIM_THREADS", bad, 1);
     INFO("HEVSIM_THREADS='" << bad << "'");
-    CHECK_THROWS_WITH(threads::resolve(0), "HEVSIM_THREADS must be a whole number 1 .. 1024 (got '" + std::string(bad) + "')");
+    CHECK_THROWS_WITH(threads::resolve(0),
+                      "HEVSIM_THREADS must be a whole number 1 .. 1024 (got '" + std::string(bad) + "')");
   }
   ::unsetenv("HEVSIM_THREADS");
   CHECK(threads::resolve(0) == std::max(1u, std::thread::hardware_concurrency()));

@@ -1,16 +1,15 @@
 // The DP's relaxation kernel (plugins/dp/dp_kernel.*): the vector variants against the scalar one
 // bit for bit, the scalar one against the interpolation rule written out independently, and the
 // solver's tiling and root finder.
-#include "dp/dp_core.hpp"
-
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
 #include <functional>
 #include <random>
 #include <vector>
+
+#include "dp/dp_core.hpp"
 
 using namespace hevsim_dp;
 using namespace hevsim_dp::kernel;
@@ -41,11 +40,16 @@ Case make_case(std::mt19937& rng, bool with_defer, bool with_boundary) {
     const double i = static_cast<double>(c.first + t);
     double s = i + shift + 0.3 * std::sin(0.05 * i);  // mostly consecutive cells
     const double k = U(rng);
-    if (k < 0.05) s = std::round(s);                          // on a node
-    else if (k < 0.10) s = std::round(s) + (U(rng) - 0.5) * 4e-9;  // within the snap
-    else if (k < 0.13) s = -2e-9 * U(rng);                    // at or just below the bottom
-    else if (k < 0.16) s = static_cast<double>(c.n - 1) + (U(rng) - 0.5) * 4e-9;  // at the top
-    else if (k < 0.19) s = U(rng) * static_cast<double>(c.n - 1);  // anywhere
+    if (k < 0.05)
+      s = std::round(s);  // on a node
+    else if (k < 0.10)
+      s = std::round(s) + (U(rng) - 0.5) * 4e-9;  // within the snap
+    else if (k < 0.13)
+      s = -2e-9 * U(rng);  // at or just below the bottom
+    else if (k < 0.16)
+      s = static_cast<double>(c.n - 1) + (U(rng) - 0.5) * 4e-9;  // at the top
+    else if (k < 0.19)
+      s = U(rng) * static_cast<double>(c.n - 1);  // anywhere
     c.x[t] = k > 0.97 ? std::nan("") : x0 + s * dx;
   }
   c.jk.resize(c.count);

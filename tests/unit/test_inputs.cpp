@@ -15,12 +15,12 @@
 #include <hevsim/table.hpp>
 #include <hevsim/text.hpp>
 
-#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
 #include "kernel/plausibility.hpp"
 #include "kernel/run_checks.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/yaml_io.hpp"
+#include "matrix/matrix.hpp"
 
 using namespace hevsim;
 using namespace hevsim::kernel;

@@ -1,11 +1,9 @@
 // JSON writer/reader and the CSV readers plugins use.
-#include <hevsim/json.hpp>
-#include <hevsim/table.hpp>
-
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
+#include <hevsim/json.hpp>
+#include <hevsim/table.hpp>
 
 using namespace hevsim;
 
@@ -33,7 +31,8 @@ TEST_CASE("CSV reader points at the bad cell", "[table]") {
     FAIL("no error");
   } catch (const ConfigError& e) {
     REQUIRE(e.diagnostics().size() == 2);
-    CHECK(e.diagnostics()[0].str() == f + ":3:3: error: cycle.file: column 'speed_mps': not a finite number (got 'nan')");
+    CHECK(e.diagnostics()[0].str() ==
+          f + ":3:3: error: cycle.file: column 'speed_mps': not a finite number (got 'nan')");
     CHECK(e.diagnostics()[1].str() == f + ":4:1: error: cycle.file: row has 1 cells, header has 2");
   }
   try {
@@ -48,7 +47,8 @@ TEST_CASE("grid reader rejects non-monotonic axes", "[table]") {
   const auto dir = std::filesystem::path(HEVSIM_BINARY_DIR) / "tests";
   const std::string f = (dir / "g.csv").string();
   std::ofstream(f) << "speed_rpm\\torque_Nm,0,10,5\n0,0.5,0.6,0.7\n100,0.5,0.6,0.7\n";
-  CHECK_THROWS_WITH(read_grid_csv(f, {}, "map.file"), Catch::Contains("column axis 'torque_Nm' is not strictly increasing"));
+  CHECK_THROWS_WITH(read_grid_csv(f, {}, "map.file"),
+                    Catch::Contains("column axis 'torque_Nm' is not strictly increasing"));
   std::ofstream(f) << "speed_rpm\\torque_Nm,0,10\n0,0.5,0.6\n100,0.5,0.6\n\n";
   const Grid2D g = read_grid_csv(f, {}, "map.file");
   CHECK(g.row_axis == "speed_rpm");

@@ -1,14 +1,13 @@
 // Scenario matrices: expansion (cartesian, zip, exclude, explicit cases), stable readable ids,
 // matrix-file diagnostics, tolerances.
-#include "matrix/matrix.hpp"
-#include "kernel/registry.hpp"
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
+#include "kernel/registry.hpp"
+#include "matrix/matrix.hpp"
 
 using namespace hevsim;
 using namespace hevsim::kernel;
@@ -62,8 +61,9 @@ std::string diag_text(const std::string& name, const std::string& body) {
 TEST_CASE("matrix: cartesian product, ids from the overrides, sorted", "[matrix]") {
   const Matrix m = load("cart.yaml", "axes:\n  vehicle.mass_kg: [2100, 2800]\n  cycle.name: [udds, hwfet, us06]\n");
   REQUIRE(m.cases.size() == 6);
-  CHECK(ids(m) == std::vector<std::string>{"mass_kg-2100__name-hwfet", "mass_kg-2100__name-udds", "mass_kg-2100__name-us06",
-                                           "mass_kg-2800__name-hwfet", "mass_kg-2800__name-udds", "mass_kg-2800__name-us06"});
+  CHECK(ids(m) == std::vector<std::string>{"mass_kg-2100__name-hwfet", "mass_kg-2100__name-udds",
+                                           "mass_kg-2100__name-us06", "mass_kg-2800__name-hwfet",
+                                           "mass_kg-2800__name-udds", "mass_kg-2800__name-us06"});
   const MatrixCase& c = m.cases[0];
   REQUIRE(c.overrides.size() == 2);
   CHECK(c.overrides[0].key == "vehicle.mass_kg");
@@ -84,8 +84,9 @@ TEST_CASE("matrix: adding an axis value keeps every existing id", "[matrix]") {
 }
 
 TEST_CASE("matrix: colliding short names use the full key; bases are named by file stem", "[matrix]") {
-  const Matrix m = load("collide.yaml",
-                        "axes:\n  base: [base.yaml, other.yaml]\n  vehicle.type: [vehicle.road_load]\n  cycle.type: [cycle.standard]\n");
+  const Matrix m = load(
+      "collide.yaml",
+      "axes:\n  base: [base.yaml, other.yaml]\n  vehicle.type: [vehicle.road_load]\n  cycle.type: [cycle.standard]\n");
   REQUIRE(m.cases.size() == 2);
   CHECK(ids(m)[0] == "base-base__vehicle.type-vehicle.road_load__cycle.type-cycle.standard");
   CHECK(ids(m)[1] == "base-other__vehicle.type-vehicle.road_load__cycle.type-cycle.standard");
@@ -93,9 +94,11 @@ TEST_CASE("matrix: colliding short names use the full key; bases are named by fi
 }
 
 TEST_CASE("matrix: flow-map values make sanitized slugs and read back as flow YAML", "[matrix]") {
-  const Matrix m = load("flow.yaml", "axes:\n  cycle: [{type: cycle.standard, name: us06}, {type: cycle.csv, file: \"my trace.csv\"}]\n");
+  const Matrix m = load(
+      "flow.yaml", "axes:\n  cycle: [{type: cycle.standard, name: us06}, {type: cycle.csv, file: \"my trace.csv\"}]\n");
   REQUIRE(m.cases.size() == 2);
-  CHECK(ids(m) == std::vector<std::string>{"cycle-type_cycle.csv_file_my_trace.csv", "cycle-type_cycle.standard_name_us06"});
+  CHECK(ids(m) ==
+        std::vector<std::string>{"cycle-type_cycle.csv_file_my_trace.csv", "cycle-type_cycle.standard_name_us06"});
   CHECK(m.cases[0].overrides[0].text == "{type: cycle.csv, file: \"my trace.csv\"}");
   CHECK(slug(std::string(80, 'x')).size() == 48);
   CHECK(slug(std::string(80, 'x')) != slug(std::string(81, 'x')));
@@ -103,9 +106,10 @@ TEST_CASE("matrix: flow-map values make sanitized slugs and read back as flow YA
 }
 
 TEST_CASE("matrix: zip groups vary together; exclude drops matching cases", "[matrix]") {
-  const Matrix z = load("zip.yaml",
-                        "axes:\n  vehicle.mass_kg: [2100, 2800, 3000]\n  vehicle.crr: [0.008, 0.009, 0.010]\n  cycle.name: [udds, us06]\n"
-                        "zip:\n  - [vehicle.mass_kg, vehicle.crr]\n");
+  const Matrix z = load(
+      "zip.yaml",
+      "axes:\n  vehicle.mass_kg: [2100, 2800, 3000]\n  vehicle.crr: [0.008, 0.009, 0.010]\n  cycle.name: [udds, us06]\n"
+      "zip:\n  - [vehicle.mass_kg, vehicle.crr]\n");
   REQUIRE(z.cases.size() == 6);
   for (const auto& c : z.cases) {
     const std::string m = c.overrides[0].text, r = c.overrides[1].text;
@@ -114,7 +118,8 @@ TEST_CASE("matrix: zip groups vary together; exclude drops matching cases", "[ma
   const Matrix e = load("excl.yaml",
                         "axes:\n  vehicle.mass_kg: [2100, 2800]\n  cycle.name: [udds, us06, hwfet]\n"
                         "exclude:\n  - {vehicle.mass_kg: 2100, cycle.name: us06}\n  - {cycle.name: hwfet}\n");
-  CHECK(ids(e) == std::vector<std::string>{"mass_kg-2100__name-udds", "mass_kg-2800__name-udds", "mass_kg-2800__name-us06"});
+  CHECK(ids(e) ==
+        std::vector<std::string>{"mass_kg-2100__name-udds", "mass_kg-2800__name-udds", "mass_kg-2800__name-us06"});
 }
 
 TEST_CASE("matrix: explicit cases, with and without an id, after the product", "[matrix]") {
@@ -127,15 +132,25 @@ TEST_CASE("matrix: explicit cases, with and without an id, after the product", "
 }
 
 TEST_CASE("matrix: format errors point at the matrix file", "[matrix]") {
-  CHECK_THAT(diag_text("e1.yaml", "axes:\n  vehicle.mass_kg: [2100]\n  cycle.name: [udds, us06]\nzip:\n  - [vehicle.mass_kg, cycle.name]\n"),
-             Catch::Contains("e1.yaml:7:23: error: zip.0: zipped axes need equal lengths"));
+  CHECK_THAT(
+      diag_text(
+          "e1.yaml",
+          "axes:\n  vehicle.mass_kg: [2100]\n  cycle.name: [udds, us06]\nzip:\n  - [vehicle.mass_kg, cycle.name]\n"),
+      Catch::Contains("e1.yaml:7:23: error: zip.0: zipped axes need equal lengths"));
   CHECK_THAT(diag_text("e2.yaml", "axes:\n  vehicle.mass_kg: [2100]\nexclude:\n  - {vehicle.mas_kg: 2100}\n"),
-             Catch::Contains("e2.yaml:6:6: error: exclude.0.vehicle.mas_kg: 'vehicle.mas_kg' is not an axis (did you mean 'vehicle.mass_kg'?)"));
-  CHECK_THAT(diag_text("e3.yaml", "axes:\n  vehicle.mass_kg: [2100, 2100]\n"), Catch::Contains("e3.yaml:4:27: error: axes.vehicle.mass_kg: value listed twice"));
-  CHECK_THAT(diag_text("e4.yaml", "cases:\n  - {vehicle.mass_kg: 1}\n  - {vehicle.mass_kg: 1}\n"), Catch::Contains("also the id of the case at"));
-  CHECK_THAT(diag_text("e5.yaml", "axes: {vehicle.mass_kg: [1]}\nmetrics: [cycle.distance_km]\ntolerances: {cycle.distanc_km: {abs: 1}}\n"),
-             Catch::Contains("did you mean 'cycle.distance_km'"));
-  CHECK_THAT(diag_text("e6.yaml", "axes: {vehicle.mass_kg: [1]}\nexclude:\n  - {vehicle.mass_kg: 1}\n"), Catch::Contains("has no cases"));
+             Catch::Contains("e2.yaml:6:6: error: exclude.0.vehicle.mas_kg: 'vehicle.mas_kg' is not an axis (did you "
+                             "mean 'vehicle.mass_kg'?)"));
+  CHECK_THAT(diag_text("e3.yaml", "axes:\n  vehicle.mass_kg: [2100, 2100]\n"),
+             Catch::Contains("e3.yaml:4:27: error: axes.vehicle.mass_kg: value listed twice"));
+  CHECK_THAT(diag_text("e4.yaml", "cases:\n  - {vehicle.mass_kg: 1}\n  - {vehicle.mass_kg: 1}\n"),
+             Catch::Contains("also the id of the case at"));
+  CHECK_THAT(
+      diag_text(
+          "e5.yaml",
+          "axes: {vehicle.mass_kg: [1]}\nmetrics: [cycle.distance_km]\ntolerances: {cycle.distanc_km: {abs: 1}}\n"),
+      Catch::Contains("did you mean 'cycle.distance_km'"));
+  CHECK_THAT(diag_text("e6.yaml", "axes: {vehicle.mass_kg: [1]}\nexclude:\n  - {vehicle.mass_kg: 1}\n"),
+             Catch::Contains("has no cases"));
 }
 
 TEST_CASE("matrix: case validation marks the override in the matrix file", "[matrix]") {

@@ -1,12 +1,9 @@
 // The time-series writer (kernel/recording.hpp): which rows a thinned series keeps, how numbers
 // are written, and that the background thread writes the same bytes as the run's own thread.
 // Expectations are written out by hand here or checked by parsing the text back.
-#include <catch2/catch.hpp>
-
-#include "kernel/recording.hpp"
-
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -18,6 +15,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "kernel/recording.hpp"
 
 using hevsim::kernel::CsvWriter;
 
@@ -109,8 +108,8 @@ TEST_CASE("CsvWriter on its own thread writes the same bytes, and the hash of wh
     for (std::size_t k = 0; k < n; ++k) s.row(k, &data[k * cols]);
     s.close();
 
-    const std::filesystem::path file = std::filesystem::temp_directory_path() /
-                                       ("hevsim_test_recording_" + std::to_string(::getpid()) + ".csv");
+    const std::filesystem::path file =
+        std::filesystem::temp_directory_path() / ("hevsim_test_recording_" + std::to_string(::getpid()) + ".csv");
     std::filesystem::remove(file);
     {
       CsvWriter b = CsvWriter::to_file(file.string(), step);

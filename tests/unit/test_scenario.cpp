@@ -1,14 +1,13 @@
 // Scenario loading: extends (deep merge, cycles), --set, validation against specs.
-#include "kernel/registry.hpp"
-#include "kernel/scenario.hpp"
-#include "kernel/yaml_io.hpp"
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
+#include "kernel/registry.hpp"
+#include "kernel/scenario.hpp"
+#include "kernel/yaml_io.hpp"
 
 using namespace hevsim;
 using namespace hevsim::kernel;
@@ -112,7 +111,8 @@ TEST_CASE("resolve_map fills defaults, checks kinds and ranges, and lists every 
   CHECK(p.list == std::vector<double>{1, 2});
 
   Diagnostics bad;
-  resolve_map(s, parse_yaml_text("mass_kg: -3\nmode: fsat\nlist: [1, -1, x]\nmas_kg: 2\n", "p.yaml"), "veh", reg, bad, false);
+  resolve_map(s, parse_yaml_text("mass_kg: -3\nmode: fsat\nlist: [1, -1, x]\nmas_kg: 2\n", "p.yaml"), "veh", reg, bad,
+              false);
   std::vector<std::string> msgs;
   for (const auto& x : bad.list()) msgs.push_back(x.str());
   REQUIRE(msgs.size() == 5);

@@ -1,7 +1,7 @@
 // Value tree, strict scalars, YAML reading with marks, duplicate keys.
-#include "kernel/yaml_io.hpp"
-
 #include <catch2/catch.hpp>
+
+#include "kernel/yaml_io.hpp"
 
 using namespace hevsim;
 using hevsim::kernel::parse_yaml_text;
@@ -85,7 +85,9 @@ TEST_CASE("merge keys and tags are refused", "[value][yaml]") {
 }
 
 TEST_CASE("emitted YAML reads back to the same tree", "[value][yaml]") {
-  const std::string src = "a: 1.5\nname: \"010\"\nflag: true\nlist: [1, 2, 3]\nnested:\n  s: \"yes\"\n  seq:\n    - type: x.y\n      k: 2\n    - type: x.z\n";
+  const std::string src =
+      "a: 1.5\nname: \"010\"\nflag: true\nlist: [1, 2, 3]\nnested:\n  s: \"yes\"\n  seq:\n    - type: x.y\n      k: "
+      "2\n    - type: x.z\n";
   const Value v = parse_yaml_text(src, "r.yaml");
   const Value w = parse_yaml_text(kernel::emit_yaml(v), "r2.yaml");
   CHECK(kernel::emit_yaml(v) == kernel::emit_yaml(w));

@@ -3,16 +3,15 @@
 // the library call kernel::calibrate (framework/calibrate/); this file is its command line.
 #include "calibrate_cmd.hpp"
 
+#include <hevsim/logger.hpp>
+#include <iostream>
+
 #include "calibrate/calibrate.hpp"
 #include "kernel/logging.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/yaml_io.hpp"
-
-#include <hevsim/logger.hpp>
-
-#include <iostream>
 
 namespace hevsim::cli {
 namespace {
@@ -68,26 +67,39 @@ int calibrate_command(const std::vector<std::string>& args) {
       return args[++i];
     };
     try {
-      if (s == "--out" || s == "-o") out = value(s);
-      else if (s.rfind("--out=", 0) == 0) out = s.substr(6);
-      else if (s == "--fit") for (const auto& f : split_list(value(s))) req.fit.push_back(f);
-      else if (s.rfind("--fit=", 0) == 0) for (const auto& f : split_list(s.substr(6))) req.fit.push_back(f);
-      else if (s == "--set") req.sets.push_back(value(s));
-      else if (s.rfind("--set=", 0) == 0) req.sets.push_back(s.substr(6));
-      else if (s == "--coastdown") req.coastdown = true;
+      if (s == "--out" || s == "-o")
+        out = value(s);
+      else if (s.rfind("--out=", 0) == 0)
+        out = s.substr(6);
+      else if (s == "--fit")
+        for (const auto& f : split_list(value(s))) req.fit.push_back(f);
+      else if (s.rfind("--fit=", 0) == 0)
+        for (const auto& f : split_list(s.substr(6))) req.fit.push_back(f);
+      else if (s == "--set")
+        req.sets.push_back(value(s));
+      else if (s.rfind("--set=", 0) == 0)
+        req.sets.push_back(s.substr(6));
+      else if (s == "--coastdown")
+        req.coastdown = true;
       else if (s == "--min-speed" || s.rfind("--min-speed=", 0) == 0) {
         const std::string v = s == "--min-speed" ? value(s) : s.substr(12);
         std::size_t p = 0;
         req.min_speed_mps = std::stod(v, &p);
-        if (p != v.size() || !(req.min_speed_mps >= 0)) throw std::invalid_argument("--min-speed needs a number >= 0 in m/s (got " + v + ")");
-      } else if (s == "--force") force = true;
-      else if (s == "-q") verbosity = -1;
-      else if (s == "-v") verbosity = std::max(verbosity, 1);
+        if (p != v.size() || !(req.min_speed_mps >= 0))
+          throw std::invalid_argument("--min-speed needs a number >= 0 in m/s (got " + v + ")");
+      } else if (s == "--force")
+        force = true;
+      else if (s == "-q")
+        verbosity = -1;
+      else if (s == "-v")
+        verbosity = std::max(verbosity, 1);
       else if (s == "-h" || s == "--help") {
         std::cout << kCalibrateUsage;
         return kOk;
-      } else if (!s.empty() && s[0] == '-') return usage("unknown option '" + s + "'");
-      else pos.push_back(s);
+      } else if (!s.empty() && s[0] == '-')
+        return usage("unknown option '" + s + "'");
+      else
+        pos.push_back(s);
     } catch (const std::invalid_argument& e) {
       return usage(e.what());
     } catch (const std::out_of_range&) {
@@ -95,7 +107,8 @@ int calibrate_command(const std::vector<std::string>& args) {
     }
   }
   kernel::set_log_level(verbosity);
-  if (pos.empty() || pos.size() > 2) return usage("calibrate takes MODEL and LOG scenario files (or MODEL with --coastdown)");
+  if (pos.empty() || pos.size() > 2)
+    return usage("calibrate takes MODEL and LOG scenario files (or MODEL with --coastdown)");
   if (out.empty()) return usage("calibrate needs --out DIR");
   req.model_file = pos[0];
   if (pos.size() == 2) req.log_file = pos[1];
@@ -108,9 +121,11 @@ int calibrate_command(const std::vector<std::string>& args) {
     const std::string fragment = kernel::fragment_yaml(r), table = kernel::table2_text(r);
     kernel::AtomicDir dir(out, force);
     dir.write("fit.yaml", fragment);
-    dir.write("calibrated.yaml", kernel::emit_yaml(r.calibrated, "Calibrated scenario written by hevsim calibrate (see fit.yaml).\n"
-                                                               "Source: " + kernel::absolute(req.model_file) +
-                                                               "\nRun it with: hevsim run calibrated.yaml --out DIR"));
+    dir.write("calibrated.yaml", kernel::emit_yaml(r.calibrated,
+                                                   "Calibrated scenario written by hevsim calibrate (see fit.yaml).\n"
+                                                   "Source: " +
+                                                       kernel::absolute(req.model_file) +
+                                                       "\nRun it with: hevsim run calibrated.yaml --out DIR"));
     dir.write("fit.json", kernel::result_json(r).dump(2));
     dir.write("table2.txt", table);
     dir.commit();
@@ -119,7 +134,8 @@ int calibrate_command(const std::vector<std::string>& args) {
     return kOk;
   } catch (const ConfigError& e) {
     for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
-    std::cerr << e.diagnostics().size() << (e.diagnostics().size() == 1 ? " error" : " errors") << "; nothing was fitted\n";
+    std::cerr << e.diagnostics().size() << (e.diagnostics().size() == 1 ? " error" : " errors")
+              << "; nothing was fitted\n";
     return kConfig;
   } catch (const PluginError& e) {
     std::cerr << "hevsim: plugin error: " << e.what() << "\n";

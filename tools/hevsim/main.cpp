@@ -23,9 +23,9 @@
 #include "kernel/logging.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
+#include "kernel/recording.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/run_checks.hpp"
-#include "kernel/recording.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/schema.hpp"
@@ -160,8 +160,8 @@ int cmd_run(const Args& a, bool validate_only) {
   out.write("summary.json", r.summary.dump(2));
   out.commit();
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(ts.rows()) + " rows, " +
-                              std::to_string(ms) + " ms)");
+  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(ts.rows()) + " rows, " + std::to_string(ms) +
+                              " ms)");
   if (a.plot) {
     const std::string tool = (fs::path(executable_dir()) / "hevsim-plot").string();
     if (!fs::exists(tool)) {
@@ -338,7 +338,8 @@ int main(int argc, char** argv) {
   CLI::App* matrix = add_matrix_cli(app);
   // Why handed over before parsing: calibrate parses its own options (tools/hevsim/calibrate_cmd.cpp,
   // with its own --help); it is listed here for the help and the unknown-command check.
-  app.add_subcommand("calibrate", "fit road load or motor efficiency to a test log (hevsim calibrate --help)")->allow_extras();
+  app.add_subcommand("calibrate", "fit road load or motor efficiency to a test log (hevsim calibrate --help)")
+      ->allow_extras();
   if (argc > 1 && std::string(argv[1]) == "calibrate")
     return hevsim::cli::calibrate_command(std::vector<std::string>(argv + 2, argv + argc));
   CLI::App* help = app.add_subcommand("help", "this help");

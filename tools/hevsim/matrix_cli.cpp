@@ -6,8 +6,8 @@
 
 #include "cli.hpp"
 #include "kernel/logging.hpp"
-#include "matrix/matrix.hpp"
 #include "kernel/scenario.hpp"
+#include "matrix/matrix.hpp"
 
 namespace hevsim::cli {
 namespace {

@@ -10,22 +10,21 @@
 // 0 < s <= 1 / max(map); fitted by Gauss-Newton (calibrate_fit.cpp).
 #include "calibrate/calibrate.hpp"
 
-#include "kernel/runner.hpp"
-#include "kernel/scenario.hpp"
-
-#include <hevsim/table.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <hevsim/table.hpp>
 #include <limits>
 #include <set>
+
+#include "kernel/runner.hpp"
+#include "kernel/scenario.hpp"
 
 namespace hevsim::kernel {
 
 const std::vector<std::pair<std::string, std::string>>& road_load_parameters() {
   static const std::vector<std::pair<std::string, std::string>> p = {
-      {"rotating_inertia_factor", ""}, {"a_n", "N"}, {"b_n_per_mps", "N/(m/s)"}, {"c_n_per_mps2", "N/(m/s)^2"},
-      {"cd_a_m2", "m^2"},              {"crr", ""}};
+      {"rotating_inertia_factor", ""}, {"a_n", "N"},       {"b_n_per_mps", "N/(m/s)"},
+      {"c_n_per_mps2", "N/(m/s)^2"},   {"cd_a_m2", "m^2"}, {"crr", ""}};
   return p;
 }
 
@@ -37,7 +36,9 @@ std::string joined(const std::vector<std::string>& v, const char* sep = ", ") {
   return s;
 }
 
-bool has(const std::vector<std::string>& v, const std::string& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+bool has(const std::vector<std::string>& v, const std::string& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
 
 /// The force per unit of parameter `name` in one sample (before the power method's factor v).
 double unit_force(const std::string& name, const RoadLoadSample& s, const RoadLoadValues& m) {
@@ -59,10 +60,11 @@ double before_value(const std::string& name, const RoadLoadValues& m) {
   return m.cd_a_crr_form ? m.crr : m.a_n / (m.mass_kg * m.gravity_m_s2);  // crr
 }
 
-std::string describe_group(const std::vector<std::size_t>& g, const std::vector<std::string>& names, const LinearDesign& d,
-                           std::size_t distinct_speeds) {
+std::string describe_group(const std::vector<std::size_t>& g, const std::vector<std::string>& names,
+                           const LinearDesign& d, std::size_t distinct_speeds) {
   if (g.size() == 1 && names[g[0]] == "rotating_inertia_factor")
-    return "rotating_inertia_factor (the mass factor) is not identifiable: the log has no accelerations (a = 0 in every "
+    return "rotating_inertia_factor (the mass factor) is not identifiable: the log has no accelerations (a = 0 in "
+           "every "
            "interval used); fit without it to hold it at the scenario's value";
   std::vector<std::string> who;
   for (std::size_t j : g) who.push_back(names[j]);
@@ -71,7 +73,8 @@ std::string describe_group(const std::vector<std::size_t>& g, const std::vector<
     for (double x : d.columns[g[0]]) norm += x * x;
     if (norm == 0) return who[0] + " is not identifiable: the log gives it no signal (its column is zero)";
   }
-  return joined(who) + " are not identifiable together: their effects on this log are linearly dependent (the log holds " +
+  return joined(who) +
+         " are not identifiable together: their effects on this log are linearly dependent (the log holds " +
          std::to_string(distinct_speeds) + " distinct speed" + (distinct_speeds == 1 ? "" : "s") +
          "); fit fewer of them or use a log with more varied driving";
 }
@@ -84,20 +87,27 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
   for (const auto& p : road_load_parameters()) known.push_back(p.first);
   std::set<std::string> seen;
   for (const auto& n : names) {
-    if (!has(known, n)) throw std::invalid_argument("unknown fit parameter '" + n + "'; known: " + joined(known) + ", motor_efficiency_scale");
+    if (!has(known, n))
+      throw std::invalid_argument("unknown fit parameter '" + n + "'; known: " + joined(known) +
+                                  ", motor_efficiency_scale");
     if (!seen.insert(n).second) throw std::invalid_argument("fit parameter '" + n + "' given twice");
   }
   if (names.empty()) throw std::invalid_argument("nothing to fit");
   if (coastdown && has(names, "rotating_inertia_factor"))
-    throw CalibrationError("rotating_inertia_factor (the mass factor) is not identifiable from a coast-down: 0 = m_i a + F_road(v) "
-                           "holds for any common scale of m_i and F_road; hold it at the scenario's value (the test mass) and fit the road load");
+    throw CalibrationError(
+        "rotating_inertia_factor (the mass factor) is not identifiable from a coast-down: 0 = m_i a + F_road(v) "
+        "holds for any common scale of m_i and F_road; hold it at the scenario's value (the test mass) and fit the "
+        "road load");
   const bool abc = has(names, "a_n") || has(names, "b_n_per_mps") || has(names, "c_n_per_mps2");
   const bool phys = has(names, "cd_a_m2") || has(names, "crr");
   if (abc && phys)
-    throw std::invalid_argument("the fit mixes the A/B/C form (a_n, b_n_per_mps, c_n_per_mps2) with the CdA/Crr form (cd_a_m2, crr): choose one");
+    throw std::invalid_argument(
+        "the fit mixes the A/B/C form (a_n, b_n_per_mps, c_n_per_mps2) with the CdA/Crr form (cd_a_m2, crr): choose "
+        "one");
   if (phys && !model.cd_a_crr_form && model.b_n_per_mps != 0)
-    throw std::invalid_argument("the scenario's road load has B = " + format_number(model.b_n_per_mps) +
-                                " N/(m/s) and the CdA/Crr form has no B term: fit a_n, b_n_per_mps, c_n_per_mps2 instead");
+    throw std::invalid_argument(
+        "the scenario's road load has B = " + format_number(model.b_n_per_mps) +
+        " N/(m/s) and the CdA/Crr form has no B term: fit a_n, b_n_per_mps, c_n_per_mps2 instead");
   const bool fit_i = has(names, "rotating_inertia_factor"), fit_a = has(names, "a_n") || has(names, "crr"),
              fit_b = has(names, "b_n_per_mps"), fit_c = has(names, "c_n_per_mps2") || has(names, "cd_a_m2");
   const double mg = model.mass_kg * model.gravity_m_s2;
@@ -131,8 +141,9 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
                              " intervals accelerate (a coast-down has no tractive force, so it only slows down)");
   }
   if (n <= names.size())
-    throw CalibrationError("only " + std::to_string(n) + " usable intervals (speed > " + format_number(min_speed_mps) + " m/s) for " +
-                           std::to_string(names.size()) + " parameters: the fit needs more than one interval per parameter");
+    throw CalibrationError("only " + std::to_string(n) + " usable intervals (speed > " + format_number(min_speed_mps) +
+                           " m/s) for " + std::to_string(names.size()) +
+                           " parameters: the fit needs more than one interval per parameter");
   const auto groups = unidentifiable(d);
   if (!groups.empty()) {
     std::vector<std::string> msgs;
@@ -180,9 +191,10 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
     r.params.push_back(p);
   }
   if (any_load && all_load_at_zero)
-    throw CalibrationError("no physical road load fits this log: every fitted coefficient (" + joined(names) +
-                           ") ends at its bound 0, i.e. the log asks for a negative resistance (is the power's sign reversed, "
-                           "or the mass far too high?)");
+    throw CalibrationError(
+        "no physical road load fits this log: every fitted coefficient (" + joined(names) +
+        ") ends at its bound 0, i.e. the log asks for a negative resistance (is the power's sign reversed, "
+        "or the mass far too high?)");
   return r;
 }
 

@@ -9,13 +9,12 @@
 // unchanged by a positive scale), which keeps the tolerances meaningful.
 // Standard errors (on the free set F, given the active set): Cov = sigma^2 (X_F^T X_F)^-1 with
 // sigma^2 = rss / (N - |F|), the usual OLS estimate for independent errors of equal variance.
-#include "calibrate/calibrate.hpp"
-
 #include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "calibrate/calibrate.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -27,7 +26,8 @@ MatrixXd design_matrix(const LinearDesign& d) {
   const std::size_t m = d.y.size(), p = d.columns.size();
   MatrixXd x(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(p));
   for (std::size_t j = 0; j < p; ++j) {
-    if (d.columns[j].size() != m) throw std::invalid_argument("calibrate: column '" + d.names[j] + "' has the wrong length");
+    if (d.columns[j].size() != m)
+      throw std::invalid_argument("calibrate: column '" + d.names[j] + "' has the wrong length");
     for (std::size_t i = 0; i < m; ++i) x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = d.columns[j][i];
   }
   return x;
@@ -79,7 +79,9 @@ LinearFit bounded_least_squares(const LinearDesign& d) {
   const std::size_t p = d.columns.size();
   const MatrixXd x0 = design_matrix(d);
   const Eigen::Index m = x0.rows(), pn = x0.cols();
-  if (static_cast<std::size_t>(m) <= p) throw CalibrationError("calibrate: " + std::to_string(m) + " samples for " + std::to_string(p) + " parameters: too few");
+  if (static_cast<std::size_t>(m) <= p)
+    throw CalibrationError("calibrate: " + std::to_string(m) + " samples for " + std::to_string(p) +
+                           " parameters: too few");
   VectorXd y(m), lower(pn), scale(pn);
   for (Eigen::Index i = 0; i < m; ++i) y(i) = d.y[static_cast<std::size_t>(i)];
   for (Eigen::Index j = 0; j < pn; ++j) lower(j) = d.lower[static_cast<std::size_t>(j)];
@@ -91,7 +93,8 @@ LinearFit bounded_least_squares(const LinearDesign& d) {
   const VectorXd b = y - x0 * lower;
   VectorXd z = VectorXd::Zero(pn);
   std::vector<bool> free(static_cast<std::size_t>(pn), false);
-  const double tol = 1e-12 * std::max(1.0, (a.transpose() * b).cwiseAbs().maxCoeff()) * static_cast<double>(std::max<Eigen::Index>(m, pn));
+  const double tol = 1e-12 * std::max(1.0, (a.transpose() * b).cwiseAbs().maxCoeff()) *
+                     static_cast<double>(std::max<Eigen::Index>(m, pn));
   for (int outer = 0; outer < 10 * static_cast<int>(pn) + 10; ++outer) {
     const VectorXd w = a.transpose() * (b - a * z);
     Eigen::Index t = -1;
@@ -152,17 +155,21 @@ LinearFit bounded_least_squares(const LinearDesign& d) {
     const double sigma2 = f.rss / static_cast<double>(f.dof);
     const MatrixXd cov = sigma2 * (sub.transpose() * sub).inverse();
     for (std::size_t k = 0; k < set.size(); ++k)
-      f.standard_error[static_cast<std::size_t>(set[k])] = std::sqrt(cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k))) / scale(set[k]);
+      f.standard_error[static_cast<std::size_t>(set[k])] =
+          std::sqrt(cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k))) / scale(set[k]);
   }
   return f;
 }
 
-ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, const std::vector<double>& y, double start,
-                     double lo, double hi) {
+ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, const std::vector<double>& y,
+                     double start, double lo, double hi) {
   const Eigen::Index m = static_cast<Eigen::Index>(y.size());
   if (m < 2) throw CalibrationError("calibrate: " + std::to_string(m) + " samples: too few for a fit");
   const VectorXd yv = Eigen::Map<const VectorXd>(y.data(), m);
-  auto eval = [&](double s) { const std::vector<double> e = model(s); return VectorXd(Eigen::Map<const VectorXd>(e.data(), m)); };
+  auto eval = [&](double s) {
+    const std::vector<double> e = model(s);
+    return VectorXd(Eigen::Map<const VectorXd>(e.data(), m));
+  };
   ScalarFit f;
   double s = std::min(hi, std::max(lo, start));
   double jtj = 0;
@@ -174,7 +181,9 @@ ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, co
     const VectorXd jac = (eval(s1) - eval(s0)) / (s1 - s0);
     const VectorXd r = yv - eval(s);
     jtj = jac.squaredNorm();
-    if (!(jtj > 0)) throw CalibrationError("calibrate: the log does not depend on the fitted parameter (zero sensitivity): not identifiable");
+    if (!(jtj > 0))
+      throw CalibrationError(
+          "calibrate: the log does not depend on the fitted parameter (zero sensitivity): not identifiable");
     const double step = jac.dot(r) / jtj;
     const double next = std::min(hi, std::max(lo, s + step));
     const bool done = std::fabs(next - s) <= 1e-12 * std::max(1.0, std::fabs(s));
@@ -185,7 +194,8 @@ ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, co
   f.value = s;
   f.rss = r.squaredNorm();
   f.at_bound = s <= lo || s >= hi;
-  f.standard_error = f.at_bound ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(f.rss / static_cast<double>(m - 1) / jtj);
+  f.standard_error =
+      f.at_bound ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(f.rss / static_cast<double>(m - 1) / jtj);
   return f;
 }
 

@@ -1,12 +1,11 @@
 // What `hevsim calibrate` writes: the scenario fragment (fitted section, standard errors and
 // residual RMS in its header), the before / after Table 2 rows, and the machine-readable result.
-#include "calibrate/calibrate.hpp"
-
-#include "kernel/yaml_io.hpp"
-
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include "calibrate/calibrate.hpp"
+#include "kernel/yaml_io.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -21,13 +20,14 @@ std::string g(double v, int digits = 6) {
 }  // namespace
 
 const std::vector<CycleTableRow>& cycle_table_rows() {
-  static const std::vector<CycleTableRow> rows = {{"positive_propulsion_energy_wh_per_km", "Positive propulsion energy", "Wh/km"},
-                                                  {"peak_power_kw", "Peak power output", "kW"},
-                                                  {"average_positive_power_kw", "Average positive power", "kW"},
-                                                  {"idle_time_pct", "Percent idle time", "%"},
-                                                  {"negative_energy_wh_per_km", "Negative (braking) energy", "Wh/km"},
-                                                  {"distance_km", "Distance", "km"},
-                                                  {"duration_s", "Duration", "s"}};
+  static const std::vector<CycleTableRow> rows = {
+      {"positive_propulsion_energy_wh_per_km", "Positive propulsion energy", "Wh/km"},
+      {"peak_power_kw", "Peak power output", "kW"},
+      {"average_positive_power_kw", "Average positive power", "kW"},
+      {"idle_time_pct", "Percent idle time", "%"},
+      {"negative_energy_wh_per_km", "Negative (braking) energy", "Wh/km"},
+      {"distance_km", "Distance", "km"},
+      {"duration_s", "Duration", "s"}};
   return rows;
 }
 
@@ -39,22 +39,28 @@ std::string fragment_yaml(const CalibrationResult& r) {
     << "model: " << r.model_file << "\n"
     << "log:   " << (r.log_file.empty() ? "(coast-down: the model's own cycle)" : r.log_file) << "\n"
     << "method: " << f.method << ", " << f.samples << " intervals used, " << f.dof << " degrees of freedom\n"
-    << "residual RMS: " << g(f.rms_before) << " " << f.residual_unit << " before, " << g(f.rms_after) << " " << f.residual_unit
-    << " after\n"
+    << "residual RMS: " << g(f.rms_before) << " " << f.residual_unit << " before, " << g(f.rms_after) << " "
+    << f.residual_unit << " after\n"
     << "fitted (value +- standard error; before):\n";
   for (const auto& p : f.params)
-    h << "  " << p.name << " = " << g(p.value, 8) << (p.at_bound ? " (at its bound)" : " +- " + g(p.standard_error, 3)) << " "
-      << p.unit << "  (before: " << g(p.before, 8) << ")\n";
+    h << "  " << p.name << " = " << g(p.value, 8) << (p.at_bound ? " (at its bound)" : " +- " + g(p.standard_error, 3))
+      << " " << p.unit << "  (before: " << g(p.before, 8) << ")\n";
   if (const Json* a = r.vehicle_after.find("a_lbf")) {
-    auto n = [&](const char* k) { const Json* j = r.vehicle_after.find(k); return j ? j->number() : std::nan(""); };
-    h << "equivalents: A " << g(a->number()) << " lbf, B " << g(n("b_lbf_per_mph")) << " lbf/mph, C " << g(n("c_lbf_per_mph2"))
-      << " lbf/mph^2; CdA " << g(n("equivalent_cd_a_m2")) << " m^2, Crr " << g(n("equivalent_crr")) << "\n";
+    auto n = [&](const char* k) {
+      const Json* j = r.vehicle_after.find(k);
+      return j ? j->number() : std::nan("");
+    };
+    h << "equivalents: A " << g(a->number()) << " lbf, B " << g(n("b_lbf_per_mph")) << " lbf/mph, C "
+      << g(n("c_lbf_per_mph2")) << " lbf/mph^2; CdA " << g(n("equivalent_cd_a_m2")) << " m^2, Crr "
+      << g(n("equivalent_crr")) << "\n";
   }
   for (const auto& note : f.notes) h << "note: " << note << "\n";
   Value root = Value::map({});
   if (r.section_key == "motor") {
-    if (const Value* m = r.calibrated.find("motor")) root.set("motor", *m);
-    else if (const Value* pt = r.calibrated.find("powertrain")) root.set("powertrain", *pt);
+    if (const Value* m = r.calibrated.find("motor"))
+      root.set("motor", *m);
+    else if (const Value* pt = r.calibrated.find("powertrain"))
+      root.set("powertrain", *pt);
   } else {
     root.set(r.section_key, *r.calibrated.find(r.section_key));
   }
@@ -67,7 +73,8 @@ std::string table2_text(const CalibrationResult& r) {
   std::ostringstream os;
   char line[200];
   const bool have_log = r.measured.kind() == Json::Kind::object;
-  os << "Table 2 (" << r.table_quantity << "): the model before and after calibration" << (have_log ? ", and the log" : "") << "\n";
+  os << "Table 2 (" << r.table_quantity << "): the model before and after calibration"
+     << (have_log ? ", and the log" : "") << "\n";
   std::snprintf(line, sizeof line, "%-28s %-6s %12s %12s %12s %12s %12s\n", "quantity", "unit", "before", "after",
                 have_log ? "log" : "", have_log ? "before-log" : "", have_log ? "after-log" : "");
   os << line;
@@ -84,8 +91,8 @@ std::string table2_text(const CalibrationResult& r) {
     };
     char log_cell[32] = "";
     if (m) std::snprintf(log_cell, sizeof log_cell, "%.2f", m->number());
-    std::snprintf(line, sizeof line, "%-28s %-6s %12.2f %12.2f %12s %12s %12s\n", row.label, row.unit, b->number(), a->number(),
-                  log_cell, pct(b).c_str(), pct(a).c_str());
+    std::snprintf(line, sizeof line, "%-28s %-6s %12.2f %12.2f %12s %12s %12s\n", row.label, row.unit, b->number(),
+                  a->number(), log_cell, pct(b).c_str(), pct(a).c_str());
     os << line;
   }
   return os.str();

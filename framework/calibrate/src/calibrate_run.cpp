@@ -1,19 +1,17 @@
 // calibrate(): loads the model scenario and the log scenario, runs the fit of calibrate.cpp (road
 // load) or the efficiency-scale fit (motor), writes the fitted values into the resolved model,
 // validates it again through the plugin specs and computes the before / after Table 2 metrics.
-#include "calibrate/calibrate.hpp"
-
-#include "kernel/runner.hpp"
-#include "kernel/scenario.hpp"
-#include "kernel/yaml_io.hpp"
-
-#include <hevsim/table.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <hevsim/table.hpp>
 #include <limits>
 #include <memory>
+
+#include "calibrate/calibrate.hpp"
+#include "kernel/runner.hpp"
+#include "kernel/scenario.hpp"
+#include "kernel/yaml_io.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -50,7 +48,9 @@ std::string yaml_number(double v) {
   std::snprintf(b, sizeof b, "%.12g", v);
   return b;
 }
-void set_number(Value& sec, const std::string& key, double v) { sec.set(key, Value::scalar(yaml_number(v), sec.mark()), sec.mark()); }
+void set_number(Value& sec, const std::string& key, double v) {
+  sec.set(key, Value::scalar(yaml_number(v), sec.mark()), sec.mark());
+}
 double number_at(const Value& sec, const std::string& key, double fallback) {
   const Value* v = sec.find(key);
   double d = fallback;
@@ -81,23 +81,27 @@ void check_same_trace(const Loaded& model, const Loaded& log, const std::string&
   const auto& a = model.trace;
   const auto& b = log.trace;
   if (model.dt != log.dt)
-    throw std::invalid_argument("the log scenario's time step (" + format_number(log.dt) + " s) differs from the model's (" +
-                                format_number(model.dt) + " s)");
+    throw std::invalid_argument("the log scenario's time step (" + format_number(log.dt) +
+                                " s) differs from the model's (" + format_number(model.dt) + " s)");
   std::size_t bad = a.size() == b.size() ? a.size() : 0;
   for (std::size_t k = 0; k < a.size() && k < b.size() && bad == a.size(); ++k)
     if (std::fabs(a.time_s[k] - b.time_s[k]) > 1e-9 || std::fabs(a.speed_mps[k] - b.speed_mps[k]) > 1e-6) bad = k;
   if (bad != a.size())
-    throw std::invalid_argument(log_file + ": the log scenario drives another cycle than the model (" + std::to_string(b.size()) +
-                                " samples vs " + std::to_string(a.size()) + ", first difference at sample " + std::to_string(bad) +
+    throw std::invalid_argument(log_file + ": the log scenario drives another cycle than the model (" +
+                                std::to_string(b.size()) + " samples vs " + std::to_string(a.size()) +
+                                ", first difference at sample " + std::to_string(bad) +
                                 "): give both the same cycle (the logged speed)");
 }
 
 std::vector<std::string> expand(const std::vector<std::string>& fit) {
   std::vector<std::string> out;
   for (const auto& f : fit) {
-    if (f == "abc") out.insert(out.end(), {"a_n", "b_n_per_mps", "c_n_per_mps2"});
-    else if (f == "physical") out.insert(out.end(), {"rotating_inertia_factor", "cd_a_m2", "crr"});
-    else out.push_back(f);
+    if (f == "abc")
+      out.insert(out.end(), {"a_n", "b_n_per_mps", "c_n_per_mps2"});
+    else if (f == "physical")
+      out.insert(out.end(), {"rotating_inertia_factor", "cd_a_m2", "crr"});
+    else
+      out.push_back(f);
   }
   return out;
 }
@@ -105,9 +109,13 @@ std::vector<std::string> expand(const std::vector<std::string>& fit) {
 void fit_vehicle(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded* log,
                  const std::vector<std::string>& names) {
   if (model.plant.type(RoleId::vehicle) != "vehicle.road_load")
-    throw std::invalid_argument("road-load fits need a model whose vehicle is vehicle.road_load (got " + model.plant.type(RoleId::vehicle) + ")");
+    throw std::invalid_argument("road-load fits need a model whose vehicle is vehicle.road_load (got " +
+                                model.plant.type(RoleId::vehicle) + ")");
   const Json vs = model.plant.vehicle()->summary();
-  auto num = [&](const char* k) { const Json* j = vs.find(k); return j ? j->number() : 0.0; };
+  auto num = [&](const char* k) {
+    const Json* j = vs.find(k);
+    return j ? j->number() : 0.0;
+  };
   const Value& veh = *model.resolved.find("vehicle");
   RoadLoadValues m;
   m.mass_kg = num("mass_kg");
@@ -148,21 +156,26 @@ void fit_vehicle(CalibrationResult& res, const CalibrationRequest& req, const Lo
     out.set("coefficients", c, out.mark());
   } else if (phys) {
     out.erase("coefficients");
-    set_number(out, "cd_a_m2", fitted("cd_a_m2", m.cd_a_crr_form ? m.cd_a_m2 : 2.0 * m.c_n_per_mps2 / m.air_density_kg_m3));
+    set_number(out, "cd_a_m2",
+               fitted("cd_a_m2", m.cd_a_crr_form ? m.cd_a_m2 : 2.0 * m.c_n_per_mps2 / m.air_density_kg_m3));
     set_number(out, "crr", fitted("crr", m.cd_a_crr_form ? m.crr : m.a_n / (m.mass_kg * m.gravity_m_s2)));
   }
   for (const auto& p : res.fit.params)
     if (p.name == "rotating_inertia_factor") set_number(out, p.name, p.value);
 }
 
-void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded& log, const Registry& reg) {
+void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded& log,
+               const Registry& reg) {
   Value* motor = motor_section(res.calibrated);
   if (!model.plant.powertrain() || !motor)
-    throw std::invalid_argument("motor_efficiency_scale needs a model scenario with a powertrain that has a motor section");
-  if (model.demand.at != LoadPoint::wheel) throw std::invalid_argument("motor_efficiency_scale needs a model vehicle that gives wheel power");
+    throw std::invalid_argument(
+        "motor_efficiency_scale needs a model scenario with a powertrain that has a motor section");
+  if (model.demand.at != LoadPoint::wheel)
+    throw std::invalid_argument("motor_efficiency_scale needs a model vehicle that gives wheel power");
   Value* map = motor->find("efficiency_map");
   if (!map || !map->find("type") || map->find("type")->text() != "map.csv" || !map->find("file"))
-    throw std::invalid_argument("motor_efficiency_scale scales the motor's efficiency_map, which must be a map.csv section");
+    throw std::invalid_argument(
+        "motor_efficiency_scale scales the motor's efficiency_map, which must be a map.csv section");
   const Grid2D grid = read_grid_csv(map->find("file")->text(), map->mark(), "motor.efficiency_map.file");
   const double top = *std::max_element(grid.values.begin(), grid.values.end());
   const double s_before = number_at(*map, "value_scale", 1.0), s_max = 1.0 / top;
@@ -208,7 +221,8 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
     }
     return e;
   };
-  if (used.size() < 2) throw CalibrationError("only " + std::to_string(used.size()) + " intervals with the motor turning: too few to fit");
+  if (used.size() < 2)
+    throw CalibrationError("only " + std::to_string(used.size()) + " intervals with the motor turning: too few to fit");
   const ScalarFit f = fit_scalar([&](double s) { return elec(s, false); }, y, s_before, 1e-6, s_max);
   FitReport& r = res.fit;
   r.method = log.demand.at == LoadPoint::bus ? "bus" : "motor_electrical";
@@ -233,14 +247,22 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
   p.at_bound = f.at_bound;
   r.params.push_back(p);
   if (f.at_bound)
-    r.notes.push_back("motor_efficiency_scale is at its bound " + format_number(f.value) + (f.value >= s_max ? " (the map's best point reaches efficiency 1)" : "") +
+    r.notes.push_back("motor_efficiency_scale is at its bound " + format_number(f.value) +
+                      (f.value >= s_max ? " (the map's best point reaches efficiency 1)" : "") +
                       "; no standard error is given for it");
-  r.notes.push_back("fitted on the motoring intervals (wheel power > 0): braking depends on brake blending the model does not know");
-  if (acc > 0) r.notes.push_back("the bus log includes accessories: the model's accessory_load_kw (" + format_number(acc) + " kW) was subtracted");
+  r.notes.push_back(
+      "fitted on the motoring intervals (wheel power > 0): braking depends on brake blending the model does not know");
+  if (acc > 0)
+    r.notes.push_back("the bus log includes accessories: the model's accessory_load_kw (" + format_number(acc) +
+                      " kW) was subtracted");
   set_number(*motor->find("efficiency_map"), "value_scale", f.value);
   res.section_key = "motor";
   res.table_quantity = "motor electrical power";
-  auto as_wheel = [&](std::vector<double> kw) { Demand d; d.wheel_power_kw = std::move(kw); return d; };
+  auto as_wheel = [&](std::vector<double> kw) {
+    Demand d;
+    d.wheel_power_kw = std::move(kw);
+    return d;
+  };
   std::vector<double> meas(n);
   for (std::size_t k = 0; k < n; ++k) meas[k] = log.demand.power_kw[k] - acc;
   res.before = cycle_analysis(model.trace, as_wheel(elec(s_before, true)), model.dt);
@@ -254,25 +276,32 @@ CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg) {
   CalibrationResult res;
   res.model_file = req.model_file;
   res.log_file = req.log_file;
-  if (req.coastdown && !req.log_file.empty()) throw std::invalid_argument("--coastdown takes the speed trace from the model's cycle: give no log scenario");
-  if (!req.coastdown && req.log_file.empty()) throw std::invalid_argument("calibrate needs a log scenario (vehicle.measured), or --coastdown");
+  if (req.coastdown && !req.log_file.empty())
+    throw std::invalid_argument("--coastdown takes the speed trace from the model's cycle: give no log scenario");
+  if (!req.coastdown && req.log_file.empty())
+    throw std::invalid_argument("calibrate needs a log scenario (vehicle.measured), or --coastdown");
   const Loaded model = load(req.model_file, req.sets, reg);
   std::unique_ptr<Loaded> log;
   if (!req.log_file.empty()) {
     log = std::make_unique<Loaded>(load(req.log_file, {}, reg));
     if (log->plant.type(RoleId::vehicle) != "vehicle.measured")
-      throw std::invalid_argument(req.log_file + ": the log scenario's vehicle must be vehicle.measured (got " + log->plant.type(RoleId::vehicle) + ")");
+      throw std::invalid_argument(req.log_file + ": the log scenario's vehicle must be vehicle.measured (got " +
+                                  log->plant.type(RoleId::vehicle) + ")");
     check_same_trace(model, *log, req.log_file);
   }
   const bool wheel_log = !log || log->demand.at == LoadPoint::wheel;
   std::vector<std::string> names = expand(req.fit);
   if (names.empty()) names = wheel_log ? expand({"abc"}) : std::vector<std::string>{"motor_efficiency_scale"};
   const bool motor_fit = std::find(names.begin(), names.end(), "motor_efficiency_scale") != names.end();
-  if (motor_fit && names.size() > 1) throw std::invalid_argument("motor_efficiency_scale is fitted alone (from a motor electrical or bus log)");
-  if (motor_fit && wheel_log) throw std::invalid_argument("motor_efficiency_scale needs a motor_electrical or bus log (vehicle.measured load_point)");
+  if (motor_fit && names.size() > 1)
+    throw std::invalid_argument("motor_efficiency_scale is fitted alone (from a motor electrical or bus log)");
+  if (motor_fit && wheel_log)
+    throw std::invalid_argument(
+        "motor_efficiency_scale needs a motor_electrical or bus log (vehicle.measured load_point)");
   if (!motor_fit && !wheel_log)
     throw std::invalid_argument("road-load fits need a wheel-power log (load_point: wheel) or --coastdown; a " +
-                                std::string(log->demand.at == LoadPoint::bus ? "bus" : "motor_electrical") + " log fits motor_efficiency_scale");
+                                std::string(log->demand.at == LoadPoint::bus ? "bus" : "motor_electrical") +
+                                " log fits motor_efficiency_scale");
   res.calibrated = model.resolved;
   if (motor_fit) {
     fit_motor(res, req, model, *log, reg);

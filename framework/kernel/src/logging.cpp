@@ -1,11 +1,10 @@
 // The only translation unit that includes spdlog (its templates are expensive to compile).
 #include "kernel/logging.hpp"
 
-#include <hevsim/logger.hpp>
-
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <hevsim/logger.hpp>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -16,11 +15,16 @@ namespace {
 
 spdlog::level::level_enum to_spd(LogLevel l) {
   switch (l) {
-    case LogLevel::trace: return spdlog::level::trace;
-    case LogLevel::debug: return spdlog::level::debug;
-    case LogLevel::info: return spdlog::level::info;
-    case LogLevel::warn: return spdlog::level::warn;
-    case LogLevel::error: return spdlog::level::err;
+    case LogLevel::trace:
+      return spdlog::level::trace;
+    case LogLevel::debug:
+      return spdlog::level::debug;
+    case LogLevel::info:
+      return spdlog::level::info;
+    case LogLevel::warn:
+      return spdlog::level::warn;
+    case LogLevel::error:
+      return spdlog::level::err;
   }
   return spdlog::level::info;
 }
@@ -39,12 +43,12 @@ State& state() {
 }
 
 class SpdLogger final : public Logger {
-public:
+ public:
   explicit SpdLogger(std::shared_ptr<spdlog::logger> l) : l_(std::move(l)) {}
   void log(LogLevel level, const std::string& message) override { l_->log(to_spd(level), message); }
   bool enabled(LogLevel level) const override { return l_->should_log(to_spd(level)); }
 
-private:
+ private:
   std::shared_ptr<spdlog::logger> l_;
 };
 
@@ -69,9 +73,10 @@ namespace kernel {
 void set_log_level(int verbosity) {
   State& s = state();
   std::lock_guard<std::mutex> lock(s.mu);
-  s.level = verbosity < 0 ? spdlog::level::err : verbosity == 0 ? spdlog::level::warn
-            : verbosity == 1                   ? spdlog::level::info
-                                               : spdlog::level::debug;
+  s.level = verbosity < 0    ? spdlog::level::err
+            : verbosity == 0 ? spdlog::level::warn
+            : verbosity == 1 ? spdlog::level::info
+                             : spdlog::level::debug;
   for (auto& l : s.raw) l->set_level(s.level);
 }
 }  // namespace kernel

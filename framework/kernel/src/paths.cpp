@@ -1,9 +1,9 @@
 #include "kernel/paths.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <system_error>
-
-#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -21,10 +21,14 @@ std::string& prefix_override() {
   static std::string p;
   return p;
 }
-fs::path prefix() { return prefix_override().empty() ? fs::path(executable_dir()) / ".." : fs::path(prefix_override()); }
+fs::path prefix() {
+  return prefix_override().empty() ? fs::path(executable_dir()) / ".." : fs::path(prefix_override());
+}
 }  // namespace
 
-void set_prefix(const std::string& p) { prefix_override() = p.empty() ? p : fs::absolute(p).lexically_normal().string(); }
+void set_prefix(const std::string& p) {
+  prefix_override() = p.empty() ? p : fs::absolute(p).lexically_normal().string();
+}
 std::string share_dir() { return (prefix() / "share" / "hevsim").lexically_normal().string(); }
 std::string builtin_plugin_dir() { return (prefix() / "lib" / "hevsim" / "plugins").lexically_normal().string(); }
 std::string data_dir() { return (fs::path(share_dir()) / "data").string(); }

@@ -1,14 +1,13 @@
 #include "kernel/plant.hpp"
 
-#include "kernel/logging.hpp"
-#include "kernel/paths.hpp"
-
-#include <hevsim/text.hpp>
-
 #include <algorithm>
 #include <cstdlib>
+#include <hevsim/text.hpp>
 #include <stdexcept>
 #include <thread>
+
+#include "kernel/logging.hpp"
+#include "kernel/paths.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -50,7 +49,7 @@ ConfigError locate(const ConfigError& e, const Value& section, const std::string
 }
 
 class KernelContext final : public Context {
-public:
+ public:
   KernelContext(const Registry& reg, std::string name, double dt, unsigned threads, std::string path = "",
                 const Value* section = nullptr)
       : reg_(reg), name_(std::move(name)), dt_(dt), threads_(threads), path_(std::move(path)), section_(section) {}
@@ -76,7 +75,8 @@ public:
     } catch (const std::exception& e) {
       throw PluginError("plugin '" + ti->type + "' (" + ti->library + ") failed in its constructor: " + e.what());
     } catch (...) {
-      throw PluginError("plugin '" + ti->type + "' (" + ti->library + ") failed in its constructor with a non-standard exception");
+      throw PluginError("plugin '" + ti->type + "' (" + ti->library +
+                        ") failed in its constructor with a non-standard exception");
     }
     if (!made) throw PluginError("plugin '" + ti->type + "' returned no object");
     return Owned<PluginBase>(made.release(), PluginDeleter{ti->library_handle});
@@ -87,7 +87,7 @@ public:
     return create_at(role, section, join_path(path_, key));
   }
 
-private:
+ private:
   const Registry& reg_;
   std::string name_;
   double dt_;
@@ -96,8 +96,8 @@ private:
   const Value* section_;
 };
 
-void make_part(const Registry& reg, double dt, unsigned threads, const RoleInfo& role, const Value& section, const std::string& path,
-               std::vector<Plant::Part>& out, Diagnostics& diags) {
+void make_part(const Registry& reg, double dt, unsigned threads, const RoleInfo& role, const Value& section,
+               const std::string& path, std::vector<Plant::Part>& out, Diagnostics& diags) {
   try {
     KernelContext ctx(reg, "kernel", dt, threads);
     Plant::Part part;
@@ -150,7 +150,8 @@ Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads) 
     if (!sec) continue;
     if (role.list) {
       for (std::size_t i = 0; i < sec->items().size(); ++i)
-        make_part(reg, dt, threads, role, sec->items()[i], std::string(role.key) + "[" + std::to_string(i) + "]", p.parts[r], diags);
+        make_part(reg, dt, threads, role, sec->items()[i], std::string(role.key) + "[" + std::to_string(i) + "]",
+                  p.parts[r], diags);
     } else {
       make_part(reg, dt, threads, role, *sec, role.key, p.parts[r], diags);
     }
@@ -158,24 +159,28 @@ Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads) 
   // What the built plugins need of each other (known only once they exist).
   const Powertrain* pt = p.powertrain();
   if (pt && pt->needs_battery() && !p.battery() && !resolved.find("battery"))
-    diags.error(resolved.mark(), "battery", "powertrain '" + p.type(RoleId::powertrain) + "' has an HV battery, so it needs a 'battery' section");
+    diags.error(resolved.mark(), "battery",
+                "powertrain '" + p.type(RoleId::powertrain) + "' has an HV battery, so it needs a 'battery' section");
   if (pt && !pt->needs_battery() && resolved.find("battery"))
     diags.error(resolved.find("battery")->mark(), "battery",
                 "powertrain '" + p.type(RoleId::powertrain) + "' has no HV battery; remove the 'battery' section");
   if (pt && pt->control_space().size() > kMaxControls)
     diags.error(resolved.find("powertrain")->mark(), "powertrain",
-                "powertrain '" + p.type(RoleId::powertrain) + "' declares " + std::to_string(pt->control_space().size()) +
-                    " control variables; at most " + std::to_string(kMaxControls));
+                "powertrain '" + p.type(RoleId::powertrain) + "' declares " +
+                    std::to_string(pt->control_space().size()) + " control variables; at most " +
+                    std::to_string(kMaxControls));
   if (pt && pt->loss_names().size() > kMaxLosses)
-    diags.error(resolved.find("powertrain")->mark(), "powertrain", "powertrain '" + p.type(RoleId::powertrain) + "' declares more than " +
-                                                                       std::to_string(kMaxLosses) + " loss terms");
+    diags.error(resolved.find("powertrain")->mark(), "powertrain",
+                "powertrain '" + p.type(RoleId::powertrain) + "' declares more than " + std::to_string(kMaxLosses) +
+                    " loss terms");
   diags.throw_if_any();
   // Why a default OBD scheduler: summaries then always report OBD events for powertrain runs.
   if (pt && !p.obd()) {
     if (reg.find("obd.none")) {
       Value sec = Value::map({});
       sec.set("type", Value::scalar("obd.none", {}));
-      make_part(reg, dt, threads, role_info(RoleId::obd), sec, "obd", p.parts[static_cast<std::size_t>(RoleId::obd)], diags);
+      make_part(reg, dt, threads, role_info(RoleId::obd), sec, "obd", p.parts[static_cast<std::size_t>(RoleId::obd)],
+                diags);
       diags.throw_if_any();
     }
   }

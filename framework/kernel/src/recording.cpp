@@ -6,9 +6,9 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
-#include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <stdexcept>
@@ -71,9 +71,25 @@ struct CsvWriter::Worker {
 };
 
 CsvWriter::CsvWriter(CsvWriter&& o) noexcept
-    : f_(o.f_), path_(std::move(o.path_)), out_(o.out_), step_(o.step_), intervals_(o.intervals_), ncols_(o.ncols_),
-      row_bound_(o.row_bound_), rows_(o.rows_), buf_(std::move(o.buf_)), buf_size_(o.buf_size_), at_(o.at_), end_(o.end_), bytes_(o.bytes_),
-      h_(o.h_), hash_(o.hash_), closed_(o.closed_), background_(o.background_), threaded_(o.threaded_), worker_(std::move(o.worker_)),
+    : f_(o.f_),
+      path_(std::move(o.path_)),
+      out_(o.out_),
+      step_(o.step_),
+      intervals_(o.intervals_),
+      ncols_(o.ncols_),
+      row_bound_(o.row_bound_),
+      rows_(o.rows_),
+      buf_(std::move(o.buf_)),
+      buf_size_(o.buf_size_),
+      at_(o.at_),
+      end_(o.end_),
+      bytes_(o.bytes_),
+      h_(o.h_),
+      hash_(o.hash_),
+      closed_(o.closed_),
+      background_(o.background_),
+      threaded_(o.threaded_),
+      worker_(std::move(o.worker_)),
       last_(std::move(o.last_)) {
   o.f_ = nullptr;
   o.out_ = nullptr;

@@ -1,13 +1,12 @@
 #include "kernel/registry.hpp"
 
-#include "kernel/paths.hpp"
-
-#include <boost/dll/shared_library.hpp>
-
 #include <algorithm>
+#include <boost/dll/shared_library.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
+
+#include "kernel/paths.hpp"
 
 namespace fs = std::filesystem;
 
@@ -50,8 +49,9 @@ void Registry::load_library(const std::string& file) {
     throw PluginError("plugin library '" + abs + "': cannot be loaded: " + e.what());
   }
   if (!lib->has("hevsim_plugin_manifest_v1"))
-    throw PluginError("plugin library '" + abs +
-                      "': no hevsim manifest (symbol 'hevsim_plugin_manifest_v1'); build plugins with hevsim_add_plugin()");
+    throw PluginError(
+        "plugin library '" + abs +
+        "': no hevsim manifest (symbol 'hevsim_plugin_manifest_v1'); build plugins with hevsim_add_plugin()");
   using ManifestFn = const PluginManifest*();
   const PluginManifest* m = nullptr;
   try {
@@ -63,7 +63,8 @@ void Registry::load_library(const std::string& file) {
     throw PluginError("plugin library '" + abs + "': manifest is not a hevsim manifest (bad magic)");
   if (m->abi_version != kAbiVersion)
     throw PluginError("plugin library '" + abs + "': built for plugin ABI " + std::to_string(m->abi_version) +
-                      ", this hevsim uses ABI " + std::to_string(kAbiVersion) + "; rebuild the plugin against this hevsim");
+                      ", this hevsim uses ABI " + std::to_string(kAbiVersion) +
+                      "; rebuild the plugin against this hevsim");
   if (m->manifest_size != sizeof(PluginManifest) || m->value_size != sizeof(Value))
     throw PluginError("plugin library '" + abs + "': manifest size " + std::to_string(m->manifest_size) + "/" +
                       std::to_string(m->value_size) + " differs from this hevsim's " +
@@ -82,10 +83,10 @@ void Registry::load_library(const std::string& file) {
                         "' (a kernel role or lower-case letters, digits and '_')");
     if (type.rfind(role + ".", 0) != 0 || type.size() <= role.size() + 1)
       throw PluginError("plugin library '" + abs + "': type name '" + type + "' must be '" + role + ".<name>'");
-    if (added.count(type))
-      throw PluginError("plugin library '" + abs + "': registers type '" + type + "' twice");
+    if (added.count(type)) throw PluginError("plugin library '" + abs + "': registers type '" + type + "' twice");
     if (auto it = types_.find(type); it != types_.end())
-      throw PluginError("plugin type '" + type + "' is registered twice: by '" + it->second.library + "' and by '" + abs + "'");
+      throw PluginError("plugin type '" + type + "' is registered twice: by '" + it->second.library + "' and by '" +
+                        abs + "'");
     TypeInfo ti;
     ti.role = role;
     ti.type = type;
@@ -115,7 +116,8 @@ void Registry::load_dir(const std::string& dir, bool required, const std::string
   std::vector<std::string> files;
   for (const auto& de : fs::directory_iterator(dir, ec)) {
     const auto name = de.path().filename().string();
-    if (de.is_regular_file() && name.size() > 3 && name.compare(name.size() - 3, 3, ".so") == 0) files.push_back(de.path().string());
+    if (de.is_regular_file() && name.size() > 3 && name.compare(name.size() - 3, 3, ".so") == 0)
+      files.push_back(de.path().string());
   }
   std::sort(files.begin(), files.end());
   for (const auto& f : files) load_library(f);
@@ -137,10 +139,13 @@ void Registry::load_default() {
 }
 
 void Registry::add_builtin(TypeInfo info) {
-  if (!valid_role(info.role) || info.type.rfind(info.role + ".", 0) != 0 || info.type.size() <= info.role.size() + 1 || !info.create)
-    throw PluginError("built-in type '" + info.type + "': needs a valid role, the name '" + info.role + ".<name>' and a create function");
+  if (!valid_role(info.role) || info.type.rfind(info.role + ".", 0) != 0 || info.type.size() <= info.role.size() + 1 ||
+      !info.create)
+    throw PluginError("built-in type '" + info.type + "': needs a valid role, the name '" + info.role +
+                      ".<name>' and a create function");
   if (auto it = types_.find(info.type); it != types_.end())
-    throw PluginError("plugin type '" + info.type + "' is registered twice: by '" + it->second.library + "' and by '" + info.library + "'");
+    throw PluginError("plugin type '" + info.type + "' is registered twice: by '" + it->second.library + "' and by '" +
+                      info.library + "'");
   std::string type = info.type;
   types_.emplace(std::move(type), std::move(info));
 }

@@ -84,7 +84,8 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
     for (std::size_t i = 0; sec && i < p.parts[r].size(); ++i) {
       const Value* s = role.list ? (i < sec->items().size() ? &sec->items()[i] : nullptr) : sec;
       if (!s) continue;
-      const std::string path = role.list ? std::string(role.key) + "[" + std::to_string(i) + "]" : std::string(role.key);
+      const std::string path =
+          role.list ? std::string(role.key) + "[" + std::to_string(i) + "]" : std::string(role.key);
       Report rep(*s, path, errors, warnings);
       try {
         p.parts[r][i].object->check_plant(plan, rep);

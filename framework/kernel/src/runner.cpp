@@ -3,18 +3,17 @@
 // column table built from what the powertrain declares.
 #include "kernel/runner.hpp"
 
-#include "kernel/ledger.hpp"
-#include "kernel/plausibility.hpp"
-#include "kernel/recording.hpp"
-#include "kernel/simulation.hpp"
-
-#include <hevsim/checks.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <hevsim/checks.hpp>
 #include <memory>
+
+#include "kernel/ledger.hpp"
+#include "kernel/plausibility.hpp"
+#include "kernel/recording.hpp"
+#include "kernel/simulation.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -43,7 +42,7 @@ struct CallSite {
 
 /// The HV bus as the powertrain sees it during one step.
 class KernelBus final : public Bus {
-public:
+ public:
   KernelBus(Battery* b, ObdScheduler* obd, const std::string& obd_type, double acc_kw, double dt)
       : batt_(b), obd_(obd), obd_type_(obd_type), acc_(acc_kw), dt_(dt) {}
   void begin(std::size_t k, double t) {
@@ -61,7 +60,8 @@ public:
     if (obd_) {
       obd_kw_ = guarded(obd_type_, "step()", k_, t_, [&] { return obd_->step(t_, dt_, engine); });
       check_finite(obd_kw_, obd_type_, k_, t_, "OBD power");
-      if (obd_kw_ < 0) [[unlikely]] fault(obd_type_, k_, t_, "negative OBD power", obd_kw_);
+      if (obd_kw_ < 0) [[unlikely]]
+        fault(obd_type_, k_, t_, "negative OBD power", obd_kw_);
     }
     return acc_ + obd_kw_;
   }
@@ -69,7 +69,7 @@ public:
   double obd_kw() const { return obd_kw_; }
   double accessory_kw() const { return acc_; }
 
-private:
+ private:
   Battery* batt_;
   ObdScheduler* obd_;
   const std::string& obd_type_;
@@ -96,12 +96,23 @@ struct Layout {
 
   Layout(const Powertrain& pt, bool with_battery, const std::string& pt_type, const std::string& batt_type,
          const std::string& strat_type) {
-    static const char* const kBase[count] = {"time_s", "speed_mps", "accel_mps2", "grade_pct", "wheel_power_kw",
-                                             "wheel_delivered_kw", "trace_miss_kw", "friction_brake_kw", "accessory_kw",
-                                             "mode_cs", "engine_state", "fuel_kw", "obd_kw"};
-    static const char* const kBaseWhat[count] = {"time", "speed", "acceleration", "grade", "requested wheel power",
-                                                 "wheel power", "trace miss", "friction braking power", "accessory power",
-                                                 "mode", "engine state", "fuel power", "OBD power"};
+    static const char* const kBase[count] = {
+        "time_s",        "speed_mps",         "accel_mps2",   "grade_pct", "wheel_power_kw", "wheel_delivered_kw",
+        "trace_miss_kw", "friction_brake_kw", "accessory_kw", "mode_cs",   "engine_state",   "fuel_kw",
+        "obd_kw"};
+    static const char* const kBaseWhat[count] = {"time",
+                                                 "speed",
+                                                 "acceleration",
+                                                 "grade",
+                                                 "requested wheel power",
+                                                 "wheel power",
+                                                 "trace miss",
+                                                 "friction braking power",
+                                                 "accessory power",
+                                                 "mode",
+                                                 "engine state",
+                                                 "fuel power",
+                                                 "OBD power"};
     for (std::size_t i = 0; i < count; ++i) {
       names.push_back(kBase[i]);
       const bool from_pt = i == wheel || i == miss || i == friction;
@@ -131,10 +142,16 @@ struct Layout {
     battery = with_battery;
     batt0 = names.size();
     if (battery) {
-      static const char* const kBatt[b_count] = {"battery_kw", "battery_current_a", "battery_voc_v", "battery_voltage_v",
-                                                 "battery_loss_kw", "battery_unmet_kw", "soc_pct"};
-      static const char* const kBattWhat[b_count] = {"battery power", "battery current", "open-circuit voltage",
-                                                     "terminal voltage", "battery loss", "unmet power", "SOC"};
+      static const char* const kBatt[b_count] = {
+          "battery_kw",      "battery_current_a", "battery_voc_v", "battery_voltage_v",
+          "battery_loss_kw", "battery_unmet_kw",  "soc_pct"};
+      static const char* const kBattWhat[b_count] = {"battery power",
+                                                     "battery current",
+                                                     "open-circuit voltage",
+                                                     "terminal voltage",
+                                                     "battery loss",
+                                                     "unmet power",
+                                                     "SOC"};
       for (std::size_t i = 0; i < b_count; ++i) {
         names.push_back(kBatt[i]);
         source.push_back({&batt_type, kBattWhat[i]});
@@ -152,8 +169,10 @@ void check_demand(Demand& d, const CycleTrace& trace, std::size_t n, const std::
   if (!wheel_based && d.power_kw.size() != n)
     throw PluginFault("plugin '" + vehicle_type + "': measured load has " + std::to_string(d.power_kw.size()) +
                       " intervals, the trace has " + std::to_string(n));
-  for (std::size_t k = 0; k < n && wheel_based; ++k) check_finite(d.wheel_power_kw[k], vehicle_type, k, trace.time_s[k], "wheel power");
-  for (std::size_t k = 0; k < n && !wheel_based; ++k) check_finite(d.power_kw[k], vehicle_type, k, trace.time_s[k], "measured load");
+  for (std::size_t k = 0; k < n && wheel_based; ++k)
+    check_finite(d.wheel_power_kw[k], vehicle_type, k, trace.time_s[k], "wheel power");
+  for (std::size_t k = 0; k < n && !wheel_based; ++k)
+    check_finite(d.power_kw[k], vehicle_type, k, trace.time_s[k], "measured load");
   if (d.speed_mps.size() == n)
     for (std::size_t k = 0; k < n; ++k) check_finite(d.speed_mps[k], vehicle_type, k, trace.time_s[k], "speed");
   if (d.speed_mps.size() != n) {
@@ -241,17 +260,32 @@ struct PowertrainLoop {
   EngineState engine_prev = EngineState::off;
   Control fallback;
   std::size_t nc = 0, nl = 0, nch = 0;
-  double h = 0;  // kW -> kWh
+  double h = 0;       // kW -> kWh
   std::size_t k = 0;  // next interval
   Flows f;
   BatteryStep b;
 
   PowertrainLoop(Plant& p_, RunResult& r_, std::size_t n_, double dt_, CallSite& site_, bool external_)
-      : p(p_), r(r_), site(site_), n(n_), dt(dt_), external(external_), pt(*p.powertrain()), batt(p.battery()),
-        strat(external ? nullptr : p.strategy()), obd(p.obd()), pt_type(p.type(RoleId::powertrain)),
-        batt_type(p.type(RoleId::battery)), strat_type(external ? external_type() : p.type(RoleId::strategy)),
-        obd_type(p.type(RoleId::obd)), acc(r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw),
-        plugins_begun(begin_plugins()), lay(pt, batt != nullptr, pt_type, batt_type, strat_type), row((lay.names.size() + 3) / 4 * 4, 0.0), ledger(pt.loss_names()), bus(batt, obd, obd_type, acc, dt) {
+      : p(p_),
+        r(r_),
+        site(site_),
+        n(n_),
+        dt(dt_),
+        external(external_),
+        pt(*p.powertrain()),
+        batt(p.battery()),
+        strat(external ? nullptr : p.strategy()),
+        obd(p.obd()),
+        pt_type(p.type(RoleId::powertrain)),
+        batt_type(p.type(RoleId::battery)),
+        strat_type(external ? external_type() : p.type(RoleId::strategy)),
+        obd_type(p.type(RoleId::obd)),
+        acc(r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw),
+        plugins_begun(begin_plugins()),
+        lay(pt, batt != nullptr, pt_type, batt_type, strat_type),
+        row((lay.names.size() + 3) / 4 * 4, 0.0),
+        ledger(pt.loss_names()),
+        bus(batt, obd, obd_type, acc, dt) {
     soc0 = batt ? batt->soc_pct() : 0.0;
     if (strat) {
       Plan plan;
@@ -338,7 +372,8 @@ struct PowertrainLoop {
     if (bus.calls() != 1) [[unlikely]]
       fault(pt_type, k, t, "asked the bus for its other loads a number of times other than once", bus.calls());
     check_finite(f.fuel_kw, pt_type, k, t, "fuel power");
-    if (f.fuel_kw < 0) [[unlikely]] fault(pt_type, k, t, "negative fuel power", f.fuel_kw);
+    if (f.fuel_kw < 0) [[unlikely]]
+      fault(pt_type, k, t, "negative fuel power", f.fuel_kw);
     check_finite(f.battery_kw, pt_type, k, t, "battery power");
     b = BatteryStep();
     if (batt) {
@@ -346,7 +381,8 @@ struct PowertrainLoop {
       b = batt->step(f.battery_kw, dt);
       check_finite(b.soc_pct, batt_type, k, t, "SOC");
       check_finite(b.power_kw, batt_type, k, t, "battery power");
-      if (!(b.soc_pct >= 0 && b.soc_pct <= 100)) [[unlikely]] fault(batt_type, k, t, "SOC outside 0-100 %", b.soc_pct);
+      if (!(b.soc_pct >= 0 && b.soc_pct <= 100)) [[unlikely]]
+        fault(batt_type, k, t, "SOC outside 0-100 %", b.soc_pct);
       soc_min = std::min(soc_min, b.soc_pct);
       soc_max = std::max(soc_max, b.soc_pct);
     } else if (f.battery_kw != 0.0) [[unlikely]] {
@@ -395,7 +431,8 @@ struct PowertrainLoop {
         std::memcpy(&u, v + i + j, sizeof u);
         bad[j] |= (u & kExp) + kCarry;
       }
-    if ((bad[0] | bad[1] | bad[2] | bad[3]) >> 63) [[unlikely]] not_finite(t);
+    if ((bad[0] | bad[1] | bad[2] | bad[3]) >> 63) [[unlikely]]
+      not_finite(t);
     ledger.add(f, batt ? &b : nullptr, acc, bus.obd_kw(), h);
     rows->emit(k, v, site);
     ++k;
@@ -457,8 +494,9 @@ struct PowertrainLoop {
   // Every value of every row was checked as it was made; sums of finite values can still overflow.
   void check_sums() {
     if (!ledger.finite()) [[unlikely]]
-      throw PluginFault("an energy sum of the run is not finite (values too large: " + format_number(ledger.fuel_kwh()) + " kWh fuel, " +
-                        format_number(ledger.wheel_kwh()) + " kWh at the wheels)");
+      throw PluginFault(
+          "an energy sum of the run is not finite (values too large: " + format_number(ledger.fuel_kwh()) +
+          " kWh fuel, " + format_number(ledger.wheel_kwh()) + " kWh at the wheels)");
   }
 };
 
@@ -573,7 +611,8 @@ struct Simulation::Impl {
     if (state == State::failed) throw RuntimeError("the simulation failed earlier and cannot go on");
     if (state != State::running) throw RuntimeError("Simulation::step() outside begin() .. finish()");
     if (!loop || loop->k >= n) throw RuntimeError("Simulation::step() after the last interval");
-    if (with_strategy && loop->external) throw RuntimeError("Simulation::step(): decisions are external in this simulation");
+    if (with_strategy && loop->external)
+      throw RuntimeError("Simulation::step(): decisions are external in this simulation");
   }
 
   /// Usage errors (thrown outside guard(): they leave the simulation usable).
@@ -581,7 +620,8 @@ struct Simulation::Impl {
     if (state == State::failed) throw RuntimeError("the simulation failed earlier and cannot go on");
     if (state != State::running) throw RuntimeError("Simulation::finish() outside begin() .. finish()");
     if (loop && loop->k != n)
-      throw RuntimeError("Simulation::finish() after " + std::to_string(loop->k) + " of " + std::to_string(n) + " intervals");
+      throw RuntimeError("Simulation::finish() after " + std::to_string(loop->k) + " of " + std::to_string(n) +
+                         " intervals");
   }
 
   RunResult finish() {
@@ -610,7 +650,8 @@ struct Simulation::Impl {
     oj["timeseries"] = p.output.timeseries;
     if (p.output.timeseries == "every_n") oj["every_n"] = p.output.every_n;
     const std::size_t step = p.output.step();
-    oj["rows"] = static_cast<unsigned long>(step == 0 || n == 0 ? 0 : (n - 1) / step + 1 + ((n - 1) % step != 0 ? 1 : 0));
+    oj["rows"] =
+        static_cast<unsigned long>(step == 0 || n == 0 ? 0 : (n - 1) / step + 1 + ((n - 1) % step != 0 ? 1 : 0));
     s["output"] = oj;
     s["warnings"] = plausibility_warnings(s, r.trace);  // implausible inputs and results (kernel/plausibility.hpp)
     loop.reset();

@@ -1,18 +1,17 @@
 #include "kernel/scenario.hpp"
 
-#include "kernel/paths.hpp"
-#include "kernel/yaml_io.hpp"
-
-#include <hevsim/files.hpp>
-#include <hevsim/limits.hpp>
-#include <hevsim/text.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 #include <sstream>
 #include <unordered_map>
+
+#include "kernel/paths.hpp"
+#include "kernel/yaml_io.hpp"
 
 namespace hevsim::kernel {
 
@@ -23,7 +22,8 @@ const std::vector<TopKey>& top_level_keys() {
         {"name", "", false, false, "Scenario name (reports and plots)."},
         {"description", "", false, false, "Free text."},
         {"extends", "", false, false, "Scenario file(s) this one deep-merges over (relative to this file)."},
-        {"plugin_paths", "", false, false, "Extra plugin folders (relative to this file), searched after HEVSIM_PLUGIN_PATH."},
+        {"plugin_paths", "", false, false,
+         "Extra plugin folders (relative to this file), searched after HEVSIM_PLUGIN_PATH."},
         {"simulation", "", false, false, "Kernel settings: time step and accessory load."},
         {"output", "", false, false, "What a run writes: the time series in full, thinned or not at all."},
     };
@@ -38,10 +38,14 @@ const Spec<SimulationParams>& simulation_spec() {
   static const Spec<SimulationParams> spec = [] {
     Spec<SimulationParams> s;
     s.number("time_step_s", &SimulationParams::time_step_s, "s", "Simulation step; the cycle is resampled to it.")
-        .def(1.0).gt(0).le(60);
+        .def(1.0)
+        .gt(0)
+        .le(60);
     s.number("accessory_load_kw", &SimulationParams::accessory_load_kw, "kW",
              "Constant accessory (12 V DC/DC, HVAC) load on the HV bus.")
-        .def(0.0).ge(0).le(50)
+        .def(0.0)
+        .ge(0)
+        .le(50)
         .reason("Not given by the paper; 0 unless a scenario states a value.");
     return s;
   }();
@@ -55,7 +59,8 @@ const Spec<OutputParams>& output_spec() {
              "timeseries.csv: every interval (full), every every_n-th interval and the last (every_n), or the "
              "header alone (none). The summary and every report always use every interval.")
         .def("full");
-    s.integer("every_n", &OutputParams::every_n, "", "With timeseries: every_n, the rows kept: intervals 0, n, 2n, ... and the last.")
+    s.integer("every_n", &OutputParams::every_n, "",
+              "With timeseries: every_n, the rows kept: intervals 0, n, 2n, ... and the last.")
         .def(10)
         .ge(1)
         .le(1000000000)
@@ -123,11 +128,13 @@ Value load_recursive(const std::string& file, ExtendsState& st, const Mark& from
     throw ConfigError(from, "extends", "extends cycle: " + chain + abs);
   }
   if (stack.size() >= limits::kExtendsDepth)
-    throw ConfigError(from, "extends", "extends chain longer than " + std::to_string(limits::kExtendsDepth) +
-                                           " files (from " + stack.front() + ")");
+    throw ConfigError(
+        from, "extends",
+        "extends chain longer than " + std::to_string(limits::kExtendsDepth) + " files (from " + stack.front() + ")");
   if (++st.files_read > limits::kExtendsFiles)
-    throw ConfigError(from, "extends", "more than " + std::to_string(limits::kExtendsFiles) +
-                                           " files read through extends (a file counts each time it is extended)");
+    throw ConfigError(from, "extends",
+                      "more than " + std::to_string(limits::kExtendsFiles) +
+                          " files read through extends (a file counts each time it is extended)");
   Value root;
   try {
     root = load_yaml_file(abs);
@@ -142,11 +149,13 @@ Value load_recursive(const std::string& file, ExtendsState& st, const Mark& from
   if (!ext) return root;
   stack.push_back(abs);
   std::vector<const Value*> bases;
-  if (ext->is_scalar()) bases.push_back(ext);
+  if (ext->is_scalar())
+    bases.push_back(ext);
   else if (ext->is_sequence())
     for (const auto& it : ext->items()) bases.push_back(&it);
   else
-    throw ConfigError(ext->mark(), "extends", "expected a file name or a list of file names (got " + ext->describe() + ")");
+    throw ConfigError(ext->mark(), "extends",
+                      "expected a file name or a list of file names (got " + ext->describe() + ")");
   Value merged = Value::map(root.mark());
   for (const Value* b : bases) {
     if (!b->is_scalar()) throw ConfigError(b->mark(), "extends", "expected a file name (got " + b->describe() + ")");
@@ -206,8 +215,9 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
       std::int64_t idx = -1;
       Value iv = Value::scalar(p, {});
       if (!iv.parse_int(idx) || idx < 0 || static_cast<std::size_t>(idx) >= cur->items().size()) {
-        diags.error(origin, walked, "list index out of range (got " + p + ", list has " +
-                                        std::to_string(cur->items().size()) + " items)");
+        diags.error(
+            origin, walked,
+            "list index out of range (got " + p + ", list has " + std::to_string(cur->items().size()) + " items)");
         return;
       }
       if (last) {
@@ -267,14 +277,16 @@ std::vector<std::string> scenario_plugin_paths(const Value& root, bool allowed) 
   const Value* pp = root.find("plugin_paths");
   if (!pp || !pp->is_sequence()) return out;
   for (const auto& it : pp->items())
-    if (it.is_scalar()) out.push_back(resolve_path(it.text(), parent_dir(it.mark().file.empty() ? "." : it.mark().file)));
+    if (it.is_scalar())
+      out.push_back(resolve_path(it.text(), parent_dir(it.mark().file.empty() ? "." : it.mark().file)));
   // Why refused by default: loading a library runs its code (constructors run before hevsim can
   // check anything), and people validate and run scenario files they were sent.
   if (!out.empty() && !allowed && !scenario_plugins_allowed()) {
     const Value::Entry* e = root.find_entry("plugin_paths");
     throw ConfigError(e ? e->key_mark : pp->mark(), "plugin_paths",
-                      "not loaded: plugin_paths makes hevsim run the code of every library in '" + excerpt(out.front(), 200) +
-                          "'" + (out.size() > 1 ? " (and " + std::to_string(out.size() - 1) + " more folders)" : "") +
+                      "not loaded: plugin_paths makes hevsim run the code of every library in '" +
+                          excerpt(out.front(), 200) + "'" +
+                          (out.size() > 1 ? " (and " + std::to_string(out.size() - 1) + " more folders)" : "") +
                           "; if you trust it, pass --allow-plugin-paths (or set HEVSIM_ALLOW_SCENARIO_PLUGINS=1), or "
                           "name the folder in HEVSIM_PLUGIN_PATH");
   }
@@ -302,13 +314,18 @@ void check_range(const ParamInfo& p, double d, const Value& v, const std::string
   if (p.min) {
     const bool bad = p.min_exclusive ? !(d > *p.min) : !(d >= *p.min);
     if (bad) {
-      diags.error(v.mark(), path, std::string("must be ") + (p.min_exclusive ? "> " : ">= ") + fmt_num(*p.min) + " (got " + v.describe() + ")");
+      diags.error(
+          v.mark(), path,
+          std::string("must be ") + (p.min_exclusive ? "> " : ">= ") + fmt_num(*p.min) + " (got " + v.describe() + ")");
       return;
     }
   }
   if (p.max) {
     const bool bad = p.max_exclusive ? !(d < *p.max) : !(d <= *p.max);
-    if (bad) diags.error(v.mark(), path, std::string("must be ") + (p.max_exclusive ? "< " : "<= ") + fmt_num(*p.max) + " (got " + v.describe() + ")");
+    if (bad)
+      diags.error(
+          v.mark(), path,
+          std::string("must be ") + (p.max_exclusive ? "< " : "<= ") + fmt_num(*p.max) + " (got " + v.describe() + ")");
   }
 }
 
@@ -344,12 +361,15 @@ struct Checker : SpecChecker {
   }
 };
 
-Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path, const Registry& reg, Diagnostics& diags) {
+Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path, const Registry& reg,
+                    Diagnostics& diags) {
   switch (p.kind) {
     case ParamKind::number: {
       double d = 0;
       if (!v.parse_double(d)) {
-        diags.error(v.mark(), path, "expected a number" + (p.unit.empty() ? std::string() : " in " + p.unit) + " (got " + v.describe() + ")");
+        diags.error(
+            v.mark(), path,
+            "expected a number" + (p.unit.empty() ? std::string() : " in " + p.unit) + " (got " + v.describe() + ")");
         return v;
       }
       check_range(p, d, v, path, diags);
@@ -379,8 +399,10 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       }
       if (std::find(p.choices.begin(), p.choices.end(), v.text()) == p.choices.end()) {
         const std::string dym = did_you_mean(v.text(), p.choices);
-        diags.error(v.mark(), path, "unknown value '" + excerpt(v.text()) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
-                                        "; expected one of: " + joined(p.choices));
+        diags.error(v.mark(), path,
+                    "unknown value '" + excerpt(v.text()) + "'" +
+                        (dym.empty() ? "" : " (did you mean '" + dym + "'?)") +
+                        "; expected one of: " + joined(p.choices));
       }
       return v;
     }
@@ -399,18 +421,24 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
     case ParamKind::number_list:
     case ParamKind::string_list: {
       if (!v.is_sequence()) {
-        diags.error(v.mark(), path, std::string("expected a list of ") + (p.kind == ParamKind::number_list ? "numbers" : "strings") + " (got " + v.describe() + ")");
+        diags.error(v.mark(), path,
+                    std::string("expected a list of ") + (p.kind == ParamKind::number_list ? "numbers" : "strings") +
+                        " (got " + v.describe() + ")");
         return v;
       }
       if (v.items().size() < p.min_items)
-        diags.error(v.mark(), path, "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
+        diags.error(
+            v.mark(), path,
+            "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
       for (std::size_t i = 0; i < v.items().size(); ++i) {
         const Value& it = v.items()[i];
         const std::string ip = path + "[" + std::to_string(i) + "]";
         if (p.kind == ParamKind::number_list) {
           double d = 0;
-          if (!it.parse_double(d)) diags.error(it.mark(), ip, "expected a number (got " + it.describe() + ")");
-          else check_range(p, d, it, ip, diags);
+          if (!it.parse_double(d))
+            diags.error(it.mark(), ip, "expected a number (got " + it.describe() + ")");
+          else
+            check_range(p, d, it, ip, diags);
         } else if (!it.is_scalar()) {
           diags.error(it.mark(), ip, "expected a string (got " + it.describe() + ")");
         }
@@ -435,7 +463,9 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
         return v;
       }
       if (v.items().size() < p.min_items)
-        diags.error(v.mark(), path, "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
+        diags.error(
+            v.mark(), path,
+            "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
       Value out = Value::sequence(v.mark());
       for (std::size_t i = 0; i < v.items().size(); ++i)
         out.push_back(resolve_section(v.items()[i], p.role, path + "[" + std::to_string(i) + "]", reg, diags));
@@ -461,9 +491,12 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     if (!spec.find(e.key)) {
       const std::string dym = did_you_mean(e.key, known);
       std::string msg = "unknown key '" + excerpt(e.key, 64) + "'";
-      if (!dym.empty()) msg += " (did you mean '" + dym + "'?)";
-      else if (!known.empty()) msg += "; known keys: " + joined(known);
-      else msg += "; this section takes no parameters";
+      if (!dym.empty())
+        msg += " (did you mean '" + dym + "'?)";
+      else if (!known.empty())
+        msg += "; known keys: " + joined(known);
+      else
+        msg += "; this section takes no parameters";
       diags.error(e.key_mark, join_path(path, e.key), msg);
     }
   }
@@ -473,8 +506,9 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     if (!e || (e->value.is_null() && p.kind != ParamKind::section)) {
       if (p.optional) continue;  // left out: absent from the resolved scenario too
       if (!p.has_default) {
-        diags.error(e ? e->value.mark() : in.mark(), ppath,
-                    "missing required key '" + p.key + "'" + (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
+        diags.error(
+            e ? e->value.mark() : in.mark(), ppath,
+            "missing required key '" + p.key + "'" + (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
         continue;
       }
       Value d = p.default_value;
@@ -489,17 +523,19 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
   return out;
 }
 
-Value resolve_section(const Value& section, const std::string& role, const std::string& path,
-                      const Registry& reg, Diagnostics& diags) {
+Value resolve_section(const Value& section, const std::string& role, const std::string& path, const Registry& reg,
+                      Diagnostics& diags) {
   const std::vector<std::string> known = reg.types(role);
   if (!section.is_map()) {
-    diags.error(section.mark(), path, "expected a " + role + " section {type: " + role + ".<name>, ...} (got " + section.describe() + ")");
+    diags.error(section.mark(), path,
+                "expected a " + role + " section {type: " + role + ".<name>, ...} (got " + section.describe() + ")");
     return section;
   }
   const Value* t = section.find("type");
   if (!t || !t->is_scalar()) {
-    diags.error(t ? t->mark() : section.mark(), join_path(path, "type"),
-                "missing 'type' for the " + role + " section; known: " + (known.empty() ? "(none loaded)" : joined(known)));
+    diags.error(
+        t ? t->mark() : section.mark(), join_path(path, "type"),
+        "missing 'type' for the " + role + " section; known: " + (known.empty() ? "(none loaded)" : joined(known)));
     return section;
   }
   const TypeInfo* ti = reg.find(t->text());
@@ -541,8 +577,10 @@ Value resolve_partial(const Value& section, const std::string& path, const Regis
   for (auto& e : out.entries()) {
     const Value* t = e.value.is_map() ? e.value.find("type") : nullptr;
     const TypeInfo* ti = t && t->is_scalar() ? reg.find(t->text()) : nullptr;
-    if (ti) e.value = resolve_section(e.value, ti->role, join_path(path, e.key), reg, diags);
-    else if (e.value.is_map() && !t) e.value = resolve_partial(e.value, join_path(path, e.key), reg, diags);
+    if (ti)
+      e.value = resolve_section(e.value, ti->role, join_path(path, e.key), reg, diags);
+    else if (e.value.is_map() && !t)
+      e.value = resolve_partial(e.value, join_path(path, e.key), reg, diags);
   }
   return out;
 }
@@ -577,14 +615,17 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
   for (const auto& e : root.entries()) {
     if (std::find(known.begin(), known.end(), e.key) == known.end()) {
       const std::string dym = did_you_mean(e.key, known);
-      std::string msg = "unknown top-level key '" + excerpt(e.key, 64) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)") + "; known: " + joined(known);
+      std::string msg = "unknown top-level key '" + excerpt(e.key, 64) + "'" +
+                        (dym.empty() ? "" : " (did you mean '" + dym + "'?)") + "; known: " + joined(known);
       // A component role's section (a motor) belongs inside the plugin section that uses it.
       std::vector<std::string> users;
       for (const auto& kv : reg.all())
         for (const auto& prm : kv.second.spec.params())
-          if ((prm.kind == ParamKind::section || prm.kind == ParamKind::section_list) && prm.role == e.key) users.push_back(kv.first);
+          if ((prm.kind == ParamKind::section || prm.kind == ParamKind::section_list) && prm.role == e.key)
+            users.push_back(kv.first);
       if (!users.empty())
-        msg += "; '" + e.key + "' is a component: give it inside the section of the plugin that uses it (" + joined(users) + ")";
+        msg += "; '" + e.key + "' is a component: give it inside the section of the plugin that uses it (" +
+               joined(users) + ")";
       diags.error(e.key_mark, e.key, msg);
     }
   }
@@ -593,7 +634,8 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
     if (k.key == "extends") continue;
     if (!e) {
       if (k.required && !fragment) {
-        std::string extra = k.role.empty() ? "" : " {type: " + k.role + ".<name>, ...}; known: " + joined(reg.types(k.role));
+        std::string extra =
+            k.role.empty() ? "" : " {type: " + k.role + ".<name>, ...}; known: " + joined(reg.types(k.role));
         diags.error(root.mark(), k.key, "missing required section '" + k.key + "'" + extra);
       }
       continue;
@@ -602,7 +644,8 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
     if (k.key == "hevsim") {
       std::int64_t ver = 0;
       if (!v.parse_int(ver) || ver != kFormatVersion)
-        diags.error(v.mark(), "hevsim", "unsupported scenario format version (got " + v.describe() + "); this hevsim reads version 1");
+        diags.error(v.mark(), "hevsim",
+                    "unsupported scenario format version (got " + v.describe() + "); this hevsim reads version 1");
       out.set("hevsim", Value::scalar("1", v.mark()), e->key_mark);
     } else if (k.key == "name" || k.key == "description") {
       if (!v.is_scalar()) diags.error(v.mark(), k.key, "expected a string (got " + v.describe() + ")");
@@ -633,8 +676,10 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
         seq.push_back(resolve_section(v.items()[i], k.role, k.key + "[" + std::to_string(i) + "]", reg, diags));
       out.set(k.key, seq, e->key_mark);
     } else {
-      if (fragment && v.is_map() && !v.find("type")) out.set(k.key, resolve_partial(v, k.key, reg, diags), e->key_mark);
-      else out.set(k.key, resolve_section(v, k.role, k.key, reg, diags), e->key_mark);
+      if (fragment && v.is_map() && !v.find("type"))
+        out.set(k.key, resolve_partial(v, k.key, reg, diags), e->key_mark);
+      else
+        out.set(k.key, resolve_section(v, k.role, k.key, reg, diags), e->key_mark);
     }
   }
   for (const auto& ks : kernel_settings())
@@ -649,7 +694,9 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
   if (!out.find("powertrain"))
     for (const char* key : {"battery", "strategy", "obd"})
       if (const Value* v = out.find(key))
-        diags.error(v->mark(), key, std::string("a '") + key + "' section needs a 'powertrain' section (the architecture it belongs to)");
+        diags.error(
+            v->mark(), key,
+            std::string("a '") + key + "' section needs a 'powertrain' section (the architecture it belongs to)");
   // Canonical order: as in top_level_keys().
   Value ordered = Value::map(out.mark());
   for (const auto& k : top_level_keys())

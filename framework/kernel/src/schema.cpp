@@ -1,11 +1,11 @@
 #include "kernel/schema.hpp"
 
-#include "kernel/scenario.hpp"
-
 #include <algorithm>
 #include <map>
 #include <sstream>
 #include <vector>
+
+#include "kernel/scenario.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -74,8 +74,10 @@ Json default_json(const ParamInfo& p) {
     Json a = Json::array();
     for (const auto& it : v.items()) {
       double d = 0;
-      if (it.parse_double(d)) a.push_back(Json(d));
-      else a.push_back(Json(it.text()));
+      if (it.parse_double(d))
+        a.push_back(Json(d));
+      else
+        a.push_back(Json(it.text()));
     }
     return a;
   }
@@ -153,11 +155,21 @@ Json param_schema(const ParamInfo& p, const Registry* reg) {
   if (!p.reason.empty()) desc += " (Default chosen because: " + p.reason + ")";
   j["description"] = desc;
   switch (p.kind) {
-    case ParamKind::number: j["type"] = "number"; add_range(j, p); break;
-    case ParamKind::integer: j["type"] = "integer"; add_range(j, p); break;
-    case ParamKind::boolean: j["type"] = "boolean"; break;
+    case ParamKind::number:
+      j["type"] = "number";
+      add_range(j, p);
+      break;
+    case ParamKind::integer:
+      j["type"] = "integer";
+      add_range(j, p);
+      break;
+    case ParamKind::boolean:
+      j["type"] = "boolean";
+      break;
     case ParamKind::string:
-    case ParamKind::path: j["type"] = "string"; break;
+    case ParamKind::path:
+      j["type"] = "string";
+      break;
     case ParamKind::choice: {
       j["type"] = "string";
       Json e = Json::array();
@@ -269,8 +281,9 @@ Json scenario_schema(const Registry& reg) {
     g_ref_prefix = "plugins/";
     Json partial = role_override(role, &reg);
     g_ref_prefix.clear();
-    partial["description"] = "An override of an extended " + role + " section (no type: parameters merge into the base's; any key a " +
-                             role + " plugin declares).";
+    partial["description"] = "An override of an extended " + role +
+                             " section (no type: parameters merge into the base's; any key a " + role +
+                             " plugin declares).";
     any.push_back(partial);
     Json d = Json::object();
     d["description"] = "A " + role + " section: {type: " + role + ".<name>, ...}";
@@ -340,7 +353,8 @@ static std::string default_text(const ParamInfo& p) {
   return s;
 }
 
-static void describe_params(std::ostringstream& os, const ParamSpec& spec, const std::string& indent, const std::string& prefix);
+static void describe_params(std::ostringstream& os, const ParamSpec& spec, const std::string& indent,
+                            const std::string& prefix);
 
 std::string describe_text(const TypeInfo& t) {
   std::ostringstream os;
@@ -351,7 +365,8 @@ std::string describe_text(const TypeInfo& t) {
   return os.str();
 }
 
-static void describe_params(std::ostringstream& os, const ParamSpec& spec, const std::string& indent, const std::string& prefix) {
+static void describe_params(std::ostringstream& os, const ParamSpec& spec, const std::string& indent,
+                            const std::string& prefix) {
   for (const auto& p : spec.params()) {
     os << indent << prefix << p.key << "  " << to_string(p.kind);
     if (!p.unit.empty()) os << " [" << p.unit << "]";
@@ -446,8 +461,8 @@ static void reference_rows(std::ostringstream& os, const ParamSpec& spec, const 
     }
     if (!p.role.empty()) kind += " (" + p.role + ")";
     std::string d = default_text(p);
-    os << "| `" << prefix << p.key << "` | " << kind << " | " << p.unit << " | " << d << " | " << range_text(p) << " | " << p.help
-       << (p.reason.empty() ? "" : " Why: " + p.reason) << " |\n";
+    os << "| `" << prefix << p.key << "` | " << kind << " | " << p.unit << " | " << d << " | " << range_text(p) << " | "
+       << p.help << (p.reason.empty() ? "" : " Why: " + p.reason) << " |\n";
     if (p.kind == ParamKind::group) reference_rows(os, *p.group, prefix + p.key + ".");
   }
 }

@@ -1,13 +1,12 @@
 #include "kernel/session.hpp"
 
-#include "kernel/recording.hpp"
-
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
+#include "kernel/recording.hpp"
 #include "kernel/run_checks.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/yaml_io.hpp"

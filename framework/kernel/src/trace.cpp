@@ -1,10 +1,10 @@
 // Resampling a cycle trace to the scenario time step, and the drive-cycle analysis of Table 2.
-#include "kernel/runner.hpp"
-#include "kernel/run_checks.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "kernel/run_checks.hpp"
+#include "kernel/runner.hpp"
 
 namespace hevsim::kernel {
 
@@ -54,8 +54,10 @@ Json cycle_analysis(const CycleTrace& trace, const Demand& d, double dt) {
   if (have_wheel)
     for (double p : d.wheel_power_kw) {
       const double w = p * 1000.0;
-      if (w > 0) pos_j += w * dt;
-      else neg_j += w * dt;
+      if (w > 0)
+        pos_j += w * dt;
+      else
+        neg_j += w * dt;
       peak_w = std::max(peak_w, w);
     }
   const double duration = n ? trace.time_s.back() - trace.time_s.front() : 0.0;

@@ -1,15 +1,14 @@
 #include "kernel/yaml_io.hpp"
 
-#include <hevsim/files.hpp>
-#include <hevsim/limits.hpp>
-#include <hevsim/text.hpp>
-
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <cstring>
+#include <hevsim/files.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 #include <sstream>
 #include <unordered_map>
 
@@ -35,15 +34,18 @@ struct Converter {
     const Mark mk = mark_of(n.Mark(), file, line_offset, col_offset);
     const auto short_path = [&] { return path.size() > 60 ? path.substr(0, 60) + "..." : path; };
     if (++nodes > limits::kYamlNodes)
-      throw ConfigError(mk, short_path(), "more than " + std::to_string(limits::kYamlNodes) +
-                                      " YAML nodes (each use of an alias counts its whole anchored value); a scenario "
-                                      "or matrix file needs far fewer");
+      throw ConfigError(mk, short_path(),
+                        "more than " + std::to_string(limits::kYamlNodes) +
+                            " YAML nodes (each use of an alias counts its whole anchored value); a scenario "
+                            "or matrix file needs far fewer");
     if (depth > limits::kYamlDepth)
-      throw ConfigError(mk, short_path(), "maps and lists nested more than " + std::to_string(limits::kYamlDepth) +
-                                      " levels deep (an alias inside its own anchor, `&a [*a]`, nests forever)");
+      throw ConfigError(mk, short_path(),
+                        "maps and lists nested more than " + std::to_string(limits::kYamlDepth) +
+                            " levels deep (an alias inside its own anchor, `&a [*a]`, nests forever)");
     switch (n.Type()) {
       case YAML::NodeType::Null:
-      case YAML::NodeType::Undefined: return Value::null(mk);
+      case YAML::NodeType::Undefined:
+        return Value::null(mk);
       case YAML::NodeType::Scalar: {
         const std::string& tag = n.Tag();
         const bool quoted = tag == "!";
@@ -80,8 +82,9 @@ struct Converter {
           }
           auto seen = index.find(key);
           if (seen != index.end()) {
-            diags.error(km, child, "duplicate key '" + excerpt(key, 64) + "' (first defined at " +
-                                       map.entries()[seen->second].key_mark.str() + ")");
+            diags.error(km, child,
+                        "duplicate key '" + excerpt(key, 64) + "' (first defined at " +
+                            map.entries()[seen->second].key_mark.str() + ")");
             continue;
           }
           Value v = convert(it->second, child, depth + 1);
@@ -116,14 +119,16 @@ void check_text(const std::string& text, const std::string& file, int line_offse
     return Mark{file, lc.first + line_offset, lc.second + (lc.first == 1 ? col_offset : 0)};
   };
   if (text.size() > limits::kYamlFileBytes)
-    throw ConfigError(at(0), "", "YAML text of " + format_bytes(static_cast<double>(text.size())) + ", more than the limit of " +
-                                     format_bytes(static_cast<double>(limits::kYamlFileBytes)));
+    throw ConfigError(at(0), "",
+                      "YAML text of " + format_bytes(static_cast<double>(text.size())) + ", more than the limit of " +
+                          format_bytes(static_cast<double>(limits::kYamlFileBytes)));
   if (text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') || (text[0] == '\xfe' && text[1] == '\xff')))
     throw ConfigError(at(0), "", "file is UTF-16 encoded (byte-order mark FF FE or FE FF); save it as UTF-8");
   if (text.find('\0') != std::string::npos) throw ConfigError(at(0), "", "file is not text (contains NUL bytes)");
   std::size_t bad = 0;
   if (!is_valid_utf8(text, &bad))
-    throw ConfigError(at(bad), "", "not valid UTF-8 (byte " + excerpt(text.substr(bad, 1)) + "); YAML files are UTF-8 text");
+    throw ConfigError(at(bad), "",
+                      "not valid UTF-8 (byte " + excerpt(text.substr(bad, 1)) + "); YAML files are UTF-8 text");
 }
 
 /// The first tab in the indentation of a line at or before `last_line` (1-based within `text`):
@@ -167,7 +172,8 @@ int document_marker_line(const std::string& text, int before_line) {
                         (l.size() == 3 || l[3] == ' ' || l[3] == '\t' || l[3] == '\r');
     if (marker && content) return ln;
     if (marker) found = ln;
-    if (!marker && l.find_first_not_of(" \t\r") != std::string::npos && l[l.find_first_not_of(" \t\r")] != '#') content = true;
+    if (!marker && l.find_first_not_of(" \t\r") != std::string::npos && l[l.find_first_not_of(" \t\r")] != '#')
+      content = true;
   }
   return found ? found : before_line;
 }
@@ -205,9 +211,9 @@ Value parse(const std::string& text, const std::string& file, int line_offset, i
         const std::size_t k = probe.starts.size();
         if (k >= 2 && probe.starts[k - 1].pos == probe.starts[k - 2].pos) {
           const YAML::Mark& m = probe.starts[k - 1];
-          const std::string what =
-              m.pos >= 0 && static_cast<std::size_t>(m.pos) < text.size() ? excerpt(text.substr(static_cast<std::size_t>(m.pos), 1))
-                                                                           : std::string("?");
+          const std::string what = m.pos >= 0 && static_cast<std::size_t>(m.pos) < text.size()
+                                       ? excerpt(text.substr(static_cast<std::size_t>(m.pos), 1))
+                                       : std::string("?");
           throw ConfigError(mark_of(m, file, line_offset, col_offset), "",
                             "YAML syntax error: unexpected '" + what + "' where a value should begin");
         }
@@ -263,9 +269,9 @@ bool needs_quotes(const std::string& s) {
     if (std::strchr(special, c) || c == '\n' || c == '\t') return true;
   // Why this list: YAML 1.1 readers (PyYAML) read these plain words as booleans, null or (`=`) a
   // value key; `<<` is a merge key.
-  static const char* words[] = {"true", "false", "yes", "no", "on", "off", "null", "~", "y", "n", "Y", "N",
-                                "True", "False", "Yes", "No", "On", "Off", "Null", "NULL", "TRUE", "FALSE",
-                                "YES", "NO", "ON", "OFF", "=", "<<"};
+  static const char* words[] = {"true", "false", "yes",  "no",    "on",  "off", "null", "~",   "y",    "n",
+                                "Y",    "N",     "True", "False", "Yes", "No",  "On",   "Off", "Null", "NULL",
+                                "TRUE", "FALSE", "YES",  "NO",    "ON",  "OFF", "=",    "<<"};
   for (const char* w : words)
     if (s == w) return true;
   // Anything that looks numeric must be quoted to stay a string.
@@ -280,8 +286,14 @@ std::string quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') { out += "\\n"; continue; }
-    if (c == '\t') { out += "\\t"; continue; }
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    if (c == '\t') {
+      out += "\\t";
+      continue;
+    }
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned char>(c));
@@ -351,11 +363,17 @@ void emit_map_body(std::ostringstream& os, const Value& v, int indent) {
 
 void emit(std::ostringstream& os, const Value& v, int indent) {
   switch (v.kind()) {
-    case Value::Kind::null: os << "null"; break;
-    case Value::Kind::scalar: os << scalar_text(v); break;
+    case Value::Kind::null:
+      os << "null";
+      break;
+    case Value::Kind::scalar:
+      os << scalar_text(v);
+      break;
     case Value::Kind::map:
-      if (v.entries().empty()) os << "{}";
-      else emit_map_body(os, v, indent);
+      if (v.entries().empty())
+        os << "{}";
+      else
+        emit_map_body(os, v, indent);
       break;
     case Value::Kind::sequence:
       if (v.items().empty()) {

@@ -9,9 +9,9 @@
 #include <hevsim/text.hpp>
 #include <set>
 
-#include "matrix_parts.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/yaml_io.hpp"
+#include "matrix_parts.hpp"
 
 namespace fs = std::filesystem;
 

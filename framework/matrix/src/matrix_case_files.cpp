@@ -9,10 +9,10 @@
 #include <hevsim/files.hpp>
 #include <hevsim/limits.hpp>
 
-#include "matrix_parts.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/yaml_io.hpp"
+#include "matrix_parts.hpp"
 
 namespace fs = std::filesystem;
 

@@ -7,9 +7,9 @@
 #include <hevsim/text.hpp>
 #include <set>
 
-#include "matrix_parts.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/scenario.hpp"
+#include "matrix_parts.hpp"
 
 namespace fs = std::filesystem;
 

@@ -10,8 +10,8 @@
 #include <map>
 #include <stdexcept>
 
-#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
+#include "matrix/matrix.hpp"
 
 namespace fs = std::filesystem;
 

@@ -10,10 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
 #include "kernel/recording.hpp"
 #include "kernel/runner.hpp"
+#include "matrix/matrix.hpp"
 
 namespace hevsim::kernel {
 
@@ -66,7 +66,7 @@ std::string input_hash(const Value& resolved, const Registry& reg);
 /// `folder` while the case ran (its size and hash recorded here) or is in `files`.
 struct CaseOutput {
   std::map<std::string, std::string> files;  ///< name -> content
-  std::unique_ptr<AtomicDir> folder;        ///< the case's temporary folder, when it streamed
+  std::unique_ptr<AtomicDir> folder;         ///< the case's temporary folder, when it streamed
   std::uint64_t streamed_bytes = 0, streamed_fnv1a64 = 0;
   Json summary;
   double seconds = 0;

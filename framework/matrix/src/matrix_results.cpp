@@ -15,8 +15,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "matrix/matrix.hpp"
 #include "kernel/output.hpp"
+#include "matrix/matrix.hpp"
 
 namespace fs = std::filesystem;
 

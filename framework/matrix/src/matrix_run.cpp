@@ -17,13 +17,13 @@
 #include <set>
 #include <thread>
 
-#include "matrix_parts.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/run_checks.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/yaml_io.hpp"
+#include "matrix_parts.hpp"
 
 namespace fs = std::filesystem;
 
@@ -124,8 +124,8 @@ struct CaseResult {
 /// Builds, checks and runs one case. With `case_dir`, its time series streams into the case's
 /// temporary folder (committed by finish_case); without (the probe run before any folder
 /// exists), it stays in memory as text. `threads`: each case's share of the cores.
-CaseResult run_case(const Matrix& m, const MatrixCase& c, const Value& res, const Registry& reg, const fs::path* case_dir,
-                    unsigned threads) {
+CaseResult run_case(const Matrix& m, const MatrixCase& c, const Value& res, const Registry& reg,
+                    const fs::path* case_dir, unsigned threads) {
   CaseResult cr;
   const auto c0 = std::chrono::steady_clock::now();
   try {
@@ -321,8 +321,8 @@ int run_matrix(const MatrixRunOptions& o) {
 
   // Cores handed out: each of the jobs running at once gets an equal share, unless HEVSIM_THREADS
   // says how many threads every run may use.
-  const std::size_t running = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)),
-                                                    std::max<std::size_t>(1, sp.pending.size()));
+  const std::size_t running =
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)), std::max<std::size_t>(1, sp.pending.size()));
   const unsigned case_threads =
       threads_from_environment() ? run_threads() : std::max(1u, run_threads() / static_cast<unsigned>(running));
 

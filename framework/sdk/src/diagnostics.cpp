@@ -1,8 +1,7 @@
-#include <hevsim/diagnostics.hpp>
-#include <hevsim/checks.hpp>
-#include <hevsim/text.hpp>
-
 #include <algorithm>
+#include <hevsim/checks.hpp>
+#include <hevsim/diagnostics.hpp>
+#include <hevsim/text.hpp>
 #include <sstream>
 
 namespace hevsim {
@@ -101,7 +100,9 @@ namespace hevsim {
 
 PluginFault::~PluginFault() = default;
 
-std::string step_text(std::size_t k, double t) { return "at step " + std::to_string(k) + " (t = " + format_number(t) + " s)"; }
+std::string step_text(std::size_t k, double t) {
+  return "at step " + std::to_string(k) + " (t = " + format_number(t) + " s)";
+}
 
 void fault(const std::string& plugin, std::size_t k, double t, const std::string& what, double value) {
   throw PluginFault("plugin '" + plugin + "' " + step_text(k, t) + ": " + what + " (got " + format_number(value) + ")");

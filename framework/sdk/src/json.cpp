@@ -1,12 +1,11 @@
-#include <hevsim/json.hpp>
-#include <hevsim/limits.hpp>
-#include <hevsim/text.hpp>
-
-#include <charconv>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <hevsim/json.hpp>
+#include <hevsim/limits.hpp>
+#include <hevsim/text.hpp>
 #include <stdexcept>
 
 namespace hevsim {
@@ -62,11 +61,21 @@ static void escape(std::string& out, const std::string& s) {
       continue;
     }
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -100,12 +109,23 @@ void Json::dump_to(std::string& out, int indent, int depth) const {
     out.append(static_cast<std::size_t>(indent * d), ' ');
   };
   switch (kind_) {
-    case Kind::null: out += "null"; break;
-    case Kind::boolean: out += bool_ ? "true" : "false"; break;
-    case Kind::number: write_number(out, num_); break;
-    case Kind::string: escape(out, str_); break;
+    case Kind::null:
+      out += "null";
+      break;
+    case Kind::boolean:
+      out += bool_ ? "true" : "false";
+      break;
+    case Kind::number:
+      write_number(out, num_);
+      break;
+    case Kind::string:
+      escape(out, str_);
+      break;
     case Kind::array:
-      if (elements_.empty()) { out += "[]"; break; }
+      if (elements_.empty()) {
+        out += "[]";
+        break;
+      }
       out += '[';
       for (std::size_t i = 0; i < elements_.size(); ++i) {
         if (i) out += ',';
@@ -116,7 +136,10 @@ void Json::dump_to(std::string& out, int indent, int depth) const {
       out += ']';
       break;
     case Kind::object:
-      if (members_.empty()) { out += "{}"; break; }
+      if (members_.empty()) {
+        out += "{}";
+        break;
+      }
       out += '{';
       for (std::size_t i = 0; i < members_.size(); ++i) {
         if (i) out += ',';
@@ -167,23 +190,41 @@ struct Parser {
         if (i >= s.size()) fail("bad escape");
         char e = s[i++];
         switch (e) {
-          case 'n': out += '\n'; break;
-          case 't': out += '\t'; break;
-          case 'r': out += '\r'; break;
-          case 'b': out += '\b'; break;
-          case 'f': out += '\f'; break;
+          case 'n':
+            out += '\n';
+            break;
+          case 't':
+            out += '\t';
+            break;
+          case 'r':
+            out += '\r';
+            break;
+          case 'b':
+            out += '\b';
+            break;
+          case 'f':
+            out += '\f';
+            break;
           case 'u': {
             if (i + 4 > s.size()) fail("bad \\u escape");
             for (std::size_t k = i; k < i + 4; ++k)
               if (!std::isxdigit(static_cast<unsigned char>(s[k]))) fail("bad \\u escape");
             unsigned cp = static_cast<unsigned>(std::stoul(s.substr(i, 4), nullptr, 16));
             i += 4;
-            if (cp < 0x80) out += static_cast<char>(cp);
-            else if (cp < 0x800) { out += static_cast<char>(0xC0 | (cp >> 6)); out += static_cast<char>(0x80 | (cp & 0x3F)); }
-            else { out += static_cast<char>(0xE0 | (cp >> 12)); out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F)); out += static_cast<char>(0x80 | (cp & 0x3F)); }
+            if (cp < 0x80)
+              out += static_cast<char>(cp);
+            else if (cp < 0x800) {
+              out += static_cast<char>(0xC0 | (cp >> 6));
+              out += static_cast<char>(0x80 | (cp & 0x3F));
+            } else {
+              out += static_cast<char>(0xE0 | (cp >> 12));
+              out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+              out += static_cast<char>(0x80 | (cp & 0x3F));
+            }
             break;
           }
-          default: out += e;
+          default:
+            out += e;
         }
       } else {
         out += c;
@@ -201,13 +242,18 @@ struct Parser {
     struct Leave {
       std::size_t& d;
       bool on;
-      ~Leave() { if (on) --d; }
+      ~Leave() {
+        if (on) --d;
+      }
     } leave{depth, c == '{' || c == '['};
     if (c == '{') {
       ++i;
       Json o = Json::object();
       ws();
-      if (i < s.size() && s[i] == '}') { ++i; return o; }
+      if (i < s.size() && s[i] == '}') {
+        ++i;
+        return o;
+      }
       for (;;) {
         ws();
         std::string k = str();
@@ -216,8 +262,14 @@ struct Parser {
         ++i;
         o[k] = value();
         ws();
-        if (i < s.size() && s[i] == ',') { ++i; continue; }
-        if (i < s.size() && s[i] == '}') { ++i; return o; }
+        if (i < s.size() && s[i] == ',') {
+          ++i;
+          continue;
+        }
+        if (i < s.size() && s[i] == '}') {
+          ++i;
+          return o;
+        }
         fail("expected ',' or '}'");
       }
     }
@@ -225,12 +277,21 @@ struct Parser {
       ++i;
       Json a = Json::array();
       ws();
-      if (i < s.size() && s[i] == ']') { ++i; return a; }
+      if (i < s.size() && s[i] == ']') {
+        ++i;
+        return a;
+      }
       for (;;) {
         a.push_back(value());
         ws();
-        if (i < s.size() && s[i] == ',') { ++i; continue; }
-        if (i < s.size() && s[i] == ']') { ++i; return a; }
+        if (i < s.size() && s[i] == ',') {
+          ++i;
+          continue;
+        }
+        if (i < s.size() && s[i] == ']') {
+          ++i;
+          return a;
+        }
         fail("expected ',' or ']'");
       }
     }

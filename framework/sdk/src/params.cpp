@@ -1,23 +1,33 @@
-#include <hevsim/params.hpp>
-
 #include <cmath>
+#include <hevsim/params.hpp>
 #include <sstream>
 
 namespace hevsim {
 
 const char* to_string(ParamKind k) {
   switch (k) {
-    case ParamKind::number: return "number";
-    case ParamKind::integer: return "integer";
-    case ParamKind::boolean: return "boolean";
-    case ParamKind::string: return "string";
-    case ParamKind::choice: return "choice";
-    case ParamKind::path: return "path";
-    case ParamKind::number_list: return "number list";
-    case ParamKind::string_list: return "string list";
-    case ParamKind::section: return "section";
-    case ParamKind::section_list: return "section list";
-    case ParamKind::group: return "group";
+    case ParamKind::number:
+      return "number";
+    case ParamKind::integer:
+      return "integer";
+    case ParamKind::boolean:
+      return "boolean";
+    case ParamKind::string:
+      return "string";
+    case ParamKind::choice:
+      return "choice";
+    case ParamKind::path:
+      return "path";
+    case ParamKind::number_list:
+      return "number list";
+    case ParamKind::string_list:
+      return "string list";
+    case ParamKind::section:
+      return "section";
+    case ParamKind::section_list:
+      return "section list";
+    case ParamKind::group:
+      return "group";
   }
   return "?";
 }

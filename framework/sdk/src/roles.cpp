@@ -1,9 +1,8 @@
+#include <cmath>
 #include <hevsim/checks.hpp>
 #include <hevsim/logger.hpp>
 #include <hevsim/plugin.hpp>
 #include <hevsim/roles.hpp>
-
-#include <cmath>
 
 namespace hevsim {
 
@@ -17,9 +16,12 @@ Bus::~Bus() = default;
 
 const char* to_string(EngineState s) {
   switch (s) {
-    case EngineState::off: return "off";
-    case EngineState::fired: return "fired";
-    case EngineState::delivering: return "delivering";
+    case EngineState::off:
+      return "off";
+    case EngineState::fired:
+      return "fired";
+    case EngineState::delivering:
+      return "delivering";
   }
   return "?";
 }
@@ -42,12 +44,13 @@ BatteryStepTable::~BatteryStepTable() = default;
 
 namespace {
 class GenericStepTable final : public BatteryStepTable {
-public:
+ public:
   GenericStepTable(const Battery& b, const double* soc, std::size_t n) : b_(b), soc_(soc, soc + n) {}
   void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next) const override {
     b_.predict_many(soc_.data() + first, count, power_kw, dt_s, soc_next);
   }
-  void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next, double* unmet_kw) const override {
+  void step(double power_kw, double dt_s, std::size_t first, std::size_t count, double* soc_next,
+            double* unmet_kw) const override {
     for (std::size_t j = 0; j < count; ++j) {
       const double soc = soc_[first + j];
       if (!(soc == soc)) {
@@ -62,7 +65,7 @@ public:
   }
   std::size_t size() const override { return soc_.size(); }
 
-private:
+ private:
   const Battery& b_;
   std::vector<double> soc_;
 };

@@ -1,11 +1,10 @@
+#include <algorithm>
+#include <cmath>
 #include <hevsim/files.hpp>
 #include <hevsim/limits.hpp>
 #include <hevsim/table.hpp>
 #include <hevsim/text.hpp>
 #include <hevsim/value.hpp>
-
-#include <algorithm>
-#include <cmath>
 #include <map>
 
 namespace hevsim {
@@ -72,12 +71,14 @@ struct Quote {
 /// The lines of a data file, one at a time (a file of short rows would take far more memory as a
 /// vector of strings than as its text).
 class Lines {
-public:
+ public:
   Lines(const std::string& file, const Mark& named_at, const std::string& key_path) {
     std::string err;
-    if (!read_regular_file(file, limits::kDataFileBytes, "data files", text_, err)) throw ConfigError(named_at, key_path, err);
+    if (!read_regular_file(file, limits::kDataFileBytes, "data files", text_, err))
+      throw ConfigError(named_at, key_path, err);
     if (text_.size() >= 2 && ((text_[0] == '\xff' && text_[1] == '\xfe') || (text_[0] == '\xfe' && text_[1] == '\xff')))
-      throw ConfigError(Mark{file, 1, 1}, key_path, "file is UTF-16 encoded (byte-order mark FF FE or FE FF); save it as UTF-8");
+      throw ConfigError(Mark{file, 1, 1}, key_path,
+                        "file is UTF-16 encoded (byte-order mark FF FE or FE FF); save it as UTF-8");
     // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first header cell.
     if (text_.compare(0, 3, "\xef\xbb\xbf") == 0) pos_ = 3;
   }
@@ -106,7 +107,7 @@ public:
     return false;
   }
 
-private:
+ private:
   std::string text_;
   std::size_t pos_ = 0;
   int line_ = 0;
@@ -121,8 +122,8 @@ void check_unique_header(const std::vector<Cell>& head, std::size_t first, const
     auto ins = seen.emplace(head[c].text, c);
     if (!ins.second)
       d.error(Mark{file, line, head[c].col}, key_path,
-              "column '" + show(head[c].text) + "' appears twice in the header (columns " + std::to_string(ins.first->second + 1) +
-                  " and " + std::to_string(c + 1) + ")");
+              "column '" + show(head[c].text) + "' appears twice in the header (columns " +
+                  std::to_string(ins.first->second + 1) + " and " + std::to_string(c + 1) + ")");
   }
   d.throw_if_any();
 }
@@ -131,7 +132,8 @@ void check_unique_header(const std::vector<Cell>& head, std::size_t first, const
 bool enough(Diagnostics& d, const std::string& file, int line, const std::string& key_path) {
   if (d.size() < limits::kDataFileDiagnostics) return false;
   d.error(Mark{file, line, 1}, key_path,
-          "stopped after " + std::to_string(limits::kDataFileDiagnostics) + " problems in this file; is it the file meant?");
+          "stopped after " + std::to_string(limits::kDataFileDiagnostics) +
+              " problems in this file; is it the file meant?");
   return true;
 }
 
@@ -148,7 +150,8 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
   t.file = file;
   std::string line;
   int ln = 0;
-  if (!lines.header(line, ln)) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a header row and data rows)");
+  if (!lines.header(line, ln))
+    throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a header row and data rows)");
   const auto head_cells = split(line);
   for (const auto& c : head_cells) t.header.push_back(c.text);
   const std::size_t ncol = t.header.size();
@@ -190,7 +193,8 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
   g.file = file;
   std::string line;
   int ln = 0;
-  if (!lines.header(line, ln)) throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a `row_axis\\column_axis` header)");
+  if (!lines.header(line, ln))
+    throw ConfigError(Mark{file, 1, 1}, key_path, "file is empty (expected a `row_axis\\column_axis` header)");
   const auto head = split(line);
   const int head_line = ln;
   const std::size_t bs = head[0].text.find('\\');
@@ -206,18 +210,21 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
   for (std::size_t c = 1; c < head.size(); ++c) {
     double d = 0;
     if (!parse_number(head[c].text, d))
-      diags.error(Mark{file, head_line, head[c].col}, key_path, "column-axis value is not a finite number (got '" + show(head[c].text) + "')");
+      diags.error(Mark{file, head_line, head[c].col}, key_path,
+                  "column-axis value is not a finite number (got '" + show(head[c].text) + "')");
     g.cols.push_back(d);
   }
   diags.throw_if_any();
   for (std::size_t c = 1; c < g.cols.size(); ++c)
     if (!(g.cols[c] > g.cols[c - 1]))
       diags.error(Mark{file, head_line, head[c + 1].col}, key_path,
-                  "column axis '" + show(g.col_axis) + "' is not strictly increasing (got " + show(head[c + 1].text) + " after " + show(head[c].text) + ")");
+                  "column axis '" + show(g.col_axis) + "' is not strictly increasing (got " + show(head[c + 1].text) +
+                      " after " + show(head[c].text) + ")");
   while (lines.next_filled(line, ln)) {
     const auto cells = split(line);
     if (cells.size() != head.size()) {
-      diags.error(Mark{file, ln, 1}, key_path, "row has " + std::to_string(cells.size()) + " cells, header has " + std::to_string(head.size()));
+      diags.error(Mark{file, ln, 1}, key_path,
+                  "row has " + std::to_string(cells.size()) + " cells, header has " + std::to_string(head.size()));
       if (enough(diags, file, ln, key_path)) break;
       continue;
     }
@@ -227,10 +234,13 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
         diags.error(Mark{file, ln, cells[c].col}, key_path, "not a finite number" + quote(cells[c].text));
         d = std::nan("");
       }
-      if (c == 0) g.rows.push_back(d);
-      else g.values.push_back(d);
+      if (c == 0)
+        g.rows.push_back(d);
+      else
+        g.values.push_back(d);
     }
-    if (!g.rows.empty() && g.rows.size() >= 2 && !(g.rows.back() > g.rows[g.rows.size() - 2]) && std::isfinite(g.rows.back()))
+    if (!g.rows.empty() && g.rows.size() >= 2 && !(g.rows.back() > g.rows[g.rows.size() - 2]) &&
+        std::isfinite(g.rows.back()))
       diags.error(Mark{file, ln, cells[0].col}, key_path,
                   "row axis '" + show(g.row_axis) + "' is not strictly increasing (got " + show(cells[0].text) + ")");
     if (enough(diags, file, ln, key_path)) break;

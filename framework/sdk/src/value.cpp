@@ -1,11 +1,9 @@
-#include <hevsim/value.hpp>
-
-#include <hevsim/text.hpp>
-
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <hevsim/text.hpp>
+#include <hevsim/value.hpp>
 
 namespace hevsim {
 
@@ -145,11 +143,15 @@ std::vector<std::string> Value::keys() const {
 
 std::string Value::describe() const {
   switch (kind_) {
-    case Kind::null: return "null";
+    case Kind::null:
+      return "null";
     // Why an excerpt: the text may be a whole file named where a scenario was expected.
-    case Kind::scalar: return quoted_ ? "\"" + excerpt(text_) + "\"" : excerpt(text_);
-    case Kind::sequence: return "a list";
-    case Kind::map: return "a map";
+    case Kind::scalar:
+      return quoted_ ? "\"" + excerpt(text_) + "\"" : excerpt(text_);
+    case Kind::sequence:
+      return "a list";
+    case Kind::map:
+      return "a map";
   }
   return "?";
 }

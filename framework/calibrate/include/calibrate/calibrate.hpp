@@ -1,22 +1,21 @@
 #pragma once
 // Kernel-private: fitting model parameters to a test log (`hevsim calibrate`, docs/calibration.md).
 // No Eigen here: the linear algebra lives in calibrate_fit.cpp only (compile time, STYLE.md).
-#include "kernel/registry.hpp"
-
+#include <functional>
 #include <hevsim/diagnostics.hpp>
 #include <hevsim/json.hpp>
 #include <hevsim/value.hpp>
-
-#include <functional>
 #include <string>
 #include <vector>
+
+#include "kernel/registry.hpp"
 
 namespace hevsim::kernel {
 
 /// The data cannot give the requested fit (a parameter not identifiable, no physical solution,
 /// too few samples, fitted values the plugin rejects). `hevsim calibrate` exits 1 with its text.
 class CalibrationError : public RuntimeError {
-public:
+ public:
   using RuntimeError::RuntimeError;
 };
 
@@ -55,8 +54,8 @@ struct ScalarFit {
   int iterations = 0;
 };
 /// model(s) gives the predictions for parameter s; `y` the observations.
-ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, const std::vector<double>& y, double start,
-                     double lo, double hi);
+ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, const std::vector<double>& y,
+                     double start, double lo, double hi);
 
 // ---- Road load -----------------------------------------------------------------------------
 
@@ -102,12 +101,12 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
 // ---- The command as a library call ---------------------------------------------------------
 
 struct CalibrationRequest {
-  std::string model_file;            ///< scenario with vehicle.road_load (and a motor for motor fits)
-  std::string log_file;              ///< scenario whose vehicle is vehicle.measured ("" with coastdown)
-  std::vector<std::string> sets;     ///< --set overrides for the model
-  std::vector<std::string> fit;      ///< parameter names or presets: abc, physical, motor_efficiency_scale
-  bool coastdown = false;            ///< the model's cycle is a coast-down speed log (no tractive force)
-  double min_speed_mps = 1.0;        ///< slower intervals are left out (F = P / v is ill-defined near 0)
+  std::string model_file;         ///< scenario with vehicle.road_load (and a motor for motor fits)
+  std::string log_file;           ///< scenario whose vehicle is vehicle.measured ("" with coastdown)
+  std::vector<std::string> sets;  ///< --set overrides for the model
+  std::vector<std::string> fit;   ///< parameter names or presets: abc, physical, motor_efficiency_scale
+  bool coastdown = false;         ///< the model's cycle is a coast-down speed log (no tractive force)
+  double min_speed_mps = 1.0;     ///< slower intervals are left out (F = P / v is ill-defined near 0)
 };
 
 struct CalibrationResult {

@@ -2,23 +2,25 @@
 // Kernel-private: the run's energy ledger, generic over powertrains. Per interval the powertrain's
 // flows balance: fuel + battery terminal = wheel + sum(losses) + other bus loads; with the battery's
 // own loss, fuel + chemical = wheel + losses + battery loss + accessories + OBD for the whole run.
-#include <hevsim/roles.hpp>
-
 #include <cmath>
+#include <hevsim/roles.hpp>
 #include <string>
 #include <vector>
 
 namespace hevsim::kernel {
 
 class EnergyLedger {
-public:
-  explicit EnergyLedger(std::vector<std::string> loss_names) : names_(std::move(loss_names)), loss_(names_.size(), 0.0) {}
+ public:
+  explicit EnergyLedger(std::vector<std::string> loss_names)
+      : names_(std::move(loss_names)), loss_(names_.size(), 0.0) {}
   /// One interval of length h hours. `b` is the battery's step (nullptr without a battery).
   void add(const Flows& f, const BatteryStep* b, double acc_kw, double obd_kw, double h) {
     fuel_ += f.fuel_kw * h;
     wheel_ += f.wheel_kw * h;
-    if (f.wheel_kw > 0) wheel_pos_ += f.wheel_kw * h;
-    else regen_wheel_ -= f.wheel_kw * h;
+    if (f.wheel_kw > 0)
+      wheel_pos_ += f.wheel_kw * h;
+    else
+      regen_wheel_ -= f.wheel_kw * h;
     for (std::size_t i = 0; i < loss_.size(); ++i) loss_[i] += f.loss_kw[i] * h;
     friction_ += f.friction_brake_kw * h;
     miss_ += f.trace_miss_kw * h;
@@ -28,8 +30,10 @@ public:
     if (b) {
       chem_ += (b->power_kw + b->loss_kw) * h;
       bloss_ += b->loss_kw * h;
-      if (b->power_kw > 0) out_ += b->power_kw * h;
-      else in_ -= b->power_kw * h;
+      if (b->power_kw > 0)
+        out_ += b->power_kw * h;
+      else
+        in_ -= b->power_kw * h;
       // Why sign: unmet > 0 is load the battery could not serve.
       unmet_ += b->unmet_kw * h;
       if (b->unmet_kw > 1e-9) ++unmet_steps_;
@@ -44,7 +48,7 @@ public:
   /// The "energy" object of summary.json.
   Json summary(bool with_battery) const;
 
-private:
+ private:
   std::vector<std::string> names_;
   std::vector<double> loss_;
   double fuel_ = 0, wheel_ = 0, wheel_pos_ = 0, regen_wheel_ = 0, friction_ = 0, miss_ = 0, acc_ = 0, obd_ = 0;

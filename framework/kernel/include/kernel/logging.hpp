@@ -1,6 +1,5 @@
 #pragma once
 #include <hevsim/logger.hpp>
-
 #include <string>
 
 namespace hevsim {

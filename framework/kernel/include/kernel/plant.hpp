@@ -1,14 +1,13 @@
 #pragma once
 // Kernel-private: the plugins of one scenario (the plant), built from a resolved scenario through
 // the one role list (kKernelRoles).
-#include "kernel/registry.hpp"
-#include "kernel/scenario.hpp"
-
-#include <hevsim/plugin.hpp>
-
 #include <array>
+#include <hevsim/plugin.hpp>
 #include <string>
 #include <vector>
+
+#include "kernel/registry.hpp"
+#include "kernel/scenario.hpp"
 
 namespace hevsim::kernel {
 

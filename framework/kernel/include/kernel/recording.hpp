@@ -7,11 +7,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <hevsim/roles.hpp>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <hevsim/roles.hpp>
 
 namespace hevsim::kernel {
 

@@ -1,7 +1,6 @@
 #pragma once
 // Kernel-private: loads plugin libraries with Boost.DLL, checks their manifest, keeps a type table.
 #include <hevsim/plugin.hpp>
-
 #include <map>
 #include <memory>
 #include <string>
@@ -20,7 +19,7 @@ struct TypeInfo {
 };
 
 class Registry {
-public:
+ public:
   Registry();
   ~Registry();
   Registry(const Registry&) = delete;
@@ -45,11 +44,10 @@ public:
   /// The kernel roles in loop order, then the component roles of the loaded types, sorted.
   std::vector<std::string> roles() const;
 
-private:
+ private:
   std::map<std::string, TypeInfo> types_;
   std::vector<std::string> dirs_;
   std::vector<std::string> loaded_files_;
 };
-
 
 }  // namespace hevsim::kernel

@@ -1,10 +1,9 @@
 #pragma once
 // Kernel-private: runs the simulation loop over a built plant.
-#include "kernel/plant.hpp"
-
 #include <hevsim/plugin.hpp>
-
 #include <string>
+
+#include "kernel/plant.hpp"
 
 namespace hevsim::kernel {
 

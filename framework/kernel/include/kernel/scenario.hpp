@@ -1,11 +1,10 @@
 #pragma once
 // Kernel-private: scenario files (extends, --set) and their validation against plugin specs.
-#include "kernel/registry.hpp"
-
 #include <hevsim/value.hpp>
-
 #include <string>
 #include <vector>
+
+#include "kernel/registry.hpp"
 
 namespace hevsim::kernel {
 
@@ -40,8 +39,8 @@ void allow_scenario_plugins(bool allow);
 Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment = false);
 
 /// Validates one plugin section `{type: role.name, ...}` and returns it resolved.
-Value resolve_section(const Value& section, const std::string& role, const std::string& path,
-                      const Registry& reg, Diagnostics& diags);
+Value resolve_section(const Value& section, const std::string& role, const std::string& path, const Registry& reg,
+                      Diagnostics& diags);
 
 /// Validates a plain map against a spec (no `type` key).
 Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& path, const Registry& reg,
@@ -60,7 +59,9 @@ struct OutputParams {
   int every_n = 10;
   /// Rows of a trip of `intervals` intervals that are written: 0 .. intervals-1, every
   /// `step()`-th and the last (step() == 1: all; none: no row).
-  std::size_t step() const { return timeseries == "full" ? 1 : timeseries == "every_n" ? static_cast<std::size_t>(every_n) : 0; }
+  std::size_t step() const {
+    return timeseries == "full" ? 1 : timeseries == "every_n" ? static_cast<std::size_t>(every_n) : 0;
+  }
 };
 const Spec<OutputParams>& output_spec();
 

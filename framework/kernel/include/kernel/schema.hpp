@@ -1,11 +1,10 @@
 #pragma once
 // Kernel-private: JSON Schema, `plugins describe` text and the parameter reference, all from specs.
-#include "kernel/registry.hpp"
-
 #include <hevsim/json.hpp>
-
 #include <map>
 #include <string>
+
+#include "kernel/registry.hpp"
 
 namespace hevsim::kernel {
 

@@ -1,7 +1,6 @@
 #pragma once
 // Kernel-private: YAML text <-> hevsim::Value (the only place yaml-cpp is used).
 #include <hevsim/value.hpp>
-
 #include <string>
 
 namespace hevsim::kernel {

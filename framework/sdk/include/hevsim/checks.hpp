@@ -3,11 +3,10 @@
 /// components of their own (a powertrain and its motor): every failure names the plugin, the step,
 /// the time and the value, e.g.
 ///   plugin 'genset.map' at step 40 (t = 40 s): negative fuel power (got -2.5)
-#include <hevsim/diagnostics.hpp>
-
 #include <cmath>
 #include <cstddef>
 #include <exception>
+#include <hevsim/diagnostics.hpp>
 #include <string>
 #include <utility>
 
@@ -16,7 +15,7 @@ namespace hevsim {
 /// A plugin's output broke the loop's contract, or a plugin threw inside the loop. Its text
 /// already names plugin, step, time (and value); the kernel passes it on unchanged (exit 1).
 class PluginFault : public RuntimeError {
-public:
+ public:
   using RuntimeError::RuntimeError;
   ~PluginFault() override;
 };
@@ -25,19 +24,21 @@ public:
 std::string step_text(std::size_t k, double t);
 
 /// Throws PluginFault "plugin 'P' at step k (t = ... s): WHAT (got VALUE)".
-[[noreturn, gnu::noinline, gnu::cold]] void fault(const std::string& plugin, std::size_t k, double t, const std::string& what,
-                                                  double value);
-[[noreturn, gnu::noinline, gnu::cold]] void fault_not_finite(const std::string& plugin, std::size_t k, double t, const char* what,
-                                                             double value);
+[[noreturn, gnu::noinline, gnu::cold]] void fault(const std::string& plugin, std::size_t k, double t,
+                                                  const std::string& what, double value);
+[[noreturn, gnu::noinline, gnu::cold]] void fault_not_finite(const std::string& plugin, std::size_t k, double t,
+                                                             const char* what, double value);
 
 /// Why always_inline and the message built out of line: loops call this several times a step.
-[[gnu::always_inline]] inline void check_finite(double v, const std::string& plugin, std::size_t k, double t, const char* what) {
-  if (!std::isfinite(v)) [[unlikely]] fault_not_finite(plugin, k, t, what, v);
+[[gnu::always_inline]] inline void check_finite(double v, const std::string& plugin, std::size_t k, double t,
+                                                const char* what) {
+  if (!std::isfinite(v)) [[unlikely]]
+    fault_not_finite(plugin, k, t, what, v);
 }
 
 /// The PluginFault for an exception `e` thrown by `plugin` in `call` at step k ("in step(): ...").
-[[noreturn, gnu::noinline, gnu::cold]] void rethrow_as_fault(const std::string& plugin, const char* call, std::size_t k, double t,
-                                                             std::exception_ptr e);
+[[noreturn, gnu::noinline, gnu::cold]] void rethrow_as_fault(const std::string& plugin, const char* call, std::size_t k,
+                                                             double t, std::exception_ptr e);
 
 /// Runs f(); whatever it throws (but a PluginFault, passed on) becomes a PluginFault naming
 /// `plugin`, `call` and the step. For a powertrain calling its components.

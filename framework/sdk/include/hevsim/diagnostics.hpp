@@ -25,13 +25,13 @@ struct Diagnostic {
 
 /// Thrown for configuration errors (exit code 2); carries every problem found.
 class ConfigError : public std::runtime_error {
-public:
+ public:
   explicit ConfigError(std::vector<Diagnostic> diags);
   ConfigError(Mark mark, std::string path, std::string message);
   ~ConfigError() override;
   const std::vector<Diagnostic>& diagnostics() const { return diags_; }
 
-private:
+ private:
   std::vector<Diagnostic> diags_;
 };
 
@@ -41,21 +41,21 @@ private:
 
 /// Thrown when a plugin library cannot be loaded or used (exit code 3).
 class PluginError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
   ~PluginError() override;
 };
 
 /// Thrown when a run fails after configuration succeeded (exit code 1).
 class RuntimeError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
   ~RuntimeError() override;
 };
 
 /// Collects diagnostics so that all problems are reported before anything runs.
 class Diagnostics {
-public:
+ public:
   void error(const Mark& mark, const std::string& path, const std::string& message);
   void add(const Diagnostic& d) { list_.push_back(d); }
   void merge(const ConfigError& e);
@@ -65,7 +65,7 @@ public:
   /// Throws ConfigError with everything collected, if anything was.
   void throw_if_any() const;
 
-private:
+ private:
   std::vector<Diagnostic> list_;
 };
 

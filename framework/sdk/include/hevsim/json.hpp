@@ -9,7 +9,7 @@
 namespace hevsim {
 
 class Json {
-public:
+ public:
   enum class Kind { null, boolean, number, string, array, object };
   Json() = default;
   Json(double d) : kind_(Kind::number), num_(d) {}
@@ -21,8 +21,16 @@ public:
   Json(bool b) : kind_(Kind::boolean), bool_(b) {}
   Json(const char* s) : kind_(Kind::string), str_(s) {}
   Json(std::string s) : kind_(Kind::string), str_(std::move(s)) {}
-  static Json object() { Json j; j.kind_ = Kind::object; return j; }
-  static Json array() { Json j; j.kind_ = Kind::array; return j; }
+  static Json object() {
+    Json j;
+    j.kind_ = Kind::object;
+    return j;
+  }
+  static Json array() {
+    Json j;
+    j.kind_ = Kind::array;
+    return j;
+  }
 
   Kind kind() const { return kind_; }
   bool is_object() const { return kind_ == Kind::object; }
@@ -43,7 +51,7 @@ public:
   /// Parses JSON text; throws std::runtime_error with the offset on bad input.
   static Json parse(const std::string& text);
 
-private:
+ private:
   void dump_to(std::string& out, int indent, int depth) const;
   Kind kind_ = Kind::null;
   double num_ = 0;

@@ -2,10 +2,9 @@
 /// Parameters declared once: key, unit, default, range and help for each field of a plugin's
 /// `Params` struct. The kernel derives parsing, defaults, validation, `hevsim plugins describe`,
 /// the JSON Schema and the reference docs from this one declaration.
-#include <hevsim/value.hpp>
-
 #include <cstdint>
 #include <functional>
+#include <hevsim/value.hpp>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -47,10 +46,10 @@ struct ParamInfo {
   Value default_value;  ///< the default, as configuration text (valid when has_default)
   std::optional<double> min, max;
   bool min_exclusive = false, max_exclusive = false;
-  std::size_t min_items = 0;               ///< lists: minimum length
-  std::vector<std::string> choices;        ///< choice: the allowed words
-  std::string role;                        ///< section kinds: the role nested plugins must have
-  std::string reason;                      ///< why the default is what it is (modeling choice)
+  std::size_t min_items = 0;         ///< lists: minimum length
+  std::vector<std::string> choices;  ///< choice: the allowed words
+  std::string role;                  ///< section kinds: the role nested plugins must have
+  std::string reason;                ///< why the default is what it is (modeling choice)
   /// May be left out, and has no default: the field stays empty (std::optional) and the key is
   /// absent from the resolved scenario. Cross-parameter rules say which combinations are allowed.
   bool optional = false;
@@ -59,14 +58,14 @@ struct ParamInfo {
 
 /// Reports a cross-parameter problem against the key it names.
 class SpecChecker {
-public:
+ public:
   virtual ~SpecChecker() = default;
   virtual void error(const std::string& key, const std::string& message) = 0;
 };
 
 /// Type-erased parameter declaration list; Spec<P> adds typed binding.
 class ParamSpec {
-public:
+ public:
   using Binder = std::function<void(void* params, const Value& v)>;
   using Check = std::function<void(const void* params, SpecChecker& out)>;
 
@@ -78,7 +77,7 @@ public:
   void check(const void* params, SpecChecker& out) const;
   bool has_checks() const { return !checks_.empty(); }
 
-protected:
+ protected:
   ParamInfo& add(ParamInfo info, Binder binder);
   std::vector<ParamInfo> params_;
   std::vector<Binder> binders_;
@@ -87,7 +86,7 @@ protected:
 
 /// Fluent refinement of the parameter just declared.
 class ParamBuilder {
-public:
+ public:
   explicit ParamBuilder(ParamInfo& p) : p_(&p) {}
   ParamBuilder& def(double v);
   ParamBuilder& def(int v) { return def(static_cast<double>(v)); }
@@ -97,24 +96,45 @@ public:
   ParamBuilder& def(const std::vector<double>& v);
   /// Default of an empty list / absent section.
   ParamBuilder& def_empty();
-  ParamBuilder& gt(double v) { p_->min = v; p_->min_exclusive = true; return *this; }
-  ParamBuilder& ge(double v) { p_->min = v; p_->min_exclusive = false; return *this; }
-  ParamBuilder& lt(double v) { p_->max = v; p_->max_exclusive = true; return *this; }
-  ParamBuilder& le(double v) { p_->max = v; p_->max_exclusive = false; return *this; }
-  ParamBuilder& min_items(std::size_t n) { p_->min_items = n; return *this; }
+  ParamBuilder& gt(double v) {
+    p_->min = v;
+    p_->min_exclusive = true;
+    return *this;
+  }
+  ParamBuilder& ge(double v) {
+    p_->min = v;
+    p_->min_exclusive = false;
+    return *this;
+  }
+  ParamBuilder& lt(double v) {
+    p_->max = v;
+    p_->max_exclusive = true;
+    return *this;
+  }
+  ParamBuilder& le(double v) {
+    p_->max = v;
+    p_->max_exclusive = false;
+    return *this;
+  }
+  ParamBuilder& min_items(std::size_t n) {
+    p_->min_items = n;
+    return *this;
+  }
   /// Why this default was chosen (shown in describe and the docs).
-  ParamBuilder& reason(const std::string& r) { p_->reason = r; return *this; }
+  ParamBuilder& reason(const std::string& r) {
+    p_->reason = r;
+    return *this;
+  }
 
-private:
+ private:
   ParamInfo* p_;
 };
 
 /// Typed parameter spec for a plain struct P whose field names are the YAML keys.
 template <class P>
 class Spec : public ParamSpec {
-public:
-  ParamBuilder number(const std::string& key, double P::*f, const std::string& unit,
-                      const std::string& help) {
+ public:
+  ParamBuilder number(const std::string& key, double P::*f, const std::string& unit, const std::string& help) {
     return bind_scalar(key, ParamKind::number, unit, help, [f](void* p, const Value& v) {
       double d = 0;
       v.parse_double(d);
@@ -166,7 +186,8 @@ public:
     ParamInfo info{key, ParamKind::group, "", help};
     info.optional = true;
     info.group = std::make_shared<Spec<G>>(sub);
-    return ParamBuilder(add(std::move(info), [f, sub](void* p, const Value& v) { static_cast<P*>(p)->*f = sub.bind(v); }));
+    return ParamBuilder(
+        add(std::move(info), [f, sub](void* p, const Value& v) { static_cast<P*>(p)->*f = sub.bind(v); }));
   }
   ParamBuilder numbers(const std::string& key, std::vector<double> P::*f, const std::string& unit,
                        const std::string& help) {
@@ -209,12 +230,12 @@ public:
     return p;
   }
 
-private:
+ private:
   static Binder text_binder(std::string P::*f) {
     return [f](void* p, const Value& v) { static_cast<P*>(p)->*f = v.text(); };
   }
-  ParamBuilder bind_scalar(const std::string& key, ParamKind kind, const std::string& unit,
-                           const std::string& help, Binder b) {
+  ParamBuilder bind_scalar(const std::string& key, ParamKind kind, const std::string& unit, const std::string& help,
+                           Binder b) {
     return ParamBuilder(add(ParamInfo{key, kind, unit, help}, std::move(b)));
   }
 };

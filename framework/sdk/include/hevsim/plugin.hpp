@@ -3,11 +3,10 @@
 ///   HEVSIM_PLUGIN(hevsim::Battery, RintBattery, "battery.rint", "OCV + series resistance");
 /// The class needs `struct Params`, `static hevsim::Spec<Params> spec()` and a constructor
 /// `Class(const Params&, hevsim::Context&)`. Libraries are built with hevsim_add_plugin().
+#include <cstdint>
 #include <hevsim/logger.hpp>
 #include <hevsim/params.hpp>
 #include <hevsim/roles.hpp>
-
-#include <cstdint>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -34,7 +33,7 @@ using Owned = std::unique_ptr<T, PluginDeleter>;
 
 /// What the kernel gives a plugin when it constructs it.
 class Context {
-public:
+ public:
   virtual ~Context();
   /// This plugin's own named logger ("battery.rint").
   virtual Logger& log() = 0;
@@ -114,15 +113,14 @@ struct Registrar {
 #define HEVSIM_CAT(a, b) HEVSIM_CAT_(a, b)
 
 /// Registers `Class` as plugin type `type_name` of `Role`. One line per type, at namespace scope.
-#define HEVSIM_PLUGIN(Role, Class, type_name, help)                                                  \
-  static_assert(std::is_base_of<::hevsim::PluginBase, Role>::value,                                  \
-                "HEVSIM_PLUGIN: the first argument must be a role class such as hevsim::Battery");   \
-  static_assert(std::is_base_of<Role, Class>::value,                                                 \
-                "HEVSIM_PLUGIN: " #Class " must derive from " #Role);                                \
-  static_assert(std::is_constructible<Class, const typename Class::Params&, ::hevsim::Context&>::value, \
-                "HEVSIM_PLUGIN: " #Class " needs a constructor (const Params&, hevsim::Context&)");  \
-  static_assert(std::is_base_of<::hevsim::ParamSpec, decltype(Class::spec())>::value,                \
-                "HEVSIM_PLUGIN: " #Class " needs static hevsim::Spec<Params> spec()");               \
-  namespace {                                                                                        \
+#define HEVSIM_PLUGIN(Role, Class, type_name, help)                                                        \
+  static_assert(std::is_base_of<::hevsim::PluginBase, Role>::value,                                        \
+                "HEVSIM_PLUGIN: the first argument must be a role class such as hevsim::Battery");         \
+  static_assert(std::is_base_of<Role, Class>::value, "HEVSIM_PLUGIN: " #Class " must derive from " #Role); \
+  static_assert(std::is_constructible<Class, const typename Class::Params&, ::hevsim::Context&>::value,    \
+                "HEVSIM_PLUGIN: " #Class " needs a constructor (const Params&, hevsim::Context&)");        \
+  static_assert(std::is_base_of<::hevsim::ParamSpec, decltype(Class::spec())>::value,                      \
+                "HEVSIM_PLUGIN: " #Class " needs static hevsim::Spec<Params> spec()");                     \
+  namespace {                                                                                              \
   const ::hevsim::detail::Registrar<Role, Class> HEVSIM_CAT(hevsim_registrar_, __LINE__){type_name, help}; \
   }

@@ -8,10 +8,9 @@
 /// (accessories, OBD); the battery steps its state. The kernel keeps a generic energy ledger from
 /// the flows. The kernel knows no topology: motors, gen-sets, engines and gears are components a
 /// powertrain plugin builds for itself (plugins/components/include/hevsim/components.hpp).
-#include <hevsim/json.hpp>
-
 #include <cstddef>
 #include <cstdint>
+#include <hevsim/json.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,7 +55,7 @@ struct Plan;
 /// Where a plant check reports (PluginBase::check_plant). `key` names a parameter of the plugin's
 /// own section ("controls", "controls[2]"); the kernel adds the section path and the location.
 class PlantReport {
-public:
+ public:
   virtual ~PlantReport();
   /// A configuration error: exit 2, nothing runs.
   virtual void error(const std::string& key, const std::string& message) = 0;
@@ -67,7 +66,7 @@ public:
 /// Base of everything a plugin makes. Its out-of-line destructor (the key function) lives in the
 /// SDK library so that type information agrees across libraries.
 class PluginBase {
-public:
+ public:
   virtual ~PluginBase();
   PluginBase() = default;
   PluginBase(const PluginBase&) = delete;
@@ -104,16 +103,16 @@ struct CycleTrace {
 
 /// Drive cycle role: provides its trace at its own sample times; the kernel resamples it.
 class Cycle : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = role_info(RoleId::cycle).name;
   virtual CycleTrace trace() const = 0;
 };
 
 /// Where the load of a Demand is known. The powertrain starts its power flow from there.
 enum class LoadPoint {
-  wheel,                 ///< tractive force and power at the wheels
-  traction_electrical,   ///< electrical power into the traction drive (measured)
-  bus,                   ///< net HV bus power excluding on-board generation (measured); accessories included
+  wheel,                ///< tractive force and power at the wheels
+  traction_electrical,  ///< electrical power into the traction drive (measured)
+  bus,                  ///< net HV bus power excluding on-board generation (measured); accessories included
 };
 
 /// The load per interval k (between samples k and k+1) of a resampled trace.
@@ -131,7 +130,7 @@ struct Demand {
 
 /// Vehicle role: turns the trace into the load per interval (eq. 1-3 for the road-load model).
 class Vehicle : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = role_info(RoleId::vehicle).name;
   /// `trace` is already resampled at the scenario time step `dt_s`.
   virtual Demand demand(const CycleTrace& trace, double dt_s) const = 0;
@@ -148,7 +147,7 @@ public:
 
 /// 2-D table role (efficiency or BSFC over speed and torque, ...).
 class Map : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = "map";
   struct Axis {
     std::string name;  ///< e.g. "speed"
@@ -169,8 +168,8 @@ public:
 // Battery
 
 struct BatteryStep {
-  double power_kw = 0;  ///< terminal power delivered (+ discharge)
-  double current_a = 0; ///< + discharge
+  double power_kw = 0;   ///< terminal power delivered (+ discharge)
+  double current_a = 0;  ///< + discharge
   double voc_v = 0;
   double voltage_v = 0;
   double loss_kw = 0;   ///< every loss inside the battery: power_kw + loss_kw is the chemical power
@@ -182,7 +181,7 @@ struct BatteryStep {
 /// step() is called concurrently from several threads (strategy.dp's backward pass): it must not
 /// modify anything it shares.
 class BatteryStepTable {
-public:
+ public:
   virtual ~BatteryStepTable();
   /// soc_next[j] = predict(state first + j, power_kw, dt_s), limits applied, for j < count
   /// (first + count <= size()). Why a range: an optimiser can then work through the states in
@@ -198,7 +197,7 @@ public:
 
 /// Battery role. Energy-based models follow eq. (8): dSOC = -Voc I dt / (3.6e6 C) * 100 %.
 class Battery : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = role_info(RoleId::battery).name;
   virtual void reset() = 0;  ///< back to the configured initial state
   virtual double soc_pct() const = 0;
@@ -269,22 +268,22 @@ struct Control {
 ///   evaluate(): what planners read, at least fuel_kw, battery_kw, engine, feasible and
 ///   mode_after; the other fields may stay 0 (a planner must not rely on them).
 struct Flows {
-  double fuel_kw = 0;            ///< fuel power (LHV basis), >= 0
-  double battery_kw = 0;         ///< terminal power drawn from the battery (+ discharge)
-  double wheel_kw = 0;           ///< power delivered at the wheels
-  double trace_miss_kw = 0;      ///< requested positive wheel power not delivered (>= 0)
-  double friction_brake_kw = 0;  ///< braking power not taken in (>= 0)
-  double other_loads_kw = 0;     ///< bus loads beside traction (accessories + OBD) included in battery_kw
-  double loss_kw[kMaxLosses] = {};       ///< named by Powertrain::loss_names()
-  double channel[kMaxChannels] = {};     ///< named by Powertrain::channel_names(); recorded only
+  double fuel_kw = 0;                 ///< fuel power (LHV basis), >= 0
+  double battery_kw = 0;              ///< terminal power drawn from the battery (+ discharge)
+  double wheel_kw = 0;                ///< power delivered at the wheels
+  double trace_miss_kw = 0;           ///< requested positive wheel power not delivered (>= 0)
+  double friction_brake_kw = 0;       ///< braking power not taken in (>= 0)
+  double other_loads_kw = 0;          ///< bus loads beside traction (accessories + OBD) included in battery_kw
+  double loss_kw[kMaxLosses] = {};    ///< named by Powertrain::loss_names()
+  double channel[kMaxChannels] = {};  ///< named by Powertrain::channel_names(); recorded only
   EngineState engine = EngineState::off;
-  bool feasible = true;          ///< evaluate(): false when this control cannot be applied here
-  std::size_t mode_after = 0;    ///< the powertrain's discrete memory after the interval
+  bool feasible = true;        ///< evaluate(): false when this control cannot be applied here
+  std::size_t mode_after = 0;  ///< the powertrain's discrete memory after the interval
 };
 
 /// What a powertrain may ask of the HV bus while it steps (the kernel implements it).
 class Bus {
-public:
+ public:
   virtual ~Bus();
   /// Battery terminal power limits at its present state (>= 0), kW.
   virtual double max_discharge_kw() = 0;
@@ -308,7 +307,7 @@ struct PowertrainRun {
 /// as nested plugin sections), declares its control space and the names of its losses and
 /// recorded channels, and turns (load, control) into flows.
 class Powertrain : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = role_info(RoleId::powertrain).name;
   /// The control variables (may be empty: nothing to decide).
   virtual std::vector<ControlVariable> control_space() const = 0;
@@ -326,7 +325,10 @@ public:
   virtual std::size_t modes() const { return 1; }
   virtual std::string mode_name(std::size_t m) const { return "mode " + std::to_string(m); }
   /// The mode in which control `c` runs steadily once any start transient is over.
-  virtual std::size_t running_mode(const Control& c) const { (void)c; return 0; }
+  virtual std::size_t running_mode(const Control& c) const {
+    (void)c;
+    return 0;
+  }
   /// Called once per run before reset(); may precompute per-interval quantities.
   virtual void begin(const PowertrainRun& run) = 0;
   /// Back to mode 0 and zero counters.
@@ -357,11 +359,11 @@ struct StrategyInput {
   double time_s = 0;
   double dt_s = 1;
   double soc_pct = 0;
-  double speed_mps = 0;       ///< mean speed of the interval
-  double accel_mps2 = 0;      ///< mean acceleration of the interval
-  double wheel_power_kw = 0;  ///< requested at the wheels (0 for measured electrical loads)
-  int gear = 0;               ///< prescribed by the cycle (0: none)
-  std::size_t powertrain_mode = 0;    ///< the powertrain's memory at the start of the interval
+  double speed_mps = 0;                   ///< mean speed of the interval
+  double accel_mps2 = 0;                  ///< mean acceleration of the interval
+  double wheel_power_kw = 0;              ///< requested at the wheels (0 for measured electrical loads)
+  int gear = 0;                           ///< prescribed by the cycle (0: none)
+  std::size_t powertrain_mode = 0;        ///< the powertrain's memory at the start of the interval
   EngineState engine = EngineState::off;  ///< what the engine did in the previous interval
 };
 
@@ -387,7 +389,7 @@ struct Plan {
 
 /// Energy-management strategy role.
 class Strategy : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = role_info(RoleId::strategy).name;
   /// Called once before every run with the whole trip; planners solve here (may throw RuntimeError).
   virtual void prepare(const Plan& plan) { (void)plan; }
@@ -398,7 +400,7 @@ public:
 
 /// OBD scheduler role: diagnostic engine spins drawn from the HV bus.
 class ObdScheduler : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = role_info(RoleId::obd).name;
   virtual void reset() = 0;
   /// Bus power (kW, >= 0) drawn for OBD in the interval starting at `time_s`, given what the
@@ -418,7 +420,7 @@ public:
 
 /// Recorded per-interval channels of a run; names carry units ("soc_pct").
 class TimeSeries {
-public:
+ public:
   std::size_t add_column(const std::string& name);
   const std::vector<std::string>& names() const { return names_; }
   /// nullptr when absent.
@@ -428,7 +430,7 @@ public:
   std::size_t rows() const { return cols_.empty() ? 0 : cols_.front().size(); }
   void reserve(std::size_t n);
 
-private:
+ private:
   std::vector<std::string> names_;
   std::vector<std::vector<double>> cols_;
 };
@@ -448,7 +450,7 @@ struct RunStart {
 /// it to disk as they go), so a report that needs per-interval values accumulates what it needs
 /// here, interval by interval, in memory that does not grow with the run's length.
 class ReportStream {
-public:
+ public:
   virtual ~ReportStream();
   /// Interval k (k = 0, 1, ... in order, every interval): the values of RunStart::columns.
   virtual void row(std::size_t k, const double* values) = 0;
@@ -467,7 +469,7 @@ struct RunRecord {
 
 /// Report role: adds derived metrics (e.g. SAE J1711 / J2841) to the summary.
 class Report : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = role_info(RoleId::report).name;
   /// The summary key this report fills, e.g. "ec".
   virtual std::string key() const = 0;

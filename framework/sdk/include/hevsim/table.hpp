@@ -1,8 +1,7 @@
 #pragma once
 /// Numeric CSV tables and 2-D grids for plugins, with errors that point into the CSV file.
-#include <hevsim/diagnostics.hpp>
-
 #include <cstddef>
+#include <hevsim/diagnostics.hpp>
 #include <string>
 #include <vector>
 
@@ -48,7 +47,7 @@ std::size_t find_interval(const std::vector<double>& x, double xq);
 /// find_interval() for one fixed axis, O(1) when the axis is uniformly spaced (most maps are),
 /// a binary search otherwise. The axis must outlive it.
 class AxisIndex {
-public:
+ public:
   AxisIndex() = default;
   explicit AxisIndex(const std::vector<double>& x);
   std::size_t find(double xq) const {
@@ -58,12 +57,14 @@ public:
     std::size_t i = static_cast<std::size_t>(s);
     if (i > last_) return last_;
     // Why the correction: the product can round across a node; keep x[i] <= xq < x[i+1].
-    if (xq < (*x_)[i]) --i;
-    else if (i < last_ && xq >= (*x_)[i + 1]) ++i;
+    if (xq < (*x_)[i])
+      --i;
+    else if (i < last_ && xq >= (*x_)[i + 1])
+      ++i;
     return i;
   }
 
-private:
+ private:
   const std::vector<double>* x_ = nullptr;
   bool uniform_ = false;
   double x0_ = 0, inv_dx_ = 0;

@@ -1,8 +1,7 @@
 #pragma once
 /// The kernel's configuration value tree: YAML without yaml-cpp, every node with its source mark.
-#include <hevsim/diagnostics.hpp>
-
 #include <cstdint>
+#include <hevsim/diagnostics.hpp>
 #include <memory>
 #include <string>
 #include <utility>
@@ -14,7 +13,7 @@ namespace hevsim {
 /// by the reader). Scalars keep their text and are parsed strictly on request: numbers are
 /// decimal (no octal, hex or leading zeros), booleans are only `true` / `false`.
 class Value {
-public:
+ public:
   enum class Kind { null, scalar, sequence, map };
   struct Entry;
 
@@ -62,7 +61,7 @@ public:
   /// hevsim::excerpt), or "a map", "a list", "null".
   std::string describe() const;
 
-private:
+ private:
   Kind kind_ = Kind::null;
   Mark mark_;
   std::string text_;

@@ -4,10 +4,9 @@
 /// plugin libraries, installed with the SDK so out-of-tree powertrains can reuse the shipped
 /// components. A component role is known to the registry through the plugins that declare types
 /// of it.
+#include <cstddef>
 #include <hevsim/json.hpp>
 #include <hevsim/roles.hpp>
-
-#include <cstddef>
 #include <vector>
 
 namespace hevsim {
@@ -29,7 +28,7 @@ struct MotorStep {
 
 /// Traction motor role (single-speed drive). Balance, per call: elec = wheel + loss + gear_loss.
 class Motor : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = "motor";
   /// `max_regen_kw` (>= 0): electrical power the bus can absorb now; `max_drive_kw` (>= 0):
   /// electrical power the bus can supply now (the rest of a motoring request is trace miss).
@@ -42,9 +41,12 @@ public:
 enum class GensetState { off = 0, warmup = 1, generating = 2 };
 inline const char* to_string(GensetState s) {
   switch (s) {
-    case GensetState::off: return "off";
-    case GensetState::warmup: return "warmup";
-    case GensetState::generating: return "generating";
+    case GensetState::off:
+      return "off";
+    case GensetState::warmup:
+      return "warmup";
+    case GensetState::generating:
+      return "generating";
   }
   return "?";
 }
@@ -85,7 +87,7 @@ struct GensetStart {
 /// Gen-set role (engine + generator). Stateful: start, warm-up, generating, shut-down.
 /// Balance, per step: fuel = elec + engine_loss + generator_loss.
 class Genset : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = "genset";
   virtual void reset() = 0;
   virtual GensetStep step(const GensetCommand& cmd, double dt_s) = 0;
@@ -106,7 +108,7 @@ public:
 
 /// Electric machine on a shaft (both quadrants). Balance: elec = T w / 1000 + loss.
 class Machine : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = "machine";
   /// Largest torque magnitude at shaft speed w (rad/s), N m, in both quadrants.
   virtual double max_torque_nm(double w_rad_s) const = 0;
@@ -119,7 +121,7 @@ public:
 
 /// Combustion engine on a shaft.
 class Engine : public PluginBase {
-public:
+ public:
   static constexpr const char* kRole = "engine";
   /// Largest brake torque at speed w (rad/s), N m.
   virtual double max_torque_nm(double w_rad_s) const = 0;
