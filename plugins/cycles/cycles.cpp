@@ -12,9 +12,15 @@ using hevsim::ConfigError;
 using hevsim::CycleTrace;
 using hevsim::Mark;
 
+/// Repeats the last sample of every channel (a sample added at a pause).
+void hold_channels(CycleTrace& out) {
+  for (auto& c : out.channels) c.values.push_back(c.values.back());
+}
+
 /// Appends `seg` to `out`. Where the joining speeds are equal the two samples merge into one;
 /// otherwise `seg` starts one of its own sample intervals later (a linear ramp joins them).
-/// `pause_s` of standstill is inserted first when > 0.
+/// `pause_s` of standstill is inserted first when > 0. A channel is kept only when every segment
+/// carries it (in a composite of traces with and without gears, there are none).
 void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::string& label) {
   if (seg.size() == 0) return;
   const bool was_empty = out.time_s.empty();
@@ -27,12 +33,12 @@ void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::s
         out.time_s.push_back(t_end + 1.0);
         out.speed_mps.push_back(0.0);
         out.grade_rad.push_back(out.grade_rad.back());
-        if (!out.gear.empty()) out.gear.push_back(out.gear.back());
+        hold_channels(out);
       }
       out.time_s.push_back(out.time_s.back() + pause_s);
       out.speed_mps.push_back(0.0);
       out.grade_rad.push_back(out.grade_rad.back());
-      if (!out.gear.empty()) out.gear.push_back(out.gear.back());
+      hold_channels(out);
     }
     const double te = out.time_s.back();
     if (seg.speed_mps.front() == out.speed_mps.back()) {
@@ -44,23 +50,34 @@ void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::s
     }
   } else {
     offset = -seg.time_s.front();
+    for (const auto& c : seg.channels) out.channels.push_back({c.name, {}});
   }
-  // Gears: kept only when every segment prescribes them (a mixed composite has none).
-  const bool gears = !seg.gear.empty() && (was_empty || !out.gear.empty());
+  // Which of seg's channels feeds each kept channel of out.
+  std::vector<const hevsim::Channel*> from;
+  for (std::size_t c = 0; c < out.channels.size();) {
+    const hevsim::Channel* sc = seg.channel(out.channels[c].name);
+    if (!sc) {
+      out.channels.erase(out.channels.begin() + static_cast<std::ptrdiff_t>(c));
+      continue;
+    }
+    from.push_back(sc);
+    ++c;
+  }
+  (void)was_empty;
   out.parts.push_back({label, out.time_s.empty() ? 0 : out.time_s.size() - (first ? 1 : 0)});
   for (std::size_t k = first; k < seg.size(); ++k) {
     out.time_s.push_back(seg.time_s[k] + offset);
     out.speed_mps.push_back(seg.speed_mps[k]);
     out.grade_rad.push_back(seg.grade_rad.empty() ? 0.0 : seg.grade_rad[k]);
-    if (gears) out.gear.push_back(seg.gear[k]);
+    for (std::size_t c = 0; c < from.size(); ++c) out.channels[c].values.push_back(from[c]->values[k]);
   }
-  if (!gears) out.gear.clear();
 }
 
 /// Reads a speed trace; every problem is reported at its line in the CSV file.
 CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::string& key,
                       const std::string& time_col, const std::string& speed_col, const std::string& unit,
-                      const std::string& grade_col, const std::string& grade_unit, const std::string& gear_col = "") {
+                      const std::string& grade_col, const std::string& grade_unit, const std::string& gear_col = "",
+                      const std::vector<std::string>& channel_cols = {}) {
   const hevsim::CsvTable t = hevsim::read_csv_table(file, named_at, key);
   auto need = [&](const std::string& c) {
     const int i = t.index(c);
@@ -105,10 +122,15 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
         d.error(Mark{file, t.lines[r], 1}, key,
                 "gear must be a whole number 1 .. 20 (got " + hevsim::format_number(g) + ")");
         if (d.size() >= 20) break;
-        continue;
       }
-      tr.gear.push_back(static_cast<int>(g));
     }
+    tr.channels.push_back({"gear", t.columns[gi]});
+  }
+  for (const auto& c : channel_cols) {
+    if (c == "gear" && !gear_col.empty())
+      throw ConfigError(named_at, "cycle.channels", "'gear' is already the channel of gear_column '" + gear_col + "'");
+    if (tr.channel(c)) throw ConfigError(named_at, "cycle.channels", "column '" + c + "' is named twice");
+    tr.channels.push_back({c, t.columns[need(c)]});
   }
   d.throw_if_any();
   return tr;
@@ -118,6 +140,7 @@ class CsvCycle final : public hevsim::Cycle {
  public:
   struct Params {
     std::string file, time_column, speed_column, speed_unit, grade_column, grade_unit, gear_column;
+    std::vector<std::string> channels;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -134,11 +157,15 @@ class CsvCycle final : public hevsim::Cycle {
         .reason(
             "Most traces leave the gear to the vehicle; some (the Japanese 10-15 mode of the DP literature) prescribe "
             "it.");
+    s.strings("channels", &Params::channels,
+              "Further columns carried with the trace as named channels (held between samples), for powertrains, "
+              "strategies and reports that read them (the time series of a run does not show them).")
+        .def_empty();
     return s;
   }
   CsvCycle(const Params& p, hevsim::Context&) {
     trace_ = read_trace(p.file, Mark{p.file, 0, 0}, "cycle.file", p.time_column, p.speed_column, p.speed_unit,
-                        p.grade_column, p.grade_unit, p.gear_column);
+                        p.grade_column, p.grade_unit, p.gear_column, p.channels);
   }
   CycleTrace trace() const override { return trace_; }
 

@@ -78,14 +78,16 @@ inline std::vector<int> plan_gears(const GearboxParams& g, const hevsim::Demand&
   std::vector<int> out(n, 0);
   if (g.gear_source == "control") return out;
   if (g.gear_source == "cycle") {
-    if (d.gear.size() != n)
+    const hevsim::Channel* gears = d.channel("gear");
+    if (!gears || gears->values.size() != n)
       throw hevsim::RuntimeError(who +
                                  ": gear_source cycle, but the cycle prescribes no gears (cycle.csv gear_column)");
     for (std::size_t k = 0; k < n; ++k) {
-      if (d.gear[k] < 1 || d.gear[k] > top)
-        throw hevsim::RuntimeError(who + ": the cycle prescribes gear " + std::to_string(d.gear[k]) + " at interval " +
+      const double g = gears->values[k];
+      if (!(g >= 1 && g <= top && g == std::floor(g)))
+        throw hevsim::RuntimeError(who + ": the cycle prescribes gear " + hevsim::format_number(g) + " at interval " +
                                    std::to_string(k) + "; the gearbox has " + std::to_string(top));
-      out[k] = d.gear[k];
+      out[k] = static_cast<int>(g);
     }
     return out;
   }

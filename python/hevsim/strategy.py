@@ -12,7 +12,8 @@ class Strategy:
       interval), ``plan.controls`` (the control space), ``plan.powertrain.evaluate(k, mode, control)``,
       ``plan.battery.predict(...)``; planners solve here;
     - ``decide(inp) -> control`` every interval: ``inp`` is a ``hevsim.Input`` (step, time_s, dt_s,
-      soc_pct, speed_mps, accel_mps2, wheel_power_kw, gear, powertrain_mode, engine); return a number
+      soc_pct, speed_mps, accel_mps2, wheel_power_kw, powertrain_mode, engine; a cycle's channels,
+      such as a prescribed gear, are in ``plan.demand["channels"]``); return a number
       (one control variable), a sequence (one value per variable, in control-space order), a dict
       ``{name: value}`` or ``hevsim.Output(control, mode)`` (mode 1 = charge sustaining, recorded
       in ``mode_cs``);

@@ -64,7 +64,6 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("speed_mps", &StrategyInput::speed_mps)
       .def_readonly("accel_mps2", &StrategyInput::accel_mps2)
       .def_readonly("wheel_power_kw", &StrategyInput::wheel_power_kw)
-      .def_readonly("gear", &StrategyInput::gear)
       .def_readonly("powertrain_mode", &StrategyInput::powertrain_mode)
       .def_property_readonly("engine", [](const StrategyInput& i) { return static_cast<int>(i.engine); })
       .def("__repr__", [](const StrategyInput& i) {

@@ -156,7 +156,9 @@ struct PlanView {
     d["wheel_force_n"] = copy_array(m.wheel_force_n);
     d["wheel_power_kw"] = copy_array(m.wheel_power_kw);
     d["power_kw"] = copy_array(m.power_kw);
-    d["gear"] = copy_array(m.gear);
+    py::dict channels;  // the cycle's named channels per interval ("gear" where it prescribes gears)
+    for (const Channel& c : m.channels) channels[py::str(c.name)] = copy_array(c.values);
+    d["channels"] = channels;
     return d;
   }
 };

@@ -223,7 +223,7 @@ TEST_CASE("powertrain.parallel against MODEL.md's equations evaluated by hand", 
   for (std::size_t k = 0; k + 1 < d.speed_mps.size() && checked < 6; ++k) {
     const double v = d.speed_mps[k], a = d.accel_mps2[k];
     if (!(v > 3 && a > 0.1)) continue;  // accelerating at speed: engine and machine both work
-    const int g = d.gear[k];
+    const int g = static_cast<int>(d.channel("gear")->values[k]);
     // MODEL.md, from the cycle's two samples: v = mean, a = difference over 1 s.
     const double v0 = pp.run.trace.speed_mps[k], v1 = pp.run.trace.speed_mps[k + 1];
     REQUIRE(v == Approx(0.5 * (v0 + v1)).epsilon(1e-12));

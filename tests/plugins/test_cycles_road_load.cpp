@@ -196,3 +196,38 @@ TEST_CASE("cycle analysis metrics against a hand calculation", "[cycle]") {
   // Hand: the peak is the 5 -> 10 interval: (2800*5 + aero*7.5^2 + roll) * 7.5 W.
   CHECK(peak * 1000 == Approx((2800 * 5 + kAero * 56.25 + kRoll) * 7.5));
 }
+
+TEST_CASE("cycle channels: declared columns are held between samples and reach the demand per interval", "[cycle]") {
+  const fs::path dir = fs::path(HEVSIM_BINARY_DIR) / "tests" / "cycle_channels";
+  fs::create_directories(dir);
+  const std::string f = (dir / "ch.csv").string();
+  // Samples every 2 s; resampled to 1 s, a held channel keeps the value of the sample at or before t.
+  std::ofstream(f) << "time_s,speed_mps,gear,load_kw\n0,0,1,5\n2,4,2,7\n4,4,3,9\n";
+  auto c = test::make<Cycle>("{type: cycle.csv, file: '" + f + "', gear_column: gear, channels: [load_kw]}");
+  const CycleTrace tr = c->trace();
+  REQUIRE(tr.channels.size() == 2);
+  REQUIRE(tr.channel("gear"));
+  REQUIRE(tr.channel("load_kw"));
+  const CycleTrace rs = kernel::resample(tr, 1.0);
+  REQUIRE(rs.size() == 5);
+  CHECK(rs.channel("gear")->values == std::vector<double>{1, 1, 2, 2, 3});
+  CHECK(rs.channel("load_kw")->values == std::vector<double>{5, 5, 7, 7, 9});
+  // Through a whole run: the demand's channel has one value per interval (its first sample's).
+  const std::string s = (dir / "s.yaml").string();
+  std::ofstream(s) << "hevsim: 1\ncycle: {type: cycle.csv, file: ch.csv, channels: [load_kw]}\nvehicle: " << kVehicle
+                   << "\n";
+  kernel::RunResult r = test::run_scenario(fs::relative(s, HEVSIM_SOURCE_DIR).string());
+  REQUIRE(r.demand.channel("load_kw"));
+  CHECK(r.demand.channel("load_kw")->values == std::vector<double>{5, 5, 7, 7});
+  CHECK_FALSE(r.demand.channel("gear"));
+  // A column the file lacks is an error at the file; a composite keeps only channels every segment has.
+  CHECK_THROWS_WITH(test::make<Cycle>("{type: cycle.csv, file: '" + f + "', channels: [nope]}"),
+                    Catch::Contains("no column 'nope'"));
+  auto comp = test::make<Cycle>("{type: cycle.composite, segments: [{type: cycle.csv, file: '" + f +
+                                "', gear_column: gear, channels: [load_kw]}, {type: cycle.csv, file: '" + f +
+                                "', gear_column: gear}]}");
+  const CycleTrace ct = comp->trace();
+  REQUIRE(ct.channels.size() == 1);
+  CHECK(ct.channels[0].name == "gear");
+  CHECK(ct.channels[0].values.size() == ct.size());
+}

@@ -180,7 +180,14 @@ void check_demand(Demand& d, const CycleTrace& trace, std::size_t n, const std::
     for (std::size_t k = 0; k < n; ++k) d.speed_mps[k] = 0.5 * (trace.speed_mps[k] + trace.speed_mps[k + 1]);
   }
   if (d.accel_mps2.size() != n) d.accel_mps2.assign(n, 0.0);
-  if (d.gear.empty() && !trace.gear.empty()) d.gear.assign(trace.gear.begin(), trace.gear.end() - 1);
+  // The trace's channels per interval (the value of the interval's first sample), unless the
+  // vehicle gave one of that name.
+  for (const Channel& c : trace.channels)
+    if (!d.channel(c.name)) d.channels.push_back({c.name, std::vector<double>(c.values.begin(), c.values.end() - 1)});
+  for (const Channel& c : d.channels)
+    if (c.values.size() != n)
+      throw PluginFault("plugin '" + vehicle_type + "': demand channel '" + c.name + "' has " +
+                        std::to_string(c.values.size()) + " intervals, the trace has " + std::to_string(n));
 }
 
 /// The column names of a cycle-only run (no powertrain).
@@ -343,7 +350,6 @@ struct PowertrainLoop {
     in.speed_mps = r.demand.speed_mps[k];
     in.accel_mps2 = r.demand.accel_mps2[k];
     in.wheel_power_kw = r.demand.at == LoadPoint::wheel ? r.demand.wheel_power_kw[k] : 0.0;
-    in.gear = r.demand.gear.empty() ? 0 : r.demand.gear[k];
     in.powertrain_mode = pt.mode();
     in.engine = engine_prev;
     return in;

@@ -17,8 +17,12 @@ CycleTrace resample(const CycleTrace& in, double dt) {
   out.time_s.resize(n);
   out.speed_mps.resize(n);
   out.grade_rad.resize(n);
-  const bool gears = !in.gear.empty();
-  if (gears) out.gear.resize(n);
+  for (const Channel& c : in.channels) {
+    if (c.values.size() != in.size())
+      throw RuntimeError("cycle '" + in.name + "': channel '" + c.name + "' has " + std::to_string(c.values.size()) +
+                         " values for " + std::to_string(in.size()) + " samples");
+    out.channels.push_back({c.name, std::vector<double>(n)});
+  }
   std::size_t j = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const double t = t0 + static_cast<double>(k) * dt;
@@ -30,8 +34,10 @@ CycleTrace resample(const CycleTrace& in, double dt) {
     const double ga = in.grade_rad.empty() ? 0.0 : in.grade_rad[j];
     const double gb = in.grade_rad.empty() ? 0.0 : in.grade_rad[j + 1];
     out.grade_rad[k] = ga + w * (gb - ga);
-    // Why the sample at or before t: a gear is held until the next sample prescribes another.
-    if (gears) out.gear[k] = w >= 1.0 - 1e-9 ? in.gear[j + 1] : in.gear[j];
+    // Why the sample at or before t: a channel's value (a prescribed gear) holds until the next
+    // sample gives another.
+    const std::size_t held = w >= 1.0 - 1e-9 ? j + 1 : j;
+    for (std::size_t c = 0; c < in.channels.size(); ++c) out.channels[c].values[k] = in.channels[c].values[held];
   }
   for (const auto& part : in.parts) {
     const double t = in.time_s[std::min(part.first_sample, in.size() - 1)] - t0;

@@ -14,6 +14,12 @@ Context::~Context() = default;
 Logger::~Logger() = default;
 Bus::~Bus() = default;
 
+const Channel* find_channel(const std::vector<Channel>& channels, const std::string& name) {
+  for (const Channel& c : channels)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
 const char* to_string(EngineState s) {
   switch (s) {
     case EngineState::off:

@@ -17,7 +17,9 @@ namespace hevsim {
 /// Bumped whenever a public header changes layout or virtual tables.
 // 2: the powertrain role and component roles; ParamInfo gained `optional` and `group` (nested parameter maps).
 // 3: reports read the run through ReportStream (RunRecord lost `series`); Context::threads().
-constexpr std::uint32_t kAbiVersion = 3;
+// 4: cycles carry named channels (CycleTrace/Demand::channels) instead of a gear vector;
+//    StrategyInput lost `gear`.
+constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
 /// Deletes a plugin object, then releases the library that made it (held in `library`), so a

@@ -84,14 +84,26 @@ class PluginBase {
 // ---------------------------------------------------------------------------------------------
 // Cycle and vehicle
 
+/// A signal a cycle carries besides speed and grade, one value per sample (or per interval in a
+/// Demand), named by the cycle: a prescribed gear, a measured quantity to compare with. The kernel
+/// resamples it by holding each sample's value until the next sample (zero-order hold) and hands
+/// every channel of the trace to the vehicle's Demand; it gives no name a meaning of its own.
+struct Channel {
+  std::string name;            ///< as the cycle names it, units in the name where there are any ("gear")
+  std::vector<double> values;  ///< one per sample of the trace (one per interval in a Demand)
+};
+
+/// The channel called `name` in `channels`, nullptr when there is none.
+const Channel* find_channel(const std::vector<Channel>& channels, const std::string& name);
+
 /// A speed trace. Samples k = 0..N-1; intervals k = 0..N-2 lie between samples k and k+1.
 struct CycleTrace {
   std::string name;
   std::vector<double> time_s;     ///< strictly increasing
   std::vector<double> speed_mps;  ///< >= 0
   std::vector<double> grade_rad;  ///< road grade angle alpha, same length (0 when not given)
-  /// Prescribed gear per sample (1 = first), empty when the cycle prescribes none.
-  std::vector<int> gear;
+  /// Further per-sample signals the cycle declares (e.g. "gear": 1 = first), each of N values.
+  std::vector<Channel> channels;
   /// Labelled sample indices where a part begins (segments, laps), for per-part reporting.
   struct Part {
     std::string label;
@@ -99,6 +111,7 @@ struct CycleTrace {
   };
   std::vector<Part> parts;
   std::size_t size() const { return time_s.size(); }
+  const Channel* channel(const std::string& n) const { return find_channel(channels, n); }
 };
 
 /// Drive cycle role: provides its trace at its own sample times; the kernel resamples it.
@@ -124,8 +137,10 @@ struct Demand {
   std::vector<double> wheel_power_kw;  ///< tractive power at the wheels (negative: braking)
   /// When `at` is traction_electrical or bus: the known power per interval (kW, + = drawn).
   std::vector<double> power_kw;
-  /// Prescribed gear per interval (that of its first sample), empty when none.
-  std::vector<int> gear;
+  /// The trace's channels per interval (each interval holds the value of its first sample); the
+  /// kernel fills them from the trace unless the vehicle gave a channel of that name itself.
+  std::vector<Channel> channels;
+  const Channel* channel(const std::string& n) const { return find_channel(channels, n); }
 };
 
 /// Vehicle role: turns the trace into the load per interval (eq. 1-3 for the road-load model).
