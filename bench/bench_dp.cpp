@@ -54,16 +54,17 @@ void bench(Registry& reg, const char* title, const std::string& scen, const std:
   std::vector<double> sorted = times;
   std::sort(sorted.begin(), sorted.end());
   const double s = sorted[sorted.size() / 2];  // the median (the upper one of an even count)
-  const Json* st = r.summary.find("strategy");
+  const Json summary = r.json();
+  const Json* st = summary.find("strategy");
   const double ev = st->find("evaluations")->number();
-  const double pred = st->find("predicted_fuel_kwh")->number(), sim = r.summary.find_path("energy.fuel_kwh")->number();
+  const double pred = st->find("predicted_fuel_kwh")->number(), sim = summary.find_path("energy.fuel_kwh")->number();
   std::printf(
       "%s\n  %g stages x %g SOC points x %zu controls x %g modes = %.3g evaluations in %.3f s (median of %d): %.3g "
       "evaluations/s; "
       "peak RSS %.0f MiB\n  predicted fuel %.4f kWh, simulated %.4f kWh (%+.2f %%); final SOC %.3f %%\n",
       title, st->find("stages")->number(), st->find("soc_points")->number(), st->find("controls")->elements().size(),
       st->find("modes")->number(), ev, s, repeat, ev / s, peak_rss_kib() / 1024.0, pred, sim, (sim / pred - 1) * 100,
-      r.summary.find_path("soc.final_pct")->number());
+      summary.find_path("soc.final_pct")->number());
   if (repeat > 1) {
     std::printf("  times (s):");
     for (double t : times) std::printf(" %.3f", t);

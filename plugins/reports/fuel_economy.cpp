@@ -33,13 +33,11 @@ class FuelEconomy final : public hevsim::Report {
   FuelEconomy(const Params& p, hevsim::Context&) : p_(p) {}
   std::string key() const override { return "fuel"; }
   hevsim::Json compute(const hevsim::RunRecord& run) const override {
-    const hevsim::Json* e = run.summary ? run.summary->find_path("energy.fuel_kwh") : nullptr;
-    const hevsim::Json* d = run.summary ? run.summary->find_path("cycle.distance_km") : nullptr;
-    if (!e || !d)
+    if (!run.totals || !run.totals->powertrain)
       throw hevsim::RuntimeError("report.fuel_economy: the run has no energy.fuel_kwh (a powertrain run is needed)");
-    const double g = e->number() * 3600.0 / p_.fuel_lhv_mj_per_kg;
+    const double g = run.totals->fuel_kwh * 3600.0 / p_.fuel_lhv_mj_per_kg;
     const double litres = g / 1000.0 / p_.fuel_density_kg_per_l;
-    const double km = d->number();
+    const double km = run.totals->distance_km;
     hevsim::Json j = hevsim::Json::object();
     j["fuel_g"] = g;
     j["fuel_l"] = litres;

@@ -145,8 +145,7 @@ class SaeJ1711 final : public hevsim::Report {
     auto* stream = dynamic_cast<Stream*>(run.stream);
     if (!stream) throw hevsim::RuntimeError("report.sae_j1711: the run has no time series");
     double initial_soc = stream->first_soc();
-    if (run.summary)
-      if (const hevsim::Json* s0 = run.summary->find_path("soc.initial_pct")) initial_soc = s0->number();
+    if (run.totals && run.totals->battery) initial_soc = run.totals->soc_initial_pct;
     const j1711::TripSums t = stream->finish(initial_soc);
     const j1711::Settings s = settings();
     // Why both always: the two readings differ, and a report that shows only one hides by how much.

@@ -11,7 +11,7 @@ HEVSIM_PLUGIN_PATH, as for the CLI.
 import os as _os
 
 from . import _config
-from .errors import ConfigError, Diagnostic, HevsimError, PluginError, RunError
+from .errors import ConfigError, Diagnostic, HevsimError, InputError, PluginError, RunError
 from .result import Result
 from .strategy import Strategy
 
@@ -22,7 +22,7 @@ prefix = _os.path.normpath(_os.path.join(_os.path.dirname(_os.path.abspath(__fil
 
 from . import _core  # noqa: E402
 
-_core._set_classes(ConfigError, PluginError, RunError, Diagnostic)
+_core._set_classes(ConfigError, PluginError, RunError, InputError, Diagnostic)
 if not _os.path.isdir(_os.path.join(prefix, "lib", "hevsim", "plugins")):
     raise ImportError(f"hevsim: no plugin folder at {_os.path.join(prefix, 'lib', 'hevsim', 'plugins')} "
                       "(the package must stay inside the build tree or the install prefix it was made for)")
@@ -88,4 +88,4 @@ def describe(type):
 from . import env, matrix  # noqa: E402,F401
 
 __all__ = ["run", "validate", "plugins", "describe", "set_log_level", "Result", "Strategy", "Input", "Output", "ControlVariable",
-           "ConfigError", "PluginError", "RunError", "HevsimError", "Diagnostic", "env", "matrix", "prefix"]
+           "ConfigError", "PluginError", "RunError", "InputError", "HevsimError", "Diagnostic", "env", "matrix", "prefix"]

@@ -39,6 +39,11 @@ class ConfigError(HevsimError, ValueError):
         super().__init__(message)
 
 
+class InputError(HevsimError, ValueError):
+    """A file, folder or argument given to hevsim cannot be used (an output folder that is not
+    hevsim's, a damaged results file, an option out of range); the message names it."""
+
+
 class PluginError(HevsimError):
     """A plugin library could not be loaded or used."""
 

@@ -5,10 +5,11 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "hevsim kernel binding (use the hevsim package, not this module)";
 
   m.def("_init", &init, py::arg("prefix"));
-  m.def("_set_classes", [](py::object config, py::object plugin, py::object run, py::object diag) {
+  m.def("_set_classes", [](py::object config, py::object plugin, py::object run, py::object input, py::object diag) {
     classes().config_error = config;
     classes().plugin_error = plugin;
     classes().run_error = run;
+    classes().input_error = input;
     classes().diagnostic = diag;
   });
   m.def("plugin_dir", [] { return kernel::builtin_plugin_dir(); });
@@ -26,6 +27,8 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetObject(classes().plugin_error.ptr(), classes().plugin_error(e.what()).ptr());
     } catch (const RuntimeError& e) {
       PyErr_SetObject(classes().run_error.ptr(), classes().run_error(e.what()).ptr());
+    } catch (const InputError& e) {
+      PyErr_SetObject(classes().input_error.ptr(), classes().input_error(e.what()).ptr());
     }
   });
 

@@ -18,7 +18,7 @@ namespace hevsim::python {
 
 /// The pure-Python classes the binding raises and builds (hevsim/errors.py), set once at import.
 struct PyClasses {
-  py::object config_error, plugin_error, run_error, diagnostic;
+  py::object config_error, plugin_error, run_error, input_error, diagnostic;
 };
 // Why never freed: the handles must not be released after the interpreter is gone.
 inline PyClasses& classes() {

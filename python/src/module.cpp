@@ -16,63 +16,48 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Matrices: the CLI's runner, after a check that gives Python the diagnostics
 
-/// Every problem of every case (kernel::resolve_case), with the opt-in checked first.
+/// Every problem of every case (matrix::resolve_case), with the opt-in checked first.
 void matrix_check(const std::string& file, bool allow) {
   py::gil_scoped_release nogil;
-  const kernel::Matrix m = kernel::load_matrix(file);
+  const matrix::Matrix m = matrix::load_matrix(file);
   Diagnostics d;
-  std::lock_guard<std::mutex> g(session().lock());
+  kernel::ResolveOptions o;
+  o.allow_scenario_code = allow;
   for (const auto& c : m.cases) {
     try {
-      const Value root = kernel::load_scenario(c.base, {});
+      kernel::ScenarioInput in;
+      in.file = c.base;
+      const Value root = Session::load(in);
       const Value* st = root.find("strategy");
       const Value* t = st && st->is_map() ? st->find("type") : nullptr;
-      bool pp = root.find("plugin_paths") != nullptr;
-      for (const auto& o : c.overrides) pp = pp || o.key == "plugin_paths" || o.key.rfind("plugin_paths.", 0) == 0;
       if (t && t->is_scalar() && t->text() == "strategy.python") {
         d.error(t->mark(), "strategy.type",
                 "strategy.python does not run in matrices (the matrix runner has no Python) [case " + c.id + "]");
-        continue;
-      }
-      if (pp && !allow) {
-        d.error(c.mark, "plugin_paths",
-                "loading plugin libraries named by a scenario needs an explicit opt-in "
-                "(HEVSIM_ALLOW_SCENARIO_PLUGINS=1, or allow_scenario_code=True) [case " +
-                    c.id + "]");
         continue;
       }
     } catch (const ConfigError& e) {
       d.merge(e);
       continue;
     }
-    kernel::resolve_case(c, session().registry(), d);
+    matrix::resolve_case(c, session(), o, d);
   }
   d.throw_if_any();
 }
 
-/// `hevsim matrix run` through the kernel's matrix API (what the CLI calls).
+/// `hevsim matrix run` through the matrix library (what the CLI calls): 0, or 1 when a case failed.
 int matrix_run(const std::string& file, const std::string& out, int jobs, bool resume, int shard_k, int shard_n,
                bool allow) {
-  kernel::MatrixRunOptions o;
+  matrix::RunOptions o;
   o.matrix = file;
   o.out = out;
   o.jobs = jobs;
   o.resume = resume;
-  o.quiet = true;
   o.sharded = shard_n > 1 || shard_k > 0;
   o.shard_k = shard_k;
   o.shard_n = shard_n;
+  o.allow_scenario_code = allow;
   py::gil_scoped_release nogil;
-  // Why here: matrix_check() has applied allow_scenario_code; the runner asks the kernel's switch,
-  // set only for this call (Python sets it nowhere else).
-  if (allow) kernel::allow_scenario_plugins(true);
-  struct Reset {
-    bool on;
-    ~Reset() {
-      if (on) kernel::allow_scenario_plugins(false);
-    }
-  } reset{allow};
-  return kernel::run_matrix(o);
+  return matrix::run_matrix(session(), o).failed ? 1 : 0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -126,7 +111,8 @@ void init(const std::string& prefix) {
   kernel::set_prefix(prefix);
   {
     py::gil_scoped_release nogil;
-    session_slot() = std::make_unique<Session>();
+    session_slot() =
+        std::make_unique<Session>("pass allow_scenario_code=True (or set HEVSIM_ALLOW_SCENARIO_PLUGINS=1)");
   }
   kernel::TypeInfo ti;
   ti.role = "strategy";

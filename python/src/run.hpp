@@ -133,7 +133,7 @@ std::vector<std::string> set_list(py::handle sets) {
     for (auto kv : sets.attr("items")()) {
       py::tuple t = py::reinterpret_borrow<py::tuple>(kv);
       const std::string key = py::str(t[0]).cast<std::string>();
-      out.push_back(key + "=" + kernel::flow_text(to_value(t[1], key, d)));
+      out.push_back(key + "=" + kernel::flow_yaml(to_value(t[1], key, d)));
     }
   } else {
     for (auto it : sets) {
@@ -151,7 +151,10 @@ Source load_source(py::handle scenario, py::handle sets) {
   if (py::isinstance<py::str>(scenario) || py::hasattr(scenario, "__fspath__")) {
     s.file = py::str(py::module_::import("os").attr("fspath")(scenario)).cast<std::string>();
     py::gil_scoped_release nogil;
-    s.root = Session::load_file(s.file, sl);
+    kernel::ScenarioInput in;
+    in.file = s.file;
+    in.sets = sl;
+    s.root = Session::load(in);
     return s;
   }
   if (!py::isinstance(scenario, py::module_::import("collections.abc").attr("Mapping")))
@@ -160,7 +163,10 @@ Source load_source(py::handle scenario, py::handle sets) {
   Value root = to_value(scenario, "", d);
   d.throw_if_any();
   py::gil_scoped_release nogil;
-  s.root = Session::load_tree(root, sl);
+  kernel::ScenarioInput in;
+  in.tree = std::move(root);
+  in.sets = sl;
+  s.root = Session::load(in);
   return s;
 }
 
@@ -244,21 +250,12 @@ struct RunPy {
 };
 
 RunPy make_run(std::shared_ptr<RunResult> r, Value resolved, const std::string& file) {
-  if (!file.empty()) r->summary["scenario"]["file"] = kernel::absolute(file);
+  if (!file.empty()) r->summary.scenario.file = kernel::absolute(file);
   RunPy out;
-  out.summary_json = r->summary.dump(2);
+  out.summary_json = r->json().dump(2);
   out.r = std::move(r);
   out.resolved = std::move(resolved);
   return out;
-}
-
-void check_out(const std::string& out, bool force) {
-  try {
-    kernel::check_run_folder(out, force);
-  } catch (const std::invalid_argument& e) {
-    PyErr_SetString(PyExc_FileExistsError, e.what());
-    throw py::error_already_set();
-  }
 }
 
 [[noreturn]] void rethrow_run_error(const RuntimeError& e, PyStrategy* s) {
@@ -267,39 +264,53 @@ void check_out(const std::string& out, bool force) {
   raise_run_error(e.what(), cause);
 }
 
-RunPy run(py::handle scenario, py::handle sets, const std::string& out, bool force, py::object strategy, bool allow) {
-  Source src = load_source(scenario, sets);
-  Value resolved = resolve_source(src, allow, false, !strategy.is_none());
-  Plant plant;
-  {
-    py::gil_scoped_release nogil;
-    plant = session().build(resolved);
-  }
-  if (!strategy.is_none()) install_strategy(plant, resolved, strategy);
-  std::vector<Diagnostic> warnings;
-  {
-    py::gil_scoped_release nogil;
-    warnings = session().check(plant, resolved, false);
-  }
-  if (!out.empty()) check_out(out, force);
-  auto r = std::make_shared<RunResult>();
-  PyStrategy* ps = py_strategy_of(plant);
+/// The run folder of `out=` (FileExistsError where hevsim run would refuse the folder).
+std::unique_ptr<kernel::RunFolder> open_folder(const std::string& out, bool force) {
   try {
     py::gil_scoped_release nogil;
-    *r = kernel::run_plant(plant, kernel::run_name(resolved, src.file));
+    return std::make_unique<kernel::RunFolder>(out, force);
+  } catch (const InputError& e) {
+    PyErr_SetString(PyExc_FileExistsError, e.what());
+    throw py::error_already_set();
+  }
+}
+
+RunPy run(py::handle scenario, py::handle sets, const std::string& out, bool force, py::object strategy, bool allow) {
+  Source src = load_source(scenario, sets);
+  kernel::Prepared p;
+  p.file = src.file.empty() ? std::string() : kernel::absolute(src.file);
+  p.origin = strategy.is_none() ? "a Python dict (hevsim.run)" : "hevsim.run with a Python strategy object";
+  p.resolved = resolve_source(src, allow, false, !strategy.is_none());
+  p.threads = kernel::run_threads();
+  {
+    py::gil_scoped_release nogil;
+    p.plant = session().build(p.resolved, p.threads);
+  }
+  if (!strategy.is_none()) install_strategy(p.plant, p.resolved, strategy);
+  {
+    py::gil_scoped_release nogil;
+    p.warnings = session().check(p.plant, p.resolved, false);
+  }
+  p.name = kernel::run_name(p.resolved, src.file);
+  std::unique_ptr<kernel::RunFolder> folder = out.empty() ? nullptr : open_folder(out, force);
+  kernel::RunOutputs outs;
+  outs.folder = folder.get();
+  outs.keep_series = true;
+  auto r = std::make_shared<RunResult>();
+  PyStrategy* ps = py_strategy_of(p.plant);
+  try {
+    py::gil_scoped_release nogil;
+    *r = session().run(p, outs);
+    if (folder) folder->commit();
   } catch (const RuntimeError& e) {
     if (ps) ps->end_run();
     rethrow_run_error(e, ps);
   }
   if (ps) ps->end_run();
-  kernel::add_warnings(r->summary, warnings);  // as hevsim run does
-  RunPy res = make_run(r, resolved, src.file);
-  if (!out.empty()) {
-    py::gil_scoped_release nogil;
-    kernel::write_run_folder(
-        out, force, res.resolved, *r, src.file,
-        strategy.is_none() ? "a Python dict (hevsim.run)" : "hevsim.run with a Python strategy object");
-  }
+  RunPy res;
+  res.summary_json = r->json().dump(2);
+  res.r = std::move(r);
+  res.resolved = std::move(p.resolved);
   return res;
 }
 

@@ -70,7 +70,8 @@ inline kernel::RunResult run_scenario(const std::string& rel, const std::vector<
 
 /// A number of a run's summary, by dotted path; the test fails where the summary lacks it.
 inline double num(const kernel::RunResult& r, const char* path) {
-  const Json* j = r.summary.find_path(path);
+  const Json all = r.json();
+  const Json* j = all.find_path(path);
   REQUIRE(j != nullptr);
   return j->number();
 }

@@ -113,7 +113,7 @@ TEST_CASE("every architecture balances its energy on the E&EC, UDDS and JN1015 c
     for (const auto& c : cycles) {
       INFO(arch << " on " << c.first);
       const auto r = run_file(write(std::string(arch) + "_" + c.first + ".yaml", arch_scenario(c.second, arch)));
-      CHECK(r.summary.find_path("powertrain.type")->string() == std::string("powertrain.") + arch);
+      CHECK(r.json().find_path("powertrain.type")->string() == std::string("powertrain.") + arch);
       check_balance(r);
       if (std::string(arch) != "conventional") CHECK(num(r, "energy.battery_unmet_kwh") == 0.0);
     }
@@ -144,15 +144,15 @@ TEST_CASE("one strategy.dp section runs on the series and the parallel powertrai
       test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based.yaml", {dp, "battery.initial_soc_pct=55"});
   const auto parallel = test::run_scenario("scenarios/examples/parallel_hev_jn1015.yaml", {dp});
   for (const auto* r : {&series, &parallel}) {
-    CHECK(r->summary.find_path("strategy.type")->string() == "strategy.dp");
-    CHECK(r->summary.find_path("strategy.solved")->boolean());
+    CHECK(r->json().find_path("strategy.type")->string() == "strategy.dp");
+    CHECK(r->json().find_path("strategy.solved")->boolean());
     CHECK(num(*r, "soc.final_pct") >= 55.0 - 0.05);  // the terminal constraint, to the plan's accuracy
   }
-  CHECK(series.summary.find_path("strategy.control_variable")->string() == "genset_cmd_kw");
-  CHECK(parallel.summary.find_path("strategy.control_variable")->string() == "torque_split");
+  CHECK(series.json().find_path("strategy.control_variable")->string() == "genset_cmd_kw");
+  CHECK(parallel.json().find_path("strategy.control_variable")->string() == "torque_split");
   // The series' candidates: off and the gen-set's five points; the parallel's: its 21 split levels.
-  CHECK(series.summary.find_path("strategy.controls")->elements().size() == 6);
-  CHECK(parallel.summary.find_path("strategy.controls")->elements().size() == 21);
+  CHECK(series.json().find_path("strategy.controls")->elements().size() == 6);
+  CHECK(parallel.json().find_path("strategy.controls")->elements().size() == 21);
 }
 
 namespace {

@@ -85,11 +85,11 @@ TEST_CASE("standard cycle distances match the EPA data", "[cycle]") {
   for (const auto& [name, km] : expect) {
     auto r = test::run_scenario(std::string("scenarios/cycles/") + name + ".yaml");
     INFO(name);
-    CHECK(r.summary.find_path("cycle.distance_km")->number() == Approx(km).margin(0.001));
+    CHECK(r.json().find_path("cycle.distance_km")->number() == Approx(km).margin(0.001));
   }
   auto e = test::run_scenario("scenarios/paper/eec_cycle_analysis.yaml");
-  CHECK(e.summary.find_path("cycle.distance_km")->number() == Approx(5.779 + 16.507 + 2.852 + 10.035).margin(0.002));
-  CHECK(e.summary.find_path("cycle.duration_s")->number() == 505 + 765 + 235 + 364);
+  CHECK(e.json().find_path("cycle.distance_km")->number() == Approx(5.779 + 16.507 + 2.852 + 10.035).margin(0.002));
+  CHECK(e.json().find_path("cycle.duration_s")->number() == 505 + 765 + 235 + 364);
 }
 
 TEST_CASE("cycle.csv: units, resampling and rejections point into the file", "[cycle]") {
@@ -181,7 +181,7 @@ TEST_CASE("cycle analysis metrics against a hand calculation", "[cycle]") {
   // 2 s idle, 0 -> 10 in 2 s, 2 s cruise, 10 -> 0 in 2 s, 2 s idle: 10 s, 40 m.
   const CycleTrace t = trace_of({0, 0, 0, 5, 10, 10, 10, 5, 0, 0, 0});
   const Demand d = v->demand(t, 1.0);
-  const Json j = kernel::cycle_analysis(t, d, 1.0);
+  const Json j = kernel::to_json(kernel::cycle_analysis(t, d, 1.0));
   CHECK(j.find("distance_km")->number() == Approx(0.040));
   CHECK(j.find("idle_time_pct")->number() == Approx(40.0));
   CHECK(j.find("max_speed_kmh")->number() == Approx(36.0));

@@ -19,8 +19,8 @@ const std::vector<double>& col(const kernel::RunResult& r, const char* name) {
 
 TEST_CASE("SOC follows eq. (8) from the logged Voc and current", "[powertrain][soc]") {
   const auto r = test::run_scenario("scenarios/paper/eec_3lap_rule_based.yaml");
-  const double cap = r.summary.find_path("soc.capacity_kwh")->number();
-  double soc = r.summary.find_path("soc.initial_pct")->number();
+  const double cap = r.json().find_path("soc.capacity_kwh")->number();
+  double soc = r.json().find_path("soc.initial_pct")->number();
   const auto& voc = col(r, "battery_voc_v");
   const auto& cur = col(r, "battery_current_a");
   const auto& logged = col(r, "soc_pct");
@@ -30,7 +30,7 @@ TEST_CASE("SOC follows eq. (8) from the logged Voc and current", "[powertrain][s
     worst = std::max(worst, std::fabs(soc - logged[k]));
   }
   CHECK(worst < 1e-9);
-  CHECK(r.summary.find_path("soc.final_pct")->number() == Approx(logged.back()));
+  CHECK(r.json().find_path("soc.final_pct")->number() == Approx(logged.back()));
 }
 
 TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes, window kept where the gen-set can",
@@ -75,9 +75,9 @@ TEST_CASE("rule-based on three E&EC laps: CS once, 10 s between gen-set changes,
     CHECK(soc[k] >= low);
     if (soc[k] < low) ++below;
   }
-  CHECK(r.summary.find_path("strategy.cs_entry_soc_pct")->number() < 14.0);
-  CHECK(r.summary.find_path("strategy.cs_entry_soc_pct")->number() > 13.5);
+  CHECK(r.json().find_path("strategy.cs_entry_soc_pct")->number() < 14.0);
+  CHECK(r.json().find_path("strategy.cs_entry_soc_pct")->number() > 13.5);
   CHECK(below == 0);
-  CHECK(r.summary.find_path("strategy.soc_floor_crossings")->number() == 0);
+  CHECK(r.json().find_path("strategy.soc_floor_crossings")->number() == 0);
   (void)gen;
 }

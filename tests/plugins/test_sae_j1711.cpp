@@ -44,7 +44,7 @@ Json run_report(const Report& r, RunRecord rec, const TimeSeries& ts) {
 struct Trip {
   TimeSeries ts;
   CycleTrace trace;
-  Json summary = Json::object();
+  RunTotals totals;
   RunRecord rec;
   Trip(const std::vector<double>& mode, const std::vector<double>& v, const std::vector<double>& pb,
        const std::vector<double>& loss, const std::vector<double>& pf, const std::vector<double>& soc) {
@@ -53,7 +53,7 @@ struct Trip {
         {"battery_loss_kw", &loss}, {"fuel_kw", &pf},  {"soc_pct", &soc}};
     for (const auto& c : cols) ts.data(ts.add_column(c.first)) = *c.second;
     rec.dt_s = 1.0;
-    rec.summary = &summary;
+    rec.totals = &totals;
   }
   void add(const char* name, const std::vector<double>& values) { ts.data(ts.add_column(name)) = values; }
   Json run(const Report& r) const { return run_report(r, rec, ts); }
@@ -112,7 +112,8 @@ TEST_CASE("report.sae_j1711: paper_trip_level against a hand-computed trip", "[e
   Trip trip({0, 0, 0, 1, 1}, {10, 20, 30, 10, 10}, {10, 20, -5, 5, -15}, {1, 2, 0.5, 0.5, 1.5}, {0, 0, 0, 0, 60},
             {50, 49, 48.5, 48.4, 48.6});
   trip.add("genset_elec_kw", {0, 0, 0, 0, 20});
-  trip.summary["soc"]["initial_pct"] = 51.0;
+  trip.totals.battery = true;
+  trip.totals.soc_initial_pct = 51.0;
   auto r = report(", method: paper_trip_level");
   const Json j = trip.run(*r);
   const double cd_dc_wh = 25.0 / 3.6, cd_chem_wh = 28.5 / 3.6, cs_chem_wh = -8.0 / 3.6, cs_fuel_wh = 60.0 / 3.6;
@@ -138,7 +139,8 @@ TEST_CASE("report.sae_j1711: paper_trip_level against a hand-computed trip", "[e
   SECTION("CS from the first interval takes the run's initial SOC") {
     Trip cs({1, 1}, {10, 10}, {1, 1}, {0, 0}, {3, 3}, {40, 39.9});
     cs.add("genset_elec_kw", {1, 1});
-    cs.summary["soc"]["initial_pct"] = 40.05;
+    cs.totals.battery = true;
+    cs.totals.soc_initial_pct = 40.05;
     const Json k = cs.run(*r);
     CHECK(num(k, "paper_trip_level.cs_entry_soc_pct") == 40.05);
     CHECK(num(k, "utility_factor") == 0.0);
@@ -166,7 +168,8 @@ TEST_CASE("report.sae_j1711: a CS run that ends at its start SOC gets no SOC cor
   const double soc1 = 50.0 - 22.0 / 3600.0 / 10.0 * 100.0;
   Trip trip({1, 1}, {10, 10}, {20, -24}, {2, 2}, {0, 80}, {soc1, 50.0});
   trip.add("genset_elec_kw", {0, 26});  // efficiency 26/80 = 0.325
-  trip.summary["soc"]["initial_pct"] = 50.0;
+  trip.totals.battery = true;
+  trip.totals.soc_initial_pct = 50.0;
   for (const char* m : {"paper_trip_level", "cycle_by_cycle"}) {
     INFO(m);
     const Json j = trip.run(*report(std::string(", method: ") + m));

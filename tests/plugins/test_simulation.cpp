@@ -37,7 +37,7 @@ TEST_CASE("A run stepped with its own decisions given from outside is the whole 
   const auto& cmd = col(whole, "genset_cmd_kw");
   const auto& mode = col(whole, "mode_cs");
   const auto& soc = col(whole, "soc_pct");
-  double soc_before = whole.summary.find_path("soc.initial_pct")->number();
+  double soc_before = whole.json().find_path("soc.initial_pct")->number();
   while (!sim.done()) {
     const std::size_t k = sim.next_step();
     const StrategyInput in = sim.input();
@@ -58,9 +58,9 @@ TEST_CASE("A run stepped with its own decisions given from outside is the whole 
   }
   for (const char* k : {"energy", "soc", "powertrain", "obd", "ec", "cycle"}) {
     INFO(k);
-    CHECK(stepped.summary.find(k)->dump() == whole.summary.find(k)->dump());
+    CHECK(stepped.json().find(k)->dump() == whole.json().find(k)->dump());
   }
-  CHECK(stepped.summary.find_path("strategy.type")->string() == "external");
+  CHECK(stepped.json().find_path("strategy.type")->string() == "external");
 }
 
 TEST_CASE("Simulation refuses misuse and stops after a failure", "[simulation]") {
@@ -85,7 +85,7 @@ TEST_CASE("Simulation refuses misuse and stops after a failure", "[simulation]")
     CHECK(sim.done());
     CHECK_THROWS_WITH(sim.step(), Catch::Contains("after the last interval"));
     const kernel::RunResult r = sim.finish();
-    CHECK(r.summary.find_path("strategy.type")->string() == "strategy.rule_based");
+    CHECK(r.json().find_path("strategy.type")->string() == "strategy.rule_based");
     CHECK_THROWS(sim.finish());
   }
 }
@@ -100,7 +100,10 @@ TEST_CASE("Session: trees with extends, the opt-in for code named by scenarios",
   Value batt = Value::map(Mark{"<dict:battery>", 0, 0});
   batt.set("initial_soc_pct", Value::scalar("15", Mark{"<dict:battery.initial_soc_pct>", 0, 0}), m);
   root.set("battery", batt, m);
-  const Value tree = kernel::Session::load_tree(root, {"strategy.operating_point_kw=25"});
+  kernel::ScenarioInput in;
+  in.tree = root;
+  in.sets = {"strategy.operating_point_kw=25"};
+  const Value tree = kernel::Session::load(in);
   CHECK(tree.find("battery")->find("initial_soc_pct")->text() == "15");
   CHECK(tree.find("battery")->find("type")->text() == "battery.rint");  // from the extended file
   CHECK(tree.find("strategy")->find("operating_point_kw")->text() == "25");
@@ -131,5 +134,5 @@ TEST_CASE("Session: trees with extends, the opt-in for code named by scenarios",
   }
   const Value resolved = s.resolve(tree, allow, "<dict>");
   kernel::Plant p = s.build(resolved);
-  CHECK(kernel::run_plant(p, "x").summary.find_path("soc.initial_pct")->number() == 15);
+  CHECK(kernel::run_plant(p, "x").json().find_path("soc.initial_pct")->number() == 15);
 }

@@ -24,6 +24,7 @@
 
 using namespace hevsim;
 using namespace hevsim::kernel;
+using namespace hevsim::matrix;
 namespace fs = std::filesystem;
 
 namespace {
@@ -244,7 +245,7 @@ TEST_CASE("results files are validated field by field", "[inputs][matrix]") {
     const std::string g = write("bad.json", text);
     try {
       read_results(g);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       return std::string(e.what()).substr(g.size());
     }
     return std::string("accepted");
@@ -278,17 +279,27 @@ TEST_CASE("plausibility: a km/h trace read as m/s is flagged, a real one is not"
   const auto g = trace_warnings(steep);
   REQUIRE(g.size() == 1);
   CHECK(g[0].second.find("road grade of 58 % at t = 20 s") != std::string::npos);
-  // Results: trace miss of 10 % of what was asked (0.9 delivered + 0.1 missed), 1 % unmet.
-  Json s = Json::object();
-  s["energy"]["wheel_propulsion_kwh"] = 0.9;
-  s["energy"]["trace_miss_kwh"] = 0.1;
-  s["energy"]["traction_electrical_kwh"] = 1.0;
-  s["energy"]["battery_unmet_kwh"] = 0.01;
-  const Json r = plausibility_warnings(s, udds_like);
-  REQUIRE(r.elements().size() == 1);
-  CHECK(r.elements()[0].find("check")->string() == "trace_miss");
-  CHECK(r.elements()[0].find("message")->string().find("(10 % of the propulsion energy asked for") !=
-        std::string::npos);
+  // Results: trace miss of 10 % of what was asked (0.9 delivered + 0.1 missed); the battery
+  // delivered 1 kWh and refused 0.01 kWh (1 % of the 1.01 kWh asked of it: under the 5 % threshold).
+  RunSummary s;
+  s.energy = EnergyTotals();
+  s.energy->battery = true;
+  s.energy->wheel_propulsion_kwh = 0.9;
+  s.energy->trace_miss_kwh = 0.1;
+  s.energy->battery_out_kwh = 1.0;
+  s.energy->battery_unmet_kwh = 0.01;
+  const auto r = plausibility_warnings(s, udds_like);
+  REQUIRE(r.size() == 1);
+  CHECK(r[0].check == "trace_miss");
+  CHECK(r[0].message.find("(10 % of the propulsion energy asked for") != std::string::npos);
+  // 0.1 kWh refused of 0.1 + 0.9 = 1 kWh asked: 10 %, warned (no accessories, no OBD).
+  s.energy->trace_miss_kwh = 0;
+  s.energy->battery_out_kwh = 0.9;
+  s.energy->battery_unmet_kwh = 0.1;
+  const auto u = plausibility_warnings(s, udds_like);
+  REQUIRE(u.size() == 1);
+  CHECK(u[0].check == "battery_unmet");
+  CHECK(u[0].message.find("could not deliver 0.1 kWh (10 % of the energy asked of it") != std::string::npos);
 }
 
 TEST_CASE("outputs: --force only on a marked folder; stale temporaries of dead processes removed", "[inputs][output]") {

@@ -11,6 +11,7 @@
 
 using namespace hevsim;
 using namespace hevsim::kernel;
+using namespace hevsim::matrix;
 namespace fs = std::filesystem;
 
 namespace {
@@ -155,11 +156,10 @@ TEST_CASE("matrix: format errors point at the matrix file", "[matrix]") {
 
 TEST_CASE("matrix: case validation marks the override in the matrix file", "[matrix]") {
   const Matrix m = load("val.yaml", "axes:\n  vehicle.mass_kg: [2100, -1]\n");
-  Registry reg;
-  reg.load_dir(std::string(HEVSIM_BINARY_DIR) + "/lib/hevsim/plugins", true, "test");
+  Session session;  // the built-in plugins of this build (bin/../lib/hevsim/plugins)
   Diagnostics ok, bad;
-  resolve_case(m.cases[0], reg, ok);  // mass_kg--1 sorts first
-  resolve_case(m.cases[1], reg, bad);
+  resolve_case(m.cases[0], session, {}, ok);  // mass_kg--1 sorts first
+  resolve_case(m.cases[1], session, {}, bad);
   REQUIRE(ok.size() == 1);
   CHECK(ok.list()[0].mark.file.find("val.yaml") != std::string::npos);
   CHECK(ok.list()[0].mark.line == 4);

@@ -63,14 +63,18 @@ TEST_CASE("CsvWriter keeps every n-th interval and the last, and none keeps the 
   CHECK(rows_text(0, 1) == "k,q\n");
 }
 
-TEST_CASE("CsvWriter writes each number in its shortest form that reads back exactly", "[recording]") {
+TEST_CASE("CsvWriter writes each number in its shortest form that reads back exactly, whole numbers plainly",
+          "[recording]") {
   CHECK(cell(0.0) == "0");
   CHECK(cell(-0.0) == "0");
   CHECK(cell(3.0) == "3");
   CHECK(cell(-42.0) == "-42");
   CHECK(cell(99999.0) == "99999");
-  CHECK(cell(100000.0) == "1e+05");  // shorter than 100000 (printf %e form)
+  CHECK(cell(100000.0) == "100000");  // a whole number as an integer, not "1e+05"
   CHECK(cell(120000.0) == "120000");
+  CHECK(cell(99999999999999.0) == "99999999999999");
+  CHECK(cell(1e15) == "1e+15");  // from 1e15 on, the shortest form
+  CHECK(cell(-2.5e20) == "-2.5e+20");
   CHECK(cell(0.1) == "0.1");
   CHECK(cell(2.5) == "2.5");
   CHECK(cell(1e-7) == "1e-07");

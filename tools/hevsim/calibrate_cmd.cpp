@@ -7,19 +7,19 @@
 #include <iostream>
 
 #include "calibrate/calibrate.hpp"
+#include "cli.hpp"
 #include "kernel/logging.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
-#include "kernel/registry.hpp"
+#include "kernel/session.hpp"
 #include "kernel/yaml_io.hpp"
 
 namespace hevsim::cli {
 namespace {
 
-constexpr int kOk = 0, kRuntime = 1, kConfig = 2, kPlugin = 3;
-
 const char* kCalibrateUsage =
     "usage: hevsim calibrate MODEL LOG --out DIR [--fit LIST] [--set key.path=value]... [--min-speed MPS] [--force]\n"
+    "                        [--allow-plugin-paths]\n"
     "       hevsim calibrate MODEL --coastdown --out DIR [--fit LIST] ...\n"
     "  MODEL  scenario with vehicle.road_load (and a motor for motor_efficiency_scale)\n"
     "  LOG    scenario with vehicle.measured on the same cycle: a wheel-power log fits the road load,\n"
@@ -29,6 +29,7 @@ const char* kCalibrateUsage =
     "                    (default: abc for a wheel-power or coast-down log, motor_efficiency_scale otherwise)\n"
     "  --coastdown       MODEL's cycle is a coast-down speed log (no tractive force): fits the road load from it\n"
     "  --min-speed MPS   leave out intervals slower than this (default 1 m/s)\n"
+    "  --allow-plugin-paths  load the plugin libraries the scenarios' plugin_paths name (runs their code)\n"
     "writes DIR/fit.yaml (scenario fragment with values, standard errors, residual RMS), DIR/calibrated.yaml,\n"
     "DIR/fit.json and DIR/table2.txt (before/after Table 2), all at once or not at all\n"
     "exit codes: 0 ok, 1 the data cannot give the fit, 2 usage or configuration error, 3 plugin load error\n";
@@ -63,7 +64,7 @@ int calibrate_command(const std::vector<std::string>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& s = args[i];
     auto value = [&](const std::string& opt) -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument(opt + " needs a value");
+      if (i + 1 >= args.size()) throw InputError(opt + " needs a value");
       return args[++i];
     };
     try {
@@ -86,9 +87,11 @@ int calibrate_command(const std::vector<std::string>& args) {
         std::size_t p = 0;
         req.min_speed_mps = std::stod(v, &p);
         if (p != v.size() || !(req.min_speed_mps >= 0))
-          throw std::invalid_argument("--min-speed needs a number >= 0 in m/s (got " + v + ")");
+          throw InputError("--min-speed needs a number >= 0 in m/s (got " + v + ")");
       } else if (s == "--force")
         force = true;
+      else if (s == "--allow-plugin-paths")
+        req.allow_scenario_code = true;
       else if (s == "-q")
         verbosity = -1;
       else if (s == "-v")
@@ -100,6 +103,8 @@ int calibrate_command(const std::vector<std::string>& args) {
         return usage("unknown option '" + s + "'");
       else
         pos.push_back(s);
+    } catch (const InputError& e) {
+      return usage(e.what());
     } catch (const std::invalid_argument& e) {
       return usage(e.what());
     } catch (const std::out_of_range&) {
@@ -112,47 +117,30 @@ int calibrate_command(const std::vector<std::string>& args) {
   if (out.empty()) return usage("calibrate needs --out DIR");
   req.model_file = pos[0];
   if (pos.size() == 2) req.log_file = pos[1];
-  try {
-    const std::string err = kernel::check_output_dir(out, force);
-    if (!err.empty()) return usage(err);
-    kernel::Registry reg;
-    reg.load_default();
-    const kernel::CalibrationResult r = kernel::calibrate(req, reg);
-    const std::string fragment = kernel::fragment_yaml(r), table = kernel::table2_text(r);
-    kernel::AtomicDir dir(out, force);
-    dir.write("fit.yaml", fragment);
-    dir.write("calibrated.yaml", kernel::emit_yaml(r.calibrated,
-                                                   "Calibrated scenario written by hevsim calibrate (see fit.yaml).\n"
-                                                   "Source: " +
-                                                       kernel::absolute(req.model_file) +
-                                                       "\nRun it with: hevsim run calibrated.yaml --out DIR"));
-    dir.write("fit.json", kernel::result_json(r).dump(2));
-    dir.write("table2.txt", table);
-    dir.commit();
-    if (verbosity >= 0) std::cout << fragment << "\n" << table;
-    named_logger("hevsim").info("wrote " + out);
-    return kOk;
-  } catch (const ConfigError& e) {
-    for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
-    std::cerr << e.diagnostics().size() << (e.diagnostics().size() == 1 ? " error" : " errors")
-              << "; nothing was fitted\n";
-    return kConfig;
-  } catch (const PluginError& e) {
-    std::cerr << "hevsim: plugin error: " << e.what() << "\n";
-    return kPlugin;
-  } catch (const kernel::CalibrationError& e) {
-    std::cerr << "hevsim calibrate: fit failed: " << e.what() << "\n";
-    return kRuntime;
-  } catch (const RuntimeError& e) {
-    std::cerr << "hevsim calibrate: run failed: " << e.what() << "\n";
-    return kRuntime;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "hevsim calibrate: error: " << e.what() << "\n";
-    return kConfig;
-  } catch (const std::exception& e) {
-    std::cerr << "hevsim calibrate: failed: " << e.what() << "\n";
-    return kRuntime;
-  }
+  return guarded(
+      "hevsim calibrate",
+      [&] {
+        const std::string err = kernel::check_output_dir(out, force);
+        if (!err.empty()) return usage(err);
+        kernel::Session session;
+        const kernel::CalibrationResult r = kernel::calibrate(req, session);
+        const std::string fragment = kernel::fragment_yaml(r), table = kernel::table2_text(r);
+        kernel::AtomicDir dir(out, force);
+        dir.write("fit.yaml", fragment);
+        dir.write("calibrated.yaml",
+                  kernel::emit_yaml(r.calibrated,
+                                    "Calibrated scenario written by hevsim calibrate (see fit.yaml).\n"
+                                    "Source: " +
+                                        kernel::absolute(req.model_file) +
+                                        "\nRun it with: hevsim run calibrated.yaml --out DIR"));
+        dir.write("fit.json", kernel::result_json(r).dump(2));
+        dir.write("table2.txt", table);
+        dir.commit();
+        if (verbosity >= 0) std::cout << fragment << "\n" << table;
+        named_logger("hevsim").info("wrote " + out);
+        return kOk;
+      },
+      "nothing was fitted");
 }
 
 }  // namespace hevsim::cli

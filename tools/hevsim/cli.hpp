@@ -1,5 +1,7 @@
 #pragma once
-// Shared by the command lines of tools/hevsim (main.cpp: hevsim, matrix_cli.cpp: hevsim matrix).
+// Shared by the command lines of tools/hevsim: exit codes, verbosity options, usage errors and the
+// one error ladder every subcommand runs under.
+#include <functional>
 #include <hevsim/diagnostics.hpp>
 #include <string>
 #include <vector>
@@ -25,8 +27,18 @@ struct Verbosity {
 /// Adds -v (repeatable) and -q to a subcommand.
 void add_verbosity(CLI::App& sub, Verbosity& out);
 
-/// "hevsim: error: MESSAGE" and a pointer to the subcommand's --help; returns kConfig.
+/// "PREFIX: error: MESSAGE" and a pointer to the subcommand's --help; returns kConfig.
 int usage_error(const std::string& prefix, const std::string& message, const std::string& help_of);
+
+/// Runs `work` and turns whatever it throws into one message on stderr and the exit code:
+///   ConfigError       its diagnostics (file:line:col: error: key.path: ...), "N errors; <nothing_done>"  2
+///   InputError        "PREFIX: error: ..." (a folder, file or option named in the message)          2
+///   PluginError       "hevsim: plugin error: ..."                                                  3
+///   CalibrationError  "PREFIX: fit failed: ..."                                                    1
+///   RuntimeError      "PREFIX: run failed: ..." (plugin, step and value named)                      1
+///   anything else     "PREFIX: failed: ..."                                                         1
+/// Every subcommand (run, validate, matrix ..., calibrate, tune, gap) returns through it.
+int guarded(const std::string& prefix, const std::function<int()>& work, const char* nothing_done = "nothing was run");
 
 /// hevsim matrix: registers the subcommand and its own subcommands on `app`; run_matrix_cli()
 /// executes whichever was chosen (after app.parse()).

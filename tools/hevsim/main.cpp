@@ -37,27 +37,6 @@ namespace fs = std::filesystem;
 using namespace hevsim;
 using namespace hevsim::kernel;
 
-namespace hevsim::cli {
-
-void print_diags(const std::vector<Diagnostic>& d, const char* what) {
-  const std::size_t shown = std::min(d.size(), limits::kPrintedDiagnostics);
-  for (std::size_t i = 0; i < shown; ++i) std::cerr << d[i].str() << "\n";
-  if (d.size() > shown) std::cerr << "... and " << d.size() - shown << " more errors not shown\n";
-  std::cerr << d.size() << (d.size() == 1 ? " error" : " errors") << "; " << what << "\n";
-}
-
-void add_verbosity(CLI::App& sub, Verbosity& out) {
-  sub.add_flag("-v", out.v, "more logging (-vv: debug)");
-  sub.add_flag("-q", out.q, "errors only");
-}
-
-int usage_error(const std::string& prefix, const std::string& message, const std::string& help_of) {
-  std::cerr << prefix << ": error: " << message << "\nrun '" << help_of << " --help' for the options\n";
-  return kConfig;
-}
-
-}  // namespace hevsim::cli
-
 namespace {
 
 using namespace hevsim::cli;
@@ -69,19 +48,19 @@ struct Args {
   Verbosity verb;
 };
 
-std::string scenario_name(const Value& resolved, const std::string& file) {
-  if (const Value* n = resolved.find("name")) return n->text();
-  return fs::path(file).stem().string();
+/// The scenario a command names, with its --set assignments.
+ScenarioInput input_of(const std::string& file, const Args& a) {
+  ScenarioInput in;
+  in.file = file;
+  in.sets = a.sets;
+  return in;
 }
 
-/// Loads, extends, applies --set, loads plugin_paths (if allowed), validates.
-Value prepare(Registry& reg, const std::string& file, const std::vector<std::string>& sets, bool fragment = false) {
-  Value root = load_scenario(file, sets);
-  for (const auto& dir : scenario_plugin_paths(root)) reg.load_dir(dir, true, file + ": plugin_paths");
-  Diagnostics diags;
-  Value resolved = resolve_scenario(root, reg, diags, fragment);
-  diags.throw_if_any();
-  return resolved;
+PrepareOptions prepare_options(const Args& a, bool trace_plausibility = false) {
+  PrepareOptions o;
+  o.resolve.allow_scenario_code = a.allow_plugins;
+  o.trace_plausibility = trace_plausibility;
+  return o;
 }
 
 /// Starts hevsim-plot without a shell (an --out path is passed as one argument, whatever it holds)
@@ -105,85 +84,65 @@ void print_warnings(const std::vector<Diagnostic>& w, const Verbosity& verb) {
   for (const auto& d : w) std::cerr << warning_text(d) << "\n";
 }
 
-int cmd_run(const Args& a, bool validate_only) {
-  if (!validate_only && a.out.empty()) return usage_error("hevsim", "run needs --out DIR", "hevsim run");
-  const std::string& file = a.scenario;
-  const auto t0 = std::chrono::steady_clock::now();
-  Registry reg;
-  reg.load_default();
-  if (validate_only && a.fragment) {
+int cmd_validate(const Args& a) {
+  Session session;
+  if (a.fragment) {
     // A component fragment: its sections are checked against their specs; it does not run alone.
-    prepare(reg, file, a.sets, true);
-    std::cout << file << ": ok (fragment)\n";
+    ResolveOptions o = prepare_options(a).resolve;
+    o.fragment = true;
+    session.resolve(Session::load(input_of(a.scenario, a)), o, a.scenario);
+    std::cout << a.scenario << ": ok (fragment)\n";
     return kOk;
   }
-  Value resolved = prepare(reg, file, a.sets);
-  if (!validate_only) {
-    const std::string err = check_output_dir(a.out, a.force);
-    if (!err.empty()) {
-      std::cerr << "hevsim: error: " << err << "\n";
-      return kConfig;
-    }
+  const Prepared p = session.prepare(input_of(a.scenario, a), prepare_options(a, true));
+  print_warnings(p.warnings, a.verb);
+  const std::size_t n = p.warnings.size();
+  std::cout << a.scenario << ": ok" << (n == 0 ? "" : " (" + std::to_string(n) + (n == 1 ? " warning)" : " warnings)"))
+            << "\n";
+  return kOk;
+}
+
+void plot(const Args& a) {
+  const std::string tool = (fs::path(executable_dir()) / "hevsim-plot").string();
+  if (!fs::exists(tool)) {
+    std::cerr << "hevsim: --plot: plotting tool not found at " << tool
+              << " (cmake --install puts it beside hevsim; the build copies tools/hevsim-plot there)\n";
+  } else if (!run_plotter(tool, absolute(a.out), a.verb.level() < 0)) {
+    std::cerr << "hevsim: --plot failed; plots need Python 3 with matplotlib (Debian/Ubuntu: sudo apt-get install "
+                 "python3-matplotlib; elsewhere: python3 -m pip install matplotlib); the results are written\n";
   }
-  Plant plant = build_plant(resolved, reg);
-  const std::vector<Diagnostic> warnings = check_plant(plant, resolved, validate_only);
-  print_warnings(warnings, a.verb);
-  if (validate_only) {
-    std::cout << file << ": ok"
-              << (warnings.empty()
-                      ? ""
-                      : " (" + std::to_string(warnings.size()) + (warnings.size() == 1 ? " warning)" : " warnings)"))
-              << "\n";
-    return kOk;
-  }
-  const std::string name = scenario_name(resolved, file);
+}
+
+int cmd_run(const Args& a) {
+  if (a.out.empty()) return usage_error("hevsim", "run needs --out DIR", "hevsim run");
+  const auto t0 = std::chrono::steady_clock::now();
+  Session session;
+  Prepared p = session.prepare(input_of(a.scenario, a), prepare_options(a));
+  print_warnings(p.warnings, a.verb);
   // The folder first: the time series streams into it while the run goes (a failed run removes it
   // unseen, so nothing half-written ever appears under --out).
-  AtomicDir out(a.out, a.force);
-  CsvWriter ts = CsvWriter::to_file(out.temp_path() + "/timeseries.csv", plant.output.step());
-  ts.background(run_threads() > 1);  // formatting on a core of its own, when the run may use two
-  Recording rec;
-  rec.memory = false;
-  rec.sink = &ts;
-  RunResult r = run_plant(plant, name, rec);
+  RunFolder folder(a.out, a.force);
+  RunOutputs outs;
+  outs.folder = &folder;
+  const RunResult r = session.run(p, outs);
+  folder.commit();
   if (a.verb.level() >= 0)
-    if (const Json* ws = r.summary.find("warnings"))
-      for (const auto& w : ws->elements())
-        std::cerr << "hevsim: warning: " << excerpt(w.find("message")->string(), 2000) << "\n";
-  add_warnings(r.summary, warnings);
-  std::string header =
-      "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
-      "Source: " +
-      absolute(file) + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
-  out.write("scenario.resolved.yaml", emit_yaml(resolved, header));
-  r.summary["scenario"]["file"] = absolute(file);
-  out.write("summary.json", r.summary.dump(2));
-  out.commit();
+    for (const auto& w : r.summary.warnings)
+      if (w.check != "plant_check") std::cerr << "hevsim: warning: " << excerpt(w.message, 2000) << "\n";
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(ts.rows()) + " rows, " + std::to_string(ms) +
-                              " ms)");
-  if (a.plot) {
-    const std::string tool = (fs::path(executable_dir()) / "hevsim-plot").string();
-    if (!fs::exists(tool)) {
-      std::cerr << "hevsim: --plot: plotting tool not found at " << tool
-                << " (cmake --install puts it beside hevsim; the build copies tools/hevsim-plot there)\n";
-    } else if (!run_plotter(tool, absolute(a.out), a.verb.level() < 0)) {
-      std::cerr << "hevsim: --plot failed; plots need Python 3 with matplotlib (Debian/Ubuntu: sudo apt-get install "
-                   "python3-matplotlib; elsewhere: python3 -m pip install matplotlib); the results are written\n";
-    }
-  }
+  named_logger("hevsim").info("wrote " + a.out + " (" + std::to_string(r.summary.output.rows) + " rows, " +
+                              format_number(ms, 3) + " ms)");
+  if (a.plot) plot(a);
   return kOk;
 }
 
 int cmd_compare_cycle(const Args& a) {
-  Registry reg;
-  reg.load_default();
+  Session session;
   Json res[2];
   for (int i = 0; i < 2; ++i) {
-    Value resolved = prepare(reg, a.scenarios[static_cast<std::size_t>(i)], a.sets);
-    Plant plant = build_plant(resolved, reg);
-    check_plant(plant, resolved, false);
-    res[i] = run_plant(plant, a.scenarios[static_cast<std::size_t>(i)]).summary;
+    Prepared p = session.prepare(input_of(a.scenarios[static_cast<std::size_t>(i)], a), prepare_options(a));
+    p.name = a.scenarios[static_cast<std::size_t>(i)];
+    res[i] = session.run(p, RunOutputs()).json();
   }
   std::printf("%-28s %-6s %14s %14s %10s\n", "Table 2 (at the wheels)", "unit", "A", "B", "B vs A");
   std::printf("%-28s %-6s %14s %14s %10s\n", "", "", fs::path(a.scenarios[0]).stem().c_str(),
@@ -204,8 +163,8 @@ int cmd_compare_cycle(const Args& a) {
 }
 
 int cmd_plugins_list(const Args& a) {
-  Registry reg;
-  reg.load_default();
+  Session session;
+  const Registry& reg = session.registry();
   if (a.json) {
     Json arr = Json::array();
     for (const auto& kv : reg.all()) {
@@ -225,8 +184,8 @@ int cmd_plugins_list(const Args& a) {
 }
 
 int cmd_plugins_describe(const Args& a) {
-  Registry reg;
-  reg.load_default();
+  Session session;
+  const Registry& reg = session.registry();
   const TypeInfo* ti = reg.find(a.type);
   if (!ti) {
     const std::string dym = did_you_mean(a.type, reg.types());
@@ -239,15 +198,15 @@ int cmd_plugins_describe(const Args& a) {
 }
 
 int cmd_plugins_reference() {
-  Registry reg;
-  reg.load_default();
+  Session session;
+  const Registry& reg = session.registry();
   std::cout << reference_markdown(reg);
   return kOk;
 }
 
 int cmd_schema(const Args& a) {
-  Registry reg;
-  reg.load_default();
+  Session session;
+  const Registry& reg = session.registry();
   const auto schemas = all_schemas(reg);
   if (a.out.empty()) {
     std::cout << schemas.at("scenario.schema.json");
@@ -260,29 +219,6 @@ int cmd_schema(const Args& a) {
   }
   std::cout << "wrote " << schemas.size() << " schemas to " << a.out << "\n";
   return kOk;
-}
-
-/// Runs `work`, turning the kernel's exceptions into messages and exit codes.
-template <class F>
-int guarded(F work) {
-  try {
-    return work();
-  } catch (const ConfigError& e) {
-    print_diags(e.diagnostics(), "nothing was run");
-    return kConfig;
-  } catch (const PluginError& e) {
-    std::cerr << "hevsim: plugin error: " << e.what() << "\n";
-    return kPlugin;
-  } catch (const RuntimeError& e) {
-    std::cerr << "hevsim: run failed: " << e.what() << "\n";
-    return kRuntime;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "hevsim: error: " << e.what() << "\n";
-    return kConfig;
-  } catch (const std::exception& e) {
-    std::cerr << "hevsim: run failed: " << e.what() << "\n";
-    return kRuntime;
-  }
 }
 
 void add_scenario_options(CLI::App& sub, Args& a) {
@@ -377,11 +313,10 @@ int main(int argc, char** argv) {
   }
   if (app.get_subcommands().empty()) return usage_error("hevsim", "no command given", "hevsim");
   set_log_level(a.verb.level());
-  allow_scenario_plugins(a.allow_plugins);
   if (*matrix) return run_matrix_cli(*matrix);
-  return guarded([&] {
-    if (*run) return cmd_run(a, false);
-    if (*val) return cmd_run(a, true);
+  return guarded("hevsim", [&] {
+    if (*run) return cmd_run(a);
+    if (*val) return cmd_validate(a);
     if (*cc) return cmd_compare_cycle(a);
     if (*schema) return cmd_schema(a);
     if (*pdesc) return cmd_plugins_describe(a);

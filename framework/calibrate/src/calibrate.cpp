@@ -88,11 +88,10 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
   std::set<std::string> seen;
   for (const auto& n : names) {
     if (!has(known, n))
-      throw std::invalid_argument("unknown fit parameter '" + n + "'; known: " + joined(known) +
-                                  ", motor_efficiency_scale");
-    if (!seen.insert(n).second) throw std::invalid_argument("fit parameter '" + n + "' given twice");
+      throw InputError("unknown fit parameter '" + n + "'; known: " + joined(known) + ", motor_efficiency_scale");
+    if (!seen.insert(n).second) throw InputError("fit parameter '" + n + "' given twice");
   }
-  if (names.empty()) throw std::invalid_argument("nothing to fit");
+  if (names.empty()) throw InputError("nothing to fit");
   if (coastdown && has(names, "rotating_inertia_factor"))
     throw CalibrationError(
         "rotating_inertia_factor (the mass factor) is not identifiable from a coast-down: 0 = m_i a + F_road(v) "
@@ -101,13 +100,12 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
   const bool abc = has(names, "a_n") || has(names, "b_n_per_mps") || has(names, "c_n_per_mps2");
   const bool phys = has(names, "cd_a_m2") || has(names, "crr");
   if (abc && phys)
-    throw std::invalid_argument(
+    throw InputError(
         "the fit mixes the A/B/C form (a_n, b_n_per_mps, c_n_per_mps2) with the CdA/Crr form (cd_a_m2, crr): choose "
         "one");
   if (phys && !model.cd_a_crr_form && model.b_n_per_mps != 0)
-    throw std::invalid_argument(
-        "the scenario's road load has B = " + format_number(model.b_n_per_mps) +
-        " N/(m/s) and the CdA/Crr form has no B term: fit a_n, b_n_per_mps, c_n_per_mps2 instead");
+    throw InputError("the scenario's road load has B = " + format_number(model.b_n_per_mps) +
+                     " N/(m/s) and the CdA/Crr form has no B term: fit a_n, b_n_per_mps, c_n_per_mps2 instead");
   const bool fit_i = has(names, "rotating_inertia_factor"), fit_a = has(names, "a_n") || has(names, "crr"),
              fit_b = has(names, "b_n_per_mps"), fit_c = has(names, "c_n_per_mps2") || has(names, "cd_a_m2");
   const double mg = model.mass_kg * model.gravity_m_s2;

@@ -26,8 +26,7 @@ MatrixXd design_matrix(const LinearDesign& d) {
   const std::size_t m = d.y.size(), p = d.columns.size();
   MatrixXd x(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(p));
   for (std::size_t j = 0; j < p; ++j) {
-    if (d.columns[j].size() != m)
-      throw std::invalid_argument("calibrate: column '" + d.names[j] + "' has the wrong length");
+    if (d.columns[j].size() != m) throw InputError("calibrate: column '" + d.names[j] + "' has the wrong length");
     for (std::size_t i = 0; i < m; ++i) x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = d.columns[j][i];
   }
   return x;

@@ -10,12 +10,7 @@
 namespace hevsim::kernel {
 namespace {
 
-std::string g(double v, int digits = 6) {
-  if (std::isnan(v)) return "n/a";
-  char b[48];
-  std::snprintf(b, sizeof b, "%.*g", digits, v);
-  return b;
-}
+std::string g(double v, int digits = 6) { return std::isnan(v) ? "n/a" : format_number(v, digits); }
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include "calibrate/calibrate.hpp"
 #include "kernel/runner.hpp"
 #include "kernel/scenario.hpp"
+#include "kernel/session.hpp"
 #include "kernel/yaml_io.hpp"
 
 namespace hevsim::kernel {
@@ -24,32 +25,27 @@ struct Loaded {
   double dt = 1;
 };
 
-Loaded build(const Value& resolved, const Registry& reg) {
+Loaded build(const Value& resolved, Session& session) {
   Loaded l;
   l.resolved = resolved;
-  l.plant = build_plant(resolved, reg);
+  l.plant = session.build(resolved);
   l.dt = l.plant.sim.time_step_s;
   l.trace = resample(l.plant.cycle()->trace(), l.dt);
   l.demand = l.plant.vehicle()->demand(l.trace, l.dt);
   return l;
 }
 
-Loaded load(const std::string& file, const std::vector<std::string>& sets, Registry& reg) {
-  Value root = load_scenario(file, sets);
-  for (const auto& dir : scenario_plugin_paths(root)) reg.load_dir(dir, true, file + ": plugin_paths");
-  Diagnostics diags;
-  Value resolved = resolve_scenario(root, reg, diags);
-  diags.throw_if_any();
-  return build(resolved, reg);
+Loaded load(const std::string& file, const std::vector<std::string>& sets, Session& session, bool allow_code) {
+  ScenarioInput in;
+  in.file = file;
+  in.sets = sets;
+  ResolveOptions o;
+  o.allow_scenario_code = allow_code;
+  return build(session.resolve(Session::load(in), o, file), session);
 }
 
-std::string yaml_number(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.12g", v);
-  return b;
-}
 void set_number(Value& sec, const std::string& key, double v) {
-  sec.set(key, Value::scalar(yaml_number(v), sec.mark()), sec.mark());
+  sec.set(key, Value::scalar(format_exact(v), sec.mark()), sec.mark());
 }
 double number_at(const Value& sec, const std::string& key, double fallback) {
   const Value* v = sec.find(key);
@@ -66,31 +62,31 @@ Value* motor_section(Value& root) {
 }
 
 /// Validates the calibrated scenario again; values a plugin rejects make the fit infeasible.
-Value revalidate(const Value& calibrated, const Registry& reg) {
-  Diagnostics diags;
-  Value out = resolve_scenario(calibrated, reg, diags);
-  if (diags.size()) {
+Value revalidate(const Value& calibrated, Session& session, bool allow_code) {
+  ResolveOptions o;
+  o.allow_scenario_code = allow_code;
+  try {
+    return session.resolve(calibrated, o, "the calibrated scenario");
+  } catch (const ConfigError& e) {
     std::string msg;
-    for (const auto& d : diags.list()) msg += (msg.empty() ? "" : "; ") + d.path + ": " + d.message;
+    for (const auto& d : e.diagnostics()) msg += (msg.empty() ? "" : "; ") + d.path + ": " + d.message;
     throw CalibrationError("the fitted values are outside what the plugins accept: " + msg);
   }
-  return out;
 }
 
 void check_same_trace(const Loaded& model, const Loaded& log, const std::string& log_file) {
   const auto& a = model.trace;
   const auto& b = log.trace;
   if (model.dt != log.dt)
-    throw std::invalid_argument("the log scenario's time step (" + format_number(log.dt) +
-                                " s) differs from the model's (" + format_number(model.dt) + " s)");
+    throw InputError("the log scenario's time step (" + format_number(log.dt) + " s) differs from the model's (" +
+                     format_number(model.dt) + " s)");
   std::size_t bad = a.size() == b.size() ? a.size() : 0;
   for (std::size_t k = 0; k < a.size() && k < b.size() && bad == a.size(); ++k)
     if (std::fabs(a.time_s[k] - b.time_s[k]) > 1e-9 || std::fabs(a.speed_mps[k] - b.speed_mps[k]) > 1e-6) bad = k;
   if (bad != a.size())
-    throw std::invalid_argument(log_file + ": the log scenario drives another cycle than the model (" +
-                                std::to_string(b.size()) + " samples vs " + std::to_string(a.size()) +
-                                ", first difference at sample " + std::to_string(bad) +
-                                "): give both the same cycle (the logged speed)");
+    throw InputError(log_file + ": the log scenario drives another cycle than the model (" + std::to_string(b.size()) +
+                     " samples vs " + std::to_string(a.size()) + ", first difference at sample " + std::to_string(bad) +
+                     "): give both the same cycle (the logged speed)");
 }
 
 std::vector<std::string> expand(const std::vector<std::string>& fit) {
@@ -109,8 +105,8 @@ std::vector<std::string> expand(const std::vector<std::string>& fit) {
 void fit_vehicle(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded* log,
                  const std::vector<std::string>& names) {
   if (model.plant.type(RoleId::vehicle) != "vehicle.road_load")
-    throw std::invalid_argument("road-load fits need a model whose vehicle is vehicle.road_load (got " +
-                                model.plant.type(RoleId::vehicle) + ")");
+    throw InputError("road-load fits need a model whose vehicle is vehicle.road_load (got " +
+                     model.plant.type(RoleId::vehicle) + ")");
   const Json vs = model.plant.vehicle()->summary();
   auto num = [&](const char* k) {
     const Json* j = vs.find(k);
@@ -165,17 +161,15 @@ void fit_vehicle(CalibrationResult& res, const CalibrationRequest& req, const Lo
 }
 
 void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded& log,
-               const Registry& reg) {
+               Session& session) {
   Value* motor = motor_section(res.calibrated);
   if (!model.plant.powertrain() || !motor)
-    throw std::invalid_argument(
-        "motor_efficiency_scale needs a model scenario with a powertrain that has a motor section");
+    throw InputError("motor_efficiency_scale needs a model scenario with a powertrain that has a motor section");
   if (model.demand.at != LoadPoint::wheel)
-    throw std::invalid_argument("motor_efficiency_scale needs a model vehicle that gives wheel power");
+    throw InputError("motor_efficiency_scale needs a model vehicle that gives wheel power");
   Value* map = motor->find("efficiency_map");
   if (!map || !map->find("type") || map->find("type")->text() != "map.csv" || !map->find("file"))
-    throw std::invalid_argument(
-        "motor_efficiency_scale scales the motor's efficiency_map, which must be a map.csv section");
+    throw InputError("motor_efficiency_scale scales the motor's efficiency_map, which must be a map.csv section");
   const Grid2D grid = read_grid_csv(map->find("file")->text(), map->mark(), "motor.efficiency_map.file");
   const double top = *std::max_element(grid.values.begin(), grid.values.end());
   const double s_before = number_at(*map, "value_scale", 1.0), s_max = 1.0 / top;
@@ -200,7 +194,7 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
     tree.erase("reports");
     Value* mot = motor_section(tree);
     set_number(*mot->find("efficiency_map"), "value_scale", s);
-    Plant p = build_plant(tree, reg);
+    Plant p = session.build(tree);
     Powertrain& pt = *p.powertrain();
     PowertrainRun run;
     run.dt_s = model.dt;
@@ -265,28 +259,28 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
   };
   std::vector<double> meas(n);
   for (std::size_t k = 0; k < n; ++k) meas[k] = log.demand.power_kw[k] - acc;
-  res.before = cycle_analysis(model.trace, as_wheel(elec(s_before, true)), model.dt);
-  res.after = cycle_analysis(model.trace, as_wheel(elec(f.value, true)), model.dt);
-  res.measured = cycle_analysis(model.trace, as_wheel(meas), model.dt);
+  res.before = to_json(cycle_analysis(model.trace, as_wheel(elec(s_before, true)), model.dt));
+  res.after = to_json(cycle_analysis(model.trace, as_wheel(elec(f.value, true)), model.dt));
+  res.measured = to_json(cycle_analysis(model.trace, as_wheel(meas), model.dt));
 }
 
 }  // namespace
 
-CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg) {
+CalibrationResult calibrate(const CalibrationRequest& req, Session& session) {
   CalibrationResult res;
   res.model_file = req.model_file;
   res.log_file = req.log_file;
   if (req.coastdown && !req.log_file.empty())
-    throw std::invalid_argument("--coastdown takes the speed trace from the model's cycle: give no log scenario");
+    throw InputError("--coastdown takes the speed trace from the model's cycle: give no log scenario");
   if (!req.coastdown && req.log_file.empty())
-    throw std::invalid_argument("calibrate needs a log scenario (vehicle.measured), or --coastdown");
-  const Loaded model = load(req.model_file, req.sets, reg);
+    throw InputError("calibrate needs a log scenario (vehicle.measured), or --coastdown");
+  const Loaded model = load(req.model_file, req.sets, session, req.allow_scenario_code);
   std::unique_ptr<Loaded> log;
   if (!req.log_file.empty()) {
-    log = std::make_unique<Loaded>(load(req.log_file, {}, reg));
+    log = std::make_unique<Loaded>(load(req.log_file, {}, session, req.allow_scenario_code));
     if (log->plant.type(RoleId::vehicle) != "vehicle.measured")
-      throw std::invalid_argument(req.log_file + ": the log scenario's vehicle must be vehicle.measured (got " +
-                                  log->plant.type(RoleId::vehicle) + ")");
+      throw InputError(req.log_file + ": the log scenario's vehicle must be vehicle.measured (got " +
+                       log->plant.type(RoleId::vehicle) + ")");
     check_same_trace(model, *log, req.log_file);
   }
   const bool wheel_log = !log || log->demand.at == LoadPoint::wheel;
@@ -294,36 +288,35 @@ CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg) {
   if (names.empty()) names = wheel_log ? expand({"abc"}) : std::vector<std::string>{"motor_efficiency_scale"};
   const bool motor_fit = std::find(names.begin(), names.end(), "motor_efficiency_scale") != names.end();
   if (motor_fit && names.size() > 1)
-    throw std::invalid_argument("motor_efficiency_scale is fitted alone (from a motor electrical or bus log)");
+    throw InputError("motor_efficiency_scale is fitted alone (from a motor electrical or bus log)");
   if (motor_fit && wheel_log)
-    throw std::invalid_argument(
-        "motor_efficiency_scale needs a motor_electrical or bus log (vehicle.measured load_point)");
+    throw InputError("motor_efficiency_scale needs a motor_electrical or bus log (vehicle.measured load_point)");
   if (!motor_fit && !wheel_log)
-    throw std::invalid_argument("road-load fits need a wheel-power log (load_point: wheel) or --coastdown; a " +
-                                std::string(log->demand.at == LoadPoint::bus ? "bus" : "motor_electrical") +
-                                " log fits motor_efficiency_scale");
+    throw InputError("road-load fits need a wheel-power log (load_point: wheel) or --coastdown; a " +
+                     std::string(log->demand.at == LoadPoint::bus ? "bus" : "motor_electrical") +
+                     " log fits motor_efficiency_scale");
   res.calibrated = model.resolved;
   if (motor_fit) {
-    fit_motor(res, req, model, *log, reg);
-    revalidate(res.calibrated, reg);
+    fit_motor(res, req, model, *log, session);
+    revalidate(res.calibrated, session, req.allow_scenario_code);
     return res;
   }
   fit_vehicle(res, req, model, log.get(), names);
   res.section_key = "vehicle";
   res.table_quantity = "wheel power";
-  res.calibrated = revalidate(res.calibrated, reg);
+  res.calibrated = revalidate(res.calibrated, session, req.allow_scenario_code);
   Loaded after;
   try {
-    after = build(res.calibrated, reg);
+    after = build(res.calibrated, session);
   } catch (const ConfigError& e) {
     std::string msg;
     for (const auto& d : e.diagnostics()) msg += (msg.empty() ? "" : "; ") + d.path + ": " + d.message;
     throw CalibrationError("the calibrated scenario does not build: " + msg);
   }
   res.vehicle_after = after.plant.vehicle()->summary();
-  res.before = cycle_analysis(model.trace, model.demand, model.dt);
-  res.after = cycle_analysis(after.trace, after.demand, after.dt);
-  if (log) res.measured = cycle_analysis(log->trace, log->demand, log->dt);
+  res.before = to_json(cycle_analysis(model.trace, model.demand, model.dt));
+  res.after = to_json(cycle_analysis(after.trace, after.demand, after.dt));
+  if (log) res.measured = to_json(cycle_analysis(log->trace, log->demand, log->dt));
   return res;
 }
 

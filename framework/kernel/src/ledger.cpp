@@ -12,37 +12,31 @@ bool EnergyLedger::finite() const {
   return ok;
 }
 
-Json EnergyLedger::summary(bool with_battery) const {
-  Json e = Json::object();
-  e["fuel_kwh"] = fuel_;
-  if (with_battery) {
-    e["battery_chemical_net_kwh"] = chem_;
-    e["battery_out_kwh"] = out_;
-    e["battery_in_kwh"] = in_;
-  }
-  e["wheel_net_kwh"] = wheel_;
-  e["wheel_propulsion_kwh"] = wheel_pos_;
-  e["regen_wheel_kwh"] = regen_wheel_;
-  e["friction_brake_kwh"] = friction_;
-  e["trace_miss_kwh"] = miss_;
-  Json losses = Json::object();
+EnergyTotals EnergyLedger::totals(bool with_battery) const {
+  EnergyTotals e;
+  e.battery = with_battery;
+  e.fuel_kwh = fuel_;
+  e.battery_chemical_net_kwh = chem_;
+  e.battery_out_kwh = out_;
+  e.battery_in_kwh = in_;
+  e.wheel_net_kwh = wheel_;
+  e.wheel_propulsion_kwh = wheel_pos_;
+  e.regen_wheel_kwh = regen_wheel_;
+  e.friction_brake_kwh = friction_;
+  e.trace_miss_kwh = miss_;
   double sum = 0;
   for (std::size_t i = 0; i < loss_.size(); ++i) {
-    losses[names_[i] + "_kwh"] = loss_[i];
+    e.losses.emplace_back(names_[i], loss_[i]);
     sum += loss_[i];
   }
-  if (with_battery) losses["battery_kwh"] = bloss_;
-  e["losses"] = losses;
-  e["accessory_kwh"] = acc_;
-  e["obd_kwh"] = obd_;
-  if (with_battery) {
-    e["battery_unmet_kwh"] = unmet_;
-    e["battery_unmet_steps"] = static_cast<unsigned long>(unmet_steps_);
-  }
+  e.battery_loss_kwh = bloss_;
+  e.accessory_kwh = acc_;
+  e.obd_kwh = obd_;
+  e.battery_unmet_kwh = unmet_;
+  e.battery_unmet_steps = unmet_steps_;
   // Why no unmet term: a powertrain keeps within the bus's limits; power a battery refused shows here.
-  const double residual = (fuel_ + chem_) - (wheel_ + sum + bloss_ + acc_ + obd_);
-  e["balance_residual_kwh"] = residual;
-  e["throughput_kwh"] = throughput_;
+  e.balance_residual_kwh = (fuel_ + chem_) - (wheel_ + sum + bloss_ + acc_ + obd_);
+  e.throughput_kwh = throughput_;
   return e;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <hevsim/diagnostics.hpp>
 #include <hevsim/files.hpp>
 #include <random>
 #include <stdexcept>
@@ -116,7 +117,7 @@ AtomicDir::AtomicDir(const std::string& final_dir, bool force)
     : final_(fs::absolute(final_dir).lexically_normal().string()), force_(force) {
   if (!final_.empty() && final_.back() == '/') final_.pop_back();
   const std::string err = check_output_dir(final_, force);
-  if (!err.empty()) throw std::invalid_argument(err);
+  if (!err.empty()) throw InputError(err);
   fs::path p(final_);
   std::error_code ec;
   fs::create_directories(p.parent_path(), ec);

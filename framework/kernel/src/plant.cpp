@@ -124,7 +124,7 @@ unsigned run_threads() {
       if (ok) value = value * 10 + static_cast<unsigned>(c - '0');
     }
     if (!ok || value < 1 || value > kMax)
-      throw std::invalid_argument("HEVSIM_THREADS must be a whole number 1 .. 1024 (got '" + excerpt(v, 40) + "')");
+      throw InputError("HEVSIM_THREADS must be a whole number 1 .. 1024 (got '" + excerpt(v, 40) + "')");
     return value;
   }
   const unsigned hw = std::thread::hardware_concurrency();

@@ -1,16 +1,12 @@
 // Plausibility of a run's inputs and results; see kernel/plausibility.hpp.
 #include "kernel/plausibility.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <hevsim/diagnostics.hpp>
 
 namespace hevsim::kernel {
 namespace {
-
-double number_at(const Json& j, const char* path) {
-  const Json* v = j.find_path(path);
-  return v && v->kind() == Json::Kind::number ? v->number() : 0.0;
-}
 
 std::string pct(double share) { return format_number(std::round(1000.0 * share) / 10.0) + " %"; }
 
@@ -51,42 +47,34 @@ std::vector<std::pair<std::string, std::string>> trace_warnings(const CycleTrace
   return out;
 }
 
-Json plausibility_warnings(const Json& s, const CycleTrace& trace) {
-  std::vector<std::pair<std::string, std::string>> w = trace_warnings(trace);
-  const double peak = number_at(s, "cycle.peak_power_kw");
+std::vector<Warning> plausibility_warnings(const RunSummary& s, const CycleTrace& trace) {
+  std::vector<Warning> w;
+  for (auto& t : trace_warnings(trace)) w.push_back({t.first, t.second});
+  const double peak = s.cycle.at_wheels ? s.cycle.peak_power_kw : 0.0;
   if (peak > plausible::kMaxWheelPowerKw)
-    w.emplace_back("wheel_power", "peak power at the wheels " + format_number(std::round(peak)) + " kW is above " +
-                                      format_number(plausible::kMaxWheelPowerKw) +
-                                      " kW; check the cycle's speed unit and the vehicle");
-  if (s.find("energy")) {
-    const double wheel = number_at(s, "energy.wheel_propulsion_kwh"), miss = number_at(s, "energy.trace_miss_kwh");
-    const double need = wheel + miss;
-    if (miss > 0 && need > 0 && miss / need > plausible::kMaxTraceMissShare)
-      w.emplace_back("trace_miss", "the powertrain missed " + format_number(miss) + " kWh of the trace (" +
-                                       pct(miss / need) + " of the propulsion energy asked for, more than " +
-                                       pct(plausible::kMaxTraceMissShare) +
-                                       "): the motor cannot follow this cycle; the results describe a slower trip");
-    const double unmet = number_at(s, "energy.battery_unmet_kwh");
-    const double load = number_at(s, "energy.traction_electrical_kwh") + number_at(s, "energy.accessory_kwh") +
-                        number_at(s, "energy.obd_kwh");
-    if (unmet > 0 && load > 0 && unmet / load > plausible::kMaxUnmetShare)
-      w.emplace_back("battery_unmet", "the battery could not deliver " + format_number(unmet) + " kWh (" +
-                                          pct(unmet / load) + " of the electrical load, more than " +
-                                          pct(plausible::kMaxUnmetShare) + "): its power limits cut the loads");
-    const double resid = number_at(s, "energy.balance_residual_kwh"), thr = number_at(s, "energy.throughput_kwh");
-    if (std::fabs(resid) > plausible::kMaxBalanceResidual * thr + 1e-9)
-      w.emplace_back("energy_balance", "the energy balance does not close: residual " + format_number(resid) +
-                                           " kWh of " + format_number(thr) +
-                                           " kWh throughput; a plugin's energies are inconsistent");
-  }
-  Json arr = Json::array();
-  for (const auto& x : w) {
-    Json j = Json::object();
-    j["check"] = x.first;
-    j["message"] = x.second;
-    arr.push_back(j);
-  }
-  return arr;
+    w.push_back({"wheel_power", "peak power at the wheels " + format_number(std::round(peak)) + " kW is above " +
+                                    format_number(plausible::kMaxWheelPowerKw) +
+                                    " kW; check the cycle's speed unit and the vehicle"});
+  if (!s.energy) return w;
+  const EnergyTotals& e = *s.energy;
+  const double miss = e.trace_miss_kwh, need = e.wheel_propulsion_kwh + miss;
+  if (miss > 0 && need > 0 && miss / need > plausible::kMaxTraceMissShare)
+    w.push_back({"trace_miss", "the powertrain missed " + format_number(miss) + " kWh of the trace (" +
+                                   pct(miss / need) + " of the propulsion energy asked for, more than " +
+                                   pct(plausible::kMaxTraceMissShare) +
+                                   "): the motor cannot follow this cycle; the results describe a slower trip"});
+  // Why the battery's own sums: what the bus asked of the battery is what it delivered plus what it
+  // refused, whatever the architecture and its loads (traction, accessories, OBD).
+  const double unmet = e.battery_unmet_kwh, asked = e.battery_out_kwh + std::max(0.0, unmet);
+  if (e.battery && unmet > 0 && asked > 0 && unmet / asked > plausible::kMaxUnmetShare)
+    w.push_back({"battery_unmet", "the battery could not deliver " + format_number(unmet) + " kWh (" +
+                                      pct(unmet / asked) + " of the energy asked of it, more than " +
+                                      pct(plausible::kMaxUnmetShare) + "): its power limits cut the loads"});
+  if (std::fabs(e.balance_residual_kwh) > plausible::kMaxBalanceResidual * e.throughput_kwh + 1e-9)
+    w.push_back({"energy_balance",
+                 "the energy balance does not close: residual " + format_number(e.balance_residual_kwh) + " kWh of " +
+                     format_number(e.throughput_kwh) + " kWh throughput; a plugin's energies are inconsistent"});
+  return w;
 }
 
 }  // namespace hevsim::kernel

@@ -37,21 +37,7 @@ namespace {
 constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
 }  // namespace
 
-char* CsvWriter::put(char* p, double v) {
-  // Why the fast path: whole numbers below 1e5 (zeros, modes, gears, counts) are most of a
-  // series' cells, and for them the shortest form is the plain integer ("1e+05" would win at 1e5).
-  if (v > -1e5 && v < 1e5) {
-    const int i = static_cast<int>(v);
-    if (static_cast<double>(i) == v) {
-      if (i == 0) {  // also -0
-        *p = '0';
-        return p + 1;
-      }
-      return std::to_chars(p, p + kNumberChars, i).ptr;
-    }
-  }
-  return std::to_chars(p, p + kNumberChars, v).ptr;
-}
+char* CsvWriter::put(char* p, double v) { return put_number(p, v); }
 
 CsvWriter::CsvWriter(std::FILE* f, std::string path, std::string* out, std::size_t step)
     : f_(f), path_(std::move(path)), out_(out), step_(step) {}

@@ -108,27 +108,20 @@ std::string warning_text(const Diagnostic& d) {
   return s + excerpt(d.message, 2000);
 }
 
-void add_warnings(Json& summary, const std::vector<Diagnostic>& warnings) {
+void add_warnings(RunSummary& summary, const std::vector<Diagnostic>& warnings) {
   if (warnings.empty()) return;
-  const Json* old = summary.find("warnings");
   std::set<std::string> seen;
-  Json arr = Json::array();
+  std::vector<Warning> out;
   for (const auto& w : warnings) {
-    const std::string msg = w.path.empty() ? w.message : w.path + ": " + w.message;
     if (!seen.insert(w.message).second) continue;
-    Json j = Json::object();
-    j["check"] = "plant_check";
-    j["message"] = msg;
-    arr.push_back(j);
+    out.push_back({"plant_check", w.path.empty() ? w.message : w.path + ": " + w.message});
   }
-  if (old)
-    for (const auto& j : old->elements()) {
-      const Json* m = j.find("message");
-      bool dup = false;
-      for (const auto& w : warnings) dup = dup || (m && m->string().find(w.message) != std::string::npos);
-      if (!dup) arr.push_back(j);
-    }
-  summary["warnings"] = arr;
+  for (const auto& old : summary.warnings) {
+    bool dup = false;
+    for (const auto& w : warnings) dup = dup || old.message.find(w.message) != std::string::npos;
+    if (!dup) out.push_back(old);
+  }
+  summary.warnings = std::move(out);
 }
 
 }  // namespace hevsim::kernel

@@ -458,42 +458,30 @@ struct PowertrainLoop {
   void finish() {
     site.k = kNoStep;
     check_sums();
-    Json& s = r.summary;
+    RunSummary& s = r.summary;
     site.call = "summary()";
-    s["energy"] = ledger.summary(batt != nullptr);
+    s.energy = ledger.totals(batt != nullptr);
     if (batt) {
-      Json soc = Json::object();
-      soc["initial_pct"] = soc0;
-      soc["final_pct"] = batt->soc_pct();
-      soc["min_pct"] = soc_min;
-      soc["max_pct"] = soc_max;
-      soc["capacity_kwh"] = batt->capacity_kwh();
-      s["soc"] = soc;
+      s.soc = SocFacts{soc0, batt->soc_pct(), soc_min, soc_max, batt->capacity_kwh()};
       site.at(batt_type, "summary()");
-      Json bj = batt->summary();
-      if (!bj.members().empty()) s["battery"] = bj;
+      s.battery = batt->summary();
     }
     site.at(pt_type, "summary()");
-    Json pj = pt.summary();
-    pj["type"] = pt_type;
-    s["powertrain"] = pj;
+    s.powertrain = PluginSection{pt_type, pt.summary()};
     if (strat || external) {
-      Json sj = Json::object();
+      PluginSection sec{strat_type, Json::object()};
       if (strat) {
         site.at(strat_type, "summary()");
-        sj = strat->summary();
+        sec.facts = strat->summary();
       }
-      sj["type"] = strat_type;
-      sj["mode_switches"] = static_cast<unsigned long>(cs_switches);
-      s["strategy"] = sj;
+      s.strategy = sec;
+      s.mode_switches = cs_switches;
     }
     if (obd) {
       site.at(obd_type, "summary()");
-      Json oj = Json::object();
-      oj["type"] = obd_type;
-      oj["events"] = static_cast<unsigned long>(obd->events());
-      oj["energy_kwh"] = obd->energy_kwh();
-      s["obd"] = oj;
+      s.obd = PluginSection{obd_type, Json::object()};
+      s.obd_events = obd->events();
+      s.obd_energy_kwh = obd->energy_kwh();
     }
   }
 
@@ -567,19 +555,16 @@ struct Simulation::Impl {
     n = r.trace.size() - 1;  // intervals
     check_demand(r.demand, r.trace, n, vehicle_type);
 
-    Json& s = r.summary;
-    s = Json::object();
-    Json meta = Json::object();
-    meta["name"] = name;
-    meta["time_step_s"] = dt;
-    meta["intervals"] = static_cast<unsigned long>(n);
-    meta["cycle_type"] = cycle_type;
-    meta["vehicle_type"] = vehicle_type;
-    meta["vehicle_mass_kg"] = p.vehicle()->mass_kg();
-    s["scenario"] = meta;
-    Json vj = p.vehicle()->summary();
-    if (!vj.members().empty()) s["vehicle"] = vj;
-    s["cycle"] = cycle_analysis(r.trace, r.demand, dt);
+    RunSummary& s = r.summary;
+    s = RunSummary();
+    s.scenario.name = name;
+    s.scenario.time_step_s = dt;
+    s.scenario.intervals = n;
+    s.scenario.cycle_type = cycle_type;
+    s.scenario.vehicle_type = vehicle_type;
+    s.scenario.vehicle_mass_kg = p.vehicle()->mass_kg();
+    s.vehicle = p.vehicle()->summary();
+    s.cycle = cycle_analysis(r.trace, r.demand, dt);
 
     if (p.powertrain()) loop = std::make_unique<PowertrainLoop>(p, r, n, dt, site, who == Decisions::external);
     columns = loop ? loop->lay.names : load_only_names();
@@ -635,31 +620,39 @@ struct Simulation::Impl {
     site.k = kNoStep;
     site.at(Rows::kernel_name(), "writing the time series");
     for (RowSink* sk : rows.sinks) sk->close();
+    RunSummary& s = r.summary;
+    RunTotals totals;
+    totals.distance_km = s.cycle.distance_km;
+    totals.duration_s = s.cycle.duration_s;
+    totals.powertrain = s.energy.has_value();
+    totals.fuel_kwh = s.energy ? s.energy->fuel_kwh : 0.0;
+    totals.battery = s.soc.has_value();
+    if (s.soc) {
+      totals.soc_initial_pct = s.soc->initial_pct;
+      totals.soc_final_pct = s.soc->final_pct;
+      totals.battery_capacity_kwh = s.soc->capacity_kwh;
+    }
+    const Json so_far = to_json(s);
     RunRecord rec;
     rec.trace = &r.trace;
     rec.demand = &r.demand;
     rec.dt_s = dt;
-    rec.summary = &r.summary;
+    rec.totals = &totals;
+    rec.summary = &so_far;
     rec.battery = p.battery();
-    Json& s = r.summary;
     const auto& reports = p.of(RoleId::report);
     for (std::size_t i = 0; i < reports.size(); ++i) {
       site.at(reports[i].type, "compute()");
       const Report& report = static_cast<const Report&>(*reports[i].object);
       rec.stream = streams[i].get();
-      Json rj = report.compute(rec);
-      s[report.key()] = rj;
+      s.reports.emplace_back(report.key(), report.compute(rec));
     }
     streams.clear();
-    // What timeseries.csv holds (output:), so a thinned or absent series is never taken for whole.
-    Json oj = Json::object();
-    oj["timeseries"] = p.output.timeseries;
-    if (p.output.timeseries == "every_n") oj["every_n"] = p.output.every_n;
+    s.output.timeseries = p.output.timeseries;
+    s.output.every_n = p.output.every_n;
     const std::size_t step = p.output.step();
-    oj["rows"] =
-        static_cast<unsigned long>(step == 0 || n == 0 ? 0 : (n - 1) / step + 1 + ((n - 1) % step != 0 ? 1 : 0));
-    s["output"] = oj;
-    s["warnings"] = plausibility_warnings(s, r.trace);  // implausible inputs and results (kernel/plausibility.hpp)
+    s.output.rows = step == 0 || n == 0 ? 0 : (n - 1) / step + 1 + ((n - 1) % step != 0 ? 1 : 0);
+    s.warnings = plausibility_warnings(s, r.trace);  // implausible inputs and results (kernel/plausibility.hpp)
     loop.reset();
     state = State::finished;
     return std::move(r);

@@ -1,7 +1,6 @@
 #include "kernel/scenario.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <hevsim/files.hpp>
@@ -260,36 +259,13 @@ Value load_scenario(const std::string& file, const std::vector<std::string>& set
   return root;
 }
 
-namespace {
-std::atomic<bool> g_allow_scenario_plugins{false};
-}
-
-void allow_scenario_plugins(bool allow) { g_allow_scenario_plugins = allow; }
-
-bool scenario_plugins_allowed() {
-  if (g_allow_scenario_plugins) return true;
-  const char* env = std::getenv("HEVSIM_ALLOW_SCENARIO_PLUGINS");
-  return env && std::string(env) == "1";
-}
-
-std::vector<std::string> scenario_plugin_paths(const Value& root, bool allowed) {
+std::vector<std::string> scenario_plugin_paths(const Value& root) {
   std::vector<std::string> out;
-  const Value* pp = root.find("plugin_paths");
+  const Value* pp = root.is_map() ? root.find("plugin_paths") : nullptr;
   if (!pp || !pp->is_sequence()) return out;
   for (const auto& it : pp->items())
     if (it.is_scalar())
       out.push_back(resolve_path(it.text(), parent_dir(it.mark().file.empty() ? "." : it.mark().file)));
-  // Why refused by default: loading a library runs its code (constructors run before hevsim can
-  // check anything), and people validate and run scenario files they were sent.
-  if (!out.empty() && !allowed && !scenario_plugins_allowed()) {
-    const Value::Entry* e = root.find_entry("plugin_paths");
-    throw ConfigError(e ? e->key_mark : pp->mark(), "plugin_paths",
-                      "not loaded: plugin_paths makes hevsim run the code of every library in '" +
-                          excerpt(out.front(), 200) + "'" +
-                          (out.size() > 1 ? " (and " + std::to_string(out.size() - 1) + " more folders)" : "") +
-                          "; if you trust it, pass --allow-plugin-paths (or set HEVSIM_ALLOW_SCENARIO_PLUGINS=1), or "
-                          "name the folder in HEVSIM_PLUGIN_PATH");
-  }
   return out;
 }
 
@@ -297,12 +273,6 @@ std::vector<std::string> scenario_plugin_paths(const Value& root, bool allowed) 
 // Validation
 
 namespace {
-
-std::string fmt_num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
@@ -314,18 +284,18 @@ void check_range(const ParamInfo& p, double d, const Value& v, const std::string
   if (p.min) {
     const bool bad = p.min_exclusive ? !(d > *p.min) : !(d >= *p.min);
     if (bad) {
-      diags.error(
-          v.mark(), path,
-          std::string("must be ") + (p.min_exclusive ? "> " : ">= ") + fmt_num(*p.min) + " (got " + v.describe() + ")");
+      diags.error(v.mark(), path,
+                  std::string("must be ") + (p.min_exclusive ? "> " : ">= ") + format_number(*p.min, 6) + " (got " +
+                      v.describe() + ")");
       return;
     }
   }
   if (p.max) {
     const bool bad = p.max_exclusive ? !(d < *p.max) : !(d <= *p.max);
     if (bad)
-      diags.error(
-          v.mark(), path,
-          std::string("must be ") + (p.max_exclusive ? "< " : "<= ") + fmt_num(*p.max) + " (got " + v.describe() + ")");
+      diags.error(v.mark(), path,
+                  std::string("must be ") + (p.max_exclusive ? "< " : "<= ") + format_number(*p.max, 6) + " (got " +
+                      v.describe() + ")");
   }
 }
 

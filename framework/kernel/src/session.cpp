@@ -1,7 +1,9 @@
+// The run pipeline (kernel/session.hpp): load, resolve, build, check, run, write.
 #include "kernel/session.hpp"
 
 #include <cstdlib>
 #include <filesystem>
+#include <hevsim/text.hpp>
 #include <stdexcept>
 
 #include "kernel/output.hpp"
@@ -15,99 +17,142 @@ namespace fs = std::filesystem;
 
 namespace hevsim::kernel {
 
-// Why one place: the CLI's --allow-plugin-paths, HEVSIM_ALLOW_SCENARIO_PLUGINS=1 and the Python
-// module all decide through kernel::scenario_plugins_allowed() (scenario.cpp).
-bool scenario_code_allowed_by_env() { return scenario_plugins_allowed(); }
+bool scenario_code_allowed_by_env() {
+  const char* env = std::getenv("HEVSIM_ALLOW_SCENARIO_PLUGINS");
+  return env && std::string(env) == "1";
+}
 
-Session::Session() { reg_.load_default(); }
+Session::Session(std::string opt_in_hint) : hint_(std::move(opt_in_hint)) { reg_.load_default(); }
 
 void Session::add_code_type(const std::string& type) {
   std::lock_guard<std::mutex> g(mu_);
   code_types_.insert(type);
 }
 
-Value Session::load_file(const std::string& file, const std::vector<std::string>& sets) {
-  return load_scenario(file, sets);
-}
+namespace {
 
-Value Session::load_tree(const Value& root, const std::vector<std::string>& sets) {
-  if (!root.is_map()) throw ConfigError(root.mark(), "", "a scenario must be a map (got " + root.describe() + ")");
-  Value merged = root;
-  if (const Value* ext = root.find("extends")) {
-    std::vector<const Value*> bases;
-    if (ext->is_scalar())
-      bases.push_back(ext);
-    else if (ext->is_sequence())
-      for (const auto& it : ext->items()) bases.push_back(&it);
-    else
-      throw ConfigError(ext->mark(), "extends",
-                        "expected a file name or a list of file names (got " + ext->describe() + ")");
-    merged = Value::map(root.mark());
-    for (const Value* b : bases) {
-      if (!b->is_scalar() || b->text().empty())
-        throw ConfigError(b->mark(), "extends", "expected a file name (got " + b->describe() + ")");
-      const std::string file = resolve_path(b->text(), absolute("."));
-      std::error_code ec;
-      if (!fs::is_regular_file(file, ec))
-        throw ConfigError(b->mark(), "extends", "cannot read '" + file + "': no such file");
-      deep_merge(merged, load_scenario(file, {}));
-    }
-    Value own = root;
-    own.erase("extends");
-    deep_merge(merged, own);
-    merged.set_mark(root.mark());
+/// An in-memory tree with its `extends:` files (relative to the current folder) merged under it.
+Value extend_tree(const Value& root) {
+  const Value* ext = root.find("extends");
+  if (!ext) return root;
+  std::vector<const Value*> bases;
+  if (ext->is_scalar())
+    bases.push_back(ext);
+  else if (ext->is_sequence())
+    for (const auto& it : ext->items()) bases.push_back(&it);
+  else
+    throw ConfigError(ext->mark(), "extends",
+                      "expected a file name or a list of file names (got " + ext->describe() + ")");
+  Value merged = Value::map(root.mark());
+  for (const Value* b : bases) {
+    if (!b->is_scalar() || b->text().empty())
+      throw ConfigError(b->mark(), "extends", "expected a file name (got " + b->describe() + ")");
+    const std::string file = resolve_path(b->text(), absolute("."));
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw ConfigError(b->mark(), "extends", "cannot read '" + file + "': no such file");
+    deep_merge(merged, load_scenario(file, {}));
   }
-  Diagnostics diags;
-  for (const auto& s : sets) apply_set(merged, s, diags);
-  diags.throw_if_any();
+  Value own = root;
+  own.erase("extends");
+  deep_merge(merged, own);
+  merged.set_mark(root.mark());
   return merged;
 }
 
-namespace {
 /// Every section (a map with a `type`) of a listed type, anywhere in the tree.
 void find_code_sections(const Value& v, const std::string& path, const std::set<std::string>& types,
-                        Diagnostics& diags) {
+                        const std::string& hint, Diagnostics& diags) {
   if (v.is_map()) {
     const Value* t = v.find("type");
     if (t && t->is_scalar() && types.count(t->text()))
       diags.error(t->mark(), join_path(path, "type"),
-                  "'" + t->text() +
-                      "' runs code named by the scenario; allow it explicitly (HEVSIM_ALLOW_SCENARIO_PLUGINS=1, "
-                      "or allow_scenario_code=True in Python)");
-    for (const auto& e : v.entries()) find_code_sections(e.value, join_path(path, e.key), types, diags);
+                  "'" + t->text() + "' runs code named by the scenario; allow it explicitly: " + hint);
+    for (const auto& e : v.entries()) find_code_sections(e.value, join_path(path, e.key), types, hint, diags);
   } else if (v.is_sequence()) {
     for (std::size_t i = 0; i < v.items().size(); ++i)
-      find_code_sections(v.items()[i], path + "[" + std::to_string(i) + "]", types, diags);
+      find_code_sections(v.items()[i], path + "[" + std::to_string(i) + "]", types, hint, diags);
   }
 }
+
 }  // namespace
+
+Value Session::load(const ScenarioInput& in) {
+  if (!in.file.empty()) return load_scenario(in.file, in.sets);
+  if (!in.tree.is_map())
+    throw ConfigError(in.tree.mark(), "", "a scenario must be a map (got " + in.tree.describe() + ")");
+  Value merged = extend_tree(in.tree);
+  Diagnostics diags;
+  for (const auto& s : in.sets) apply_set(merged, s, diags);
+  diags.throw_if_any();
+  return merged;
+}
 
 Value Session::resolve(const Value& root, const ResolveOptions& opts, const std::string& origin) {
   std::lock_guard<std::mutex> g(mu_);
   Diagnostics diags;
-  if (!opts.allow_scenario_code) {
-    if (const Value::Entry* e = root.is_map() ? root.find_entry("plugin_paths") : nullptr)
-      diags.error(
-          e->value.mark(), "plugin_paths",
-          "loading plugin libraries named by a scenario needs an explicit opt-in (HEVSIM_ALLOW_SCENARIO_PLUGINS=1, "
-          "or allow_scenario_code=True in Python)");
-    find_code_sections(root, "", code_types_, diags);
+  const std::vector<std::string> dirs = scenario_plugin_paths(root);
+  if (!opts.allow_scenario_code && !scenario_code_allowed_by_env()) {
+    // Why refused by default: loading a library runs its code (constructors run before hevsim can
+    // check anything), and people validate and run scenario files they were sent.
+    if (!dirs.empty())
+      diags.error(root.find("plugin_paths")->mark(), "plugin_paths",
+                  "not loaded: plugin_paths makes hevsim run the code of every library in '" +
+                      excerpt(dirs.front(), 200) + "'" +
+                      (dirs.size() > 1 ? " (and " + std::to_string(dirs.size() - 1) + " more folders)" : "") +
+                      "; this needs the opt-in for code named by scenarios: if you trust it, " + hint_ +
+                      ", or name the folder in HEVSIM_PLUGIN_PATH");
+    find_code_sections(root, "", code_types_, hint_, diags);
     diags.throw_if_any();
   } else {
-    for (const auto& dir : scenario_plugin_paths(root, true)) reg_.load_dir(dir, true, origin + ": plugin_paths");
+    for (const auto& dir : dirs) reg_.load_dir(dir, true, origin + ": plugin_paths");
   }
   Value resolved = resolve_scenario(root, reg_, diags, opts.fragment);
   diags.throw_if_any();
   return resolved;
 }
 
-Plant Session::build(const Value& resolved) {
+Plant Session::build(const Value& resolved, unsigned threads) {
   std::lock_guard<std::mutex> g(mu_);
-  return build_plant(resolved, reg_);
+  return build_plant(resolved, reg_, threads);
 }
 
-std::vector<Diagnostic> Session::check(const Plant& plant, const Value& resolved, bool trace_plausibility) {
+std::vector<Diagnostic> Session::check(const Plant& plant, const Value& resolved, bool trace_plausibility) const {
   return check_plant(plant, resolved, trace_plausibility);
+}
+
+Prepared Session::prepare_resolved(Value resolved, const std::string& file, const PrepareOptions& opts) {
+  Prepared p;
+  p.file = file.empty() ? std::string() : absolute(file);
+  p.threads = opts.threads ? opts.threads : run_threads();
+  p.plant = build(resolved, p.threads);
+  p.warnings = check(p.plant, resolved, opts.trace_plausibility);
+  p.name = run_name(resolved, file);
+  p.resolved = std::move(resolved);
+  return p;
+}
+
+Prepared Session::prepare(const ScenarioInput& in, const PrepareOptions& opts) {
+  const Value root = load(in);
+  Value resolved = resolve(root, opts.resolve, in.file.empty() ? (in.origin.empty() ? "<tree>" : in.origin) : in.file);
+  Prepared p = prepare_resolved(std::move(resolved), in.file, opts);
+  p.origin = in.origin;
+  return p;
+}
+
+RunResult Session::run(Prepared& p, const RunOutputs& out) {
+  Recording rec;
+  rec.memory = out.keep_series;
+  if (out.folder) rec.sink = &out.folder->timeseries(p.plant.output.step(), p.threads > 1);
+  RunResult r = run_plant(p.plant, p.name, rec);
+  r.summary.scenario.file = p.file;
+  add_warnings(r.summary, p.warnings);
+  if (out.folder) {
+    out.folder->write("scenario.resolved.yaml",
+                      emit_yaml(p.resolved, resolved_header(p.file.empty() ? p.origin : p.file, out.context)));
+    out.folder->write("summary.json", to_json(r.summary).dump(2));
+  }
+  return r;
 }
 
 std::string run_name(const Value& resolved, const std::string& file) {
@@ -115,27 +160,15 @@ std::string run_name(const Value& resolved, const std::string& file) {
   return file.empty() ? std::string("scenario") : fs::path(file).stem().string();
 }
 
-void check_run_folder(const std::string& dir, bool force) {
-  const std::string err = check_output_dir(dir, force);
-  if (!err.empty()) throw std::invalid_argument(err);
+std::string resolved_header(const std::string& source, const std::string& context) {
+  return "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n" +
+         (context.empty() ? std::string() : context + "\n") + "Source: " + source +
+         "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
 }
 
-void write_run_folder(const std::string& dir, bool force, const Value& resolved, RunResult& r,
-                      const std::string& source_file, const std::string& source_note) {
-  AtomicDir out(dir, force);
-  const std::string source = source_file.empty() ? source_note : absolute(source_file);
-  const std::string header =
-      "Fully resolved scenario written by hevsim: every default filled in, paths absolute.\n"
-      "Source: " +
-      source + "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
-  out.write("scenario.resolved.yaml", emit_yaml(resolved, header));
-  OutputParams op;
-  if (const Value* o = resolved.find("output")) op = output_spec().bind(*o);
-  CsvWriter ts = CsvWriter::to_file(out.temp_path() + "/timeseries.csv", op.step());  // no copy of it in memory
-  write_series(r.series, ts);
-  if (!source_file.empty()) r.summary["scenario"]["file"] = absolute(source_file);
-  out.write("summary.json", r.summary.dump(2));
-  out.commit();
+void check_run_folder(const std::string& dir, bool force) {
+  const std::string err = check_output_dir(dir, force);
+  if (!err.empty()) throw InputError(err);
 }
 
 }  // namespace hevsim::kernel

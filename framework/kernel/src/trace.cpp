@@ -47,8 +47,8 @@ CycleTrace resample(const CycleTrace& in, double dt) {
   return out;
 }
 
-Json cycle_analysis(const CycleTrace& trace, const Demand& d, double dt) {
-  Json j = Json::object();
+CycleFacts cycle_analysis(const CycleTrace& trace, const Demand& d, double dt) {
+  CycleFacts c;
   const std::size_t n = trace.size();
   double dist_m = 0, idle_s = 0, pos_j = 0, neg_j = 0, peak_w = -std::numeric_limits<double>::infinity(), vmax = 0;
   for (std::size_t k = 0; k + 1 < n; ++k) {
@@ -56,8 +56,8 @@ Json cycle_analysis(const CycleTrace& trace, const Demand& d, double dt) {
     if (trace.speed_mps[k] == 0.0 && trace.speed_mps[k + 1] == 0.0) idle_s += dt;
   }
   for (double v : trace.speed_mps) vmax = std::max(vmax, v);
-  const bool have_wheel = d.wheel_power_kw.size() + 1 == n;
-  if (have_wheel)
+  c.at_wheels = d.wheel_power_kw.size() + 1 == n;
+  if (c.at_wheels)
     for (double p : d.wheel_power_kw) {
       const double w = p * 1000.0;
       if (w > 0)
@@ -68,34 +68,26 @@ Json cycle_analysis(const CycleTrace& trace, const Demand& d, double dt) {
     }
   const double duration = n ? trace.time_s.back() - trace.time_s.front() : 0.0;
   const double km = dist_m / 1000.0;
-  j["distance_km"] = km;
-  j["duration_s"] = duration;
-  j["max_speed_kmh"] = vmax * 3.6;
-  j["idle_time_pct"] = duration > 0 ? 100.0 * idle_s / duration : 0.0;
-  if (have_wheel) {
-    j["positive_propulsion_energy_wh_per_km"] = km > 0 ? pos_j / 3600.0 / km : 0.0;
-    j["peak_power_kw"] = peak_w / 1000.0;
-    j["average_positive_power_kw"] = duration > 0 ? pos_j / duration / 1000.0 : 0.0;
-    j["negative_energy_wh_per_km"] = km > 0 ? neg_j / 3600.0 / km : 0.0;
-    j["positive_propulsion_energy_kwh"] = pos_j / 3.6e6;
-    j["negative_energy_kwh"] = neg_j / 3.6e6;
+  c.distance_km = km;
+  c.duration_s = duration;
+  c.max_speed_kmh = vmax * 3.6;
+  c.idle_time_pct = duration > 0 ? 100.0 * idle_s / duration : 0.0;
+  if (c.at_wheels) {
+    c.positive_propulsion_energy_wh_per_km = km > 0 ? pos_j / 3600.0 / km : 0.0;
+    c.peak_power_kw = peak_w / 1000.0;
+    c.average_positive_power_kw = duration > 0 ? pos_j / duration / 1000.0 : 0.0;
+    c.negative_energy_wh_per_km = km > 0 ? neg_j / 3600.0 / km : 0.0;
+    c.positive_propulsion_energy_kwh = pos_j / 3.6e6;
+    c.negative_energy_kwh = neg_j / 3.6e6;
   }
-  if (!trace.parts.empty()) {
-    Json parts = Json::array();
-    for (std::size_t i = 0; i < trace.parts.size(); ++i) {
-      const std::size_t a = trace.parts[i].first_sample;
-      const std::size_t b = i + 1 < trace.parts.size() ? trace.parts[i + 1].first_sample : n - 1;
-      double m = 0;
-      for (std::size_t k = a; k < b; ++k) m += 0.5 * (trace.speed_mps[k] + trace.speed_mps[k + 1]) * dt;
-      Json pj = Json::object();
-      pj["label"] = trace.parts[i].label;
-      pj["start_s"] = trace.time_s[a];
-      pj["distance_km"] = m / 1000.0;
-      parts.push_back(pj);
-    }
-    j["parts"] = parts;
+  for (std::size_t i = 0; i < trace.parts.size(); ++i) {
+    const std::size_t a = trace.parts[i].first_sample;
+    const std::size_t b = i + 1 < trace.parts.size() ? trace.parts[i + 1].first_sample : n - 1;
+    double m = 0;
+    for (std::size_t k = a; k < b; ++k) m += 0.5 * (trace.speed_mps[k] + trace.speed_mps[k + 1]) * dt;
+    c.parts.push_back({trace.parts[i].label, trace.time_s[a], m / 1000.0});
   }
-  return j;
+  return c;
 }
 
 }  // namespace hevsim::kernel

@@ -282,7 +282,9 @@ bool needs_quotes(const std::string& s) {
   return false;
 }
 
-std::string quote(const std::string& s) {
+}  // namespace
+
+std::string yaml_quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
@@ -303,6 +305,21 @@ std::string quote(const std::string& s) {
     out += c;
   }
   return out + "\"";
+}
+
+namespace {
+
+/// A scalar that flow context (`{a: x, b: [y]}`) can hold unquoted and reads back as the same text.
+bool plain_in_flow(const std::string& t) {
+  if (t.empty()) return false;
+  for (char c : t)
+    if (c == ',' || c == '{' || c == '}' || c == '[' || c == ']' || c == '#' || c == '"' || c == '\'' ||
+        static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return false;
+  if (t.find(": ") != std::string::npos || t.back() == ':' || t.front() == ' ' || t.back() == ' ') return false;
+  const char f = t.front();
+  return !(f == '&' || f == '*' || f == '!' || f == '|' || f == '>' || f == '%' || f == '@' || f == '`' || f == '?' ||
+           (f == '-' && t.size() > 1 && t[1] == ' '));
 }
 
 /// A number as written in the scenario, rewritten (same digits, same value) so that YAML 1.1
@@ -329,7 +346,7 @@ std::string scalar_text(const Value& v) {
     bool b;
     if (!v.quoted() && v.parse_double(d)) return yaml_number(v.text());
     if (!v.quoted() && v.parse_bool(b)) return v.text();
-    return quote(v.text());
+    return yaml_quote(v.text());
   }
   return v.text();
 }
@@ -345,7 +362,8 @@ void emit(std::ostringstream& os, const Value& v, int indent);
 
 void emit_map_body(std::ostringstream& os, const Value& v, int indent) {
   for (const auto& e : v.entries()) {
-    os << std::string(static_cast<std::size_t>(indent), ' ') << (needs_quotes(e.key) ? quote(e.key) : e.key) << ":";
+    os << std::string(static_cast<std::size_t>(indent), ' ') << (needs_quotes(e.key) ? yaml_quote(e.key) : e.key)
+       << ":";
     const Value& c = e.value;
     if (c.is_map() && !c.entries().empty()) {
       os << "\n";
@@ -415,6 +433,29 @@ std::string emit_yaml(const Value& v, const std::string& header_comment) {
   std::string s = os.str();
   if (s.empty() || s.back() != '\n') s += "\n";
   return s;
+}
+
+std::string flow_yaml(const Value& v) {
+  switch (v.kind()) {
+    case Value::Kind::null:
+      return "null";
+    case Value::Kind::scalar:
+      return (v.quoted() || !plain_in_flow(v.text())) ? yaml_quote(v.text()) : v.text();
+    case Value::Kind::sequence: {
+      std::string s = "[";
+      for (std::size_t i = 0; i < v.items().size(); ++i) s += (i ? ", " : "") + flow_yaml(v.items()[i]);
+      return s + "]";
+    }
+    case Value::Kind::map: {
+      std::string s = "{";
+      for (std::size_t i = 0; i < v.entries().size(); ++i) {
+        const std::string& k = v.entries()[i].key;
+        s += (i ? ", " : "") + (plain_in_flow(k) ? k : yaml_quote(k)) + ": " + flow_yaml(v.entries()[i].value);
+      }
+      return s + "}";
+    }
+  }
+  return "";
 }
 
 }  // namespace hevsim::kernel

@@ -15,37 +15,15 @@
 
 namespace fs = std::filesystem;
 
-namespace hevsim::kernel {
+namespace hevsim::matrix {
+
+using namespace kernel;  // the kernel's run API (a private header or a source file only)
 namespace {
 
 const std::vector<std::string>& matrix_keys() {
   static const std::vector<std::string> k = {"hevsim_matrix", "name",    "description", "base",    "axes",
                                              "zip",           "exclude", "cases",       "metrics", "tolerances"};
   return k;
-}
-
-bool plain_scalar_ok(const std::string& t) {
-  if (t.empty()) return false;
-  for (char c : t)
-    if (c == ',' || c == '{' || c == '}' || c == '[' || c == ']' || c == '#' || c == '"' || c == '\'' || c == '\n')
-      return false;
-  if (t.find(": ") != std::string::npos || t.back() == ':' || t.front() == ' ' || t.back() == ' ') return false;
-  const char f = t.front();
-  return !(f == '&' || f == '*' || f == '!' || f == '|' || f == '>' || f == '%' || f == '@' || f == '`' || f == '?' ||
-           (f == '-' && t.size() > 1 && t[1] == ' '));
-}
-
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
 }
 
 void read_axes(MatrixFile& mf, Diagnostics& d) {
@@ -68,7 +46,7 @@ void read_axes(MatrixFile& mf, Diagnostics& d) {
     MatrixAxis a{e.key, e.key_mark, e.value.items(), {}, -1};
     std::set<std::string> seen;
     for (const auto& v : a.values) {
-      a.texts.push_back(flow_text(v));
+      a.texts.push_back(flow_yaml(v));
       if (v.is_sequence() || v.is_null())
         d.error(v.mark(), path, "axis values are scalars or flow maps (got " + v.describe() + ")");
       else if (!seen.insert(a.texts.back()).second)
@@ -165,7 +143,7 @@ void read_exclude(MatrixFile& mf, Diagnostics& d) {
         unknown_axis(mf, d, e.key_mark, path + "." + e.key, e.key);
         continue;
       }
-      const std::string t = flow_text(e.value);
+      const std::string t = flow_yaml(e.value);
       const auto& texts = mf.axes[static_cast<std::size_t>(ai)].texts;
       if (std::find(texts.begin(), texts.end(), t) == texts.end())
         d.error(e.value.mark(), path + "." + e.key,
@@ -228,27 +206,6 @@ void read_metrics(MatrixFile& mf, Diagnostics& d) {
 }
 
 }  // namespace
-
-std::string flow_text(const Value& v) {
-  switch (v.kind()) {
-    case Value::Kind::null:
-      return "null";
-    case Value::Kind::scalar:
-      return (v.quoted() || !plain_scalar_ok(v.text())) ? quote(v.text()) : v.text();
-    case Value::Kind::sequence: {
-      std::string s = "[";
-      for (std::size_t i = 0; i < v.items().size(); ++i) s += (i ? ", " : "") + flow_text(v.items()[i]);
-      return s + "]";
-    }
-    case Value::Kind::map: {
-      std::string s = "{";
-      for (std::size_t i = 0; i < v.entries().size(); ++i)
-        s += (i ? ", " : "") + v.entries()[i].key + ": " + flow_text(v.entries()[i].value);
-      return s + "}";
-    }
-  }
-  return "";
-}
 
 std::string matrix_scenario_file(const Value& v, const std::string& dir, const std::string& path, Diagnostics& d) {
   if (!v.is_scalar() || v.text().empty()) {
@@ -327,4 +284,4 @@ bool within(double result, double baseline, const Tolerance& t) {
   return dlt <= t.abs || dlt <= t.rel * std::fabs(baseline);
 }
 
-}  // namespace hevsim::kernel
+}  // namespace hevsim::matrix

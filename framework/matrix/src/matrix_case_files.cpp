@@ -16,7 +16,9 @@
 
 namespace fs = std::filesystem;
 
-namespace hevsim::kernel {
+namespace hevsim::matrix {
+
+using namespace kernel;  // the kernel's run API (a private header or a source file only)
 namespace {
 
 std::string hex16(std::uint64_t h) {
@@ -88,50 +90,17 @@ std::string input_hash(const Value& resolved, const Registry& reg) {
   return hex16(h);
 }
 
-CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, RunResult& r, double secs) {
-  CaseOutput o;
-  const std::string header =
-      "Fully resolved scenario written by hevsim matrix: every default filled in, paths absolute.\n"
-      "Matrix: " +
-      absolute(m.file) + ", case " + c.id + "\nSource: " + c.base +
-      "\nRun it again with: hevsim run scenario.resolved.yaml --out DIR";
-  o.files["scenario.resolved.yaml"] = emit_yaml(res, header);
-  o.files["summary.json"] = r.summary.dump(2);
-  o.summary = r.summary;
-  o.seconds = secs;
-  return o;
-}
-
-/// Writes the case folder atomically; case.json records the inputs' hash and each file's size and
-/// hash, so --resume can tell a whole folder from a damaged or stale one.
-CsvWriter case_timeseries(AtomicDir* folder, std::string& text, const Plant& plant, unsigned threads) {
-  CsvWriter w = folder ? CsvWriter::to_file(folder->temp_path() + "/timeseries.csv", plant.output.step())
-                       : CsvWriter::to_string(text, plant.output.step());
-  w.hash_bytes(true);
-  w.background(folder && threads > 1);
-  return w;
-}
-
 void write_case(const fs::path& dir, const MatrixCase& c, CaseOutput& o, const std::string& in_hash) {
-  std::unique_ptr<AtomicDir> made;
-  AtomicDir* out = o.folder.get();
-  if (!out) {
-    made = std::make_unique<AtomicDir>(dir.string(), true);
-    out = made.get();
-  }
+  RunFolder& folder = *o.folder;
+  // The probe case ran before the output folder existed: its files were kept until now.
+  if (!folder.placed()) folder.place(dir.string(), true);
   Json files = Json::object();
+  const auto& facts = folder.files();
   for (const char* name : kCaseFiles) {
     Json f = Json::object();
-    auto it = o.files.find(name);
-    if (it == o.files.end()) {  // streamed into the folder while the case ran
-      f["bytes"] = static_cast<unsigned long long>(o.streamed_bytes);
-      f["fnv1a64"] = hex16(o.streamed_fnv1a64);
-    } else {
-      const std::string& content = it->second;
-      out->write(name, content);
-      f["bytes"] = static_cast<unsigned long long>(content.size());
-      f["fnv1a64"] = hex16(fnv1a64(content.data(), content.size()));
-    }
+    auto it = facts.find(name);
+    f["bytes"] = static_cast<unsigned long long>(it == facts.end() ? 0 : it->second.bytes);
+    f["fnv1a64"] = hex16(it == facts.end() ? 0 : it->second.fnv1a64);
     files[name] = f;
   }
   Json cj = Json::object();
@@ -141,8 +110,8 @@ void write_case(const fs::path& dir, const MatrixCase& c, CaseOutput& o, const s
   cj["input_hash"] = in_hash;
   cj["files"] = files;
   cj["seconds"] = o.seconds;
-  out->write("case.json", cj.dump(2));
-  out->commit();
+  folder.write("case.json", cj.dump(2));
+  folder.commit();
 }
 
 /// A case folder --resume may keep: a hevsim output of this case, with these inputs, every file
@@ -177,4 +146,4 @@ std::optional<Json> complete_case(const fs::path& dir, const MatrixCase& c, cons
   }
 }
 
-}  // namespace hevsim::kernel
+}  // namespace hevsim::matrix

@@ -9,11 +9,14 @@
 
 #include "kernel/paths.hpp"
 #include "kernel/scenario.hpp"
+#include "kernel/yaml_io.hpp"
 #include "matrix_parts.hpp"
 
 namespace fs = std::filesystem;
 
-namespace hevsim::kernel {
+namespace hevsim::matrix {
+
+using namespace kernel;  // the kernel's run API (a private header or a source file only)
 namespace {
 
 bool all_digits(const std::string& s) {
@@ -115,7 +118,7 @@ void explicit_cases(const MatrixFile& mf, Diagnostics& d, std::vector<MatrixCase
         d.error(e.value.mark(), path + "." + e.key,
                 "override values are scalars or flow maps (got " + e.value.describe() + ")");
       if (e.key == "base") matrix_scenario_file(e.value, mf.dir, path + ".base", d);
-      c.overrides.push_back({e.key, e.value, flow_text(e.value)});
+      c.overrides.push_back({e.key, e.value, flow_yaml(e.value)});
     }
     cases.push_back(std::move(c));
     ids.push_back(id);
@@ -231,7 +234,7 @@ std::vector<MatrixCase> build_cases(const MatrixFile& mf, Diagnostics& d) {
   return cases;
 }
 
-Value resolve_case(const MatrixCase& c, Registry& reg, Diagnostics& diags) {
+Value resolve_case(const MatrixCase& c, Session& session, const ResolveOptions& opts, Diagnostics& diags) {
   // Type swaps first: setting a section's type drops the old type's parameters.
   std::vector<const MatrixOverride*> ord;
   for (const auto& o : c.overrides)
@@ -250,7 +253,10 @@ Value resolve_case(const MatrixCase& c, Registry& reg, Diagnostics& diags) {
   };
   Value root;
   try {
-    root = load_scenario(c.base, sets);
+    kernel::ScenarioInput in;
+    in.file = c.base;
+    in.sets = sets;
+    root = Session::load(in);
   } catch (const ConfigError& e) {
     remap(e.diagnostics());
     return Value();
@@ -274,11 +280,12 @@ Value resolve_case(const MatrixCase& c, Registry& reg, Diagnostics& diags) {
     }
     if (cur) *cur = o->value;
   }
-  for (const auto& dir : scenario_plugin_paths(root)) reg.load_dir(dir, true, c.base + ": plugin_paths");
-  Diagnostics local;
-  Value resolved = resolve_scenario(root, reg, local);
-  remap(local.list());
-  return resolved;
+  try {
+    return session.resolve(root, opts, c.base);
+  } catch (const ConfigError& e) {
+    remap(e.diagnostics());
+    return Value();
+  }
 }
 
-}  // namespace hevsim::kernel
+}  // namespace hevsim::matrix

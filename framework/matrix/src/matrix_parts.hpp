@@ -12,16 +12,19 @@
 
 #include "kernel/output.hpp"
 #include "kernel/recording.hpp"
+#include "kernel/run_folder.hpp"
 #include "kernel/runner.hpp"
 #include "matrix/matrix.hpp"
 
-namespace hevsim::kernel {
+namespace hevsim::matrix {
+
+using namespace kernel;  // the kernel's run API (a private header or a source file only)
 
 struct MatrixAxis {
   std::string key;
   Mark key_mark;
   std::vector<Value> values;
-  std::vector<std::string> texts;  ///< flow_text of each value
+  std::vector<std::string> texts;  ///< flow_yaml() of each value
   int dim = -1;                    ///< the dimension (zip group) the axis moves with
 };
 
@@ -62,25 +65,16 @@ std::vector<MatrixCase> build_cases(const MatrixFile& mf, Diagnostics& d);
 /// content of every data file it names. Recorded in case.json; --resume reruns on a change.
 std::string input_hash(const Value& resolved, const Registry& reg);
 
-/// The outputs of one case before its folder is committed. The time series either went to
-/// `folder` while the case ran (its size and hash recorded here) or is in `files`.
+/// The outputs of one case before its folder is committed: the run folder the session wrote (on
+/// disk, or in memory for the probe case that ran before any folder existed), and its summary.
 struct CaseOutput {
-  std::map<std::string, std::string> files;  ///< name -> content
-  std::unique_ptr<AtomicDir> folder;         ///< the case's temporary folder, when it streamed
-  std::uint64_t streamed_bytes = 0, streamed_fnv1a64 = 0;
+  std::unique_ptr<RunFolder> folder;
   Json summary;
   double seconds = 0;
 };
 
-/// A case's time-series writer: into `folder`'s timeseries.csv when given (formatting on a thread
-/// of its own when the case may use `threads` > 1), else into `text`.
-CsvWriter case_timeseries(AtomicDir* folder, std::string& text, const Plant& plant, unsigned threads);
-
-CaseOutput case_output(const Matrix& m, const MatrixCase& c, const Value& res, RunResult& r, double secs);
-
-/// Writes (or, when the time series streamed into it, completes) the case folder atomically;
-/// case.json records the inputs' hash and each file's size and hash, so --resume can tell a whole
-/// folder from a damaged or stale one.
+/// Completes the case folder (case.json records the inputs' hash and each file's size and hash,
+/// so --resume can tell a whole folder from a damaged or stale one) and commits it.
 void write_case(const std::filesystem::path& dir, const MatrixCase& c, CaseOutput& o, const std::string& in_hash);
 
 /// A case folder --resume may keep: a hevsim output of this case, with these inputs, every file
@@ -88,4 +82,4 @@ void write_case(const std::filesystem::path& dir, const MatrixCase& c, CaseOutpu
 std::optional<Json> complete_case(const std::filesystem::path& dir, const MatrixCase& c, const std::string& in_hash,
                                   double& seconds);
 
-}  // namespace hevsim::kernel
+}  // namespace hevsim::matrix

@@ -20,7 +20,9 @@
 
 namespace fs = std::filesystem;
 
-namespace hevsim::kernel {
+namespace hevsim::matrix {
+
+using namespace kernel;  // the kernel's run API (a private header or a source file only)
 namespace {
 
 std::string num_text(const Json& j) {
@@ -268,19 +270,18 @@ void write_results(const std::string& dir, const Json& results) {
 
 Json read_json_file(const std::string& file, const std::string& what) {
   std::string text, err;
-  if (!read_regular_file(file, limits::kResultsFileBytes, what, text, err)) throw std::invalid_argument(err);
+  if (!read_regular_file(file, limits::kResultsFileBytes, what, text, err)) throw InputError(err);
   // Why a callback: it sees the nesting depth before a deep value is built.
   const auto depth_guard = [&](int depth, nlohmann::ordered_json::parse_event_t, nlohmann::ordered_json&) {
     if (depth > static_cast<int>(limits::kJsonDepth))
-      throw std::invalid_argument(file + ": JSON nested more than " + std::to_string(limits::kJsonDepth) +
-                                  " levels deep");
+      throw InputError(file + ": JSON nested more than " + std::to_string(limits::kJsonDepth) + " levels deep");
     return true;
   };
   try {
     return from_nlohmann(nlohmann::ordered_json::parse(text, depth_guard));
   } catch (const nlohmann::ordered_json::exception& e) {
     // nlohmann's messages quote no content beyond a few bytes at the error.
-    throw std::invalid_argument(file + ": not valid JSON: " + excerpt(e.what(), 200));
+    throw InputError(file + ": not valid JSON: " + excerpt(e.what(), 200));
   }
 }
 
@@ -288,7 +289,7 @@ Json read_results(const std::string& path) {
   std::error_code ec;
   const std::string file = fs::is_directory(path, ec) ? (fs::path(path) / "results.json").string() : path;
   std::string text, err;
-  if (!read_regular_file(file, limits::kResultsFileBytes, "results files", text, err)) throw std::invalid_argument(err);
+  if (!read_regular_file(file, limits::kResultsFileBytes, "results files", text, err)) throw InputError(err);
   const auto depth_guard = [&](int depth, nlohmann::ordered_json::parse_event_t, nlohmann::ordered_json&) {
     if (depth > static_cast<int>(limits::kJsonDepth))
       throw BadResults("JSON nested more than " + std::to_string(limits::kJsonDepth) + " levels deep");
@@ -299,9 +300,9 @@ Json read_results(const std::string& path) {
     validate_results(j);
     return from_nlohmann(j);
   } catch (const nlohmann::ordered_json::exception& e) {
-    throw std::invalid_argument(file + ": not a hevsim matrix results file: not valid JSON: " + excerpt(e.what(), 200));
+    throw InputError(file + ": not a hevsim matrix results file: not valid JSON: " + excerpt(e.what(), 200));
   } catch (const BadResults& e) {
-    throw std::invalid_argument(file + ": not a hevsim matrix results file: " + e.what());
+    throw InputError(file + ": not a hevsim matrix results file: " + e.what());
   }
 }
 
@@ -325,4 +326,4 @@ Json strip_timing(const Json& j) {
   return o;
 }
 
-}  // namespace hevsim::kernel
+}  // namespace hevsim::matrix

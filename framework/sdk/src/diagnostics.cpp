@@ -40,6 +40,7 @@ ConfigError::ConfigError(Mark mark, std::string path, std::string message)
 
 ConfigError::~ConfigError() = default;
 PluginError::~PluginError() = default;
+InputError::~InputError() = default;
 RuntimeError::~RuntimeError() = default;
 
 void Diagnostics::error(const Mark& mark, const std::string& path, const std::string& message) {
@@ -52,13 +53,6 @@ void Diagnostics::merge(const ConfigError& e) {
 
 void Diagnostics::throw_if_any() const {
   if (!list_.empty()) throw ConfigError(list_);
-}
-
-std::string format_number(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
 }
 
 static std::size_t edit_distance(const std::string& a, const std::string& b) {

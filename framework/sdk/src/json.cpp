@@ -96,10 +96,8 @@ static void write_number(std::string& out, double d) {
     out += "null";
     return;
   }
-  char buf[40];
-  // Shortest text that reads back to the same double.
-  const auto r = std::to_chars(buf, buf + sizeof buf, d);
-  out.append(buf, r.ptr);
+  char buf[kNumberChars];
+  out.append(buf, put_number(buf, d));
 }
 
 void Json::dump_to(std::string& out, int indent, int depth) const {

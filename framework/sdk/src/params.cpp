@@ -55,26 +55,9 @@ void ParamSpec::check(const void* params, SpecChecker& out) const {
   for (const auto& c : checks_) c(params, out);
 }
 
-static std::string number_text(double v) {
-  // Why whole numbers first: precision 1 writes 10 as "1e+01", which an integer parameter refuses.
-  if (std::fabs(v) < 1e15 && v == std::floor(v)) return std::to_string(static_cast<long long>(v));
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  std::string s = os.str();
-  // Shortest form that round-trips: try fewer digits first.
-  for (int p = 1; p < 17; ++p) {
-    std::ostringstream t;
-    t.precision(p);
-    t << v;
-    if (std::stod(t.str()) == v) return t.str();
-  }
-  return s;
-}
-
 ParamBuilder& ParamBuilder::def(double v) {
   p_->has_default = true;
-  p_->default_value = Value::scalar(number_text(v), {});
+  p_->default_value = Value::scalar(format_exact(v), {});
   return *this;
 }
 ParamBuilder& ParamBuilder::def(bool v) {
@@ -90,7 +73,7 @@ ParamBuilder& ParamBuilder::def(const char* v) {
 ParamBuilder& ParamBuilder::def(const std::vector<double>& v) {
   p_->has_default = true;
   Value seq = Value::sequence({});
-  for (double d : v) seq.push_back(Value::scalar(number_text(d), {}));
+  for (double d : v) seq.push_back(Value::scalar(format_exact(d), {}));
   p_->default_value = seq;
   return *this;
 }

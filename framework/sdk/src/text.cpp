@@ -3,6 +3,22 @@
 
 namespace hevsim {
 
+std::string format_exact(double v) {
+  char b[kNumberChars];
+  return std::string(b, put_number(b, v));
+}
+
+std::string format_number(double v, int digits) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char b[64];
+  const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::general,
+                               digits < 1    ? 1
+                               : digits > 17 ? 17
+                                             : digits);
+  return std::string(b, r.ptr);
+}
+
 std::size_t utf8_sequence_length(const std::string& s, std::size_t i) {
   const auto at = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
   const unsigned char c = at(i);

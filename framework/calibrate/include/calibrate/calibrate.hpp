@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "kernel/registry.hpp"
+#include "kernel/session.hpp"
 
 namespace hevsim::kernel {
 
@@ -101,12 +101,13 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
 // ---- The command as a library call ---------------------------------------------------------
 
 struct CalibrationRequest {
-  std::string model_file;         ///< scenario with vehicle.road_load (and a motor for motor fits)
-  std::string log_file;           ///< scenario whose vehicle is vehicle.measured ("" with coastdown)
-  std::vector<std::string> sets;  ///< --set overrides for the model
-  std::vector<std::string> fit;   ///< parameter names or presets: abc, physical, motor_efficiency_scale
-  bool coastdown = false;         ///< the model's cycle is a coast-down speed log (no tractive force)
-  double min_speed_mps = 1.0;     ///< slower intervals are left out (F = P / v is ill-defined near 0)
+  std::string model_file;            ///< scenario with vehicle.road_load (and a motor for motor fits)
+  std::string log_file;              ///< scenario whose vehicle is vehicle.measured ("" with coastdown)
+  std::vector<std::string> sets;     ///< --set overrides for the model
+  std::vector<std::string> fit;      ///< parameter names or presets: abc, physical, motor_efficiency_scale
+  bool coastdown = false;            ///< the model's cycle is a coast-down speed log (no tractive force)
+  double min_speed_mps = 1.0;        ///< slower intervals are left out (F = P / v is ill-defined near 0)
+  bool allow_scenario_code = false;  ///< the opt-in for code the scenarios name (kernel::ResolveOptions)
 };
 
 struct CalibrationResult {
@@ -120,7 +121,7 @@ struct CalibrationResult {
 
 /// Loads, fits, validates the calibrated scenario and computes the before/after comparison.
 /// Throws ConfigError (bad scenario), std::invalid_argument (bad request), CalibrationError.
-CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg);
+CalibrationResult calibrate(const CalibrationRequest& req, Session& session);
 
 /// The scenario fragment: the fitted section with its values; standard errors and residual RMS
 /// in the header comment.

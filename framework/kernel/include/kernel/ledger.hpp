@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "kernel/summary.hpp"
+
 namespace hevsim::kernel {
 
 class EnergyLedger {
@@ -45,8 +47,8 @@ class EnergyLedger {
   bool finite() const;
   double fuel_kwh() const { return fuel_; }
   double wheel_kwh() const { return wheel_; }
-  /// The "energy" object of summary.json.
-  Json summary(bool with_battery) const;
+  /// summary.energy (the battery terms only `with_battery`).
+  EnergyTotals totals(bool with_battery) const;
 
  private:
   std::vector<std::string> names_;

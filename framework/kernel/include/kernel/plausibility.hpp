@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "kernel/summary.hpp"
+
 namespace hevsim::kernel {
 
 namespace plausible {
@@ -23,9 +25,9 @@ constexpr double kMaxBalanceResidual = 1e-6;  ///< of the energy throughput; shi
 /// (check, message) pairs for a cycle trace: top speed, acceleration, grade.
 std::vector<std::pair<std::string, std::string>> trace_warnings(const CycleTrace& trace);
 
-/// The warnings of one run, as the summary's `warnings` array ([{check, message}]): the trace's,
-/// then the results' (peak wheel power, trace miss, unmet battery energy, energy balance).
+/// The warnings of one run (the summary's `warnings`): the trace's, then the results' (peak wheel
+/// power, trace miss, unmet battery energy, energy balance), read from the typed summary.
 /// Why one call at the end of a run: the step loop stays free of it.
-Json plausibility_warnings(const Json& summary, const CycleTrace& trace);
+std::vector<Warning> plausibility_warnings(const RunSummary& summary, const CycleTrace& trace);
 
 }  // namespace hevsim::kernel

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <hevsim/roles.hpp>
+#include <hevsim/text.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,7 +42,7 @@ class SeriesSink final : public RowSink {
 };
 
 /// Formats rows as CSV (a header of the names, then one line per kept row; numbers in their
-/// shortest round-trip form by std::to_chars, "0" for -0) through a 1 MiB buffer, into a new file
+/// form of hevsim::put_number: shortest round trip, whole numbers as integers) through a 1 MiB buffer, into a new file
 /// or a string. Keeps intervals 0, step, 2 step, ... and the last (step 1: all; step 0: none, the
 /// header alone). With background(true) the formatting and writing run on a thread of their own,
 /// fed chunks of rows (two chunks of at most 4096 rows in memory), so that a run and its output
@@ -80,7 +81,7 @@ class CsvWriter final : public RowSink {
   bool threaded() const { return threaded_; }
 
   /// One number as it appears in the file (no terminator; at most kNumberChars characters).
-  static constexpr std::size_t kNumberChars = 32;
+  static constexpr std::size_t kNumberChars = hevsim::kNumberChars;
   static char* put(char* p, double v);
 
  private:

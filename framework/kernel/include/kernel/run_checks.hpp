@@ -24,8 +24,8 @@ std::vector<Diagnostic> check_plant(const Plant& plant, const Value& resolved, b
 /// "file:line:col: warning: key.path: message".
 std::string warning_text(const Diagnostic& d);
 
-/// Adds warnings (as {check: "plant_check", message}) to a summary's `warnings` array, first,
-/// without repeating a message already there.
-void add_warnings(Json& summary, const std::vector<Diagnostic>& warnings);
+/// Adds warnings (as {check: "plant_check", message}) to a summary's `warnings`, first, without
+/// repeating a message already there.
+void add_warnings(RunSummary& summary, const std::vector<Diagnostic>& warnings);
 
 }  // namespace hevsim::kernel

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "kernel/plant.hpp"
+#include "kernel/summary.hpp"
 
 namespace hevsim::kernel {
 
@@ -12,7 +13,9 @@ struct RunResult {
   CycleTrace trace;  // resampled
   Demand demand;
   TimeSeries series;
-  Json summary;
+  RunSummary summary;
+  /// summary.json's object (serialised from `summary` on each call).
+  Json json() const { return to_json(summary); }
 };
 
 class RowSink;
@@ -32,6 +35,6 @@ RunResult run_plant(Plant& plant, const std::string& scenario_name, Recording re
 CycleTrace resample(const CycleTrace& in, double dt_s);
 
 /// Table 2 metrics of a demand (see docs/metrics.md).
-Json cycle_analysis(const CycleTrace& trace, const Demand& demand, double dt_s);
+CycleFacts cycle_analysis(const CycleTrace& trace, const Demand& demand, double dt_s);
 
 }  // namespace hevsim::kernel

@@ -24,14 +24,9 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags);
 /// the base's replaces the base map entirely (parameters of another type do not carry over).
 void deep_merge(Value& base, const Value& over);
 
-/// Folders named by `plugin_paths:` (resolved), to load before validation. Throws ConfigError
-/// (saying how to opt in) when there are any and neither `allowed` nor scenario_plugins_allowed().
-std::vector<std::string> scenario_plugin_paths(const Value& root, bool allowed = false);
-
-/// Whether a scenario's `plugin_paths:` may be loaded: the person running hevsim said so, with
-/// allow_scenario_plugins(true) (`--allow-plugin-paths`) or HEVSIM_ALLOW_SCENARIO_PLUGINS=1.
-bool scenario_plugins_allowed();
-void allow_scenario_plugins(bool allow);
+/// Folders named by `plugin_paths:` (resolved against the file that names them). Loading them
+/// runs their code: only Session::resolve does, after the opt-in.
+std::vector<std::string> scenario_plugin_paths(const Value& root);
 
 /// Validates the whole scenario and returns it fully resolved: every default filled in, every
 /// path absolute, `extends` gone. All problems go to `diags`.

@@ -12,5 +12,10 @@ Value load_yaml_file(const std::string& path);
 Value parse_yaml_text(const std::string& text, const std::string& origin, int line = 1, int col_offset = 0);
 /// Block-style YAML for a value tree (strings quoted where needed so they read back the same).
 std::string emit_yaml(const Value& v, const std::string& header_comment = "");
+/// Flow-style YAML text of a value, as --set reads it back: `2100`, `"5"`, `{type: cycle.csv, file: a.csv}`
+/// (plain scalars stay as written; quoted ones and those flow context cannot hold plain are quoted).
+std::string flow_yaml(const Value& v);
+/// A double-quoted YAML string: `"`, `\`, newline, tab and every other control byte escaped.
+std::string yaml_quote(const std::string& s);
 
 }  // namespace hevsim::kernel

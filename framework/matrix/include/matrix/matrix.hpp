@@ -1,18 +1,22 @@
 #pragma once
-// Kernel-private: scenario matrices (a base scenario x axes of overrides) run as regression suites.
-// Format and use: docs/matrix.md. The sources: matrix.cpp (reading a matrix file),
-// matrix_cases.cpp (its cases and ids), matrix_run.cpp (validating, running, resuming),
-// matrix_results.cpp (results files: writing, reading, compare, merge). The command line is
-// tools/hevsim/matrix_cli.cpp.
+// The matrix library (framework/matrix/, a batch tool on the kernel's run API): scenario matrices
+// (a base scenario x axes of overrides) run as regression suites. Format and use: docs/matrix.md.
+// The sources: matrix.cpp (reading a matrix file), matrix_cases.cpp (its cases and ids),
+// matrix_run.cpp (validating, running, resuming), matrix_case_files.cpp (a case's folder),
+// matrix_results.cpp (results files), matrix_compare.cpp (compare, merge). Nothing here prints or
+// exits: results come back as values and problems as exceptions (ConfigError, InputError,
+// PluginError); the command line (tools/hevsim/matrix_cli.cpp) prints them.
 #include <hevsim/json.hpp>
 #include <hevsim/value.hpp>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "kernel/registry.hpp"
+#include "kernel/session.hpp"
 
-namespace hevsim::kernel {
+namespace hevsim::matrix {
+
+using kernel::Session;
 
 constexpr int kMatrixFormatVersion = 1;
 
@@ -52,9 +56,6 @@ struct Matrix {
 /// problem found, each at its place in the matrix file.
 Matrix load_matrix(const std::string& file);
 
-/// Flow-YAML text of a value: `2100`, `"5"`, `{type: cycle.csv, file: a.csv}`.
-std::string flow_text(const Value& v);
-
 /// The readable id part of one value (sanitized: [A-Za-z0-9._+-]).
 std::string slug(const std::string& text);
 
@@ -64,7 +65,7 @@ bool valid_case_id(const std::string& id);
 
 /// Loads the case's scenario (base + overrides as --set, marks pointing at the matrix file) and
 /// validates it. Problems go to `diags`; returns the resolved scenario.
-Value resolve_case(const MatrixCase& c, Registry& reg, Diagnostics& diags);
+Value resolve_case(const MatrixCase& c, Session& session, const kernel::ResolveOptions& opts, Diagnostics& diags);
 
 /// Tolerances as recorded in results.json.
 Json tolerances_json(const Matrix& m);
@@ -76,23 +77,56 @@ bool within(double result, double baseline, const Tolerance& t);
 
 /// Validates every case (all problems at once, a problem common to many cases once). Throws
 /// ConfigError; returns the resolved scenarios in case order.
-std::vector<Value> validate_cases(const Matrix& m, Registry& reg);
+std::vector<Value> validate_cases(const Matrix& m, Session& session, const kernel::ResolveOptions& opts);
 
-struct MatrixRunOptions {
+struct RunOptions {
   std::string matrix, out;
   int jobs = 1;
-  bool resume = false, quiet = false;
+  bool resume = false;
   int shard_k = 0, shard_n = 1;
   bool sharded = false;
+  /// The opt-in for code named by the cases' scenarios (see kernel::ResolveOptions).
+  bool allow_scenario_code = false;
+};
+
+/// One case finished, as the runner reports it while it goes.
+struct CaseDone {
+  std::string id;
+  bool ok = true;
+  double seconds = 0;
+  std::string error;
+  std::size_t warnings = 0;
+  std::size_t done = 0, total = 0;  ///< cases finished so far, of those this run runs
+};
+
+/// What the runner tells its caller while it goes; called from the runner's threads, one call at
+/// a time.
+class Events {
+ public:
+  virtual ~Events();
+  virtual void case_done(const CaseDone& c) { (void)c; }
+  /// A warning located in the matrix file ("file:line:col: warning: metrics: ...").
+  virtual void warning(const std::string& text) { (void)text; }
+};
+
+/// What a matrix run did.
+struct RunReport {
+  std::size_t cases = 0, resumed = 0, ok = 0, failed = 0, with_warnings = 0;
+  double wall_seconds = 0;
 };
 
 /// `hevsim matrix run`: validates, checks the metrics on a first case, runs the rest on a pool,
-/// writes DIR/cases/<id>/ and DIR/results.{csv,json}. Returns 0, or 1 when a case failed.
-/// Throws ConfigError / std::invalid_argument (exit 2) and PluginError (exit 3).
-int run_matrix(const MatrixRunOptions& o);
+/// writes OUT/cases/<id>/ and OUT/results.{csv,json}. Throws ConfigError, InputError (an output
+/// folder it may not use) and PluginError; failed cases are in the report and the results files.
+RunReport run_matrix(Session& session, const RunOptions& o, Events* events = nullptr);
 
-/// `hevsim matrix list|validate`: prints the case ids and overrides (validating them first).
-int list_matrix(const std::string& file, bool validate);
+/// One case of `hevsim matrix list`: its id and overrides as `key=value` texts.
+struct ListedCase {
+  std::string id, overrides;
+};
+/// The cases of a matrix file (validated first with `validate`).
+std::vector<ListedCase> list_matrix(Session& session, const std::string& file, bool validate,
+                                    const kernel::ResolveOptions& opts = {});
 
 // --- results files (matrix_results.cpp) ---
 
@@ -107,17 +141,35 @@ Json case_counts(const std::vector<Json>& rows);
 std::string results_csv(const std::vector<std::string>& metrics, const std::vector<Json>& rows);
 void write_results(const std::string& dir, const Json& results);
 /// A results.json (or a folder holding one), read within limits::kResultsFileBytes and
-/// limits::kJsonDepth and validated field by field; throws std::invalid_argument naming the file
+/// limits::kJsonDepth and validated field by field; throws InputError naming the file
 /// and what is missing or wrong.
 Json read_results(const std::string& path);
 /// Any JSON file hevsim wrote (case.json, summary.json), within the same limits; throws
-/// std::invalid_argument.
+/// InputError.
 Json read_json_file(const std::string& file, const std::string& what);
 /// Without timing: what a baseline keeps.
 Json strip_timing(const Json& results);
-/// `hevsim matrix compare`: 0, or 1 on a regression; throws std::invalid_argument (exit 2).
-int compare_results(const std::string& results, const std::string& baseline, bool update);
-/// `hevsim matrix merge`: 0, 1 when incomplete or a case failed; throws std::invalid_argument.
-int merge_results(const std::string& out, const std::vector<std::string>& dirs);
+/// One line of a comparison: a case, a metric, both values and the verdict.
+struct CompareRow {
+  std::string id, metric, baseline, result, delta, rel, verdict;
+};
+struct CompareReport {
+  bool had_baseline = false;
+  std::vector<CompareRow> rows;
+  std::size_t compared = 0, moved = 0, regressions = 0;
+  std::string baseline_written;  ///< the file, with update
+};
+/// `hevsim matrix compare`: the results against a baseline within the recorded tolerances (and,
+/// with `update`, the baseline rewritten from the results). Throws InputError.
+CompareReport compare_results(const std::string& results, const std::string& baseline, bool update);
 
-}  // namespace hevsim::kernel
+struct MergeReport {
+  std::size_t outputs = 0, cases = 0, failed = 0;
+  /// Case ids in none of the outputs (then nothing was written), and how many the matrix has.
+  std::vector<std::string> missing;
+  std::size_t expected = 0;
+};
+/// `hevsim matrix merge`: shard outputs into `out` as one unsharded run. Throws InputError.
+MergeReport merge_results(const std::string& out, const std::vector<std::string>& dirs);
+
+}  // namespace hevsim::matrix

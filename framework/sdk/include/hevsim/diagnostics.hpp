@@ -1,5 +1,6 @@
 #pragma once
 /// Source locations, configuration diagnostics and the kernel's error types.
+#include <hevsim/text.hpp>  // format_number, excerpt: what messages are made of
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -46,6 +47,15 @@ class PluginError : public std::runtime_error {
   ~PluginError() override;
 };
 
+/// Thrown for a problem with what a command was given outside a scenario's keys (exit code 2): an
+/// output folder, a results or log file, an option, an environment variable. The message names
+/// the thing (the file or folder, the option) and what is wrong with it.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+  ~InputError() override;
+};
+
 /// Thrown when a run fails after configuration succeeded (exit code 1).
 class RuntimeError : public std::runtime_error {
  public:
@@ -68,9 +78,6 @@ class Diagnostics {
  private:
   std::vector<Diagnostic> list_;
 };
-
-/// A number for messages: up to 10 significant digits, no trailing zeros ("26.54162395", "0.5").
-std::string format_number(double v);
 
 /// Closest candidate by edit distance, or "" when none is reasonably close.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);

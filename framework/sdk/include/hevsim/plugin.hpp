@@ -18,7 +18,7 @@ namespace hevsim {
 // 2: the powertrain role and component roles; ParamInfo gained `optional` and `group` (nested parameter maps).
 // 3: reports read the run through ReportStream (RunRecord lost `series`); Context::threads().
 // 4: cycles carry named channels (CycleTrace/Demand::channels) instead of a gear vector;
-//    StrategyInput lost `gear`.
+//    StrategyInput lost `gear`; RunRecord::totals (typed distance, fuel, SOC) for reports.
 constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 

@@ -471,12 +471,26 @@ class ReportStream {
   virtual void row(std::size_t k, const double* values) = 0;
 };
 
+/// The run's totals as a report reads them: the same numbers as summary.json's cycle, energy and
+/// soc sections.
+struct RunTotals {
+  double distance_km = 0;
+  double duration_s = 0;
+  bool powertrain = false;  ///< the run had a powertrain (fuel_kwh holds)
+  double fuel_kwh = 0;
+  bool battery = false;  ///< the SOC fields hold (the run has a battery)
+  double soc_initial_pct = 0, soc_final_pct = 0, battery_capacity_kwh = 0;
+};
+
 /// What a report sees after the run.
 struct RunRecord {
   const CycleTrace* trace = nullptr;  ///< resampled
   const Demand* demand = nullptr;
   double dt_s = 1;
-  const Json* summary = nullptr;  ///< the summary so far (cycle, energy, ...)
+  const RunTotals* totals = nullptr;  ///< the run's totals (distance, fuel, SOC)
+  /// The summary so far, as summary.json will hold it (for plugin-specific sections; the totals
+  /// above are typed).
+  const Json* summary = nullptr;
   const Battery* battery = nullptr;
   /// What this report's open() returned, after every interval went through it (nullptr if none).
   ReportStream* stream = nullptr;
