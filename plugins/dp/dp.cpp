@@ -27,6 +27,7 @@
 #include <unordered_map>
 
 #include "dp_core.hpp"
+#include "dp_limits.hpp"
 
 namespace {
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <hevsim/components.hpp>
 #include <hevsim/files.hpp>
 #include <hevsim/limits.hpp>
 #include <hevsim/plugin.hpp>

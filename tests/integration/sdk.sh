@@ -19,7 +19,8 @@ done
 leaked=$(find "$p/include" -type f | grep -v '^'"$p"'/include/hevsim/[a-z_]*\.hpp$')
 [ -z "$leaked" ] && [ ! -e "$p/include/kernel" ] && [ ! -e "$p/include/hevsim/kernel" ] || bad "private headers installed: $leaked"
 for h in "$SRC"/framework/kernel/include/kernel/*.hpp; do
-  [ -e "$p/include/hevsim/$(basename "$h")" ] && bad "kernel-private header $(basename "$h") installed"
+  # (same name as an SDK header, as limits.hpp, is fine; the same file is not)
+  cmp -s "$h" "$p/include/hevsim/$(basename "$h")" 2>/dev/null && bad "kernel-private header $(basename "$h") installed"
 done
 ok
 

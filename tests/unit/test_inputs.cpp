@@ -84,9 +84,10 @@ TEST_CASE("JSON output stays valid UTF-8 whatever a name holds", "[inputs][json]
       "c\xc3\xa9\x7f");
   CHECK(j.dump(0) == "{\"name\":\"ab\\ufffd\\ufffdc\xc3\xa9\\u007f\"}");
   CHECK(is_valid_utf8(j.dump(0)));
-  CHECK_THROWS(Json::parse(std::string(1000, '[') + std::string(1000, ']')));
-  CHECK_NOTHROW(Json::parse(std::string(10, '[') + std::string(10, ']')));
-  CHECK_THROWS(Json::parse("\"\\uzzzz\""));
+  CHECK_THROWS_WITH(parse_json(std::string(1000, '[') + std::string(1000, ']'), "d.json"),
+                    "d.json: JSON nested more than 64 levels deep");
+  CHECK_NOTHROW(parse_json(std::string(10, '[') + std::string(10, ']'), "d.json"));
+  CHECK_THROWS_WITH(parse_json("\"\\uzzzz\"", "d.json"), Catch::StartsWith("d.json: not valid JSON"));
 }
 
 TEST_CASE("YAML: node count and nesting depth are bounded, aliases included", "[inputs][yaml]") {

@@ -1,9 +1,11 @@
-// JSON writer/reader and the CSV readers plugins use.
+// The JSON writer (SDK) and reader (matrix::parse_json), and the CSV readers plugins use.
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <hevsim/json.hpp>
 #include <hevsim/table.hpp>
+
+#include "matrix/matrix.hpp"
 
 using namespace hevsim;
 
@@ -13,12 +15,12 @@ TEST_CASE("JSON round-trips numbers exactly and keeps member order", "[json]") {
   j["a"] = 2800.0;
   j["s"] = "x\"y";
   j["n"]["deep"] = true;
-  const Json r = Json::parse(j.dump());
+  const Json r = matrix::parse_json(j.dump(), "t.json");
   CHECK(r.members()[0].first == "b");
   CHECK(r.find("b")->number() == 0.1 + 0.2);
   CHECK(j.dump(0) == "{\"b\":0.30000000000000004,\"a\":2800,\"s\":\"x\\\"y\",\"n\":{\"deep\":true}}");
   CHECK(r.find_path("n.deep")->boolean());
-  CHECK_THROWS(Json::parse("{\"a\": }"));
+  CHECK_THROWS_WITH(matrix::parse_json("{\"a\": }", "t.json"), Catch::StartsWith("t.json: not valid JSON"));
 }
 
 TEST_CASE("CSV reader points at the bad cell", "[table]") {

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "calibrate/calibrate.hpp"
+#include "kernel/limits.hpp"
 
 namespace hevsim::cli {
 

@@ -7,6 +7,7 @@
 #include <hevsim/text.hpp>
 #include <set>
 
+#include "kernel/limits.hpp"
 #include "kernel/plausibility.hpp"
 
 namespace hevsim::kernel {

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "kernel/limits.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/yaml_io.hpp"
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "kernel/limits.hpp"
 #include "kernel/run_checks.hpp"
 #include "kernel/runner.hpp"
 

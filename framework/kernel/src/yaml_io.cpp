@@ -12,6 +12,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "kernel/limits.hpp"
+
 namespace hevsim::kernel {
 namespace {
 

@@ -9,8 +9,10 @@
 #include <hevsim/text.hpp>
 #include <set>
 
+#include "kernel/limits.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/yaml_io.hpp"
+#include "matrix/limits.hpp"
 #include "matrix_parts.hpp"
 
 namespace fs = std::filesystem;

@@ -10,6 +10,7 @@
 #include "kernel/paths.hpp"
 #include "kernel/scenario.hpp"
 #include "kernel/yaml_io.hpp"
+#include "matrix/limits.hpp"
 #include "matrix_parts.hpp"
 
 namespace fs = std::filesystem;

@@ -14,6 +14,7 @@
 #include "kernel/recording.hpp"
 #include "kernel/run_folder.hpp"
 #include "kernel/runner.hpp"
+#include "matrix/limits.hpp"
 #include "matrix/matrix.hpp"
 
 namespace hevsim::matrix {

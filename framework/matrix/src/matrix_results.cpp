@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "kernel/output.hpp"
+#include "matrix/limits.hpp"
 #include "matrix/matrix.hpp"
 
 namespace fs = std::filesystem;
@@ -268,21 +269,35 @@ void write_results(const std::string& dir, const Json& results) {
   write_file_atomic((fs::path(dir) / "results.json").string(), results.dump(2));
 }
 
+namespace {
+
+/// nlohmann's parser with the depth checked as the value is built (before a deep value exists).
+nlohmann::ordered_json parse_nlohmann(const std::string& text) {
+  const auto depth_guard = [&](int depth, nlohmann::ordered_json::parse_event_t, nlohmann::ordered_json&) {
+    if (depth > static_cast<int>(limits::kJsonDepth))
+      throw BadResults("JSON nested more than " + std::to_string(limits::kJsonDepth) + " levels deep");
+    return true;
+  };
+  return nlohmann::ordered_json::parse(text, depth_guard);
+}
+
+}  // namespace
+
+Json parse_json(const std::string& text, const std::string& origin) {
+  try {
+    return from_nlohmann(parse_nlohmann(text));
+  } catch (const nlohmann::ordered_json::exception& e) {
+    // nlohmann's messages quote no content beyond a few bytes at the error.
+    throw InputError(origin + ": not valid JSON: " + excerpt(e.what(), 200));
+  } catch (const BadResults& e) {
+    throw InputError(origin + ": " + e.what());
+  }
+}
+
 Json read_json_file(const std::string& file, const std::string& what) {
   std::string text, err;
   if (!read_regular_file(file, limits::kResultsFileBytes, what, text, err)) throw InputError(err);
-  // Why a callback: it sees the nesting depth before a deep value is built.
-  const auto depth_guard = [&](int depth, nlohmann::ordered_json::parse_event_t, nlohmann::ordered_json&) {
-    if (depth > static_cast<int>(limits::kJsonDepth))
-      throw InputError(file + ": JSON nested more than " + std::to_string(limits::kJsonDepth) + " levels deep");
-    return true;
-  };
-  try {
-    return from_nlohmann(nlohmann::ordered_json::parse(text, depth_guard));
-  } catch (const nlohmann::ordered_json::exception& e) {
-    // nlohmann's messages quote no content beyond a few bytes at the error.
-    throw InputError(file + ": not valid JSON: " + excerpt(e.what(), 200));
-  }
+  return parse_json(text, file);
 }
 
 Json read_results(const std::string& path) {
@@ -290,13 +305,8 @@ Json read_results(const std::string& path) {
   const std::string file = fs::is_directory(path, ec) ? (fs::path(path) / "results.json").string() : path;
   std::string text, err;
   if (!read_regular_file(file, limits::kResultsFileBytes, "results files", text, err)) throw InputError(err);
-  const auto depth_guard = [&](int depth, nlohmann::ordered_json::parse_event_t, nlohmann::ordered_json&) {
-    if (depth > static_cast<int>(limits::kJsonDepth))
-      throw BadResults("JSON nested more than " + std::to_string(limits::kJsonDepth) + " levels deep");
-    return true;
-  };
   try {
-    const nlohmann::ordered_json j = nlohmann::ordered_json::parse(text, depth_guard);
+    const nlohmann::ordered_json j = parse_nlohmann(text);
     validate_results(j);
     return from_nlohmann(j);
   } catch (const nlohmann::ordered_json::exception& e) {

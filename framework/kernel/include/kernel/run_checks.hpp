@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "kernel/limits.hpp"
 #include "kernel/runner.hpp"
 
 namespace hevsim::kernel {

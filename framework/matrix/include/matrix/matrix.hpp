@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "kernel/session.hpp"
+#include "matrix/limits.hpp"
 
 namespace hevsim::matrix {
 
@@ -144,6 +145,9 @@ void write_results(const std::string& dir, const Json& results);
 /// limits::kJsonDepth and validated field by field; throws InputError naming the file
 /// and what is missing or wrong.
 Json read_results(const std::string& path);
+/// JSON text (hevsim's one JSON reader, nlohmann-json), nested at most limits::kJsonDepth deep;
+/// throws InputError naming `origin`.
+Json parse_json(const std::string& text, const std::string& origin);
 /// Any JSON file hevsim wrote (case.json, summary.json), within the same limits; throws
 /// InputError.
 Json read_json_file(const std::string& file, const std::string& what);

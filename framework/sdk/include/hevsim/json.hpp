@@ -46,10 +46,9 @@ class Json {
   const std::vector<std::pair<std::string, Json>>& members() const { return members_; }
   const std::vector<Json>& elements() const { return elements_; }
 
-  /// Serialises; numbers with up to 17 significant digits (round-trip exact); NaN/inf as null.
+  /// Serialises; numbers as hevsim::put_number writes them (round-trip exact); NaN/inf as null.
+  /// Reading JSON back is the matrix library's (matrix::parse_json, nlohmann-json, within limits).
   std::string dump(int indent = 2) const;
-  /// Parses JSON text; throws std::runtime_error with the offset on bad input.
-  static Json parse(const std::string& text);
 
  private:
   void dump_to(std::string& out, int indent, int depth) const;

@@ -158,28 +158,6 @@ class Vehicle : public PluginBase {
 };
 
 // ---------------------------------------------------------------------------------------------
-// 2-D tables (a component role every map-based plugin shares)
-
-/// 2-D table role (efficiency or BSFC over speed and torque, ...).
-class Map : public PluginBase {
- public:
-  static constexpr const char* kRole = "map";
-  struct Axis {
-    std::string name;  ///< e.g. "speed"
-    std::string unit;  ///< e.g. "rpm"
-    double min = 0, max = 0;
-  };
-  /// Value at (x, y): x along the row axis, y along the column axis.
-  virtual double at(double x, double y) const = 0;
-  virtual Axis x_axis() const = 0;
-  virtual Axis y_axis() const = 0;
-  /// What the values are, e.g. "efficiency" or "bsfc_g_per_kwh".
-  virtual std::string quantity() const = 0;
-  /// Out-of-range look-ups clamped so far (0 under the error policy).
-  virtual std::size_t clamp_count() const = 0;
-};
-
-// ---------------------------------------------------------------------------------------------
 // Battery
 
 struct BatteryStep {
