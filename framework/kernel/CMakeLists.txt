@@ -6,6 +6,8 @@ add_library(hevsim_kernel SHARED
   src/plausibility.cpp src/summary.cpp src/run_folder.cpp src/session.cpp)
 target_include_directories(hevsim_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hevsim_kernel PUBLIC hevsim_sdk PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
-set_target_properties(hevsim_kernel PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+# Why hidden: the headers' HEVSIM_KERNEL_API_BEGIN/END blocks are the interface (kernel/export.hpp).
+set_target_properties(hevsim_kernel PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 # Installed for the CLI (and the Python module), but not part of the exported SDK.
 install(TARGETS hevsim_kernel LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

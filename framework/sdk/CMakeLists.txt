@@ -8,6 +8,8 @@ target_include_directories(hevsim_sdk
 # plugin uses Boost.DLL's alias macro).
 target_compile_definitions(hevsim_sdk PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(hevsim_sdk PUBLIC Boost::headers)
-set_target_properties(hevsim_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk)
+# Why hidden: the headers' HEVSIM_SDK_API_BEGIN/END blocks are the interface (hevsim/export.hpp).
+set_target_properties(hevsim_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 install(TARGETS hevsim_sdk EXPORT hevsimTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hevsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

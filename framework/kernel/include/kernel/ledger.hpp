@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "kernel/export.hpp"
 #include "kernel/summary.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 class EnergyLedger {
@@ -59,3 +61,4 @@ class EnergyLedger {
 };
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -2,6 +2,9 @@
 // Kernel-private: an output folder that appears whole or not at all, and is marked as hevsim's.
 #include <string>
 
+#include "kernel/export.hpp"
+
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 /// Written into every output folder (run, matrix, matrix case, merge). `--force` and
@@ -49,3 +52,4 @@ std::string output_marker_text(const std::string& what);
 void remove_stale_temporaries(const std::string& dir, const std::string& name = "");
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -2,6 +2,9 @@
 // Kernel-private: where the executable, its plugins and its data are.
 #include <string>
 
+#include "kernel/export.hpp"
+
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 /// Folder of the running executable.
 std::string executable_dir();
@@ -20,3 +23,4 @@ std::string resolve_path(const std::string& p, const std::string& base);
 std::string parent_dir(const std::string& file);
 std::string absolute(const std::string& p);
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

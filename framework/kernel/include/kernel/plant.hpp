@@ -6,9 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "kernel/export.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/scenario.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 constexpr std::size_t kRoleCount = static_cast<std::size_t>(RoleId::count);
@@ -52,3 +54,4 @@ unsigned run_threads();
 bool threads_from_environment();
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

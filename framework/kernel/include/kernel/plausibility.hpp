@@ -8,8 +8,10 @@
 #include <utility>
 #include <vector>
 
+#include "kernel/export.hpp"
 #include "kernel/summary.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 namespace plausible {
@@ -31,3 +33,4 @@ std::vector<std::pair<std::string, std::string>> trace_warnings(const CycleTrace
 std::vector<Warning> plausibility_warnings(const RunSummary& summary, const CycleTrace& trace);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

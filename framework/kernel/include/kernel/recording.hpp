@@ -13,6 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "kernel/export.hpp"
+
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 class RowSink {
@@ -143,3 +146,4 @@ std::string timeseries_csv(const TimeSeries& ts, std::size_t step = 1);
 std::uint64_t fnv1a64(const char* p, std::size_t n, std::uint64_t h = 14695981039346656037ull);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -6,6 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "kernel/export.hpp"
+
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 struct TypeInfo {
@@ -51,3 +54,4 @@ class Registry {
 };
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -6,9 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "kernel/export.hpp"
 #include "kernel/limits.hpp"
 #include "kernel/runner.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 /// Time-step intervals of a trip of `duration_s` at `dt_s` (floor(duration / dt)); throws
@@ -30,3 +32,4 @@ std::string warning_text(const Diagnostic& d);
 void add_warnings(RunSummary& summary, const std::vector<Diagnostic>& warnings);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -7,9 +7,11 @@
 #include <memory>
 #include <string>
 
+#include "kernel/export.hpp"
 #include "kernel/output.hpp"
 #include "kernel/recording.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 class RunFolder {
@@ -53,3 +55,4 @@ class RunFolder {
 };
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

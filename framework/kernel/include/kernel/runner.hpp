@@ -3,9 +3,11 @@
 #include <hevsim/plugin.hpp>
 #include <string>
 
+#include "kernel/export.hpp"
 #include "kernel/plant.hpp"
 #include "kernel/summary.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 /// Everything a run produced.
@@ -38,3 +40,4 @@ CycleTrace resample(const CycleTrace& in, double dt_s);
 CycleFacts cycle_analysis(const CycleTrace& trace, const Demand& demand, double dt_s);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -4,8 +4,10 @@
 #include <string>
 #include <vector>
 
+#include "kernel/export.hpp"
 #include "kernel/registry.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 constexpr int kFormatVersion = 1;
@@ -78,3 +80,4 @@ struct TopKey {
 const std::vector<TopKey>& top_level_keys();
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

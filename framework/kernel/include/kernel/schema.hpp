@@ -4,8 +4,10 @@
 #include <map>
 #include <string>
 
+#include "kernel/export.hpp"
 #include "kernel/registry.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 /// JSON Schema of one plugin type's section. Sections nested in it refer to the schemas of the
@@ -22,3 +24,4 @@ Json describe_json(const TypeInfo& t);
 std::string reference_markdown(const Registry& reg);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

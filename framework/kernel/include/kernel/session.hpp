@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "kernel/export.hpp"
 #include "kernel/plant.hpp"
 #include "kernel/registry.hpp"
 #include "kernel/run_folder.hpp"
 #include "kernel/runner.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 /// A scenario: a file, or an in-memory tree (a Python dict), and `--set` assignments.
@@ -119,3 +121,4 @@ std::string resolved_header(const std::string& source, const std::string& contex
 void check_run_folder(const std::string& dir, bool force);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -6,8 +6,10 @@
 #include <memory>
 #include <string>
 
+#include "kernel/export.hpp"
 #include "kernel/runner.hpp"
 
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 class Simulation {
@@ -58,3 +60,4 @@ class Simulation {
 };
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -8,6 +8,9 @@
 #include <utility>
 #include <vector>
 
+#include "kernel/export.hpp"
+
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 /// summary.scenario: what ran.
@@ -95,3 +98,4 @@ Json to_json(const RunSummary& s);
 Json to_json(const CycleFacts& c);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

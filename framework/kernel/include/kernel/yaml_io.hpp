@@ -3,6 +3,9 @@
 #include <hevsim/value.hpp>
 #include <string>
 
+#include "kernel/export.hpp"
+
+HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
 
 /// Loads a YAML file into a value tree with 1-based marks; rejects duplicate keys, anchors'
@@ -19,3 +22,4 @@ std::string flow_yaml(const Value& v);
 std::string yaml_quote(const std::string& s);
 
 }  // namespace hevsim::kernel
+HEVSIM_KERNEL_API_END

@@ -7,9 +7,11 @@
 #include <cstddef>
 #include <exception>
 #include <hevsim/diagnostics.hpp>
+#include <hevsim/export.hpp>
 #include <string>
 #include <utility>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// A plugin's output broke the loop's contract, or a plugin threw inside the loop. Its text
@@ -54,3 +56,4 @@ decltype(auto) guarded(const std::string& plugin, const char* call, std::size_t 
 }
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

@@ -1,10 +1,12 @@
 #pragma once
 /// Source locations, configuration diagnostics and the kernel's error types.
+#include <hevsim/export.hpp>
 #include <hevsim/text.hpp>  // format_number, excerpt: what messages are made of
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// A place in a configuration source: file, 1-based line and column (0 = unknown).
@@ -83,3 +85,4 @@ class Diagnostics {
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

@@ -2,8 +2,10 @@
 /// Reading files a scenario names: only regular files, never more than a stated size, never
 /// blocking (a FIFO or a device is refused before it is read).
 #include <cstddef>
+#include <hevsim/export.hpp>
 #include <string>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// Reads the whole of `path` into `out` when it is a regular file (symbolic links followed) of at
@@ -24,3 +26,4 @@ std::string check_regular_file(const std::string& path, std::size_t max_bytes, c
 std::string format_bytes(double bytes);
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

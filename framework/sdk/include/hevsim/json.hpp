@@ -1,11 +1,13 @@
 #pragma once
 /// A small ordered JSON value for summaries; no third-party types in the public API.
+#include <hevsim/export.hpp>
 #include <map>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 class Json {
@@ -61,3 +63,4 @@ class Json {
 };
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

@@ -1,7 +1,9 @@
 #pragma once
 /// The logging facade the kernel hands to each plugin (backed by a named spdlog logger).
+#include <hevsim/export.hpp>
 #include <string>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 enum class LogLevel { trace, debug, info, warn, error };
@@ -20,3 +22,4 @@ class Logger {
 };
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

@@ -4,6 +4,7 @@
 /// the JSON Schema and the reference docs from this one declaration.
 #include <cstdint>
 #include <functional>
+#include <hevsim/export.hpp>
 #include <hevsim/value.hpp>
 #include <limits>
 #include <memory>
@@ -12,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// What a parameter holds; decides how its YAML value is parsed and checked.
@@ -244,3 +246,4 @@ class Spec : public ParamSpec {
 struct NoParams {};
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

@@ -4,6 +4,7 @@
 /// The class needs `struct Params`, `static hevsim::Spec<Params> spec()` and a constructor
 /// `Class(const Params&, hevsim::Context&)`. Libraries are built with hevsim_add_plugin().
 #include <cstdint>
+#include <hevsim/export.hpp>
 #include <hevsim/logger.hpp>
 #include <hevsim/params.hpp>
 #include <hevsim/roles.hpp>
@@ -12,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// Bumped whenever a public header changes layout or virtual tables.
@@ -110,6 +112,7 @@ struct Registrar {
 };
 }  // namespace detail
 }  // namespace hevsim
+HEVSIM_SDK_API_END
 
 #define HEVSIM_CAT_(a, b) a##b
 #define HEVSIM_CAT(a, b) HEVSIM_CAT_(a, b)

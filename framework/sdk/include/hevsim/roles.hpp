@@ -10,11 +10,13 @@
 /// powertrain plugin builds for itself (plugins/components/include/hevsim/components.hpp).
 #include <cstddef>
 #include <cstdint>
+#include <hevsim/export.hpp>
 #include <hevsim/json.hpp>
 #include <memory>
 #include <string>
 #include <vector>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 // ---------------------------------------------------------------------------------------------
@@ -491,3 +493,4 @@ class Report : public PluginBase {
 };
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

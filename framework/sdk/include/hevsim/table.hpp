@@ -2,9 +2,11 @@
 /// Numeric CSV tables and 2-D grids for plugins, with errors that point into the CSV file.
 #include <cstddef>
 #include <hevsim/diagnostics.hpp>
+#include <hevsim/export.hpp>
 #include <string>
 #include <vector>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// A numeric CSV file with one header row: columns by name.
@@ -78,3 +80,4 @@ double interp1(const std::vector<double>& x, const std::vector<double>& y, doubl
 bool strictly_increasing(const std::vector<double>& v);
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

@@ -4,9 +4,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <hevsim/export.hpp>
 #include <hevsim/limits.hpp>
 #include <string>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// Characters put_number() writes at most.
@@ -56,3 +58,4 @@ bool is_valid_utf8(const std::string& s, std::size_t* first_bad = nullptr);
 std::size_t utf8_sequence_length(const std::string& s, std::size_t i);
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END

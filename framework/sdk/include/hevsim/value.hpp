@@ -2,11 +2,13 @@
 /// The kernel's configuration value tree: YAML without yaml-cpp, every node with its source mark.
 #include <cstdint>
 #include <hevsim/diagnostics.hpp>
+#include <hevsim/export.hpp>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+HEVSIM_SDK_API_BEGIN
 namespace hevsim {
 
 /// A configuration node: null, scalar, sequence or map (key order kept, duplicate keys rejected
@@ -80,3 +82,4 @@ struct Value::Entry {
 std::string join_path(const std::string& parent, const std::string& child);
 
 }  // namespace hevsim
+HEVSIM_SDK_API_END
