@@ -1,7 +1,11 @@
-// The module definition of hevsim._core (included at the end of module.cpp).
+// The module definition of hevsim._core (included at the end of module.cpp): one function per
+// group of bindings.
 #pragma once
 
-PYBIND11_MODULE(_core, m) {
+namespace hevsim::python {
+
+/// The module's functions and the exception classes it raises.
+void bind_functions(py::module_& m) {
   m.doc() = "hevsim kernel binding (use the hevsim package, not this module)";
 
   m.def("_init", &init, py::arg("prefix"));
@@ -40,7 +44,10 @@ PYBIND11_MODULE(_core, m) {
   m.def("matrix_check", &matrix_check, py::arg("file"), py::arg("allow"));
   m.def("matrix_run", &matrix_run, py::arg("matrix"), py::arg("out"), py::arg("jobs"), py::arg("resume"),
         py::arg("shard_k"), py::arg("shard_n"), py::arg("allow"));
+}
 
+/// A run's result (summary, resolved scenario, time series).
+void bind_run(py::module_& m) {
   py::class_<RunPy>(m, "_Run")
       .def_property_readonly("summary_json", [](const RunPy& r) { return r.summary_json; })
       .def("resolved", [](const RunPy& r) { return to_python(r.resolved); })
@@ -58,7 +65,10 @@ PYBIND11_MODULE(_core, m) {
         if (!c) throw py::key_error(name);
         return view(c->data(), c->size(), self);
       });
+}
 
+/// What a Python strategy sees and returns, and the control space.
+void bind_strategy_io(py::module_& m) {
   py::class_<StrategyInput>(m, "Input", "What a strategy sees for one interval (read-only).")
       .def_readonly("step", &StrategyInput::step)
       .def_readonly("time_s", &StrategyInput::time_s)
@@ -106,7 +116,10 @@ PYBIND11_MODULE(_core, m) {
         return "ControlVariable(" + v.name + " [" + v.unit + "] " + format_number(v.min) + ".." + format_number(v.max) +
                ", " + std::to_string(v.candidates.size()) + " candidates)";
       });
+}
 
+/// The plan handed to prepare(plan): the flows and powertrain views.
+void bind_plan(py::module_& m) {
   py::class_<FlowsView>(m, "Flows", "The flows of one interval (Powertrain.evaluate / step).")
       .def_property_readonly("fuel_kw", [](const FlowsView& v) { return v.f.fuel_kw; })
       .def_property_readonly("battery_kw", [](const FlowsView& v) { return v.f.battery_kw; })
@@ -145,7 +158,10 @@ PYBIND11_MODULE(_core, m) {
       .def("plan_controls", &PowertrainView::plan_controls, py::arg("controls"))
       .def("evaluate", &PowertrainView::evaluate, py::arg("k"), py::arg("mode"), py::arg("control"))
       .def("evaluate_many", &PowertrainView::evaluate_many, py::arg("k"), py::arg("mode"), py::arg("control"));
+}
 
+/// The battery, OBD scheduler and plan views.
+void bind_plan_models(py::module_& m) {
   py::class_<BatteryView>(m, "Battery", "The battery of a plan: state and stateless predictions.")
       .def_property_readonly("soc_pct", [](const BatteryView& v) { return v.b().soc_pct(); })
       .def_property_readonly("capacity_kwh", [](const BatteryView& v) { return v.b().capacity_kwh(); })
@@ -201,7 +217,10 @@ PYBIND11_MODULE(_core, m) {
             return v.o().counts_as_running(static_cast<EngineState>(engine));
           },
           py::arg("engine"));
+}
 
+/// The plan itself.
+void bind_plan_view(py::module_& m) {
   py::class_<PlanView>(m, "Plan", "The trip and the plant, given to prepare(plan) and check(plan).")
       .def_property_readonly("dt_s", [](const PlanView& v) { return v.s->dt_s; })
       .def_property_readonly("intervals", [](const PlanView& v) { return v.s->intervals; })
@@ -226,7 +245,10 @@ PYBIND11_MODULE(_core, m) {
                                return v.s->obd ? py::cast(ObdView{v.s}) : py::none();
                              })
       .def_property_readonly("alive", [](const PlanView& v) { return v.s->alive; });
+}
 
+/// The stepped simulation behind hevsim.env.
+void bind_simulation(py::module_& m) {
   py::class_<SimPy>(m, "_Simulation")
       .def(py::init<py::handle, py::handle, bool, bool>(), py::arg("scenario"), py::arg("sets"), py::arg("allow"),
            py::arg("external"))
@@ -252,4 +274,16 @@ PYBIND11_MODULE(_core, m) {
       .def("demand", &SimPy::demand)
       .def("time_s", &SimPy::time_s)
       .def("last_flows", &SimPy::last_flows);
+}
+
+}  // namespace hevsim::python
+
+PYBIND11_MODULE(_core, m) {
+  hevsim::python::bind_functions(m);
+  hevsim::python::bind_run(m);
+  hevsim::python::bind_strategy_io(m);
+  hevsim::python::bind_plan(m);
+  hevsim::python::bind_plan_models(m);
+  hevsim::python::bind_plan_view(m);
+  hevsim::python::bind_simulation(m);
 }

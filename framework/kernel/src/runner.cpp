@@ -94,6 +94,7 @@ struct Layout {
   };
   std::vector<Source> source;
 
+  Layout() = default;
   Layout(const Powertrain& pt, bool with_battery, const std::string& pt_type, const std::string& batt_type,
          const std::string& strat_type) {
     static const char* const kBase[count] = {
@@ -253,8 +254,6 @@ struct PowertrainLoop {
   const std::string& strat_type;
   const std::string& obd_type;
   const double acc;
-  // Why a member: the powertrain is begun and reset before the columns are laid out, as a run always did.
-  const int plugins_begun;
   Layout lay;
   std::vector<double> row;
   const Rows* rows = nullptr;  // set before the first step
@@ -288,11 +287,12 @@ struct PowertrainLoop {
         strat_type(external ? external_type() : p.type(RoleId::strategy)),
         obd_type(p.type(RoleId::obd)),
         acc(r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw),
-        plugins_begun(begin_plugins()),
-        lay(pt, batt != nullptr, pt_type, batt_type, strat_type),
-        row((lay.names.size() + 3) / 4 * 4, 0.0),
-        ledger(pt.loss_names()),
         bus(batt, obd, obd_type, acc, dt) {
+    // Why this order: the powertrain is begun and reset before its columns are laid out.
+    begin_plugins();
+    lay = Layout(pt, batt != nullptr, pt_type, batt_type, strat_type);
+    row.assign((lay.names.size() + 3) / 4 * 4, 0.0);
+    ledger = EnergyLedger(pt.loss_names());
     soc0 = batt ? batt->soc_pct() : 0.0;
     if (strat) {
       Plan plan;
@@ -320,7 +320,7 @@ struct PowertrainLoop {
     return s;
   }
   /// begin() and reset() of every stateful plugin.
-  int begin_plugins() {
+  void begin_plugins() {
     PowertrainRun run;
     run.dt_s = dt;
     run.trace = &r.trace;
@@ -338,7 +338,6 @@ struct PowertrainLoop {
       site.at(obd_type, "reset()");
       obd->reset();
     }
-    return 0;
   }
 
   StrategyInput input() const {
@@ -355,26 +354,29 @@ struct PowertrainLoop {
     return in;
   }
 
-  /// Interval k with the strategy's decision, or with `given` when not null.
-  [[gnu::always_inline]] inline void step(const StrategyOutput* given) {
-    const double t = r.trace.time_s[k];
-    site.k = k;
-    site.t = t;
+  /// The control of interval k: `given`, else the strategy's, else the powertrain's default.
+  [[gnu::always_inline]] inline StrategyOutput decide(const StrategyOutput* given, double t) {
     StrategyOutput so;
     so.control = fallback;
     if (given) {
       so = *given;
-      for (std::size_t i = 0; i < nc; ++i) check_finite(so.control.value[i], strat_type, k, t, "control");
     } else if (strat) {
       const StrategyInput in = input();
       site.at(strat_type, "step()");
       so = strat->decide(in);
-      for (std::size_t i = 0; i < nc; ++i) check_finite(so.control.value[i], strat_type, k, t, "control");
+    } else {
+      return so;
     }
+    for (std::size_t i = 0; i < nc; ++i) check_finite(so.control.value[i], strat_type, k, t, "control");
+    return so;
+  }
+
+  /// The powertrain's flows of interval k (checked), then the battery's step.
+  [[gnu::always_inline]] inline void apply(const Control& c, double t) {
     f = Flows();
     bus.begin(k, t);
     site.at(pt_type, "step()");
-    pt.step(k, so.control, bus, f);
+    pt.step(k, c, bus, f);
     if (bus.calls() != 1) [[unlikely]]
       fault(pt_type, k, t, "asked the bus for its other loads a number of times other than once", bus.calls());
     check_finite(f.fuel_kw, pt_type, k, t, "fuel power");
@@ -394,10 +396,10 @@ struct PowertrainLoop {
     } else if (f.battery_kw != 0.0) [[unlikely]] {
       fault(pt_type, k, t, "battery power drawn by a powertrain without a battery", f.battery_kw);
     }
-    if (so.mode != mode_prev) ++cs_switches;
-    mode_prev = so.mode;
-    engine_prev = f.engine;
+  }
 
+  /// Interval k's row: the kernel's columns, the controls, losses, channels and the battery's.
+  [[gnu::always_inline]] inline void fill_row(const StrategyOutput& so, double t) {
     double* const v = row.data();
     v[Layout::time] = t;
     v[Layout::speed] = r.demand.speed_mps[k];
@@ -426,21 +428,39 @@ struct PowertrainLoop {
       bb[Layout::b_unmet] = b.unmet_kw;
       bb[Layout::b_soc] = b.soc_pct;
     }
-    // Every value of the row at once: NaN and infinity are the values whose exponent bits are all
-    // set, and adding 2^52 to those bits carries into the top bit only then. Four independent OR
-    // chains (the row's length is padded to a multiple of 4 with zeros).
+  }
+
+  /// Every value of the row at once: NaN and infinity are the values whose exponent bits are all
+  /// set, and adding 2^52 to those bits carries into the top bit only then. Four independent OR
+  /// chains (the row's length is padded to a multiple of 4 with zeros).
+  [[gnu::always_inline]] inline bool row_finite() const {
     constexpr std::uint64_t kExp = 0x7ff0000000000000ull, kCarry = 0x0010000000000000ull;
     std::uint64_t bad[4] = {0, 0, 0, 0};
+    const double* const v = row.data();
     for (std::size_t i = 0, m = row.size(); i < m; i += 4)
       for (std::size_t j = 0; j < 4; ++j) {
         std::uint64_t u;
         std::memcpy(&u, v + i + j, sizeof u);
         bad[j] |= (u & kExp) + kCarry;
       }
-    if ((bad[0] | bad[1] | bad[2] | bad[3]) >> 63) [[unlikely]]
+    return ((bad[0] | bad[1] | bad[2] | bad[3]) >> 63) == 0;
+  }
+
+  /// Interval k with the strategy's decision, or with `given` when not null.
+  [[gnu::always_inline]] inline void step(const StrategyOutput* given) {
+    const double t = r.trace.time_s[k];
+    site.k = k;
+    site.t = t;
+    const StrategyOutput so = decide(given, t);
+    apply(so.control, t);
+    if (so.mode != mode_prev) ++cs_switches;
+    mode_prev = so.mode;
+    engine_prev = f.engine;
+    fill_row(so, t);
+    if (!row_finite()) [[unlikely]]
       not_finite(t);
     ledger.add(f, batt ? &b : nullptr, acc, bus.obd_kw(), h);
-    rows->emit(k, v, site);
+    rows->emit(k, row.data(), site);
     ++k;
   }
 

@@ -332,27 +332,24 @@ struct Checker : SpecChecker {
   }
 };
 
-Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path, const Registry& reg,
-                    Diagnostics& diags) {
+Value resolve_scalar(const ParamInfo& p, const Value& v, const std::string& path, Diagnostics& diags) {
   switch (p.kind) {
     case ParamKind::number: {
       double d = 0;
-      if (!v.parse_double(d)) {
+      if (!v.parse_double(d))
         diags.error(
             v.mark(), path,
             "expected a number" + (p.unit.empty() ? std::string() : " in " + p.unit) + " (got " + v.describe() + ")");
-        return v;
-      }
-      check_range(p, d, v, path, diags);
+      else
+        check_range(p, d, v, path, diags);
       return v;
     }
     case ParamKind::integer: {
       std::int64_t i = 0;
-      if (!v.parse_int(i)) {
+      if (!v.parse_int(i))
         diags.error(v.mark(), path, "expected an integer (got " + v.describe() + ")");
-        return v;
-      }
-      check_range(p, static_cast<double>(i), v, path, diags);
+      else
+        check_range(p, static_cast<double>(i), v, path, diags);
       return v;
     }
     case ParamKind::boolean: {
@@ -366,9 +363,7 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
     case ParamKind::choice: {
       if (!v.is_scalar()) {
         diags.error(v.mark(), path, "expected one of: " + joined(p.choices) + " (got " + v.describe() + ")");
-        return v;
-      }
-      if (std::find(p.choices.begin(), p.choices.end(), v.text()) == p.choices.end()) {
+      } else if (std::find(p.choices.begin(), p.choices.end(), v.text()) == p.choices.end()) {
         const std::string dym = did_you_mean(v.text(), p.choices);
         diags.error(v.mark(), path,
                     "unknown value '" + excerpt(v.text()) + "'" +
@@ -377,7 +372,7 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       }
       return v;
     }
-    case ParamKind::path: {
+    default: {  // ParamKind::path
       if (!v.is_scalar() || v.text().empty()) {
         diags.error(v.mark(), path, "expected a file path (got " + v.describe() + ")");
         return v;
@@ -389,33 +384,45 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
       if (!err.empty()) diags.error(v.mark(), path, err);
       return r;
     }
-    case ParamKind::number_list:
-    case ParamKind::string_list: {
-      if (!v.is_sequence()) {
-        diags.error(v.mark(), path,
-                    std::string("expected a list of ") + (p.kind == ParamKind::number_list ? "numbers" : "strings") +
-                        " (got " + v.describe() + ")");
-        return v;
-      }
-      if (v.items().size() < p.min_items)
-        diags.error(
-            v.mark(), path,
-            "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
-      for (std::size_t i = 0; i < v.items().size(); ++i) {
-        const Value& it = v.items()[i];
-        const std::string ip = path + "[" + std::to_string(i) + "]";
-        if (p.kind == ParamKind::number_list) {
-          double d = 0;
-          if (!it.parse_double(d))
-            diags.error(it.mark(), ip, "expected a number (got " + it.describe() + ")");
-          else
-            check_range(p, d, it, ip, diags);
-        } else if (!it.is_scalar()) {
-          diags.error(it.mark(), ip, "expected a string (got " + it.describe() + ")");
-        }
-      }
-      return v;
+  }
+}
+
+void check_min_items(const ParamInfo& p, const Value& v, const std::string& path, Diagnostics& diags) {
+  if (v.items().size() < p.min_items)
+    diags.error(v.mark(), path,
+                "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
+}
+
+Value resolve_list(const ParamInfo& p, const Value& v, const std::string& path, Diagnostics& diags) {
+  const bool numbers = p.kind == ParamKind::number_list;
+  if (!v.is_sequence()) {
+    diags.error(v.mark(), path,
+                std::string("expected a list of ") + (numbers ? "numbers" : "strings") + " (got " + v.describe() + ")");
+    return v;
+  }
+  check_min_items(p, v, path, diags);
+  for (std::size_t i = 0; i < v.items().size(); ++i) {
+    const Value& it = v.items()[i];
+    const std::string ip = path + "[" + std::to_string(i) + "]";
+    if (numbers) {
+      double d = 0;
+      if (!it.parse_double(d))
+        diags.error(it.mark(), ip, "expected a number (got " + it.describe() + ")");
+      else
+        check_range(p, d, it, ip, diags);
+    } else if (!it.is_scalar()) {
+      diags.error(it.mark(), ip, "expected a string (got " + it.describe() + ")");
     }
+  }
+  return v;
+}
+
+Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path, const Registry& reg,
+                    Diagnostics& diags) {
+  switch (p.kind) {
+    case ParamKind::number_list:
+    case ParamKind::string_list:
+      return resolve_list(p, v, path, diags);
     case ParamKind::group: {
       if (!v.is_map()) {
         std::string keys;
@@ -433,17 +440,15 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
         diags.error(v.mark(), path, "expected a list of " + p.role + " sections (got " + v.describe() + ")");
         return v;
       }
-      if (v.items().size() < p.min_items)
-        diags.error(
-            v.mark(), path,
-            "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
+      check_min_items(p, v, path, diags);
       Value out = Value::sequence(v.mark());
       for (std::size_t i = 0; i < v.items().size(); ++i)
         out.push_back(resolve_section(v.items()[i], p.role, path + "[" + std::to_string(i) + "]", reg, diags));
       return out;
     }
+    default:
+      return resolve_scalar(p, v, path, diags);
   }
-  return v;
 }
 
 }  // namespace
@@ -575,31 +580,88 @@ const ParamSpec* settings_spec(const std::string& key) {
   return nullptr;
 }
 
+/// Unknown top-level keys, each with "did you mean" and, for a component role, where it belongs.
+void check_top_level_keys(const Value& root, const Registry& reg, Diagnostics& diags) {
+  std::vector<std::string> known;
+  for (const auto& k : top_level_keys()) known.push_back(k.key);
+  for (const auto& e : root.entries()) {
+    if (std::find(known.begin(), known.end(), e.key) != known.end()) continue;
+    const std::string dym = did_you_mean(e.key, known);
+    std::string msg = "unknown top-level key '" + excerpt(e.key, 64) + "'" +
+                      (dym.empty() ? "" : " (did you mean '" + dym + "'?)") + "; known: " + joined(known);
+    // A component role's section (a motor) belongs inside the plugin section that uses it.
+    std::vector<std::string> users;
+    for (const auto& kv : reg.all())
+      for (const auto& prm : kv.second.spec.params())
+        if ((prm.kind == ParamKind::section || prm.kind == ParamKind::section_list) && prm.role == e.key)
+          users.push_back(kv.first);
+    if (!users.empty())
+      msg += "; '" + e.key + "' is a component: give it inside the section of the plugin that uses it (" +
+             joined(users) + ")";
+    diags.error(e.key_mark, e.key, msg);
+  }
+}
+
+/// `plugin_paths:` with every folder made absolute.
+Value resolve_plugin_paths(const Value& v, Diagnostics& diags) {
+  Value seq = Value::sequence(v.mark());
+  if (!v.is_sequence()) {
+    diags.error(v.mark(), "plugin_paths", "expected a list of folders (got " + v.describe() + ")");
+    return seq;
+  }
+  for (const auto& it : v.items()) {
+    if (!it.is_scalar())
+      diags.error(it.mark(), "plugin_paths", "expected a folder name (got " + it.describe() + ")");
+    else
+      seq.push_back(Value::scalar(resolve_path(it.text(), base_dir_of(it)), it.mark(), true));
+  }
+  return seq;
+}
+
+/// One top-level key's value, resolved (the kernel's own keys, settings maps and plugin sections).
+Value resolve_top_level(const TopKey& k, const Value& v, const Registry& reg, Diagnostics& diags, bool fragment) {
+  if (k.key == "hevsim") {
+    std::int64_t ver = 0;
+    if (!v.parse_int(ver) || ver != kFormatVersion)
+      diags.error(v.mark(), "hevsim",
+                  "unsupported scenario format version (got " + v.describe() + "); this hevsim reads version 1");
+    return Value::scalar("1", v.mark());
+  }
+  if (k.key == "name" || k.key == "description") {
+    if (!v.is_scalar()) diags.error(v.mark(), k.key, "expected a string (got " + v.describe() + ")");
+    return Value::scalar(v.text(), v.mark(), true);
+  }
+  if (k.key == "plugin_paths") return resolve_plugin_paths(v, diags);
+  if (const ParamSpec* ks = settings_spec(k.key)) return resolve_map(*ks, v, k.key, reg, diags, false);
+  if (k.list) {
+    Value seq = Value::sequence(v.mark());
+    if (!v.is_sequence()) {
+      diags.error(v.mark(), k.key, "expected a list of " + k.role + " sections (got " + v.describe() + ")");
+      return seq;
+    }
+    for (std::size_t i = 0; i < v.items().size(); ++i)
+      seq.push_back(resolve_section(v.items()[i], k.role, k.key + "[" + std::to_string(i) + "]", reg, diags));
+    return seq;
+  }
+  if (fragment && v.is_map() && !v.find("type")) return resolve_partial(v, k.key, reg, diags);
+  return resolve_section(v, k.role, k.key, reg, diags);
+}
+
+/// The keys of `out` in canonical order (as in top_level_keys()).
+Value canonical_order(const Value& out) {
+  Value ordered = Value::map(out.mark());
+  for (const auto& k : top_level_keys())
+    if (const Value::Entry* e = out.find_entry(k.key)) ordered.entries().push_back(*e);
+  return ordered;
+}
+
 Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics& diags, bool fragment) {
   Value out = Value::map(root.mark());
   if (!root.is_map()) {
     diags.error(root.mark(), "", "a scenario must be a YAML map (got " + root.describe() + ")");
     return out;
   }
-  std::vector<std::string> known;
-  for (const auto& k : top_level_keys()) known.push_back(k.key);
-  for (const auto& e : root.entries()) {
-    if (std::find(known.begin(), known.end(), e.key) == known.end()) {
-      const std::string dym = did_you_mean(e.key, known);
-      std::string msg = "unknown top-level key '" + excerpt(e.key, 64) + "'" +
-                        (dym.empty() ? "" : " (did you mean '" + dym + "'?)") + "; known: " + joined(known);
-      // A component role's section (a motor) belongs inside the plugin section that uses it.
-      std::vector<std::string> users;
-      for (const auto& kv : reg.all())
-        for (const auto& prm : kv.second.spec.params())
-          if ((prm.kind == ParamKind::section || prm.kind == ParamKind::section_list) && prm.role == e.key)
-            users.push_back(kv.first);
-      if (!users.empty())
-        msg += "; '" + e.key + "' is a component: give it inside the section of the plugin that uses it (" +
-               joined(users) + ")";
-      diags.error(e.key_mark, e.key, msg);
-    }
-  }
+  check_top_level_keys(root, reg, diags);
   for (const auto& k : top_level_keys()) {
     const Value::Entry* e = root.find_entry(k.key);
     if (k.key == "extends") continue;
@@ -611,56 +673,13 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
       }
       continue;
     }
-    const Value& v = e->value;
-    if (k.key == "hevsim") {
-      std::int64_t ver = 0;
-      if (!v.parse_int(ver) || ver != kFormatVersion)
-        diags.error(v.mark(), "hevsim",
-                    "unsupported scenario format version (got " + v.describe() + "); this hevsim reads version 1");
-      out.set("hevsim", Value::scalar("1", v.mark()), e->key_mark);
-    } else if (k.key == "name" || k.key == "description") {
-      if (!v.is_scalar()) diags.error(v.mark(), k.key, "expected a string (got " + v.describe() + ")");
-      out.set(k.key, Value::scalar(v.text(), v.mark(), true), e->key_mark);
-    } else if (k.key == "plugin_paths") {
-      if (!v.is_sequence()) {
-        diags.error(v.mark(), k.key, "expected a list of folders (got " + v.describe() + ")");
-        continue;
-      }
-      Value seq = Value::sequence(v.mark());
-      for (const auto& it : v.items()) {
-        if (!it.is_scalar()) {
-          diags.error(it.mark(), k.key, "expected a folder name (got " + it.describe() + ")");
-          continue;
-        }
-        seq.push_back(Value::scalar(resolve_path(it.text(), base_dir_of(it)), it.mark(), true));
-      }
-      out.set(k.key, seq, e->key_mark);
-    } else if (const ParamSpec* ks = settings_spec(k.key)) {
-      out.set(k.key, resolve_map(*ks, v, k.key, reg, diags, false), e->key_mark);
-    } else if (k.list) {
-      if (!v.is_sequence()) {
-        diags.error(v.mark(), k.key, "expected a list of " + k.role + " sections (got " + v.describe() + ")");
-        continue;
-      }
-      Value seq = Value::sequence(v.mark());
-      for (std::size_t i = 0; i < v.items().size(); ++i)
-        seq.push_back(resolve_section(v.items()[i], k.role, k.key + "[" + std::to_string(i) + "]", reg, diags));
-      out.set(k.key, seq, e->key_mark);
-    } else {
-      if (fragment && v.is_map() && !v.find("type"))
-        out.set(k.key, resolve_partial(v, k.key, reg, diags), e->key_mark);
-      else
-        out.set(k.key, resolve_section(v, k.role, k.key, reg, diags), e->key_mark);
-    }
+    const bool skip_bad = (k.key == "plugin_paths" || k.list) && !e->value.is_sequence();
+    Value r = resolve_top_level(k, e->value, reg, diags, fragment);
+    if (!skip_bad) out.set(k.key, r, e->key_mark);
   }
   for (const auto& ks : kernel_settings())
     if (!out.find(ks.key)) out.set(ks.key, resolve_map(ks.spec, Value::null(root.mark()), ks.key, reg, diags, false));
-  if (fragment) {
-    Value ordered = Value::map(out.mark());
-    for (const auto& k : top_level_keys())
-      if (const Value::Entry* e = out.find_entry(k.key)) ordered.entries().push_back(*e);
-    return ordered;
-  }
+  if (fragment) return canonical_order(out);
   // Which sections need which (the rest is checked once the plugins exist: kernel/plant.hpp).
   if (!out.find("powertrain"))
     for (const char* key : {"battery", "strategy", "obd"})
@@ -668,11 +687,7 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
         diags.error(
             v->mark(), key,
             std::string("a '") + key + "' section needs a 'powertrain' section (the architecture it belongs to)");
-  // Canonical order: as in top_level_keys().
-  Value ordered = Value::map(out.mark());
-  for (const auto& k : top_level_keys())
-    if (const Value::Entry* e = out.find_entry(k.key)) ordered.entries().push_back(*e);
-  return ordered;
+  return canonical_order(out);
 }
 
 }  // namespace

@@ -137,7 +137,11 @@ void copy_case_dir(const fs::path& from, const fs::path& to) {
 
 }  // namespace
 
-MergeReport merge_results(const std::string& out, const std::vector<std::string>& dirs) {
+namespace {
+
+/// The shards' results files, checked to be of one matrix run, and `out` checked to be a folder
+/// merge may write into.
+std::vector<Json> read_shards(const std::string& out, const std::vector<std::string>& dirs) {
   std::vector<Json> parts;
   for (const auto& d : dirs) parts.push_back(read_results(d));
   // Why no emptiness rule: Slurm runs merge into the folder that holds the shards and logs. Merge
@@ -150,11 +154,18 @@ MergeReport merge_results(const std::string& out, const std::vector<std::string>
       if (fs::exists(fs::path(out) / f, fe))
         throw InputError("'" + out + "' holds a " + f + " but is not a hevsim output (no " + kOutputMarker +
                          " marker); merge will not replace it");
-  const Json& first = parts[0];
   for (std::size_t i = 1; i < parts.size(); ++i)
     for (const char* k : {"matrix", "case_ids", "metrics", "tolerances"})
-      if (parts[i].find(k)->dump(0) != first.find(k)->dump(0))
+      if (parts[i].find(k)->dump(0) != parts[0].find(k)->dump(0))
         throw InputError(dirs[i] + ": '" + k + "' differs from " + dirs[0] + "'s: not shards of one matrix run");
+  return parts;
+}
+
+}  // namespace
+
+MergeReport merge_results(const std::string& out, const std::vector<std::string>& dirs) {
+  const std::vector<Json> parts = read_shards(out, dirs);
+  const Json& first = parts[0];
   std::map<std::string, std::pair<Json, std::size_t>> rows;
   double wall = 0, run = 0;  // timing of the slowest shard
   for (std::size_t i = 0; i < parts.size(); ++i) {

@@ -15,6 +15,7 @@ namespace hevsim::kernel {
 
 class EnergyLedger {
  public:
+  EnergyLedger() = default;
   explicit EnergyLedger(std::vector<std::string> loss_names)
       : names_(std::move(loss_names)), loss_(names_.size(), 0.0) {}
   /// One interval of length h hours. `b` is the battery's step (nullptr without a battery).
