@@ -389,8 +389,9 @@ Value resolve_scalar(const ParamInfo& p, const Value& v, const std::string& path
 
 void check_min_items(const ParamInfo& p, const Value& v, const std::string& path, Diagnostics& diags) {
   if (v.items().size() < p.min_items)
-    diags.error(v.mark(), path,
-                "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
+    diags.error(
+        v.mark(), path,
+        "needs at least " + std::to_string(p.min_items) + " items (got " + std::to_string(v.items().size()) + ")");
 }
 
 Value resolve_list(const ParamInfo& p, const Value& v, const std::string& path, Diagnostics& diags) {
