@@ -137,3 +137,31 @@ TEST_CASE("obd.periodic_spin: warm-up intervals count as running only when told"
   CHECK(num(lit, "obd.events") - num(warm, "obd.events") <= 2 * starts);
   CHECK(num(warm, "obd.energy_kwh") == Approx(num(warm, "obd.events") * 0.00497).epsilon(1e-12));
 }
+
+TEST_CASE("unmet battery power is warned about without accessories or OBD (share of what was asked)",
+          "[bus][plausibility]") {
+  // A bus-level load log (the synthetic wheel log read as HV bus power) on a pack limited to 30 A:
+  // the battery refuses part of the load. No accessories, no OBD: the warning must not depend on
+  // either (it used to be computed against a traction-energy key no run wrote, and stayed silent).
+  const std::string log = std::string(HEVSIM_SOURCE_DIR) + "/data/measured/eec_synthetic_wheel_log.csv";
+  const auto r = test::run_scenario("scenarios/paper/eec_1lap_cs_rule_based.yaml",
+                                    {"vehicle={type: vehicle.measured, file: '" + log +
+                                         "', load_point: bus, power_column: wheel_power_kw, mass_kg: 2800}",
+                                     "battery.max_discharge_current_a=30", "simulation.accessory_load_kw=0"});
+  const double unmet = num(r, "energy.battery_unmet_kwh"), out = num(r, "energy.battery_out_kwh");
+  REQUIRE(num(r, "energy.accessory_kwh") == 0.0);
+  REQUIRE(num(r, "energy.obd_kwh") == 0.0);
+  REQUIRE(unmet > 0.0);
+  // docs/reliability.md: warned when the refused energy is more than 5 % of what the bus asked of
+  // the battery (delivered + refused).
+  const double share = unmet / (out + unmet);
+  REQUIRE(share > 0.05);
+  bool warned = false;
+  for (const auto& w : r.summary.warnings)
+    if (w.check == "battery_unmet") {
+      warned = true;
+      const double pct = std::round(1000.0 * share) / 10.0;
+      CHECK_THAT(w.message, Catch::Contains("(" + format_number(pct) + " % of the energy asked of it"));
+    }
+  CHECK(warned);
+}
