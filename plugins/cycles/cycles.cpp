@@ -174,8 +174,8 @@ class CsvCycle final : public hevsim::Cycle {
 };
 
 const std::vector<std::string>& standard_names() {
-  static const std::vector<std::string> n = {"udds",      "ftp75",        "hwfet", "us06",
-                                             "us06_city", "us06_highway", "505",   "eec"};
+  static const std::vector<std::string> n = {"udds", "ftp75", "hwfet", "us06", "us06_city", "us06_highway",
+                                             "505",  "eec",   "la92",  "nycc", "sc03"};
   return n;
 }
 
@@ -212,7 +212,7 @@ class StandardCycle final : public hevsim::Cycle {
     hevsim::Spec<Params> s;
     s.choice("name", &Params::name, standard_names(),
              "EPA trace shipped with hevsim; eec = 505 + HWFET + US06 City + US06 Highway (an approximation of the "
-             "unpublished E&EC trace: 35.17 km, not 22.55 km).");
+             "unpublished E&EC trace: 35.17 km, not 22.55 km); la92, nycc, sc03 are kept for held-out evaluation.");
     return s;
   }
   StandardCycle(const Params& p, hevsim::Context& ctx) : trace_(standard_trace(p.name, ctx.data_dir())) {}

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "plugin_fixture.hpp"
 
@@ -80,12 +81,15 @@ TEST_CASE("loader: objects keep their library alive", "[loader]") {
 }
 
 TEST_CASE("standard cycle distances match the EPA data", "[cycle]") {
-  const std::vector<std::pair<const char*, double>> expect = {
-      {"udds", 11.990}, {"hwfet", 16.507}, {"us06", 12.888}, {"505", 5.779}};
-  for (const auto& [name, km] : expect) {
+  // (cycle, km, margin): the data's own sums to 1 m; EPA's stated distances of LA92 (9.82 mi), NYCC
+  // (1.18 mi) and SC03 (3.58 mi) to the 10 m their rounding allows.
+  const std::vector<std::tuple<const char*, double, double>> expect = {
+      {"udds", 11.990, 0.001}, {"hwfet", 16.507, 0.001}, {"us06", 12.888, 0.001}, {"505", 5.779, 0.001},
+      {"la92", 15.80, 0.01},   {"nycc", 1.90, 0.01},     {"sc03", 5.76, 0.01}};
+  for (const auto& [name, km, margin] : expect) {
     auto r = test::run_scenario(std::string("scenarios/cycles/") + name + ".yaml");
     INFO(name);
-    CHECK(r.json().find_path("cycle.distance_km")->number() == Approx(km).margin(0.001));
+    CHECK(r.json().find_path("cycle.distance_km")->number() == Approx(km).margin(margin));
   }
   auto e = test::run_scenario("scenarios/paper/eec_cycle_analysis.yaml");
   CHECK(e.json().find_path("cycle.distance_km")->number() == Approx(5.779 + 16.507 + 2.852 + 10.035).margin(0.002));
