@@ -1,8 +1,12 @@
 // The pieces every subcommand shares (cli.hpp).
 #include "cli.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <hevsim/limits.hpp>
 #include <hevsim/text.hpp>
 #include <iostream>
@@ -10,7 +14,23 @@
 #include "calibrate/calibrate.hpp"
 #include "kernel/limits.hpp"
 
+extern char** environ;
+
 namespace hevsim::cli {
+
+bool run_tool(const std::string& tool, std::vector<std::string> args, bool quiet) {
+  args.insert(args.begin(), tool);
+  if (quiet) args.push_back("-q");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return false;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
 
 void print_diags(const std::vector<Diagnostic>& d, const char* what) {
   const std::size_t shown = std::min(d.size(), limits::kPrintedDiagnostics);

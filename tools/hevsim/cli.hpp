@@ -40,6 +40,18 @@ int usage_error(const std::string& prefix, const std::string& message, const std
 /// Every subcommand (run, validate, matrix ..., calibrate, tune, gap) returns through it.
 int guarded(const std::string& prefix, const std::function<int()>& work, const char* nothing_done = "nothing was run");
 
+/// Runs a tool (hevsim-plot, hevsim-study-plot) without a shell (every argument passed as one,
+/// whatever it holds), with -q when `quiet`, and waits for it; false when it could not run or failed.
+bool run_tool(const std::string& tool, std::vector<std::string> args, bool quiet);
+
+/// hevsim gap and hevsim tune (study_cli.cpp): registered on `app`, run after app.parse().
+struct StudyCommands {
+  CLI::App* gap = nullptr;
+  CLI::App* tune = nullptr;
+};
+StudyCommands add_study_cli(CLI::App& app);
+int run_study_cli(const StudyCommands& c);
+
 /// hevsim matrix: registers the subcommand and its own subcommands on `app`; run_matrix_cli()
 /// executes whichever was chosen (after app.parse()).
 CLI::App* add_matrix_cli(CLI::App& app);

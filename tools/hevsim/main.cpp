@@ -1,8 +1,5 @@
 // The hevsim command line: run, validate, plugins, compare-cycle, schema, matrix (matrix_cli.cpp).
 // Exit codes: 0 ok, 1 runtime failure, 2 configuration (or usage) error, 3 plugin load error.
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
@@ -30,8 +27,6 @@
 #include "kernel/scenario.hpp"
 #include "kernel/schema.hpp"
 #include "kernel/yaml_io.hpp"
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 using namespace hevsim;
@@ -63,22 +58,6 @@ PrepareOptions prepare_options(const Args& a, bool trace_plausibility = false) {
   return o;
 }
 
-/// Starts hevsim-plot without a shell (an --out path is passed as one argument, whatever it holds)
-/// and waits for it; false when it could not run or failed.
-bool run_plotter(const std::string& tool, const std::string& dir, bool quiet) {
-  std::vector<std::string> args = {tool, dir, "--out", dir};
-  if (quiet) args.push_back("-q");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (::posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return false;
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return false;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
-
 void print_warnings(const std::vector<Diagnostic>& w, const Verbosity& verb) {
   if (verb.level() < 0) return;
   for (const auto& d : w) std::cerr << warning_text(d) << "\n";
@@ -107,7 +86,7 @@ void plot(const Args& a) {
   if (!fs::exists(tool)) {
     std::cerr << "hevsim: --plot: plotting tool not found at " << tool
               << " (cmake --install puts it beside hevsim; the build copies tools/hevsim-plot there)\n";
-  } else if (!run_plotter(tool, absolute(a.out), a.verb.level() < 0)) {
+  } else if (!run_tool(tool, {absolute(a.out), "--out", absolute(a.out)}, a.verb.level() < 0)) {
     std::cerr << "hevsim: --plot failed; plots need Python 3 with matplotlib (Debian/Ubuntu: sudo apt-get install "
                  "python3-matplotlib; elsewhere: python3 -m pip install matplotlib); the results are written\n";
   }
@@ -272,6 +251,7 @@ int main(int argc, char** argv) {
   schema->add_option("--out,-o", a.out, "folder (default: print the scenario schema)");
   add_verbosity(*schema, a.verb);
   CLI::App* matrix = add_matrix_cli(app);
+  const StudyCommands study = add_study_cli(app);
   // Why handed over before parsing: calibrate parses its own options (tools/hevsim/calibrate_cmd.cpp,
   // with its own --help); it is listed here for the help and the unknown-command check.
   app.add_subcommand("calibrate", "fit road load or motor efficiency to a test log (hevsim calibrate --help)")
@@ -314,6 +294,7 @@ int main(int argc, char** argv) {
   if (app.get_subcommands().empty()) return usage_error("hevsim", "no command given", "hevsim");
   set_log_level(a.verb.level());
   if (*matrix) return run_matrix_cli(*matrix);
+  if ((study.gap && *study.gap) || (study.tune && *study.tune)) return run_study_cli(study);
   return guarded("hevsim", [&] {
     if (*run) return cmd_run(a);
     if (*val) return cmd_validate(a);

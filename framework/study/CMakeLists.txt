@@ -1,0 +1,5 @@
+# Studies on the kernel's run API (docs/tuning.md): gap attribution between two runs of one trip
+# and the tuning of strategy parameters against the DP's optimum.
+add_library(hevsim_study STATIC src/gap.cpp)
+target_include_directories(hevsim_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hevsim_study PUBLIC hevsim_kernel hevsim_matrix)
