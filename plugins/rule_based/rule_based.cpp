@@ -6,11 +6,15 @@
 //    that time of the last state-change command.
 //  - soc_low_pct is the window's floor: not enforced (the timing rule is absolute) but every
 //    crossing below it is counted and the first one timed in summary().
+//  - known_trip_end (off by default): no charging once the stored energy covers the rest of the
+//    trip (series_rules.hpp).
 // The gen-set handles crank and warm-up; this strategy only commands its power (control
 // genset_cmd_kw of a series powertrain; 0 = off).
 #include <hevsim/plugin.hpp>
 #include <limits>
 #include <sstream>
+
+#include "series_rules.hpp"
 
 namespace {
 
@@ -20,6 +24,8 @@ class RuleBased final : public hevsim::Strategy {
  public:
   struct Params {
     double cs_threshold_pct, soc_high_pct, soc_low_pct, min_on_time_s, min_off_time_s, operating_point_kw;
+    bool known_trip_end = false;
+    double known_trip_margin_pct = 10, known_trip_window_km = 5;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -57,6 +63,7 @@ class RuleBased final : public hevsim::Strategy {
         .reason(
             "The paper only says the point was chosen conservatively; 20 kW is the lowest point of its DP set "
             "(0.294 % per 10 s of 18.9 kWh), which it keeps at the rule-based gen-set speed.");
+    series_rules::declare_known_trip(s);
     s.rule([](const Params& p, hevsim::SpecChecker& out) {
       if (!(p.soc_low_pct < p.cs_threshold_pct))
         out.error("soc_low_pct", "must be below cs_threshold_pct = " + format_number(p.cs_threshold_pct) + " (got " +
@@ -70,23 +77,17 @@ class RuleBased final : public hevsim::Strategy {
   RuleBased(const Params& p, hevsim::Context&) : p_(p) { reset(); }
 
   void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
-    if (find_control(plan.controls) < 0) {
-      const std::string& pt_type = plan.powertrain_type;
-      std::string have;
-      for (const auto& v : plan.controls) have += (have.empty() ? "" : ", ") + v.name;
-      report.error(
-          "type",
-          "strategy.rule_based commands a gen-set (control 'genset_cmd_kw', a series powertrain); powertrain '" +
-              pt_type + "' offers " + (have.empty() ? std::string("no controls") : have));
-    }
+    series_rules::check_genset_control(plan, report, "strategy.rule_based");
   }
   void prepare(const hevsim::Plan& plan) override {
     reset();
-    const long i = find_control(plan.controls);
+    const long i = series_rules::genset_control(plan.controls);
     if (i < 0)
       throw hevsim::RuntimeError("strategy.rule_based: powertrain '" + plan.powertrain_type +
                                  "' has no control 'genset_cmd_kw'");
     index_ = static_cast<std::size_t>(i);
+    if (p_.known_trip_end)
+      trip_.prepare(plan, series_rules::bus_demand(plan), series_rules::known_trip_of(p_), p_.soc_low_pct);
   }
 
   hevsim::StrategyOutput decide(const hevsim::StrategyInput& in) override {
@@ -99,64 +100,54 @@ class RuleBased final : public hevsim::Strategy {
     }
     below_floor_ = below;
     if (soc < min_soc_) min_soc_ = soc;
-
-    if (!cs_ && soc < p_.cs_threshold_pct) {
-      cs_ = true;
-      cs_entry_time_ = t;
-      cs_entry_soc_ = soc;
-    }
-    if (cs_) {
-      const double since = t - last_change_t_;
-      if (!on_ && soc < p_.cs_threshold_pct && since >= p_.min_off_time_s) {
-        on_ = true;
-        last_change_t_ = t;
-        ++starts_;
-      } else if (on_ && soc >= p_.soc_high_pct && since >= p_.min_on_time_s) {
-        on_ = false;
-        last_change_t_ = t;
-        ++stops_;
+    cdcs_.update(t, soc, p_.cs_threshold_pct);
+    if (cdcs_.cs) {
+      bool want = gen_.on ? soc < p_.soc_high_pct : soc < p_.cs_threshold_pct;
+      if (want && p_.known_trip_end && trip_.covered(in.step, soc)) {
+        want = false;
+        ++trip_covered_steps_;
       }
+      gen_.command(want, t, p_.min_on_time_s, p_.min_off_time_s);
     }
     hevsim::StrategyOutput o;
-    o.mode = cs_ ? 1 : 0;
-    o.control.value[index_] = on_ ? p_.operating_point_kw : 0.0;
+    o.mode = cdcs_.cs ? 1 : 0;
+    o.control.value[index_] = gen_.on ? p_.operating_point_kw : 0.0;
     return o;
   }
 
   hevsim::Json summary() const override {
     hevsim::Json j = hevsim::Json::object();
-    j["cs_entered"] = cs_;
-    j["cs_entry_time_s"] = cs_ ? hevsim::Json(cs_entry_time_) : hevsim::Json();
-    j["cs_entry_soc_pct"] = cs_ ? hevsim::Json(cs_entry_soc_) : hevsim::Json();
-    j["genset_starts_commanded"] = starts_;
-    j["genset_stops_commanded"] = stops_;
+    j["cs_entered"] = cdcs_.cs;
+    j["cs_entry_time_s"] = cdcs_.cs ? hevsim::Json(cdcs_.entry_time_s) : hevsim::Json();
+    j["cs_entry_soc_pct"] = cdcs_.cs ? hevsim::Json(cdcs_.entry_soc_pct) : hevsim::Json();
+    j["genset_starts_commanded"] = gen_.starts;
+    j["genset_stops_commanded"] = gen_.stops;
     j["soc_floor_pct"] = p_.soc_low_pct;
     j["soc_floor_crossings"] = floor_crossings_;
     j["first_floor_crossing_time_s"] = floor_crossings_ ? hevsim::Json(first_floor_time_) : hevsim::Json();
     j["min_soc_seen_pct"] = min_soc_;
     j["operating_point_kw"] = p_.operating_point_kw;
+    if (p_.known_trip_end) j["known_trip_covered_steps"] = trip_covered_steps_;
     return j;
   }
 
  private:
-  static long find_control(const std::vector<hevsim::ControlVariable>& vars) {
-    for (std::size_t i = 0; i < vars.size(); ++i)
-      if (vars[i].name == "genset_cmd_kw") return static_cast<long>(i);
-    return -1;
-  }
   void reset() {
-    cs_ = on_ = below_floor_ = false;
-    // Why -inf: no state change happened yet, so neither timer blocks the first command.
-    last_change_t_ = -std::numeric_limits<double>::infinity();
-    cs_entry_time_ = cs_entry_soc_ = first_floor_time_ = 0;
+    cdcs_ = series_rules::CdCs();
+    gen_ = series_rules::OnOff();
+    below_floor_ = false;
+    first_floor_time_ = 0;
     min_soc_ = std::numeric_limits<double>::infinity();
-    starts_ = stops_ = floor_crossings_ = 0;
+    floor_crossings_ = trip_covered_steps_ = 0;
   }
   Params p_;
   std::size_t index_ = 0;
-  bool cs_ = false, on_ = false, below_floor_ = false;
-  double last_change_t_ = 0, cs_entry_time_ = 0, cs_entry_soc_ = 0, first_floor_time_ = 0, min_soc_ = 0;
-  long starts_ = 0, stops_ = 0, floor_crossings_ = 0;
+  series_rules::CdCs cdcs_;
+  series_rules::OnOff gen_;
+  series_rules::KnownTripEnd trip_;
+  bool below_floor_ = false;
+  double first_floor_time_ = 0, min_soc_ = 0;
+  long floor_crossings_ = 0, trip_covered_steps_ = 0;
 };
 
 }  // namespace

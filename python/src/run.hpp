@@ -281,6 +281,7 @@ RunPy run(py::handle scenario, py::handle sets, const std::string& out, bool for
   p.file = src.file.empty() ? std::string() : kernel::absolute(src.file);
   p.origin = strategy.is_none() ? "a Python dict (hevsim.run)" : "hevsim.run with a Python strategy object";
   p.resolved = resolve_source(src, allow, false, !strategy.is_none());
+  p.allow_scenario_code = allow;
   p.threads = kernel::run_threads();
   {
     py::gil_scoped_release nogil;

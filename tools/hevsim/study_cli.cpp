@@ -1,6 +1,9 @@
 // `hevsim gap` (and `hevsim tune`): the command lines of the study library (framework/study/,
 // docs/tuning.md); the work is done there, the printing here.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -9,6 +12,7 @@
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "study/gap.hpp"
+#include "study/tune.hpp"
 
 namespace fs = std::filesystem;
 
@@ -56,6 +60,59 @@ int cmd_gap(const GapArgs& a) {
   return kOk;
 }
 
+struct TuneArgs {
+  std::string file;
+  study::TuneOptions opt;
+  bool allow_plugins = false, no_plot = false;
+  Verbosity verb;
+};
+
+TuneArgs& tune_args() {
+  static TuneArgs a;
+  return a;
+}
+
+/// Evaluations, best so far and time on stderr: one line rewritten on a terminal, else a line
+/// every 25 evaluations.
+class TuneProgressPrinter final : public study::TuneEvents {
+ public:
+  explicit TuneProgressPrinter(bool quiet) : quiet_(quiet), tty_(::isatty(fileno(stderr)) == 1) {}
+  ~TuneProgressPrinter() override {
+    if (tty_ && printed_) std::fprintf(stderr, "\n");
+  }
+  void progress(const study::TuneProgress& p) override {
+    if (quiet_) return;
+    if (!tty_ && p.evaluations % 25 != 0 && p.evaluations > 1) return;
+    const double rate = p.elapsed_s > 0 ? static_cast<double>(p.evaluations - p.replayed) / p.elapsed_s : 0.0;
+    const double left =
+        rate > 0 && p.budget > p.evaluations ? static_cast<double>(p.budget - p.evaluations) / rate : 0.0;
+    std::string best = p.have_best ? format_number(p.best, 6) : p.evaluations ? "(none feasible yet)" : "-";
+    std::fprintf(stderr, "%stune: %s, %zu/%zu evaluations%s, best %s, %.0f s, ~%.0f s left%s", tty_ ? "\r\033[K" : "",
+                 p.phase.c_str(), p.evaluations, p.budget,
+                 p.replayed ? (" (" + std::to_string(p.replayed) + " replayed)").c_str() : "", best.c_str(),
+                 p.elapsed_s, left, tty_ ? "" : "\n");
+    std::fflush(stderr);
+    printed_ = true;
+  }
+
+ private:
+  bool quiet_, tty_, printed_ = false;
+};
+
+int cmd_tune(TuneArgs& a) {
+  kernel::Session session;
+  const study::TuneSpec spec = study::load_tune(session, a.file, a.allow_plugins);
+  a.opt.allow_scenario_code = a.allow_plugins;
+  Json result;
+  {
+    TuneProgressPrinter progress(a.verb.level() < 0);
+    result = study::tune(session, spec, a.opt, &progress);
+  }
+  if (!a.no_plot) study_plot((fs::path(a.opt.out) / "tune.json").string(), a.opt.out, true);
+  if (a.verb.level() >= 0) std::cout << study::tune_table(result);
+  return result.find_path("best.feasible")->boolean() ? kOk : kRuntime;
+}
+
 }  // namespace
 
 StudyCommands add_study_cli(CLI::App& app) {
@@ -78,6 +135,20 @@ StudyCommands add_study_cli(CLI::App& app) {
   c.gap->add_option("--bin-kw", a.opt.bin_kw, "engine-output bin width of the operating-point tables (kW)")
       ->check(CLI::Range(0.1, 1000.0));
   add_verbosity(*c.gap, a.verb);
+  TuneArgs& t = tune_args();
+  c.tune = app.add_subcommand("tune",
+                              "tune a strategy's parameters against an objective over training cases, reported on "
+                              "held-out cases beside a DP reference (docs/tuning.md); writes DIR/tune.json, "
+                              "tuned.yaml, table.txt, convergence.png");
+  c.tune->add_option("tuning_file", t.file, "tuning file (hevsim_tune: 1)")->required();
+  c.tune->add_option("--out,-o", t.opt.out, "output folder (new or empty; with --resume a previous hevsim tune)")
+      ->required();
+  c.tune->add_option("--jobs,-j", t.opt.jobs, "cases run at once (default: every core)")->check(CLI::Range(1, 1024));
+  c.tune->add_flag("--resume", t.opt.resume, "replay the journal of a killed tune in --out, then go on");
+  c.tune->add_flag("--no-plot", t.no_plot, "do not draw convergence.png");
+  c.tune->add_flag("--allow-plugin-paths", t.allow_plugins,
+                   "load the plugin libraries the scenarios' plugin_paths name (runs their code)");
+  add_verbosity(*c.tune, t.verb);
   return c;
 }
 
@@ -86,7 +157,8 @@ int run_study_cli(const StudyCommands& c) {
     kernel::set_log_level(gap_args().verb.level());
     return guarded("hevsim gap", [&] { return cmd_gap(gap_args()); });
   }
-  return kOk;
+  kernel::set_log_level(tune_args().verb.level());
+  return guarded("hevsim tune", [&] { return cmd_tune(tune_args()); });
 }
 
 }  // namespace hevsim::cli

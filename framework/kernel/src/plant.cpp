@@ -187,4 +187,22 @@ Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads) 
   return p;
 }
 
+void rebuild_role(Plant& p, const Value& resolved, RoleId id, const Registry& reg, unsigned threads) {
+  if (threads == 0) threads = run_threads();
+  const RoleInfo& role = role_info(id);
+  std::vector<Plant::Part> parts;
+  Diagnostics diags;
+  if (const Value* sec = resolved.find(role.key)) {
+    if (role.list) {
+      for (std::size_t i = 0; i < sec->items().size(); ++i)
+        make_part(reg, p.sim.time_step_s, threads, role, sec->items()[i],
+                  std::string(role.key) + "[" + std::to_string(i) + "]", parts, diags);
+    } else {
+      make_part(reg, p.sim.time_step_s, threads, role, *sec, role.key, parts, diags);
+    }
+  }
+  diags.throw_if_any();
+  p.parts[static_cast<std::size_t>(id)] = std::move(parts);
+}
+
 }  // namespace hevsim::kernel

@@ -1,6 +1,7 @@
 // The run pipeline (kernel/session.hpp): load, resolve, build, check, run, write.
 #include "kernel/session.hpp"
 
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <hevsim/text.hpp>
@@ -125,6 +126,7 @@ Prepared Session::prepare_resolved(Value resolved, const std::string& file, cons
   Prepared p;
   p.file = file.empty() ? std::string() : absolute(file);
   p.threads = opts.threads ? opts.threads : run_threads();
+  p.allow_scenario_code = opts.resolve.allow_scenario_code;
   p.plant = build(resolved, p.threads);
   p.warnings = check(p.plant, resolved, opts.trace_plausibility);
   p.name = run_name(resolved, file);
@@ -138,6 +140,60 @@ Prepared Session::prepare(const ScenarioInput& in, const PrepareOptions& opts) {
   Prepared p = prepare_resolved(std::move(resolved), in.file, opts);
   p.origin = in.origin;
   return p;
+}
+
+void Session::reconfigure(Prepared& p, const std::vector<std::string>& sets) {
+  Value tree = p.resolved;
+  Diagnostics diags;
+  for (const auto& s : sets) apply_set(tree, s, diags);
+  diags.throw_if_any();
+  // The top-level sections the assignments touch.
+  std::set<std::string> keys;
+  for (const auto& s : sets) keys.insert(split_key_path(s.substr(0, s.find('='))).front());
+  std::vector<RoleId> roles;
+  for (const auto& k : keys) {
+    std::size_t r = 0;
+    while (r < kRoleCount && k != kKernelRoles[r].key) ++r;
+    if (r == kRoleCount) {
+      // Kernel settings (the time step, the output) and the rest: everything is built again.
+      PrepareOptions o;
+      o.resolve.allow_scenario_code = p.allow_scenario_code;
+      o.threads = p.threads;
+      const std::string origin = p.origin;
+      p = prepare_resolved(resolve(tree, o.resolve, p.file.empty() ? origin : p.file), p.file, o);
+      p.origin = origin;
+      return;
+    }
+    roles.push_back(static_cast<RoleId>(r));
+  }
+  std::lock_guard<std::mutex> g(mu_);
+  Plant& plant = p.plant;
+  for (RoleId id : roles) {
+    const RoleInfo& role = role_info(id);
+    Value& sec = *tree.find(role.key);
+    if (role.list) {
+      Value out = Value::sequence(sec.mark());
+      for (std::size_t i = 0; i < sec.items().size(); ++i)
+        out.push_back(resolve_section(sec.items()[i], role.name, std::string(role.key) + "[" + std::to_string(i) + "]",
+                                      reg_, diags));
+      sec = out;
+    } else {
+      sec = resolve_section(sec, role.name, role.key, reg_, diags);
+    }
+  }
+  diags.throw_if_any();
+  // Built into a copy of the plant's parts first: a failure leaves the prepared scenario as it was.
+  std::array<std::vector<Plant::Part>, kRoleCount> old;
+  for (RoleId id : roles) old[static_cast<std::size_t>(id)] = std::move(plant.parts[static_cast<std::size_t>(id)]);
+  try {
+    for (RoleId id : roles) rebuild_role(plant, tree, id, reg_, p.threads);
+    p.warnings = check_plant(plant, tree, false);
+  } catch (...) {
+    for (RoleId id : roles) plant.parts[static_cast<std::size_t>(id)] = std::move(old[static_cast<std::size_t>(id)]);
+    throw;
+  }
+  p.resolved = std::move(tree);
+  p.name = run_name(p.resolved, p.file);
 }
 
 RunResult Session::run(Prepared& p, const RunOutputs& out) {

@@ -250,6 +250,59 @@ MatrixFile read_matrix_file(const std::string& file, Diagnostics& d) {
   return mf;
 }
 
+Matrix load_case_set(const Value& section, const std::string& file, const std::string& path,
+                     const std::string& default_base) {
+  Diagnostics d;
+  if (!section.is_map())
+    throw ConfigError(section.mark(), path, "expected a map of base, axes, zip, exclude, cases (got " + section.describe() + ")");
+  if (const Value* mfile = section.find("matrix")) {
+    for (const auto& e : section.entries())
+      if (e.key != "matrix") d.error(e.key_mark, path + "." + e.key, "with `matrix:` the cases come from that file alone");
+    d.throw_if_any();
+    const std::string f = matrix_scenario_file(*mfile, parent_dir(absolute(file)), path + ".matrix", d);
+    d.throw_if_any();
+    return load_matrix(f);
+  }
+  MatrixFile mf;
+  mf.file = file;
+  mf.dir = parent_dir(absolute(file));
+  mf.root = section;
+  static const std::vector<std::string> keys = {"base", "axes", "zip", "exclude", "cases", "matrix"};
+  for (const auto& e : section.entries())
+    if (std::find(keys.begin(), keys.end(), e.key) == keys.end()) {
+      const std::string dym = did_you_mean(e.key, keys);
+      d.error(e.key_mark, e.key, "unknown key" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
+    }
+  mf.base = default_base;
+  if (const Value* b = section.find("base")) mf.base = matrix_scenario_file(*b, mf.dir, "base", d);
+  read_axes(mf, d);
+  read_zip(mf, d);
+  read_exclude(mf, d);
+  // A case set without axes or cases is the base scenario alone.
+  std::vector<MatrixCase> cases;
+  if (!section.find("axes") && !section.find("cases") && d.empty()) {
+    MatrixCase c;
+    c.id = "base";
+    c.mark = section.mark();
+    cases.push_back(c);
+  } else {
+    cases = build_cases(mf, d);
+  }
+  for (auto& c : cases)
+    if (c.base.empty()) c.base = mf.base;
+  Diagnostics out;
+  for (Diagnostic x : d.list()) {
+    x.path = x.path.empty() ? path : path + "." + x.path;
+    out.add(x);
+  }
+  out.throw_if_any();
+  Matrix m;
+  m.file = file;
+  m.base = mf.base;
+  m.cases = std::move(cases);
+  return m;
+}
+
 Matrix load_matrix(const std::string& file) {
   Diagnostics d;
   const MatrixFile mf = read_matrix_file(file, d);

@@ -54,9 +54,6 @@ struct MatrixFile {
 /// `d`. Throws ConfigError only when the file cannot be read as a YAML map.
 MatrixFile read_matrix_file(const std::string& file, Diagnostics& d);
 
-/// The absolute scenario file `v` names (relative to `dir`); a problem goes to `d` at `path`.
-std::string matrix_scenario_file(const Value& v, const std::string& dir, const std::string& path, Diagnostics& d);
-
 /// The cases of a matrix: the axes' product (zip groups together, exclusions dropped), then the
 /// explicit `cases:`, each with its id; sorted by id. Sizes are checked before the expansion
 /// (limits::kMatrixCases).

@@ -47,6 +47,11 @@ struct Plant {
 /// (0: run_threads()).
 Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads = 0);
 
+/// Builds the plugins of one role of a resolved scenario again, in place of the plant's (the rest
+/// of the plant is kept): for hosts that change one section between runs (tuning a strategy).
+/// Throws ConfigError and PluginError as build_plant does; on a throw the plant is unchanged.
+void rebuild_role(Plant& p, const Value& resolved, RoleId role, const Registry& reg, unsigned threads = 0);
+
 /// The threads one run may use: HEVSIM_THREADS when set (a whole number 1 .. 1024; anything else
 /// throws std::invalid_argument naming the value), else every core (1 when unknown).
 unsigned run_threads();

@@ -51,6 +51,7 @@ struct Prepared {
   std::vector<Diagnostic> warnings;  ///< the plant check's (printed before a run, recorded with it)
   std::string name;                  ///< run_name()
   unsigned threads = 1;              ///< what the plugins were told they may use
+  bool allow_scenario_code = false;  ///< the opt-in it was resolved with (reconfigure() keeps it)
 };
 
 struct PrepareOptions {
@@ -93,6 +94,12 @@ class Session {
   Prepared prepare(const ScenarioInput& in, const PrepareOptions& opts);
   /// A Prepared from a resolved scenario (build and check; the matrix resolves its cases itself).
   Prepared prepare_resolved(Value resolved, const std::string& file, const PrepareOptions& opts);
+  /// Changes a prepared scenario by `--set` assignments (key.path=value) and builds again only the
+  /// plugins of the top-level sections they touch; the rest of the plant is kept. The changed
+  /// sections are validated as resolve() validates them and the plant is checked again. For hosts
+  /// that run one scenario many times with a few values changed (tuning). Throws ConfigError (the
+  /// prepared scenario is unchanged then) and PluginError.
+  void reconfigure(Prepared& p, const std::vector<std::string>& sets);
   /// Runs the loop (RuntimeError on a failed run), records the plant check's warnings and the
   /// scenario file in the summary, and writes the outputs.
   RunResult run(Prepared& p, const RunOutputs& out);

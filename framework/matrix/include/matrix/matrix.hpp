@@ -57,6 +57,16 @@ struct Matrix {
 /// problem found, each at its place in the matrix file.
 Matrix load_matrix(const std::string& file);
 
+/// The cases of a case set inside another file (a tune file's `training:`): the keys `base`,
+/// `axes`, `zip`, `exclude` and `cases` of a matrix file, or `matrix: FILE` for a matrix file's
+/// cases; without axes or cases, the base alone (id "base"). `path` names the section in
+/// diagnostics; `default_base` is the base unless the section names one. Throws ConfigError.
+Matrix load_case_set(const Value& section, const std::string& file, const std::string& path,
+                     const std::string& default_base);
+
+/// The absolute scenario file `v` names (relative to `dir`); a problem goes to `d` at `path`.
+std::string matrix_scenario_file(const Value& v, const std::string& dir, const std::string& path, Diagnostics& d);
+
 /// The readable id part of one value (sanitized: [A-Za-z0-9._+-]).
 std::string slug(const std::string& text);
 

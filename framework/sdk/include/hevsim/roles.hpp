@@ -357,7 +357,6 @@ struct StrategyInput {
   double speed_mps = 0;                   ///< mean speed of the interval
   double accel_mps2 = 0;                  ///< mean acceleration of the interval
   double wheel_power_kw = 0;              ///< requested at the wheels (0 for measured electrical loads)
-  int gear = 0;                           ///< prescribed by the cycle (0: none)
   std::size_t powertrain_mode = 0;        ///< the powertrain's memory at the start of the interval
   EngineState engine = EngineState::off;  ///< what the engine did in the previous interval
 };
