@@ -254,10 +254,12 @@ Matrix load_case_set(const Value& section, const std::string& file, const std::s
                      const std::string& default_base) {
   Diagnostics d;
   if (!section.is_map())
-    throw ConfigError(section.mark(), path, "expected a map of base, axes, zip, exclude, cases (got " + section.describe() + ")");
+    throw ConfigError(section.mark(), path,
+                      "expected a map of base, axes, zip, exclude, cases (got " + section.describe() + ")");
   if (const Value* mfile = section.find("matrix")) {
     for (const auto& e : section.entries())
-      if (e.key != "matrix") d.error(e.key_mark, path + "." + e.key, "with `matrix:` the cases come from that file alone");
+      if (e.key != "matrix")
+        d.error(e.key_mark, path + "." + e.key, "with `matrix:` the cases come from that file alone");
     d.throw_if_any();
     const std::string f = matrix_scenario_file(*mfile, parent_dir(absolute(file)), path + ".matrix", d);
     d.throw_if_any();
