@@ -885,9 +885,11 @@ class TheveninBattery final : public EquivalentCircuit {
 //   I_t = (V - sqrt(V^2 - 4 R P')) / (2 R) = 2 P' / (V + sqrt(V^2 - 4 R P')),  P' = 1000 P (+ discharge)
 //   I = c I_t, c = coulombic_efficiency_discharge when P > 0, coulombic_efficiency_charge else
 //   SOC(k+1) = SOC(k) - I dt / (3600 Q) * 100 %
+// The table may describe one module of modules_series in series (pack V and R = N x the table's).
 // Limits: I <= max_discharge_current_a, -I <= max_charge_current_a, P <= V^2 / (4 R) (the peak
-// power point), and the SOC window; a request beyond them is delivered up to the limit and the rest
-// reported as unmet (planners that treat it as infeasible see it through BatteryStep::unmet_kw).
+// power point), the terminal voltage V - R I_t within min_voltage_v .. max_voltage_v when set
+// (I_t <= (V - V_min) / R, -I_t <= (V_max - V) / R), and the SOC window; a request beyond them is delivered up to the
+// limit and the rest reported as unmet (planners that treat it as infeasible see it through BatteryStep::unmet_kw).
 // Energy: the chemical power is V I; the loss V I - P = R I_t^2 + (c - 1) V I_t (resistive plus
 // coulombic), >= 0 in both directions. Tables are linear in SOC, extrapolated beyond their ends.
 class TableBattery final : public hevsim::Battery {
@@ -895,7 +897,8 @@ class TableBattery final : public hevsim::Battery {
   struct Params {
     std::string file, soc_column, ocv_column, r_discharge_column, r_charge_column;
     double capacity_ah, capacity_kwh, initial_soc_pct, coulombic_efficiency_charge, coulombic_efficiency_discharge,
-        max_discharge_current_a, max_charge_current_a, soc_min_pct, soc_max_pct;
+        max_discharge_current_a, max_charge_current_a, soc_min_pct, soc_max_pct, min_voltage_v, max_voltage_v;
+    int modules_series;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -906,6 +909,12 @@ class TableBattery final : public hevsim::Battery {
     s.string("r_discharge_column", &Params::r_discharge_column, "Discharge resistance column [ohm].")
         .def("r_discharge_ohm");
     s.string("r_charge_column", &Params::r_charge_column, "Charge resistance column [ohm].").def("r_charge_ohm");
+    s.integer("modules_series", &Params::modules_series, "",
+              "The table is one module of this many in series: the pack's OCV and resistances are N x the table's.")
+        .def(1)
+        .ge(1)
+        .le(1000)
+        .reason("parallel_hev_example/MODEL.md tabulates the pack itself (1).");
     s.number("capacity_ah", &Params::capacity_ah, "Ah", "Charge capacity Q.").gt(0).le(1e5);
     s.number("capacity_kwh", &Params::capacity_kwh, "kWh", "Energy capacity for reports; 0 = Q x OCV at 50 % SOC.")
         .def(0.0)
@@ -935,6 +944,16 @@ class TableBattery final : public hevsim::Battery {
         .gt(0)
         .le(1e5)
         .reason("MODEL.md: -I > 125 A is infeasible.");
+    s.number("min_voltage_v", &Params::min_voltage_v, "V", "Lowest pack terminal voltage while discharging; 0 = none.")
+        .def(0.0)
+        .ge(0)
+        .le(1e5)
+        .reason("parallel_hev_example/MODEL.md limits the current and the peak power only.");
+    s.number("max_voltage_v", &Params::max_voltage_v, "V", "Highest pack terminal voltage while charging; 0 = none.")
+        .def(0.0)
+        .ge(0)
+        .le(1e5)
+        .reason("parallel_hev_example/MODEL.md limits the current only.");
     s.number("soc_min_pct", &Params::soc_min_pct, "%", "Physical SOC floor.")
         .def(0.0)
         .ge(0)
@@ -952,6 +971,9 @@ class TableBattery final : public hevsim::Battery {
       else if (p.initial_soc_pct < p.soc_min_pct || p.initial_soc_pct > p.soc_max_pct)
         out.error("initial_soc_pct",
                   "must lie within soc_min_pct .. soc_max_pct (got " + format_number(p.initial_soc_pct) + ")");
+      if (p.max_voltage_v > 0 && !(p.min_voltage_v < p.max_voltage_v))
+        out.error("min_voltage_v", "must be below max_voltage_v = " + format_number(p.max_voltage_v) + " (got " +
+                                       format_number(p.min_voltage_v) + ")");
     });
     return s;
   }
@@ -975,6 +997,9 @@ class TableBattery final : public hevsim::Battery {
       if (!(ocv_[r] > 0)) throw ConfigError(m, "ocv_column", "OCV must be > 0 V (got " + format_number(ocv_[r]) + ")");
       if (!(rd_[r] > 0) || !(rc_[r] > 0)) throw ConfigError(m, "r_discharge_column", "resistances must be > 0 ohm");
     }
+    const double n = p.modules_series;
+    for (auto* col : {&ocv_, &rd_, &rc_})
+      for (double& x : *col) x *= n;
     cap_kwh_ = p.capacity_kwh > 0 ? p.capacity_kwh : p.capacity_ah * table(ocv_, 0.5) / 1000.0;
     reset();
   }
@@ -1007,11 +1032,11 @@ class TableBattery final : public hevsim::Battery {
     double it = disc >= 0 ? 2.0 * pw / (v + std::sqrt(disc)) : v / (2.0 * r);  // beyond peak power: its current
     const double q_as = p_.capacity_ah * 3600.0;                               // A s per 100 % SOC
     if (dis) {
-      double imax = p_.max_discharge_current_a / c;
+      double imax = std::min(p_.max_discharge_current_a / c, voltage_limit(v, r, true));
       if (dt > 0) imax = std::min(imax, std::max(0.0, soc - p_.soc_min_pct) / 100.0 * q_as / (c * dt));
       it = std::min(it, imax);
     } else {
-      double imax = p_.max_charge_current_a / c;
+      double imax = std::min(p_.max_charge_current_a / c, voltage_limit(v, r, false));
       if (dt > 0) imax = std::min(imax, std::max(0.0, p_.soc_max_pct - soc) / 100.0 * q_as / (c * dt));
       it = std::max(it, -imax);
     }
@@ -1034,6 +1059,14 @@ class TableBattery final : public hevsim::Battery {
   }
 
   std::unique_ptr<hevsim::BatteryStepTable> prepare_states(const double* soc, std::size_t n) const override;
+
+  /// The largest terminal current magnitude (>= 0) the voltage limit allows at OCV v and
+  /// resistance r, discharging or charging; +inf without a limit.
+  double voltage_limit(double v, double r, bool discharge) const {
+    if (discharge) return p_.min_voltage_v > 0 ? std::max(0.0, (v - p_.min_voltage_v) / r) : kInfinity;
+    return p_.max_voltage_v > 0 ? std::max(0.0, (p_.max_voltage_v - v) / r) : kInfinity;
+  }
+  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
   /// The table look-ups of one state, for prepared steps.
   void state(double soc, double& v, double& rd, double& rc) const {
@@ -1058,9 +1091,10 @@ class TableBattery final : public hevsim::Battery {
 // battery.table's states prepared once: OCV, 4 R and the SOC room per state; each step is solve()
 // without the look-ups, equal to it to round-off (products by 1/(c dt) and c dt / Q in place of the
 // divisions). Branch-free loops with AVX2 / AVX-512 clones, as the equivalent-circuit table above.
-HEVSIM_CLONES void table_step(std::size_t n, double pw, double c_dt_per_q, double inv_dt_c, double imax, double sign,
+HEVSIM_CLONES void table_step(std::size_t n, double pw, double c_dt_per_q, double inv_dt_c, double sign,
                               const double* __restrict soc, const double* __restrict v, const double* __restrict r4,
-                              const double* __restrict room, double* __restrict out, double* __restrict delivered_w) {
+                              const double* __restrict room, const double* __restrict ilim, double* __restrict out,
+                              double* __restrict delivered_w) {
   const double two_pw = 2.0 * pw;
   for (std::size_t i = 0; i < n; ++i) {
     const double disc = v[i] * v[i] - r4[i] * pw;
@@ -1068,7 +1102,7 @@ HEVSIM_CLONES void table_step(std::size_t n, double pw, double c_dt_per_q, doubl
     double it = disc >= 0.0 ? two_pw / (v[i] + root) : v[i] / (0.5 * r4[i]);
     // sign +1 discharge: it <= lim; -1 charge: it >= -lim.
     const double rl = room[i] * inv_dt_c;
-    const double lim = rl < imax ? rl : imax;
+    const double lim = rl < ilim[i] ? rl : ilim[i];
     const double lims = sign * lim;
     it = sign > 0 ? (lims < it ? lims : it) : (it < lims ? lims : it);
     out[i] = soc[i] - it * c_dt_per_q;
@@ -1079,7 +1113,7 @@ HEVSIM_CLONES void table_step(std::size_t n, double pw, double c_dt_per_q, doubl
 class TablePrepared final : public hevsim::BatteryStepTable {
  public:
   TablePrepared(const TableBattery& b, const double* soc, std::size_t n)
-      : b_(b), soc_(soc, soc + n), v_(n), r4d_(n), r4c_(n), room_d_(n), room_c_(n) {
+      : b_(b), soc_(soc, soc + n), v_(n), r4d_(n), r4c_(n), room_d_(n), room_c_(n), ilim_d_(n), ilim_c_(n) {
     const auto& p = b.params();
     const double q_as = p.capacity_ah * 3600.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -1090,6 +1124,9 @@ class TablePrepared final : public hevsim::BatteryStepTable {
       r4c_[i] = 4.0 * rc;
       room_d_[i] = std::max(0.0, soc[i] - p.soc_min_pct) / 100.0 * q_as;
       room_c_[i] = std::max(0.0, p.soc_max_pct - soc[i]) / 100.0 * q_as;
+      // The current limit and the voltage limit of this state, in the terms of solve().
+      ilim_d_[i] = std::min(p.max_discharge_current_a / p.coulombic_efficiency_discharge, b.voltage_limit(v, rd, true));
+      ilim_c_[i] = std::min(p.max_charge_current_a / p.coulombic_efficiency_charge, b.voltage_limit(v, rc, false));
     }
   }
   std::size_t size() const override { return soc_.size(); }
@@ -1108,12 +1145,12 @@ class TablePrepared final : public hevsim::BatteryStepTable {
     const bool dis = power_kw > 0;
     const double c = dis ? p.coulombic_efficiency_discharge : p.coulombic_efficiency_charge;
     const double q_as = p.capacity_ah * 3600.0;
-    const double imax = (dis ? p.max_discharge_current_a : p.max_charge_current_a) / c;
     thread_local std::vector<double> delivered;
     delivered.resize(count);
     const std::size_t f = first;
-    table_step(count, power_kw * 1000.0, c * dt / q_as * 100.0, dt > 0 ? 1.0 / (c * dt) : 1e300, imax, dis ? 1.0 : -1.0,
-               &soc_[f], &v_[f], dis ? &r4d_[f] : &r4c_[f], dis ? &room_d_[f] : &room_c_[f], out, delivered.data());
+    table_step(count, power_kw * 1000.0, c * dt / q_as * 100.0, dt > 0 ? 1.0 / (c * dt) : 1e300, dis ? 1.0 : -1.0,
+               &soc_[f], &v_[f], dis ? &r4d_[f] : &r4c_[f], dis ? &room_d_[f] : &room_c_[f],
+               dis ? &ilim_d_[f] : &ilim_c_[f], out, delivered.data());
     if (!unmet) return;
     for (std::size_t j = 0; j < count; ++j) {
       double u = power_kw - delivered[j] / 1000.0;
@@ -1122,7 +1159,7 @@ class TablePrepared final : public hevsim::BatteryStepTable {
     }
   }
   const TableBattery& b_;
-  std::vector<double> soc_, v_, r4d_, r4c_, room_d_, room_c_;
+  std::vector<double> soc_, v_, r4d_, r4c_, room_d_, room_c_, ilim_d_, ilim_c_;
 };
 
 std::unique_ptr<hevsim::BatteryStepTable> TableBattery::prepare_states(const double* soc, std::size_t n) const {

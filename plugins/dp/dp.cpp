@@ -11,7 +11,9 @@
 // boundaries; the terminal SOC a constraint. Infeasible states are +inf, counted and reported
 // with their time, never penalised. After the backward pass the policy drives the ordinary
 // forward simulation.
-// Controls: `controls` gives the values of the powertrain's first control variable (in its own
+// Controls (dp_controls.hpp): the powertrain's joint points where it declares them (engine off or
+// on at a (speed, torque) grid point), each point's feasibility per interval from evaluate();
+// otherwise `controls` gives the values of the powertrain's first control variable (in its own
 // unit, as gen-set powers in kW, or as the paper's dSOC per period in % of C_batt, eq. 14-16);
 // empty takes the powertrain's candidates, or `control_levels` evenly spaced values over the
 // variable's range. Further control variables (a gear) take all their candidates (product).
@@ -26,6 +28,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "dp_controls.hpp"
 #include "dp_core.hpp"
 
 namespace {
@@ -258,6 +261,15 @@ class DpStrategy final : public hevsim::Strategy {
                        format_number(modes) + " modes = " + format_number(points * stages * modes) +
                        " grid points, more than the limit of " + std::to_string(hevsim::limits::kDpGridPoints) +
                        " (a coarser soc_resolution_pct or a longer decision_period_s)");
+    // The stage table: every (stage, mode, control) keeps its cost and its steps' battery powers.
+    const double table = stages * modes * static_cast<double>(cs.set.size());
+    if (table > static_cast<double>(hevsim::limits::kDpStageControls))
+      report.error(p_.controls.empty() ? "type" : "controls",
+                   format_number(stages) + " stages x up to " + format_number(modes) + " modes x " +
+                       std::to_string(cs.set.size()) + " controls = " + format_number(table) +
+                       " stage evaluations, more than the limit of " +
+                       std::to_string(hevsim::limits::kDpStageControls) +
+                       " (fewer controls or a longer decision_period_s)");
   }
 
   void prepare(const hevsim::Plan& plan) override {
@@ -458,16 +470,16 @@ class DpStrategy final : public hevsim::Strategy {
         else
           ++fallbacks_;
       }
-      std::uint8_t u = lookahead_ ? best_ahead(s, m, in.soc_pct) : std::uint8_t{255};
-      if (u == 255) u = sol_.u(s, i0, m);
-      if (u == 255) {
+      Policy::Index u = lookahead_ ? best_ahead(s, m, in.soc_pct) : Policy::kNone;
+      if (u == Policy::kNone) u = sol_.u(s, i0, m);
+      if (u == Policy::kNone) {
         // Nearest grid state with a feasible decision (the simulated SOC drifted off the plan).
         ++fallbacks_;
-        for (std::size_t d = 1; d < g.n && u == 255; ++d) {
+        for (std::size_t d = 1; d < g.n && u == Policy::kNone; ++d) {
           if (i0 + d < g.n) u = sol_.u(s, i0 + d, m);
-          if (u == 255 && i0 >= d) u = sol_.u(s, i0 - d, m);
+          if (u == Policy::kNone && i0 >= d) u = sol_.u(s, i0 - d, m);
         }
-        if (u == 255) u = 0;
+        if (u == Policy::kNone) u = 0;
       }
       u_ = u;
     }
@@ -485,6 +497,11 @@ class DpStrategy final : public hevsim::Strategy {
       hevsim::Json cj = hevsim::Json::object();
       cj["control"] = control_value_[u];
       cj["value"] = set_[u].value[0];
+      if (joint_vars_ > 0) {
+        hevsim::Json v = hevsim::Json::array();
+        for (std::size_t i = 0; i < joint_vars_; ++i) v.push_back(set_[u].value[i]);
+        cj["values"] = v;
+      }
       if (var_unit_ == "kW") cj["power_kw"] = set_[u].value[0];
       if (u < first_fuel_kw_.size() && first_fuel_kw_[u] == first_fuel_kw_[u])
         cj["fuel_kw_at_start"] = first_fuel_kw_[u];
@@ -581,9 +598,9 @@ class DpStrategy final : public hevsim::Strategy {
 
   /// The forward pass's decision at the start of stage s from mode m at the run's own SOC: every
   /// admissible control's cost, plus the next stage's cost-to-go at where it leads (first of
-  /// equals); 255 when none is finite.
-  std::uint8_t best_ahead(std::size_t s, std::size_t m, double soc) const {
-    std::uint8_t best = 255;
+  /// equals); Policy::kNone when none is finite.
+  Policy::Index best_ahead(std::size_t s, std::size_t m, double soc) const {
+    Policy::Index best = Policy::kNone;
     double jbest = kInf;
     for (std::size_t u = 0; u < set_.size(); ++u) {
       const StageControl& sc = stage(s, m, u);
@@ -596,7 +613,7 @@ class DpStrategy final : public hevsim::Strategy {
       const double j = sc.cost + extra + value_at_stage(sol_, s + 1, sc.next_mode, x);
       if (j < jbest) {
         jbest = j;
-        best = static_cast<std::uint8_t>(u);
+        best = static_cast<Policy::Index>(u);
       }
     }
     return best;
@@ -609,12 +626,12 @@ class DpStrategy final : public hevsim::Strategy {
     std::size_t m = start_mode_;
     const Grid& g = sol_.grid;
     for (std::size_t s = 0; s < stages_ && predicted_cost_kwh_ < kInf; ++s) {
-      std::uint8_t u = lookahead_ ? best_ahead(s, m, x) : std::uint8_t{255};
-      if (u == 255) {
+      Policy::Index u = lookahead_ ? best_ahead(s, m, x) : Policy::kNone;
+      if (u == Policy::kNone) {
         const double idx = std::clamp((x - g.x0) / g.dx, 0.0, static_cast<double>(g.n - 1));
         u = sol_.u(s, static_cast<std::size_t>(std::llround(idx)), m);
       }
-      if (u == 255) break;
+      if (u == Policy::kNone) break;
       const StageControl& sc = stage(s, m, u);
       double extra = 0;
       advance(sc, &x, 1, nullptr, 0, &extra);
@@ -629,83 +646,13 @@ class DpStrategy final : public hevsim::Strategy {
     return obd_ ? obd_->counts_as_running(e) : e == hevsim::EngineState::delivering;
   }
 
-  /// The decision set: values of the first control variable (from `controls`, the candidates or
-  /// `control_levels`) times the candidates of any further variable; those outside the first
-  /// variable's range are dropped, each with its reason.
-  struct ControlSet {
-    std::vector<hevsim::Control> set;
-    std::vector<double> given;  ///< the `controls` value of each member
-    hevsim::Json dropped = hevsim::Json::array();
-    std::string error;  ///< non-empty: no usable set
-  };
   ControlSet control_set(const hevsim::Plan& plan) const {
-    ControlSet out;
-    if (plan.controls.empty()) {
-      out.error = "powertrain '" + plan.powertrain_type + "' offers no control to decide";
-      return out;
-    }
-    const hevsim::ControlVariable& v0 = plan.controls.front();
-    if (p_.control_unit != "native" && v0.unit != "kW") {
-      out.error = "control_unit " + p_.control_unit + " needs a control in kW; powertrain '" + plan.powertrain_type +
-                  "' decides '" + v0.name + "' [" + (v0.unit.empty() ? std::string("-") : v0.unit) + "]";
-      return out;
-    }
-    if (p_.control_unit == "dsoc_pct" && !plan.battery) {
-      out.error = "control_unit dsoc_pct needs a battery";
-      return out;
-    }
-    std::vector<double> given, values, kept;
-    if (!p_.controls.empty())
-      given = p_.controls;
-    else if (p_.control_levels > 0)
-      for (int i = 0; i < p_.control_levels; ++i)
-        given.push_back(p_.control_levels == 1 ? v0.min : v0.min + (v0.max - v0.min) * i / (p_.control_levels - 1));
-    else
-      given = v0.candidates;
-    const double period_h = p_.decision_period_s / 3600.0;
-    const double cap_kwh = plan.battery ? plan.battery->capacity_kwh() : 0.0;
-    for (double u : given) {
-      const double x = p_.control_unit == "dsoc_pct" ? u / 100.0 * cap_kwh / period_h : u;
-      const double tol = 1e-12 * std::max(1.0, std::fabs(v0.max));
-      if (x > v0.max + tol || x < v0.min - tol) {
-        hevsim::Json d = hevsim::Json::object();
-        d["control"] = u;
-        d["value"] = x;
-        if (v0.unit == "kW") d["power_kw"] = x;
-        d["reason"] = x > v0.max ? "above the " + v0.name + " maximum of " + format_number(v0.max) + " " + v0.unit
-                                 : "below the " + v0.name + " minimum of " + format_number(v0.min) + " " + v0.unit;
-        out.dropped.push_back(d);
-        continue;
-      }
-      kept.push_back(u);
-      values.push_back(x);
-    }
-    if (values.empty()) {
-      out.error = "no control is within the range of '" + v0.name + "' (" + format_number(v0.min) + " .. " +
-                  format_number(v0.max) + " " + v0.unit + ")";
-      return out;
-    }
-    // Further variables: every combination of their candidates.
-    std::vector<hevsim::Control> combos(1);
-    for (std::size_t vi = 1; vi < plan.controls.size(); ++vi) {
-      std::vector<hevsim::Control> next;
-      for (const auto& c : combos)
-        for (double x : plan.controls[vi].candidates) {
-          hevsim::Control d = c;
-          d.value[vi] = x;
-          next.push_back(d);
-        }
-      combos = std::move(next);
-    }
-    for (std::size_t i = 0; i < values.size(); ++i)
-      for (const auto& c : combos) {
-        hevsim::Control d = c;
-        d.value[0] = values[i];
-        out.set.push_back(d);
-        out.given.push_back(kept[i]);
-      }
-    if (out.set.size() > 254) out.error = std::to_string(out.set.size()) + " control combinations; at most 254";
-    return out;
+    ControlRequest req;
+    req.control_unit = p_.control_unit;
+    req.controls = p_.controls;
+    req.control_levels = p_.control_levels;
+    req.decision_period_s = p_.decision_period_s;
+    return hevsim_dp::control_set(req, plan);
   }
 
   void build_controls(const hevsim::Plan& plan) {
@@ -717,6 +664,8 @@ class DpStrategy final : public hevsim::Strategy {
     const hevsim::ControlVariable& v0 = plan.controls.front();
     var_name_ = v0.name;
     var_unit_ = v0.unit;
+    joint_vars_ = cs.joint ? plan.controls.size() : 0;
+    for (std::size_t i = 1; i < joint_vars_; ++i) var_name_ += "," + plan.controls[i].name;  // "speed,torque"
   }
 
   /// The charge-depleting choice at interval k from mode m: the admissible control with the least
@@ -857,6 +806,7 @@ class DpStrategy final : public hevsim::Strategy {
   std::vector<hevsim::Control> set_;
   std::vector<double> control_value_;
   std::string var_name_, var_unit_;
+  std::size_t joint_vars_ = 0;  // the variables of declared joint points (0: none declared)
   hevsim::Json dropped_ = hevsim::Json::array();
   std::vector<StageControl> stage_;
   std::vector<double> powers_;
@@ -870,7 +820,7 @@ class DpStrategy final : public hevsim::Strategy {
   bool lookahead_ = false;
   Solution sol_;
   bool solved_ = false;
-  std::uint8_t u_ = 0;
+  Policy::Index u_ = 0;
 };
 
 }  // namespace

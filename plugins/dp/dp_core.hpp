@@ -112,7 +112,7 @@ struct Solution {
   std::vector<double> boundary;     ///< (stages + 1) x modes: lowest feasible state per stage (+inf: none)
   std::vector<double> J0_boundary;  ///< boundary at stage 0 per mode
   std::vector<double> J0b;          ///< cost-to-go on the stage-0 boundary per mode
-  std::uint8_t u(std::size_t k, std::size_t i, std::size_t m = 0) const { return policy.at(m * stages + k, i); }
+  Policy::Index u(std::size_t k, std::size_t i, std::size_t m = 0) const { return policy.at(m * stages + k, i); }
   const double* J0_of(std::size_t m) const { return &J0[m * grid.n]; }
 };
 
@@ -691,7 +691,8 @@ class Solver {
 
 inline Solution solve_problem(const Problem& P) {
   const Grid& g = P.grid;
-  if (P.controls == 0 || P.controls > 254) throw std::invalid_argument("DP: 1..254 controls");
+  if (P.controls == 0 || P.controls > Policy::kMaxControls)
+    throw std::invalid_argument("DP: 1.." + std::to_string(Policy::kMaxControls) + " controls");
   if (g.n < 2) throw std::invalid_argument("DP: the state grid needs at least two points");
   if (P.modes == 0) throw std::invalid_argument("DP: at least one mode");
   Solution s;

@@ -18,24 +18,27 @@ namespace hevsim_dp {
 /// states.
 class Policy {
  public:
-  static constexpr std::uint8_t kNone = 255;  ///< no feasible control
+  /// A control index. Why 16 bits: a product of control variables (engine speed x torque) passes
+  /// 255 points; a run is 8 bytes either way (the start's alignment).
+  using Index = std::uint16_t;
+  static constexpr Index kNone = 65535;  ///< no feasible control
+  static constexpr std::size_t kMaxControls = 65534;
   /// A stretch of states with one control, from state `start` to the next run's start.
   struct Run {
     std::uint32_t start;
-    std::uint8_t u;
+    Index u;
   };
-  /// The maximal runs of best[0..count) (control indices as doubles, 255 = none), the first
+  /// The maximal runs of best[0..count) (control indices as doubles, kNone = none), the first
   /// starting at state `from`; `out` is replaced. Why a separate step: each thread of the solver
   /// builds the runs of its own piece of a row, and the pieces are joined in state order.
   static void runs_of(const double* best, std::size_t from, std::size_t count, std::vector<Run>& out) {
     out.clear();
     if (count == 0) return;
-    out.push_back({static_cast<std::uint32_t>(from), static_cast<std::uint8_t>(best[0])});
+    out.push_back({static_cast<std::uint32_t>(from), static_cast<Index>(best[0])});
     // Most pieces are one run throughout: a vectorised scan says so.
     if (kernel::count_changes(best, count) == 0) return;
     for (std::size_t i = 1; i < count; ++i)
-      if (best[i] != best[i - 1])
-        out.push_back({static_cast<std::uint32_t>(from + i), static_cast<std::uint8_t>(best[i])});
+      if (best[i] != best[i - 1]) out.push_back({static_cast<std::uint32_t>(from + i), static_cast<Index>(best[i])});
   }
 
   void reset(std::size_t rows) {
@@ -69,7 +72,7 @@ class Policy {
     append(best, 0, n);
     end_row();
   }
-  std::uint8_t at(std::size_t row, std::size_t i) const {
+  Index at(std::size_t row, std::size_t i) const {
     const auto b = start_.begin() + off_[row], e = b + len_[row];
     return u_[static_cast<std::size_t>(std::upper_bound(b, e, static_cast<std::uint32_t>(i)) - start_.begin()) - 1];
   }
@@ -87,7 +90,7 @@ class Policy {
 
  private:
   std::vector<std::uint32_t> off_, len_, start_;
-  std::vector<std::uint8_t> u_;
+  std::vector<Index> u_;
   std::vector<Run> scratch_;
   std::size_t row_ = 0;
 };

@@ -1,5 +1,6 @@
 // strategy.ecms: adaptive equivalent consumption minimisation (Paganelli et al.; Onori et al.) on
-// any powertrain. Every decision period it picks, among the powertrain's candidate controls, the
+// any powertrain. Every decision period it picks, among the powertrain's candidate controls (its
+// declared joint points, or the product of its variables' candidates: hevsim::candidate_controls), the
 // one that minimises the equivalent power of its steady operation (Powertrain::evaluate in the
 // control's running mode)
 //     H(u) = P_fuel(u) + s * P_batt(u)   (kW, P_batt + = discharge)
@@ -168,7 +169,7 @@ class Ecms final : public hevsim::Strategy {
   void prepare(const hevsim::Plan& plan) override {
     pt_ = plan.powertrain;
     battery_ = plan.battery;
-    set_ = candidates(plan.controls);
+    set_ = plan.powertrain ? hevsim::candidate_controls(*plan.powertrain) : std::vector<hevsim::Control>{};
     if (set_.empty())
       throw hevsim::RuntimeError("strategy.ecms: powertrain '" + plan.powertrain_type +
                                  "' offers no control to decide");
@@ -219,22 +220,6 @@ class Ecms final : public hevsim::Strategy {
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  /// Every combination of the control variables' candidates.
-  static std::vector<hevsim::Control> candidates(const std::vector<hevsim::ControlVariable>& vars) {
-    if (vars.empty()) return {};
-    std::vector<hevsim::Control> out(1);
-    for (std::size_t vi = 0; vi < vars.size(); ++vi) {
-      std::vector<hevsim::Control> next;
-      for (const auto& c : out)
-        for (double x : vars[vi].candidates) {
-          hevsim::Control d = c;
-          d.value[vi] = x;
-          next.push_back(d);
-        }
-      out = std::move(next);
-    }
-    return out;
-  }
   /// The admissible candidate with the least fuel in steady operation at interval k (first of equals).
   std::size_t least_fuel(std::size_t k) const {
     std::size_t best = 0;

@@ -1,1 +1,1 @@
-hevsim_add_plugin(hevsim_rule_based SOURCES rule_based.cpp parallel_rules.cpp)
+hevsim_add_plugin(hevsim_rule_based SOURCES rule_based.cpp parallel_rules.cpp power_split_rules.cpp)

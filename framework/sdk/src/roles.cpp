@@ -81,6 +81,26 @@ std::unique_ptr<BatteryStepTable> Battery::prepare_states(const double* soc_pct,
   return std::make_unique<GenericStepTable>(*this, soc_pct, n);
 }
 
+std::vector<Control> candidate_controls(const Powertrain& pt) {
+  std::vector<Control> out = pt.control_points();
+  if (!out.empty()) return out;
+  const std::vector<ControlVariable> vars = pt.control_space();
+  if (vars.empty()) return out;
+  out.resize(1);
+  for (std::size_t vi = 0; vi < vars.size() && vi < kMaxControls; ++vi) {
+    std::vector<Control> next;
+    next.reserve(out.size() * vars[vi].candidates.size());
+    for (const Control& c : out)
+      for (double x : vars[vi].candidates) {
+        Control d = c;
+        d.value[vi] = x;
+        next.push_back(d);
+      }
+    out = std::move(next);
+  }
+  return out;
+}
+
 std::size_t TimeSeries::add_column(const std::string& name) {
   names_.push_back(name);
   cols_.emplace_back();

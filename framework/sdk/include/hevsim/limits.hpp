@@ -36,6 +36,8 @@ constexpr std::size_t kMatrixCases = 10000;
 constexpr std::size_t kDpSocPoints = 100001;
 /// strategy.dp: SOC points x stages x gen-set modes of one solve.
 constexpr std::size_t kDpGridPoints = 200000000;
+/// strategy.dp: stages x modes x controls of one solve (each keeps its cost and battery powers).
+constexpr std::size_t kDpStageControls = 10000000;
 /// Diagnostics printed for one command; the rest are counted.
 constexpr std::size_t kPrintedDiagnostics = 50;
 /// Characters of untrusted file content quoted in one message (see hevsim::excerpt).

@@ -19,7 +19,9 @@ namespace hevsim {
 // 3: reports read the run through ReportStream (RunRecord lost `series`); Context::threads().
 // 4: cycles carry named channels (CycleTrace/Demand::channels) instead of a gear vector;
 //    StrategyInput lost `gear`.
-constexpr std::uint32_t kAbiVersion = 4;
+// 5: Powertrain::control_points() (joint control points: a control space that is not a product);
+//    Machine::max_generating_torque_nm(), min_speed_rad_s(), max_speed_rad_s().
+constexpr std::uint32_t kAbiVersion = 5;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
 /// Deletes a plugin object, then releases the library that made it (held in `library`), so a

@@ -310,6 +310,12 @@ class Bus {
   virtual double other_loads_kw(EngineState engine) = 0;
 };
 
+class Powertrain;
+/// The joint controls optimisers search by default: the powertrain's declared points
+/// (Powertrain::control_points()) when it has any, else every combination of its variables'
+/// candidates, the last variable varying fastest. Empty for a powertrain without controls.
+std::vector<Control> candidate_controls(const Powertrain& pt);
+
 /// Set once per run, before any step or evaluation.
 struct PowertrainRun {
   double dt_s = 1;
@@ -326,6 +332,11 @@ class Powertrain : public PluginBase {
   static constexpr const char* kRole = role_info(RoleId::powertrain).name;
   /// The control variables (may be empty: nothing to decide).
   virtual std::vector<ControlVariable> control_space() const = 0;
+  /// Joint candidate points, for a control space that is not the product of its variables'
+  /// candidates (engine off, or on at a (speed, torque) point of a grid): each a Control with a
+  /// value for every variable, in control_space() order. Empty (the default): the product.
+  /// Optimisers search candidate_controls(*this), each point's feasibility from evaluate().
+  virtual std::vector<Control> control_points() const { return {}; }
   /// The control used when the scenario has no strategy (and the start of every run).
   virtual Control default_control() const { return {}; }
   /// Loss terms, in Flows::loss_kw order (at most kMaxLosses), e.g. "motor", "gear": the summary

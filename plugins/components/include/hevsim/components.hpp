@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <hevsim/json.hpp>
 #include <hevsim/roles.hpp>
+#include <limits>
 #include <vector>
 
 namespace hevsim {
@@ -110,13 +111,21 @@ class Genset : public PluginBase {
 class Machine : public PluginBase {
  public:
   static constexpr const char* kRole = "machine";
-  /// Largest torque magnitude at shaft speed w (rad/s), N m, in both quadrants.
+  /// Largest torque magnitude at shaft speed w (rad/s), N m: while motoring (T w >= 0), and
+  /// while generating too unless max_generating_torque_nm() says otherwise.
   virtual double max_torque_nm(double w_rad_s) const = 0;
+  /// Largest torque magnitude while generating (T w < 0) at speed w, N m; the same as
+  /// max_torque_nm() for a machine with one limit for both.
+  virtual double max_generating_torque_nm(double w_rad_s) const { return max_torque_nm(w_rad_s); }
   /// Electrical power (kW, + motoring) for torque T (N m, + motoring) at speed w; false when the
   /// point is outside the machine's map or limits.
   virtual bool electrical_kw(double w_rad_s, double torque_nm, double& elec_kw) const = 0;
   /// Rotor inertia, kg m^2.
   virtual double inertia_kg_m2() const { return 0.0; }
+  /// The speeds the machine may turn at (rad/s; the lowest may be negative): beyond them it is
+  /// past its top speed, loaded or not. Unbounded by default.
+  virtual double min_speed_rad_s() const { return -std::numeric_limits<double>::infinity(); }
+  virtual double max_speed_rad_s() const { return std::numeric_limits<double>::infinity(); }
 };
 
 /// Combustion engine on a shaft.

@@ -1,0 +1,7 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
+# The first-generation Prius (input power-split; data/components/power_split_prius_example/MODEL.md)
+# on the EPA urban cycle (UDDS) with the DP of MODEL.md's optimisation problem. summary.json: fuel.l_per_100km, fuel.mpg_us, soc.final_pct.
+hevsim: 1
+name: power_split_prius_udds_dp
+extends: [../components/prius_jpn.yaml, ../components/prius_jpn_dp.yaml]
+cycle: {type: cycle.standard, name: udds}
