@@ -1048,7 +1048,8 @@ class TableBattery final : public hevsim::Battery {
     b.unmet_kw = power_kw - b.power_kw;
     if (std::fabs(b.unmet_kw) < 1e-12 * std::max(1.0, std::fabs(power_kw))) b.unmet_kw = 0;
     b.loss_kw = v * i / 1000.0 - b.power_kw;
-    b.soc_pct = soc - i * dt / q_as * 100.0;
+    // Why the clamp: the SOC room's current, multiplied back, can land a rounding error past the bound.
+    b.soc_pct = std::clamp(soc - i * dt / q_as * 100.0, std::min(soc, p_.soc_min_pct), std::max(soc, p_.soc_max_pct));
     return b;
   }
 

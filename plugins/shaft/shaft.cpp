@@ -280,7 +280,7 @@ class MapMachine final : public hevsim::Machine {
     const double eta = map_->at(n, tq);
     if (!(eta > 0)) return false;
     const double mech = torque * w / 1000.0;
-    out = torque > 0 ? mech / eta : mech * eta;
+    out = mech >= 0 ? mech / eta : mech * eta;  // motoring (T w >= 0) in either direction of rotation
     return true;
   }
 

@@ -7,8 +7,8 @@ strategy:
   scope: whole_trip
   soc_target_pct: 59.5         # not in MODEL.md; the last stop's regeneration lifts the SOC by about 1-2 %, so
                                # steering to 59.5 % ends near the DP's terminal window 60 .. 61 %
-  s0: 2.0                      # not in MODEL.md; the automatic s0 (2.3-2.6) overcharges on HWFET and JN1015;
-                               # 2.0 ends nearest the window at the least fuel of 1.8, 2.0, 2.2 tried
+  s0: 1.8                      # not in MODEL.md; the automatic s0 (2.3-2.6) ends JN1015 at 61.1 %; 1.8 ends
+                               # the three cycles within 59-61 % at about the least fuel of 1.4-2.2 tried
   soc_low_pct: 45              # MODEL.md's SOC window
   soc_high_pct: 75
   decision_period_s: 1
