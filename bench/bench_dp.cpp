@@ -1,11 +1,14 @@
 // DP throughput: (stages x SOC points x controls x modes) evaluations per second and peak memory:
-//   build/bin/bench_dp [paper|large|large_warmup|parallel|all|battery] [--threads N] [--repeat R] [--set key=value]...
+//   build/bin/bench_dp [paper|large|large_warmup|parallel|power_split|all|battery] [--threads N] [--repeat R] [--set
+//   key=value]...
 //     paper         scenarios/paper/eec_3lap_dp_cs.yaml (CS part of 3 laps, 10 s decisions)
 //     large         bench/dp_large.yaml (5607 x 10001 x 8, 1 s stages, gen-set without warm-up)
 //     large_warmup  the same with the stand-in's 10 s warm-up planned (model_start: 11 modes)
 //     parallel      scenarios/examples/parallel_hev_jn1015_dp.yaml (660 x 401 x 81, torque split)
+//     power_split   scenarios/examples/power_split_prius_udds_dp.yaml (1369 x 401 x 241 joint points:
+//                   engine off or on at 12 speeds x 20 torques)
 //     battery       ns per state and step of the battery's prepared table and predict_many()
-//     (default: paper, large and parallel)
+//     (default: paper, large, parallel and power_split)
 //   --threads N     strategy.threads (0 = auto: HEVSIM_THREADS, else every core); the count is printed
 //   --repeat R      R timed runs of each problem (one plant); prints every time and the median
 //   --set k=v       passed on to the scenario (e.g. --set strategy.soc_resolution_pct=0.001)
@@ -115,7 +118,8 @@ void bench_battery(Registry& reg, const std::string& scen, const std::vector<std
 
 int usage() {
   std::fprintf(stderr,
-               "usage: bench_dp [paper|large|large_warmup|parallel|all|battery] [--threads N] [--repeat R] [--set "
+               "usage: bench_dp [paper|large|large_warmup|parallel|power_split|all|battery] [--threads N] [--repeat R] "
+               "[--set "
                "key=value]...\n");
   return 2;
 }
@@ -141,7 +145,8 @@ int main(int argc, char** argv) {
     } else if (a == "--set") {
       if (i + 1 >= argc) return usage();
       sets.push_back(argv[++i]);
-    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "parallel" || a == "all" || a == "battery") {
+    } else if (a == "paper" || a == "large" || a == "large_warmup" || a == "parallel" || a == "power_split" ||
+               a == "all" || a == "battery") {
       which = a;
     } else {
       return usage();
@@ -172,6 +177,11 @@ int main(int argc, char** argv) {
           reg,
           "parallel problem: parallel_hev_jn1015_dp.yaml (JN1015, 660 x 401 SOC points x 81 torque splits, 1 s stages)",
           src + "/scenarios/examples/parallel_hev_jn1015_dp.yaml", sets, rep);
+    if (which == "both" || which == "all" || which == "power_split")
+      bench(reg,
+            "power-split problem: power_split_prius_udds_dp.yaml (UDDS, 1369 x 401 SOC points x 241 joint points: "
+            "engine off or 12 speeds x 20 torques, 1 s stages)",
+            src + "/scenarios/examples/power_split_prius_udds_dp.yaml", sets, rep);
     if (which == "all" || which == "large_warmup") {
       std::vector<std::string> w = {"powertrain.genset.warmup_s=10", "strategy.model_start=true"};
       w.insert(w.end(), sets.begin(), sets.end());

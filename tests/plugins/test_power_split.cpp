@@ -401,3 +401,43 @@ TEST_CASE(
     CHECK(num(own, "soc.final_pct") <= 61.0 + 1e-9);
   }
 }
+
+TEST_CASE("strategy.power_split_rules follows PTC_PRIUS_JPN: electric launch, the operating line, 3 s off",
+          "[power_split][rule_based]") {
+  const Csv line("engine_operating_line.csv");
+  for (const char* cycle : {"udds", "jn1015"}) {
+    INFO(cycle);
+    const auto r =
+        test::run_scenario(std::string("scenarios/examples/power_split_prius_") + cycle + "_rule_based.yaml");
+    const auto& S = r.series;
+    const auto &v = *S.column("speed_mps"), &pw = *S.column("wheel_power_kw"), &fuel = *S.column("fuel_kw"),
+               &we = *S.column("engine_speed_rad_s"), &te = *S.column("engine_torque_nm"), &soc = *S.column("soc_pct");
+    int electric = 0, fuelled = 0;
+    double last_stop = -1e9;
+    for (std::size_t k = 0; k < S.rows(); ++k) {
+      const double s0 = k == 0 ? 60.0 : soc[k - 1];  // the SOC the decision saw
+      const double request = std::max(pw[k], 0.0) + 2.0 * (60.0 - s0);
+      // Electric launch: slow, a small request, the SOC in 50-75 %: MG2 alone.
+      if (v[k] <= 12.5 && request <= 6.0 && s0 >= 50 && s0 <= 75) {
+        CHECK(fuel[k] == 0.0);
+        ++electric;
+      }
+      if (fuel[k] > 0) {
+        ++fuelled;
+        // On the operating line: speed and torque each linear in power between the line's points
+        // (ADVISOR's cs_fc_*_opt), so within a segment the torque is linear in the speed.
+        CHECK(te[k] == Approx(lerp(line.col(1), line.col(2), we[k])).epsilon(1e-9));
+        CHECK(we[k] >= line.rows.front()[1] - 1e-9);
+        CHECK(we[k] <= line.rows.back()[1] + 1e-9);
+        // At least 3 s off after a stop, unless the SOC was below 50 % or the engine had to run: MG1
+        // overspeeds above 16.2 m/s, and above about 10 kW at the wheels MG2 would draw more than
+        // the pack's 15 kW at 240 V.
+        if (s0 >= 50 && v[k] <= 16.18 && pw[k] <= 10) CHECK(static_cast<double>(k) - last_stop >= 3.0);
+      } else if (k > 0 && fuel[k - 1] > 0) {
+        last_stop = static_cast<double>(k);
+      }
+    }
+    CHECK(electric > 50);
+    CHECK(fuelled > 50);
+  }
+}
