@@ -39,7 +39,7 @@ inline constexpr RoleInfo kKernelRoles[] = {
     {"cycle", "cycle", false, true, "Drive cycle."},
     {"vehicle", "vehicle", false, true, "Vehicle load model."},
     {"powertrain", "powertrain", false, false,
-     "Powertrain architecture (series, parallel, conventional, battery-electric) with its components."},
+     "Powertrain architecture (series, parallel, power-split, conventional, battery-electric) with its components."},
     {"battery", "battery", false, false, "HV battery (needed by powertrains that have one)."},
     {"strategy", "strategy", false, false, "Energy-management strategy (needed by powertrains with controls)."},
     {"obd", "obd", false, false, "OBD scheduler (default: none)."},
