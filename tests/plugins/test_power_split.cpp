@@ -303,6 +303,15 @@ TEST_CASE(
                                                "strategy.terminal_soc_pct=" + str(num(rb, "soc.final_pct"))});
     CHECK(num(dp, "soc.final_pct") >= num(rb, "soc.final_pct") - 1e-9);
     CHECK(num(dp, "energy.fuel_kwh") < num(rb, "energy.fuel_kwh"));
+    // Also when the DP may only use the rule-based strategy's own kind of point: the operating
+    // line (34 powers, 1 kW apart, against the strategy's 0.5 kW search steps).
+    const auto line = test::run_scenario(
+        base + "_dp.yaml", {"strategy.soc_min_pct=" + str(lo), "strategy.soc_max_pct=" + str(hi),
+                            "strategy.terminal=at_least", "strategy.terminal_soc_pct=" + str(num(rb, "soc.final_pct")),
+                            "powertrain.control_space=operating_line", "powertrain.operating_line.power_levels=34"});
+    CHECK(num(line, "soc.final_pct") >= num(rb, "soc.final_pct") - 1e-9);
+    CHECK(num(line, "energy.fuel_kwh") < num(rb, "energy.fuel_kwh"));
+    CHECK(num(dp, "energy.fuel_kwh") < num(line, "energy.fuel_kwh"));  // the grid finds points off the line
     // The shipped DP scenario: its run is its plan's path (fuel and final SOC), within [60, 61] %.
     const auto own = test::run_scenario(base + "_dp.yaml");
     CHECK(num(own, "energy.fuel_kwh") == Approx(num(own, "strategy.predicted_fuel_kwh")).epsilon(1e-9));
