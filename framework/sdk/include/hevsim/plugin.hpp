@@ -20,7 +20,9 @@ namespace hevsim {
 // 2: the powertrain role and component roles; ParamInfo gained `optional` and `group` (nested parameter maps).
 // 3: reports read the run through ReportStream (RunRecord lost `series`); Context::threads().
 // 4: cycles carry named channels (CycleTrace/Demand::channels) instead of a gear vector;
-//    StrategyInput lost `gear`; RunRecord::totals (typed distance, fuel, SOC) for reports.
+//    StrategyInput lost `gear`; RunRecord::totals (typed distance, fuel, SOC) for reports;
+//    Powertrain::control_points() (joint control points: a control space that is not a product);
+//    Machine::max_generating_torque_nm(), min_speed_rad_s(), max_speed_rad_s().
 constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
