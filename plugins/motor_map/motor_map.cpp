@@ -200,6 +200,11 @@ class MapMotor final : public hevsim::Motor {
     s.elec_kw = s.wheel_kw + s.loss_kw + s.gear_loss_kw;  // the balance, exact by construction
     return s;
   }
+  hevsim::Json summary() const override {
+    hevsim::Json j = hevsim::Json::object();
+    j["efficiency_map_clamps"] = static_cast<unsigned long>(map_->clamp_count());
+    return j;
+  }
 
  private:
   /// The torque in [0, tmax] whose electrical power equals `cap` (kW), given the power `p_tmax`

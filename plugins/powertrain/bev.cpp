@@ -82,6 +82,7 @@ class BevPowertrain final : public hevsim::Powertrain {
   hevsim::Json summary() const override {
     hevsim::Json j = hevsim::Json::object();
     j["motor_type"] = motor_type_;
+    j["motor"] = motor_->summary();
     return j;
   }
 

@@ -4,8 +4,12 @@
 //   shaft:  w = i(g) w_v;  T_g = T_v / i / eta_g when T_v > 0, T_v / i * eta_g otherwise
 //   the shaft's acceleration (for the rotating inertias): i(g) a / r_w
 // The ratios include the final drive. The gear of an interval comes from the cycle (a prescribed
-// gear column), from a shift schedule on shaft speed (upshift above, downshift below, with
-// hysteresis), or from the strategy (a control variable).
+// gear column), from a shift schedule on shaft speed, or from the strategy (a control variable).
+// The schedule, per interval with the wheel speed w_v = v / r_w, starting from the previous gear g:
+//   up   while g < top and i(g + 1) w_v > upshift_shaft_speed_rad_s   (the NEXT gear's shaft speed)
+//   down while g > 1 and i(g) w_v < downshift_shaft_speed_rad_s        (the PRESENT gear's shaft speed)
+//   g = 1 at standstill. Shifting up only while the next gear still turns above the upshift speed
+//   means an upshift never lands below it, so down < up is all the hysteresis it needs.
 #include <algorithm>
 #include <cmath>
 #include <hevsim/plugin.hpp>
@@ -39,13 +43,13 @@ void declare_gearbox(hevsim::Spec<P>& s, const char* default_source, const char*
       .def(default_source)
       .reason(source_reason);
   s.number("upshift_shaft_speed_rad_s", &P::upshift_shaft_speed_rad_s, "rad/s",
-           "Schedule: shift up when the shaft would turn faster.")
+           "Schedule: shift up while the NEXT gear would still turn the shaft faster than this.")
       .def(300.0)
       .gt(0)
       .le(5000)
       .reason("A shift point near the example engine's best efficiency (MODEL.md's table peaks at 224-392 rad/s).");
   s.number("downshift_shaft_speed_rad_s", &P::downshift_shaft_speed_rad_s, "rad/s",
-           "Schedule: shift down when the shaft would turn slower.")
+           "Schedule: shift down while the PRESENT gear turns the shaft slower than this.")
       .def(150.0)
       .ge(0)
       .le(5000)

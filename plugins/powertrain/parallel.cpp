@@ -6,7 +6,8 @@
 //   T = T_g + J_m dw + (T_e0(w) + J_e dw  unless u = 1: engine decoupled)
 //   split   T_m = u T; T_e = (1 - u) T when T > 0; when T <= 0 the part (1 - u) T goes to the
 //           friction brakes and the engine gives no torque. u < 0 charges the battery with the engine.
-//   fuel    engine(w, T_e); battery P_m = machine(w, T_m) + other bus loads.
+//   fuel    engine(w, T_e) times its warm-up factor in the run (planners see the warm engine);
+//           battery P_m = machine(w, T_m) + other bus loads.
 //   infeasible (planning): T_e above the engine's maximum, T_e > 0 below idle speed, T_m > 0 while
 //           T < 0, T_m outside the machine's map or limits; at w = 0 nothing turns.
 // Control: `torque_split` u in [-1, 1] (candidates: split_levels evenly spaced), and `gear` when
@@ -94,7 +95,10 @@ class ParallelPowertrain final : public hevsim::Powertrain {
     run_ = run;
     gears_ = hevsim_powertrain::plan_gears(p_, *run.demand, "powertrain.parallel");
   }
-  void reset() override { fuel_kj_ = 0; }
+  void reset() override {
+    fuel_kj_ = 0;
+    engine_->reset();
+  }
   std::size_t mode() const override { return 0; }
 
   void evaluate(std::size_t k, std::size_t, const hevsim::Control& c, hevsim::Flows& out) const override {
@@ -116,7 +120,11 @@ class ParallelPowertrain final : public hevsim::Powertrain {
     const double other = bus.other_loads_kw(s.te > 0 ? hevsim::EngineState::delivering : hevsim::EngineState::off);
     hevsim::guarded(machine_type_, "electrical_kw()", k, t,
                     [&] { hevsim::guarded(engine_type_, "fuel_kw()", k, t, [&] { enforce(s, bus, other); }); });
+    // The run's warm-up: the warm engine's fuel times the factor at the present temperature (the
+    // extra fuel is engine loss, added in finish()); then the temperature advances.
+    s.fuel_kw *= engine_->warmup_fuel_factor();
     finish(s, &bus, out);
+    engine_->advance(dt_, s.fuel_kw, s.te * s.load.w / 1000.0);
     hevsim::check_finite(out.battery_kw, machine_type_, k, t, "electrical power");
     hevsim::check_finite(out.fuel_kw, engine_type_, k, t, "fuel power");
     out.battery_kw += other;
@@ -131,6 +139,8 @@ class ParallelPowertrain final : public hevsim::Powertrain {
     j["gear_source"] = p_.gear_source;
     j["fuel_lhv_mj_per_kg"] = engine_->fuel_lhv_mj_per_kg();
     j["fuel_g"] = fuel_kj_ / engine_->fuel_lhv_mj_per_kg();
+    j["engine"] = engine_->summary();
+    j["machine"] = machine_->summary();
     return j;
   }
 

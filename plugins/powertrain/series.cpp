@@ -212,6 +212,7 @@ class SeriesPowertrain final : public hevsim::Powertrain {
   hevsim::Json summary() const override {
     hevsim::Json j = hevsim::Json::object();
     j["motor_type"] = motor_type_;
+    j["motor"] = motor_->summary();
     j["genset_type"] = genset_type_;
     j["traction_electrical_kwh"] = e_trac_;
     j["regen_electrical_kwh"] = e_regen_;

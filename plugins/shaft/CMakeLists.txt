@@ -1,1 +1,1 @@
-hevsim_add_plugin(hevsim_shaft SOURCES shaft.cpp)
+hevsim_add_plugin(hevsim_shaft SOURCES shaft.cpp engine_curves.cpp)

@@ -19,7 +19,9 @@ namespace hevsim {
 // 3: reports read the run through ReportStream (RunRecord lost `series`); Context::threads().
 // 4: cycles carry named channels (CycleTrace/Demand::channels) instead of a gear vector;
 //    StrategyInput lost `gear`.
-constexpr std::uint32_t kAbiVersion = 4;
+// 5: the component roles report summaries (Motor, Machine, Engine::summary()) and the engine a
+//    thermal state (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c).
+constexpr std::uint32_t kAbiVersion = 5;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
 /// Deletes a plugin object, then releases the library that made it (held in `library`), so a

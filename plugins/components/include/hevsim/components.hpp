@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <hevsim/json.hpp>
 #include <hevsim/roles.hpp>
+#include <limits>
 #include <vector>
 
 namespace hevsim {
@@ -33,6 +34,8 @@ class Motor : public PluginBase {
   /// `max_regen_kw` (>= 0): electrical power the bus can absorb now; `max_drive_kw` (>= 0):
   /// electrical power the bus can supply now (the rest of a motoring request is trace miss).
   virtual MotorStep step(double wheel_power_kw, double speed_mps, double max_regen_kw, double max_drive_kw) const = 0;
+  /// Counters and facts for the summary (e.g. the efficiency map's clamps); none by default.
+  virtual Json summary() const { return Json::object(); }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -117,9 +120,14 @@ class Machine : public PluginBase {
   virtual bool electrical_kw(double w_rad_s, double torque_nm, double& elec_kw) const = 0;
   /// Rotor inertia, kg m^2.
   virtual double inertia_kg_m2() const { return 0.0; }
+  /// Counters and facts for the summary (e.g. the efficiency map's clamps); none by default.
+  virtual Json summary() const { return Json::object(); }
 };
 
-/// Combustion engine on a shaft.
+/// Combustion engine on a shaft. fuel_kw() is the warm engine's steady fuel; an engine with a
+/// thermal (warm-up) model also keeps a coolant temperature, which the powertrain advances once
+/// per interval of a run (advance()) and whose fuel multiplier it applies (warmup_fuel_factor()).
+/// Planners (evaluate()) see the warm engine: the temperature is the run's memory.
 class Engine : public PluginBase {
  public:
   static constexpr const char* kRole = "engine";
@@ -136,6 +144,22 @@ class Engine : public PluginBase {
   virtual double idle_fuel_kw() const = 0;
   /// Fuel lower heating value, MJ/kg (= kJ/g), to report fuel mass.
   virtual double fuel_lhv_mj_per_kg() const = 0;
+  /// Back to the start of a run (the initial coolant temperature).
+  virtual void reset() {}
+  /// Fuel multiplier (>= 1) at the present temperature: the fuel burned is fuel_kw() times this
+  /// (1 for an engine without a thermal model, and for a warm one).
+  virtual double warmup_fuel_factor() const { return 1.0; }
+  /// After an interval of dt_s in which the engine burned `fuel_kw` (factor applied) and gave
+  /// `brake_kw` (>= 0, accessories included): advances the temperature. Nothing by default.
+  virtual void advance(double dt_s, double fuel_kw, double brake_kw) {
+    (void)dt_s;
+    (void)fuel_kw;
+    (void)brake_kw;
+  }
+  /// Coolant temperature now, deg C; NaN without a thermal model.
+  virtual double coolant_temp_c() const { return std::numeric_limits<double>::quiet_NaN(); }
+  /// Counters and facts for the summary (the fuel map's clamps, the thermal state); none by default.
+  virtual Json summary() const { return Json::object(); }
 };
 
 }  // namespace hevsim
