@@ -161,6 +161,36 @@ LinearFit bounded_least_squares(const LinearDesign& d) {
   return f;
 }
 
+std::vector<std::vector<double>> parameter_correlation(const std::vector<std::vector<double>>& jac) {
+  const std::size_t p = jac.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::vector<double>> out(p, std::vector<double>(p, nan));
+  if (p == 0) return out;
+  const Eigen::Index m = static_cast<Eigen::Index>(jac[0].size());
+  std::vector<Eigen::Index> live;
+  for (std::size_t j = 0; j < p; ++j) {
+    double n = 0;
+    for (double v : jac[j]) n += v * v;
+    if (n > 0 && std::isfinite(n)) live.push_back(static_cast<Eigen::Index>(j));
+  }
+  if (live.empty()) return out;
+  MatrixXd x(m, static_cast<Eigen::Index>(live.size()));
+  for (std::size_t c = 0; c < live.size(); ++c)
+    for (Eigen::Index i = 0; i < m; ++i)
+      x(i, static_cast<Eigen::Index>(c)) = jac[static_cast<std::size_t>(live[c])][static_cast<std::size_t>(i)];
+  const MatrixXd jtj = x.transpose() * x;
+  Eigen::FullPivLU<MatrixXd> lu(jtj);
+  if (!lu.isInvertible()) return out;
+  const MatrixXd cov = lu.inverse();
+  for (std::size_t a = 0; a < live.size(); ++a)
+    for (std::size_t b = 0; b < live.size(); ++b) {
+      const auto ia = static_cast<Eigen::Index>(a), ib = static_cast<Eigen::Index>(b);
+      out[static_cast<std::size_t>(live[a])][static_cast<std::size_t>(live[b])] =
+          cov(ia, ib) / std::sqrt(cov(ia, ia) * cov(ib, ib));
+    }
+  return out;
+}
+
 ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, const std::vector<double>& y,
                      double start, double lo, double hi) {
   const Eigen::Index m = static_cast<Eigen::Index>(y.size());

@@ -31,6 +31,31 @@ const std::vector<CycleTableRow>& cycle_table_rows() {
   return rows;
 }
 
+void add_fit_warnings(CalibrationResult& r) {
+  FitReport& f = r.fit;
+  const char* key = "positive_propulsion_energy_wh_per_km";
+  const Json* m = r.measured.kind() == Json::Kind::object ? r.measured.find(key) : nullptr;
+  const Json* b = r.before.kind() == Json::Kind::object ? r.before.find(key) : nullptr;
+  if (m && b && b->number() > 0) {
+    const double ratio = m->number() / b->number();
+    // Why 2: a car's real load differs from a fair model's by tens of percent; a unit or column
+    // mistake (kW read as W, fuel flow read as power) by far more.
+    if (ratio > 2.0 || ratio < 0.5)
+      f.warnings.push_back("the log's positive " + r.table_quantity + " energy is " + g(100.0 * ratio, 4) +
+                           " % of the model's (" + g(m->number(), 5) + " against " + g(b->number(), 5) +
+                           " Wh/km): implausible for one vehicle; check the log's column and unit (kW) before "
+                           "trusting the fit");
+  }
+  for (const auto& p : f.params)
+    if (p.at_bound)
+      f.warnings.push_back(p.name + " ended at its bound " + g(p.value) + ": the log asks for a value the model "
+                                                                         "cannot physically take");
+  if (f.rms_before > 0 && f.rms_after > 0.9 * f.rms_before)
+    f.warnings.push_back("the fit lowered the residual RMS by only " + g(100.0 * (1.0 - f.rms_after / f.rms_before), 3) +
+                         " % (" + g(f.rms_before) + " -> " + g(f.rms_after) + " " + f.residual_unit +
+                         "): the fitted parameters explain little of the difference to the log");
+}
+
 std::string fragment_yaml(const CalibrationResult& r) {
   std::ostringstream h;
   const FitReport& f = r.fit;
@@ -54,6 +79,7 @@ std::string fragment_yaml(const CalibrationResult& r) {
       << g(n("c_lbf_per_mph2")) << " lbf/mph^2; CdA " << g(n("equivalent_cd_a_m2")) << " m^2, Crr "
       << g(n("equivalent_crr")) << "\n";
   }
+  for (const auto& w : f.warnings) h << "WARNING: " << w << "\n";
   for (const auto& note : f.notes) h << "note: " << note << "\n";
   Value root = Value::map({});
   if (r.section_key == "motor") {
@@ -126,6 +152,9 @@ Json result_json(const CalibrationResult& r) {
   Json notes = Json::array();
   for (const auto& n : r.fit.notes) notes.push_back(Json(n));
   j["notes"] = notes;
+  Json warnings = Json::array();
+  for (const auto& w : r.fit.warnings) warnings.push_back(Json(w));
+  j["warnings"] = warnings;
   Json t = Json::object();
   t["quantity"] = r.table_quantity;
   t["before"] = r.before;

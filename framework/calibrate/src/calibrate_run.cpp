@@ -306,6 +306,7 @@ CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg) {
   if (motor_fit) {
     fit_motor(res, req, model, *log, reg);
     revalidate(res.calibrated, reg);
+    add_fit_warnings(res);
     return res;
   }
   fit_vehicle(res, req, model, log.get(), names);
@@ -324,6 +325,7 @@ CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg) {
   res.before = cycle_analysis(model.trace, model.demand, model.dt);
   res.after = cycle_analysis(after.trace, after.demand, after.dt);
   if (log) res.measured = cycle_analysis(log->trace, log->demand, log->dt);
+  add_fit_warnings(res);
   return res;
 }
 

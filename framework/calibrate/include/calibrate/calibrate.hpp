@@ -57,6 +57,11 @@ struct ScalarFit {
 ScalarFit fit_scalar(const std::function<std::vector<double>(double)>& model, const std::vector<double>& y,
                      double start, double lo, double hi);
 
+/// Correlations of the parameters of a least-squares fit from its Jacobian (one column per
+/// parameter): (J^T J)^-1 scaled to a unit diagonal. A zero column gets NaN in its row and column;
+/// a singular J^T J gives NaN everywhere.
+std::vector<std::vector<double>> parameter_correlation(const std::vector<std::vector<double>>& jacobian_columns);
+
 // ---- Road load -----------------------------------------------------------------------------
 
 /// One interval of a log: mean speed, acceleration, grade and wheel power (power method) or
@@ -86,6 +91,9 @@ struct FitReport {
   double rms_before = 0, rms_after = 0;
   std::string residual_unit;  ///< kW (power methods) or N (coast-down)
   std::vector<std::string> notes;
+  /// Results that are probably wrong although the fit ran (printed, and in fit.json): a log whose
+  /// level is implausible against the model, a parameter at its bound, a fit that barely helped.
+  std::vector<std::string> warnings;
 };
 
 /// The parameters the road-load fit knows, with their units.
@@ -121,6 +129,11 @@ struct CalibrationResult {
 /// Loads, fits, validates the calibrated scenario and computes the before/after comparison.
 /// Throws ConfigError (bad scenario), std::invalid_argument (bad request), CalibrationError.
 CalibrationResult calibrate(const CalibrationRequest& req, Registry& reg);
+
+/// The checks of a finished road-load or motor fit that become warnings (FitReport::warnings): a
+/// log whose positive energy is more than twice or under half the model's (a unit or column
+/// mistake), a parameter at its bound, a fit that lowered the residual RMS by less than 10 %.
+void add_fit_warnings(CalibrationResult& r);
 
 /// The scenario fragment: the fitted section with its values; standard errors and residual RMS
 /// in the header comment.

@@ -1,0 +1,46 @@
+#pragma once
+// Shared by the fuel calibration's files (calibrate-internal): a test ready to run, its model runs
+// and residuals (fuel_fit.cpp), the optimiser.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "calibrate/fuel.hpp"
+
+namespace hevsim::kernel::fuel_detail {
+
+/// One test: the resolved model on its log, the measured fuel per interval, its segments.
+struct Prepared {
+  const FuelTest* test = nullptr;
+  Value resolved;
+  std::vector<double> time_s;       ///< the model's samples (intervals lie between them)
+  std::vector<double> measured_kw;  ///< per interval, LHV basis
+  double lhv = 0;                   ///< MJ/kg used for the log
+  struct Seg {
+    std::string name;
+    bool validation = false;
+    std::vector<std::size_t> k;  ///< the segment's intervals
+    double energy_kj = 0;        ///< measured fuel over them
+  };
+  std::vector<Seg> segs;
+};
+
+/// The numeric scalar at a dotted key path of a resolved tree, nullptr when there is none.
+Value* number_at(Value& root, const std::string& key);
+void set_number(Value& root, const std::string& key, double v);
+
+/// The model on the test's log (its cycle, its overrides), validated; reads the log's fuel.
+Prepared prepare(const FuelTest& t, const Value& model_root, const FuelCalibrationSet& set, const Registry& reg);
+/// The model's fuel power per interval with the keys at `x`.
+std::vector<double> run_fuel(const Prepared& p, const std::vector<FuelFitKey>& keys, const std::vector<double>& x,
+                             const Registry& reg);
+/// Fuel energy over a segment, kJ.
+double segment_kj(const Prepared& p, const Prepared::Seg& s, const std::vector<double>& kw);
+/// The objective's residuals of the calibration segments of one test.
+void append_residuals(const Prepared& p, const std::vector<double>& model_kw, const std::string& objective,
+                      std::vector<double>& r);
+/// Bounded derivative-free minimum of f over [0, 1]^n from u; names the algorithm used.
+std::vector<double> minimise(const std::function<double(const std::vector<double>&)>& f, std::vector<double> u,
+                             int max_evaluations, std::string& algorithm);
+
+}  // namespace hevsim::kernel::fuel_detail
