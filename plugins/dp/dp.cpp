@@ -15,6 +15,7 @@
 // unit, as gen-set powers in kW, or as the paper's dSOC per period in % of C_batt, eq. 14-16);
 // empty takes the powertrain's candidates, or `control_levels` evenly spaced values over the
 // variable's range. Further control variables (a gear) take all their candidates (product).
+// Without a battery (a conventional car) the state is the powertrain's mode alone (dp_modes.hpp).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,6 +28,7 @@
 #include <unordered_map>
 
 #include "dp_core.hpp"
+#include "dp_modes.hpp"
 
 namespace {
 
@@ -218,11 +220,6 @@ class DpStrategy final : public hevsim::Strategy {
   /// control variable's range (prepare() drops it) is reported with its reason; a grid of SOC
   /// points x stages x modes beyond limits::kDpGridPoints is refused.
   void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
-    if (!plan.battery) {
-      report.error("type", "strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type +
-                               "' runs without a battery");
-      return;
-    }
     const ControlSet cs = control_set(plan);
     if (!cs.error.empty()) {
       report.error(p_.controls.empty() ? "type" : "controls", cs.error);
@@ -249,7 +246,9 @@ class DpStrategy final : public hevsim::Strategy {
                                      std::string(p_.control_unit == "dsoc_pct"
                                                      ? " (dsoc_pct controls scale with 1 / decision_period_s)"
                                                      : ""));
-    const double points = std::floor((p_.soc_max_pct - p_.soc_min_pct) / p_.soc_resolution_pct + 1e-9) + 1;
+    // Without a battery the state is the mode alone (dp_modes.hpp): no SOC grid to bound.
+    const double points =
+        plan.battery ? std::floor((p_.soc_max_pct - p_.soc_min_pct) / p_.soc_resolution_pct + 1e-9) + 1 : 1.0;
     const double stages = std::ceil(static_cast<double>(plan.intervals) * plan.dt_s / p_.decision_period_s);
     const double modes = p_.model_start && plan.powertrain ? static_cast<double>(plan.powertrain->modes()) : 1.0;
     if (points * stages * modes > static_cast<double>(hevsim::limits::kDpGridPoints))
@@ -262,9 +261,12 @@ class DpStrategy final : public hevsim::Strategy {
 
   void prepare(const hevsim::Plan& plan) override {
     const auto t0 = std::chrono::steady_clock::now();
-    if (!plan.battery)
-      throw RuntimeError("strategy.dp plans over the battery's SOC; powertrain '" + plan.powertrain_type +
-                         "' runs without a battery");
+    modes_only_ = !plan.battery;
+    if (modes_only_) {
+      prepare_modes_only(plan);
+      solve_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return;
+    }
     pt_ = plan.powertrain;
     obd_ = plan.obd;
     const hevsim::Battery& batt = *plan.battery;
@@ -443,6 +445,16 @@ class DpStrategy final : public hevsim::Strategy {
     out.mode = cs_actual_ >= 0 ? 1 : 0;
     if (!solved_ || k < k0_) {
       out.control = set_.empty() ? hevsim::Control{} : set_[cd_control(k, p_.model_start ? in.powertrain_mode : 0)];
+      return out;
+    }
+    if (modes_only_) {
+      if (k % spp_ == 0) {
+        const auto it = dense_.find(p_.model_start ? in.powertrain_mode : 0);
+        const std::uint8_t u = it == dense_.end() ? 255 : mode_policy_.u[(k / spp_) * modes_ + it->second];
+        fallbacks_ += u == 255 ? 1 : 0;
+        u_ = u == 255 ? 0 : u;
+      }
+      out.control = set_[u_];
       return out;
     }
     if ((k - k0_) % spp_ == 0) {
@@ -719,6 +731,33 @@ class DpStrategy final : public hevsim::Strategy {
     var_unit_ = v0.unit;
   }
 
+  /// No battery (a conventional car): the whole trip, the state is the mode alone (dp_modes.hpp).
+  void prepare_modes_only(const hevsim::Plan& plan) {
+    pt_ = plan.powertrain;
+    obd_ = plan.obd;
+    dt_ = plan.dt_s;
+    build_controls(plan);
+    pt_->plan_controls(set_);
+    obd_kw_ = 0;  // Why: OBD spins draw from an HV battery; without one the engine's own drag covers it
+    k0_ = cs_entry_ = 0;
+    stages_ = (plan.intervals + spp_ - 1) / spp_;
+    solved_ = false;
+    if (stages_ == 0) return;
+    build_stages(plan.intervals, 0);
+    mode_policy_ = hevsim_dp::solve_modes(
+        stages_, modes_, set_.size(), [&](std::size_t s, std::size_t m, std::size_t u) { return stage(s, m, u).cost; },
+        [&](std::size_t s, std::size_t m, std::size_t u) { return stage(s, m, u).next_mode; });
+    predicted_cost_kwh_ = predicted_fuel_kwh_ = mode_policy_.cost_to_go[start_mode_];
+    if (!(predicted_cost_kwh_ < kInf))
+      throw RuntimeError("strategy.dp: no admissible control sequence for powertrain '" + plan.powertrain_type +
+                         "' over the trip (some interval admits none of the controls)");
+    solved_ = true;
+    fallbacks_ = 0;
+    log_.info("strategy.dp: " + std::to_string(stages_) + " stages x " + std::to_string(set_.size()) + " controls x " +
+              std::to_string(modes_) + " modes, no battery: predicted fuel " + format_number(predicted_fuel_kwh_) +
+              " kWh");
+  }
+
   /// The charge-depleting choice at interval k from mode m: the admissible control with the least
   /// fuel power (the first of equals).
   std::size_t cd_control(std::size_t k, std::size_t m) const {
@@ -869,7 +908,8 @@ class DpStrategy final : public hevsim::Strategy {
   bool strict_limits_ = false, penalty_limits_ = false;  // battery_limits: infeasible, penalty
   bool lookahead_ = false;
   Solution sol_;
-  bool solved_ = false;
+  hevsim_dp::ModePolicy mode_policy_;  // the plan without a battery
+  bool solved_ = false, modes_only_ = false;
   std::uint8_t u_ = 0;
 };
 

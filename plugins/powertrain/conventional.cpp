@@ -4,7 +4,8 @@
 //   12 V battery's recharge through the alternator)
 //   driving (T_g > 0): the engine gives T at w_e = max(w, w_idle); with a torque converter that is
 //   not locked up (vehicle speed below converter_lockup_speed_mps) w_e = max(w / (1 - s), w_idle):
-//   the slip T_g (w_e - w) is the clutch loss; above its maximum torque the rest is trace miss.
+//   the slip T_g (w_e - w) is the clutch loss; above its maximum torque (or its maximum speed) the
+//   rest is trace miss. Planners see a gear that misses the trace or over-revs as infeasible.
 //   braking or coasting (T_g <= 0): fuel cut, the engine's drag T_e0(w) and the friction brakes
 //   take the braking; below idle speed or with the converter unlocked the engine idles declutched.
 //   standstill: the engine idles (idle fuel and accessories), or with start_stop it is keyed off and
@@ -149,10 +150,14 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
 
   void evaluate(std::size_t k, std::size_t, const hevsim::Control& c, hevsim::Flows& out) const override {
     out = hevsim::Flows{};
-    if (p_.start_stop && !(run_.demand->speed_mps[k] > 0))
+    if (p_.start_stop && !(run_.demand->speed_mps[k] > 0)) {
       key_off(run_.accessory_kw, out);
-    else
-      compute(k, c, run_.accessory_kw, 0.0, out);
+      return;
+    }
+    compute(k, c, run_.accessory_kw, 0.0, out);
+    // Why: a planner minimising fuel would otherwise choose gears in which the engine cannot follow
+    // the trace (less work, less fuel) or would turn faster than it can.
+    out.feasible = !(out.trace_miss_kw > 1e-9) && out.channel[kSpeed] <= engine_->max_speed_rad_s();
   }
   void step(std::size_t k, const hevsim::Control& c, hevsim::Bus& bus, hevsim::Flows& out) override {
     const double t = run_.trace->time_s[k];
@@ -290,7 +295,8 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
     const double w_eng = engine_speed(L, unlocked);
     const double t_acc = alt_in * 1000.0 / w_eng;
     double te = L.tg + inertia + t_acc;
-    const double tmax = engine_->max_torque_nm(w_eng);
+    // Above its highest speed the engine gives nothing: the request is trace miss (never free fuel).
+    const double tmax = w_eng <= engine_->max_speed_rad_s() ? engine_->max_torque_nm(w_eng) : 0.0;
     double miss = 0;
     if (te > tmax) {
       miss = te - tmax;
