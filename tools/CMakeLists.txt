@@ -8,8 +8,12 @@ install(TARGETS hevsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # hevsim-plot (Python 3 + matplotlib): beside the CLI, where `hevsim run --plot` looks for it.
 set(_plot_out ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/hevsim-plot)
-add_custom_command(OUTPUT ${_plot_out}
+set(_plot_mod ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/hevsim_plot_engine.py)  # its engine and fuel plots, imported
+add_custom_command(OUTPUT ${_plot_out} ${_plot_mod}
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/hevsim-plot ${_plot_out}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hevsim-plot COMMENT "Copying hevsim-plot to bin/")
-add_custom_target(hevsim_plot ALL DEPENDS ${_plot_out})
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/hevsim_plot_engine.py ${_plot_mod}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hevsim-plot ${CMAKE_CURRENT_SOURCE_DIR}/hevsim_plot_engine.py
+  COMMENT "Copying hevsim-plot to bin/")
+add_custom_target(hevsim_plot ALL DEPENDS ${_plot_out} ${_plot_mod})
 install(PROGRAMS hevsim-plot DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES hevsim_plot_engine.py DESTINATION ${CMAKE_INSTALL_BINDIR})
