@@ -48,11 +48,13 @@ void add_fit_warnings(CalibrationResult& r) {
   }
   for (const auto& p : f.params)
     if (p.at_bound)
-      f.warnings.push_back(p.name + " ended at its bound " + g(p.value) + ": the log asks for a value the model "
-                                                                         "cannot physically take");
+      f.warnings.push_back(p.name + " ended at its bound " + g(p.value) +
+                           ": the log asks for a value the model "
+                           "cannot physically take");
   if (f.rms_before > 0 && f.rms_after > 0.9 * f.rms_before)
-    f.warnings.push_back("the fit lowered the residual RMS by only " + g(100.0 * (1.0 - f.rms_after / f.rms_before), 3) +
-                         " % (" + g(f.rms_before) + " -> " + g(f.rms_after) + " " + f.residual_unit +
+    f.warnings.push_back("the fit lowered the residual RMS by only " +
+                         g(100.0 * (1.0 - f.rms_after / f.rms_before), 3) + " % (" + g(f.rms_before) + " -> " +
+                         g(f.rms_after) + " " + f.residual_unit +
                          "): the fitted parameters explain little of the difference to the log");
 }
 

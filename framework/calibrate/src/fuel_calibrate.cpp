@@ -308,7 +308,11 @@ FuelCalibrationResult calibrate_fuel(const FuelCalibrationRequest& req, Registry
     res.params.push_back({keys[j].key, x0[j], x[j], keys[j].lower, keys[j].upper,
                           x[j] - keys[j].lower <= kAtBound * range || keys[j].upper - x[j] <= kAtBound * range});
   }
-  const auto jac = jacobian(residuals, u);
+  // Why per interval whatever the objective: cumulative residuals are integrals, so any two keys
+  // that add fuel look collinear in them; per interval, keys acting in different intervals (idle
+  // and driving) are told apart, as the log itself tells them apart.
+  const auto jac = jacobian(
+      [&](const std::vector<double>& v) { return run_all(tests, keys, x_of(v), "per_interval", reg).residuals; }, u);
   res.correlation = parameter_correlation(jac);
   add_segments(res, tests, before, after);
   add_warnings(res, jac, exhausted);
