@@ -14,6 +14,8 @@
 // waste heat (FASTSim: a conductance to the adiabatic flame temperature, capped by a share); the
 // conductance to ambient does not depend on the vehicle's speed (FASTSim: a sphere in cross-flow
 // while moving). The penalty covers everything a cold engine burns more (friction, enrichment).
+// The defaults are FASTSim's where they give a physical engine and stated otherwise (each
+// parameter's reason): no test here starts cold, so none is calibrated (docs/validation.md).
 #include <algorithm>
 #include <cmath>
 #include <hevsim/params.hpp>
@@ -21,9 +23,9 @@
 namespace hevsim_shaft {
 
 struct ThermalParams {
-  double initial_temp_c = 22, ambient_temp_c = 22, heat_capacity_kj_per_k = 150, heat_fraction = 0.2,
-         conductance_w_per_k = 157, thermostat_open_c = 85, thermostat_delta_c = 5, radiator_effectiveness = 5,
-         efficiency_offset_c = 0, efficiency_lag_k = 25, efficiency_minimum = 0.2;
+  double initial_temp_c = 22, ambient_temp_c = 22, heat_capacity_kj_per_k = 40, heat_fraction = 0.3,
+         conductance_w_per_k = 20, thermostat_open_c = 85, thermostat_delta_c = 5, radiator_effectiveness = 40,
+         efficiency_offset_c = 0, efficiency_lag_k = 12, efficiency_minimum = 0.2;
 };
 
 inline hevsim::Spec<ThermalParams> thermal_spec() {
@@ -41,27 +43,29 @@ inline hevsim::Spec<ThermalParams> thermal_spec() {
       .le(60)
       .reason("FASTSim's default ambient, inside the FTP's 20-30 degC.");
   s.number("heat_capacity_kj_per_k", &ThermalParams::heat_capacity_kj_per_k, "kJ/K",
-           "Thermal capacitance of block and coolant (C).")
-      .def(150.0)
+           "Thermal capacitance of the coolant and the metal it warms first (C).")
+      .def(40.0)
       .gt(0)
       .le(5000)
-      .reason("FASTSim-2 VehicleThermal::default fc_c_kj__k = 150 kJ/K.");
+      .reason(
+          "6 L of coolant (25 kJ/K) and the 15 kJ/K of metal around it that warm first: about 70 degC after 10 "
+          "min of the UDDS, as real engines; FASTSim-2's 150 kJ/K (the whole engine as one mass) takes 40 min.");
   s.number("heat_fraction", &ThermalParams::heat_fraction, "",
-           "Share of the waste heat (fuel - brake power) that goes into the block (f).")
-      .def(0.2)
+           "Share of the waste heat (fuel - brake power) that goes into the coolant (f).")
+      .def(0.3)
       .ge(0)
       .le(1)
       .reason(
-          "FASTSim-2: fc_coeff_from_comb 1e-4 /K times (adiabatic flame about 2000 degC - block) = 0.2; the "
-          "rest leaves with the exhaust.");
+          "Heywood, Internal Combustion Engine Fundamentals, table 12.1: an SI engine's coolant takes 17-26 % of "
+          "the fuel energy, 23-36 % of the 72-75 % that is not brake work (FASTSim-2: about 0.2).");
   s.number("conductance_w_per_k", &ThermalParams::conductance_w_per_k, "W/K",
            "Heat conductance to ambient with the thermostat closed (G).")
-      .def(157.0)
+      .def(20.0)
       .ge(0)
       .le(1e5)
       .reason(
-          "FASTSim-2 defaults: fc_htc_to_amb_stop 50 W/(m^2 K) on fc_area_ext = pi m^2 (fc_l = 1 m); hevsim "
-          "keeps it at every speed.");
+          "A warm engine idling in a 22 degC cell stays warm with its thermostat closed: 0.3 x 6 kW of idle "
+          "waste heat against 20 W/K x 68 K (FASTSim-2's 157 W/K would cool it to about 34 degC).");
   s.number("thermostat_open_c", &ThermalParams::thermostat_open_c, "degC", "Temperature where the thermostat opens.")
       .def(85.0)
       .ge(0)
@@ -75,10 +79,12 @@ inline hevsim::Spec<ThermalParams> thermal_spec() {
       .reason("FASTSim tstat_te_delta_deg_c = 5.");
   s.number("radiator_effectiveness", &ThermalParams::radiator_effectiveness, "",
            "Conductance with the thermostat fully open over the closed one (eps).")
-      .def(5.0)
+      .def(40.0)
       .ge(1)
       .le(1000)
-      .reason("FASTSim rad_eps = 5.");
+      .reason(
+          "800 W/K open: the radiator carries 0.3 x 70 kW of waste heat at 26 K above the thermostat, so the "
+          "thermostat holds the temperature (FASTSim's rad_eps 5 on its 157 W/K: 785 W/K).");
   s.number("efficiency_offset_c", &ThermalParams::efficiency_offset_c, "degC",
            "Temperature at which the efficiency factor would be 0 (T_offset).")
       .def(0.0)
@@ -86,10 +92,12 @@ inline hevsim::Spec<ThermalParams> thermal_spec() {
       .le(100)
       .reason("FASTSim FCTempEffModelExponential::default offset = 0 degC.");
   s.number("efficiency_lag_k", &ThermalParams::efficiency_lag_k, "K", "Temperature scale of the warm-up (T_lag).")
-      .def(25.0)
+      .def(12.0)
       .gt(0)
       .le(500)
-      .reason("FASTSim FCTempEffModelExponential::default lag = 25 K (e = 0.58 at 22 degC, 0.97 at 87 degC).");
+      .reason(
+          "e = 0.84 at 22 degC (19 % more fuel, in the range of cold-start penalties) and above 0.999 from 83 "
+          "degC (no penalty when warm); FASTSim's default 25 K leaves 3 % on a fully warm engine.");
   s.number("efficiency_minimum", &ThermalParams::efficiency_minimum, "", "Lowest efficiency factor (e_min).")
       .def(0.2)
       .gt(0)

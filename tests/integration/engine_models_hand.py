@@ -16,8 +16,8 @@ W_IDLE, DRAG, TMAX = 80.0, 10.0, 500.0  # rad/s, N m, N m
 FRAC, EFF = [0.0, 0.1, 0.3, 1.0], [0.10, 0.30, 0.36, 0.30]
 PEAK, P_RATED, IDLE_FUEL, LHV = 0.35, 100.0, 2.0, 42.5
 ACC, ETA_ALT = 0.5, 0.5  # accessories kW, alternator efficiency
-# Thermal model defaults (engine_thermal.hpp, FASTSim's): C, f, G0, T_open, dT, eps, offset, lag, e_min.
-TH = dict(c=150.0, f=0.2, g=157.0, t_open=85.0, dt_open=5.0, eps=5.0, off=0.0, lag=25.0, emin=0.2, amb=22.0)
+# Thermal model defaults (engine_thermal.hpp): C, f, G0, T_open, dT, eps, offset, lag, e_min, ambient.
+TH = dict(c=40.0, f=0.3, g=20.0, t_open=85.0, dt_open=5.0, eps=40.0, off=0.0, lag=12.0, emin=0.2, amb=22.0)
 # Start-stop defaults (conventional.cpp): usable 12 V energy, recharge power, charge efficiency.
 LV_USABLE_KJ, LV_RCH, LV_EFF = 0.1 * 3600, 0.5, 0.9
 # The trace: 5 s stop, 0 -> 10 m/s in 5 s, 10 s at 10 m/s, 10 -> 0 in 5 s, 15 s stop.
@@ -161,8 +161,8 @@ def check_cold(d, cold, warm):
     s = series(d, cold)
     t, extra = TH["amb"], 0.0
     # By hand, the first interval (idling at 22 degC with 1 kW on the alternator shaft, power fraction
-    # 0.01: efficiency (0.10 + 0.1 x 0.2) x 0.35 / 0.36): 1 / 0.11667 / (1 - exp(-22 / 25)) = 14.6465 kW.
-    first = 1.0 / (0.12 * 0.35 / 0.36) / (1 - math.exp(-22 / 25))
+    # 0.01: efficiency (0.10 + 0.1 x 0.2) x 0.35 / 0.36): 1 / 0.11667 / (1 - exp(-22 / 12)) = 10.2026 kW.
+    first = 1.0 / (0.12 * 0.35 / 0.36) / (1 - math.exp(-22 / 12))
     expect(close(s["fuel_kw"][0], first), f"first cold interval {s['fuel_kw'][0]}, by hand {first}")
     for k in range(len(SPEEDS) - 1):
         fw, brake, _, _ = interval(SPEEDS[k], SPEEDS[k + 1])

@@ -23,7 +23,8 @@ constexpr int kOk = 0, kRuntime = 1, kConfig = 2, kPlugin = 3;
 const char* kCalibrateUsage =
     "usage: hevsim calibrate MODEL LOG --out DIR [--fit LIST] [--set key.path=value]... [--min-speed MPS] [--force]\n"
     "       hevsim calibrate MODEL --coastdown --out DIR [--fit LIST] ...\n"
-    "       hevsim calibrate --fuel SET --out DIR [--fit KEYS] [--hold-out NAMES] [--set key.path=value]... [--force]\n"
+    "       hevsim calibrate --fuel SET --out DIR [--model MODEL] [--fit KEYS] [--hold-out NAMES] [--set "
+    "key.path=value]...\n"
     "  MODEL  scenario with vehicle.road_load (and a motor for motor_efficiency_scale)\n"
     "  LOG    scenario with vehicle.measured on the same cycle: a wheel-power log fits the road load,\n"
     "         a motor_electrical or bus log fits motor_efficiency_scale\n"
@@ -34,8 +35,10 @@ const char* kCalibrateUsage =
     "  --min-speed MPS   leave out intervals slower than this (default 1 m/s)\n"
     "  --fuel SET        a fuel calibration set (docs/calibration.md#fuel): the model, the keys to fit with bounds,\n"
     "                    the tests (fuel-flow logs) in the calibration or the validation set; --fit KEYS takes a\n"
-    "                    subset of its keys, --hold-out NAMES puts those tests or segments (and only those) in the\n"
-    "                    validation set; writes DIR/fit.yaml, calibrated.yaml, fit.json, fuel.txt, trace_<test>.csv\n"
+    "                    subset of its keys (key=min:max adds one), --hold-out NAMES puts those tests or segments\n"
+    "                    (and only those) in the\n"
+    "                    validation set, --model MODEL calibrates another model scenario on the same tests;\n"
+    "                    writes DIR/fit.yaml, calibrated.yaml, fit.json, fuel.txt, trace_<test>.csv\n"
     "writes DIR/fit.yaml (scenario fragment with values, standard errors, residual RMS), DIR/calibrated.yaml,\n"
     "DIR/fit.json and DIR/table2.txt (before/after Table 2), all at once or not at all; warnings (an implausible\n"
     "log level, a parameter at its bound, a fit that barely lowered the residual) go to stderr and fit.json\n"
@@ -60,25 +63,76 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
-}  // namespace
-
 void print_warnings(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) std::cerr << "hevsim calibrate: warning: " << w << "\n";
 }
 
+/// What the command line asked for.
+struct Args {
+  kernel::CalibrationRequest req;
+  std::vector<std::string> pos, hold_out;
+  std::string out, fuel_set, fuel_model;
+  bool force = false, help = false;
+  int verbosity = 0;
+};
+
+/// One option at args[i] (advancing i past its value); throws std::invalid_argument on a bad one.
+void parse_option(const std::vector<std::string>& args, std::size_t& i, Args& a) {
+  const std::string& s = args[i];
+  auto value = [&](const char* opt) -> std::string {
+    const std::string eq = std::string(opt) + "=";
+    if (s.rfind(eq, 0) == 0) return s.substr(eq.size());
+    if (i + 1 >= args.size()) throw std::invalid_argument(std::string(opt) + " needs a value");
+    return args[++i];
+  };
+  auto is = [&](const char* opt) { return s == opt || s.rfind(std::string(opt) + "=", 0) == 0; };
+  if (s == "-o" || is("--out"))
+    a.out = value(s == "-o" ? "-o" : "--out");
+  else if (is("--fit"))
+    for (const auto& f : split_list(value("--fit"))) a.req.fit.push_back(f);
+  else if (is("--set"))
+    a.req.sets.push_back(value("--set"));
+  else if (is("--fuel"))
+    a.fuel_set = value("--fuel");
+  else if (is("--model"))
+    a.fuel_model = value("--model");
+  else if (is("--hold-out"))
+    for (const auto& f : split_list(value("--hold-out"))) a.hold_out.push_back(f);
+  else if (s == "--coastdown")
+    a.req.coastdown = true;
+  else if (is("--min-speed")) {
+    const std::string v = value("--min-speed");
+    std::size_t p = 0;
+    a.req.min_speed_mps = std::stod(v, &p);
+    if (p != v.size() || !(a.req.min_speed_mps >= 0))
+      throw std::invalid_argument("--min-speed needs a number >= 0 in m/s (got " + v + ")");
+  } else if (s == "--force")
+    a.force = true;
+  else if (s == "-q")
+    a.verbosity = -1;
+  else if (s == "-v")
+    a.verbosity = std::max(a.verbosity, 1);
+  else if (s == "-h" || s == "--help")
+    a.help = true;
+  else if (!s.empty() && s[0] == '-')
+    throw std::invalid_argument("unknown option '" + s + "'");
+  else
+    a.pos.push_back(s);
+}
+
 /// `--fuel SET`: the fit of a model's fuel to fuel-flow logs.
-void fuel_command(const std::string& set_file, const kernel::CalibrationRequest& cli,
-                  const std::vector<std::string>& hold_out, const std::string& out, bool force, int verbosity) {
+void fuel_command(const Args& a) {
   kernel::Registry reg;
   reg.load_default();
   kernel::FuelCalibrationRequest req;
-  req.set = kernel::read_fuel_set(set_file, reg);
-  req.model_sets = cli.sets;
-  req.fit_keys = cli.fit;
-  req.hold_out = hold_out;
+  req.set = kernel::read_fuel_set(a.fuel_set, reg);
+  if (!a.fuel_model.empty()) req.set.model = a.fuel_model;
+  req.model_sets = a.req.sets;
+  req.fit_keys = a.req.fit;
+  req.hold_out = a.hold_out;
   const kernel::FuelCalibrationResult r = kernel::calibrate_fuel(req, reg);
   const std::string fragment = kernel::fuel_fragment_yaml(r), table = kernel::fuel_table_text(r);
-  kernel::AtomicDir dir(out, force);
+  kernel::AtomicDir dir(a.out, a.force);
   dir.write("fit.yaml", fragment);
   dir.write("calibrated.yaml", kernel::emit_yaml(r.calibrated,
                                                  "Calibrated scenario written by hevsim calibrate --fuel "
@@ -89,100 +143,72 @@ void fuel_command(const std::string& set_file, const kernel::CalibrationRequest&
   dir.write("fuel.txt", table);
   for (const auto& t : r.traces) dir.write("trace_" + t.test + ".csv", kernel::fuel_trace_csv(t));
   dir.commit();
-  if (verbosity >= 0) std::cout << fragment << "\n" << table;
+  if (a.verbosity >= 0) std::cout << fragment << "\n" << table;
   print_warnings(r.warnings);
-  named_logger("hevsim").info("wrote " + out);
+  named_logger("hevsim").info("wrote " + a.out);
 }
 
+/// MODEL LOG (or MODEL --coastdown): the road-load or motor fit.
+void road_load_command(const Args& a) {
+  kernel::Registry reg;
+  reg.load_default();
+  const kernel::CalibrationResult r = kernel::calibrate(a.req, reg);
+  const std::string fragment = kernel::fragment_yaml(r), table = kernel::table2_text(r);
+  kernel::AtomicDir dir(a.out, a.force);
+  dir.write("fit.yaml", fragment);
+  dir.write("calibrated.yaml", kernel::emit_yaml(r.calibrated,
+                                                 "Calibrated scenario written by hevsim calibrate (see fit.yaml).\n"
+                                                 "Source: " +
+                                                     kernel::absolute(a.req.model_file) +
+                                                     "\nRun it with: hevsim run calibrated.yaml --out DIR"));
+  dir.write("fit.json", kernel::result_json(r).dump(2));
+  dir.write("table2.txt", table);
+  dir.commit();
+  if (a.verbosity >= 0) std::cout << fragment << "\n" << table;
+  print_warnings(r.fit.warnings);
+  named_logger("hevsim").info("wrote " + a.out);
+}
+
+/// The arguments' combination: "" when it makes sense, else the usage error.
+std::string check_args(const Args& a) {
+  if (!a.fuel_set.empty() && (!a.pos.empty() || a.req.coastdown))
+    return "--fuel takes the model and the logs from the calibration set: give no MODEL, LOG or --coastdown";
+  if (a.fuel_set.empty() && (!a.hold_out.empty() || !a.fuel_model.empty()))
+    return "--hold-out and --model belong to --fuel";
+  if (a.fuel_set.empty() && (a.pos.empty() || a.pos.size() > 2))
+    return "calibrate takes MODEL and LOG scenario files (or MODEL with --coastdown)";
+  if (a.out.empty()) return "calibrate needs --out DIR";
+  return "";
+}
+
+}  // namespace
+
 int calibrate_command(const std::vector<std::string>& args) {
-  kernel::CalibrationRequest req;
-  std::vector<std::string> pos, hold_out;
-  std::string out, fuel_set;
-  bool force = false;
-  int verbosity = 0;
+  Args a;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& s = args[i];
-    auto value = [&](const std::string& opt) -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument(opt + " needs a value");
-      return args[++i];
-    };
     try {
-      if (s == "--out" || s == "-o")
-        out = value(s);
-      else if (s.rfind("--out=", 0) == 0)
-        out = s.substr(6);
-      else if (s == "--fit")
-        for (const auto& f : split_list(value(s))) req.fit.push_back(f);
-      else if (s.rfind("--fit=", 0) == 0)
-        for (const auto& f : split_list(s.substr(6))) req.fit.push_back(f);
-      else if (s == "--set")
-        req.sets.push_back(value(s));
-      else if (s.rfind("--set=", 0) == 0)
-        req.sets.push_back(s.substr(6));
-      else if (s == "--fuel" || s.rfind("--fuel=", 0) == 0)
-        fuel_set = s == "--fuel" ? value(s) : s.substr(7);
-      else if (s == "--hold-out" || s.rfind("--hold-out=", 0) == 0)
-        for (const auto& f : split_list(s == "--hold-out" ? value(s) : s.substr(11))) hold_out.push_back(f);
-      else if (s == "--coastdown")
-        req.coastdown = true;
-      else if (s == "--min-speed" || s.rfind("--min-speed=", 0) == 0) {
-        const std::string v = s == "--min-speed" ? value(s) : s.substr(12);
-        std::size_t p = 0;
-        req.min_speed_mps = std::stod(v, &p);
-        if (p != v.size() || !(req.min_speed_mps >= 0))
-          throw std::invalid_argument("--min-speed needs a number >= 0 in m/s (got " + v + ")");
-      } else if (s == "--force")
-        force = true;
-      else if (s == "-q")
-        verbosity = -1;
-      else if (s == "-v")
-        verbosity = std::max(verbosity, 1);
-      else if (s == "-h" || s == "--help") {
-        std::cout << kCalibrateUsage;
-        return kOk;
-      } else if (!s.empty() && s[0] == '-')
-        return usage("unknown option '" + s + "'");
-      else
-        pos.push_back(s);
+      parse_option(args, i, a);
     } catch (const std::invalid_argument& e) {
       return usage(e.what());
     } catch (const std::out_of_range&) {
-      return usage("number out of range in '" + s + "'");
+      return usage("number out of range in '" + args[i] + "'");
     }
   }
-  kernel::set_log_level(verbosity);
-  if (!fuel_set.empty() && (!pos.empty() || req.coastdown))
-    return usage("--fuel takes the model and the logs from the calibration set: give no MODEL, LOG or --coastdown");
-  if (fuel_set.empty() && !hold_out.empty()) return usage("--hold-out belongs to --fuel");
-  if (fuel_set.empty() && (pos.empty() || pos.size() > 2))
-    return usage("calibrate takes MODEL and LOG scenario files (or MODEL with --coastdown)");
-  if (out.empty()) return usage("calibrate needs --out DIR");
-  if (!pos.empty()) req.model_file = pos[0];
-  if (pos.size() == 2) req.log_file = pos[1];
+  if (a.help) {
+    std::cout << kCalibrateUsage;
+    return kOk;
+  }
+  kernel::set_log_level(a.verbosity);
+  if (const std::string bad = check_args(a); !bad.empty()) return usage(bad);
+  if (!a.pos.empty()) a.req.model_file = a.pos[0];
+  if (a.pos.size() == 2) a.req.log_file = a.pos[1];
   try {
-    const std::string err = kernel::check_output_dir(out, force);
+    const std::string err = kernel::check_output_dir(a.out, a.force);
     if (!err.empty()) return usage(err);
-    if (!fuel_set.empty()) {
-      fuel_command(fuel_set, req, hold_out, out, force, verbosity);
-      return kOk;
-    }
-    kernel::Registry reg;
-    reg.load_default();
-    const kernel::CalibrationResult r = kernel::calibrate(req, reg);
-    const std::string fragment = kernel::fragment_yaml(r), table = kernel::table2_text(r);
-    kernel::AtomicDir dir(out, force);
-    dir.write("fit.yaml", fragment);
-    dir.write("calibrated.yaml", kernel::emit_yaml(r.calibrated,
-                                                   "Calibrated scenario written by hevsim calibrate (see fit.yaml).\n"
-                                                   "Source: " +
-                                                       kernel::absolute(req.model_file) +
-                                                       "\nRun it with: hevsim run calibrated.yaml --out DIR"));
-    dir.write("fit.json", kernel::result_json(r).dump(2));
-    dir.write("table2.txt", table);
-    dir.commit();
-    if (verbosity >= 0) std::cout << fragment << "\n" << table;
-    print_warnings(r.fit.warnings);
-    named_logger("hevsim").info("wrote " + out);
+    if (!a.fuel_set.empty())
+      fuel_command(a);
+    else
+      road_load_command(a);
     return kOk;
   } catch (const ConfigError& e) {
     for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";

@@ -38,6 +38,22 @@ std::vector<FuelFitKey> chosen_keys(const FuelCalibrationRequest& req) {
   if (req.fit_keys.empty()) return req.set.fit;
   std::vector<FuelFitKey> out;
   for (const auto& k : req.fit_keys) {
+    const std::size_t eq = k.find('='), colon = k.find(':', eq);
+    if (eq != std::string::npos) {  // key=min:max: a key of its own with its bounds
+      FuelFitKey f{k.substr(0, eq), 0, 0};
+      std::size_t a = 0, b = 0;
+      try {
+        if (colon == std::string::npos) throw std::invalid_argument("");
+        f.lower = std::stod(k.substr(eq + 1, colon - eq - 1), &a);
+        f.upper = std::stod(k.substr(colon + 1), &b);
+      } catch (const std::exception&) {
+        a = b = std::string::npos;
+      }
+      if (a != colon - eq - 1 || b != k.size() - colon - 1 || !(f.lower < f.upper))
+        throw std::invalid_argument("--fit " + k + ": expected key=min:max with min < max");
+      out.push_back(f);
+      continue;
+    }
     auto it = std::find_if(req.set.fit.begin(), req.set.fit.end(), [&](const FuelFitKey& f) { return f.key == k; });
     if (it == req.set.fit.end()) {
       std::string known;
