@@ -123,14 +123,13 @@ std::size_t grid_points(std::size_t n) {
   return n <= 4 ? g : 2 * n + 1;
 }
 
-/// The best of the model's own values and a coarse grid over the scaled keys (levels 1/6, 1/2 and
-/// 5/6 of each range). Why: a key can sit where the fuel does not depend on it (an idle-fuel floor
-/// below what the engine burns anyway), and a local optimiser started there never leaves.
-std::vector<double> coarse_start(const std::function<double(const std::vector<double>&)>& f,
-                                 const std::vector<double>& u0) {
+/// Where the local fits start: the model's own values and the two best points of a coarse grid over
+/// the scaled keys (levels 1/6, 1/2 and 5/6 of each range). Why several: a key can sit where the
+/// fuel does not depend on it (an idle-fuel floor below what the engine burns anyway), and a local
+/// optimiser started there never leaves.
+std::vector<std::vector<double>> starts(const std::function<double(const std::vector<double>&)>& f,
+                                        const std::vector<double>& u0) {
   const std::size_t n = u0.size();
-  std::vector<double> best = u0;
-  double fbest = f(u0);
   const double levels[3] = {1.0 / 6.0, 0.5, 5.0 / 6.0};
   std::vector<std::vector<double>> points;
   if (n <= 4) {
@@ -148,7 +147,24 @@ std::vector<double> coarse_start(const std::function<double(const std::vector<do
         points.push_back(u);
       }
   }
-  for (const auto& u : points) {
+  std::vector<std::pair<double, std::size_t>> scored;
+  for (std::size_t i = 0; i < points.size(); ++i) scored.push_back({f(points[i]), i});
+  std::sort(scored.begin(), scored.end());
+  std::vector<std::vector<double>> out{u0};
+  for (std::size_t i = 0; i < scored.size() && out.size() < 3; ++i) out.push_back(points[scored[i].second]);
+  return out;
+}
+
+/// The lowest of the local fits from each start.
+std::vector<double> best_fit(const std::function<double(const std::vector<double>&)>& f,
+                             const std::vector<std::vector<double>>& from, int max_evaluations, std::string& algorithm,
+                             bool& exhausted, std::size_t& evaluations) {
+  std::vector<double> best;
+  double fbest = std::numeric_limits<double>::infinity();
+  for (const auto& u0 : from) {
+    const std::size_t before = evaluations;
+    const std::vector<double> u = fuel_detail::minimise(f, u0, max_evaluations, algorithm);
+    exhausted = exhausted || evaluations - before >= static_cast<std::size_t>(max_evaluations);
     const double v = f(u);
     if (v < fbest) {
       fbest = v;
@@ -248,9 +264,9 @@ void add_warnings(FuelCalibrationResult& res, const std::vector<std::vector<doub
     for (double v : jac[j]) n += v * v;
     if (!(n > 0))
       res.warnings.push_back(res.params[j].key +
-                             " does not change the fuel of the calibration logs: they cannot determine it (it "
-                             "stays at " +
-                             format_number(res.params[j].value) + ")");
+                             " does not change the fuel of the calibration logs at its fitted value " +
+                             format_number(res.params[j].value) +
+                             ": they cannot determine it there (a floor or switch the model does not reach)");
   }
   for (std::size_t a = 0; a < jac.size(); ++a)
     for (std::size_t b = a + 1; b < jac.size(); ++b)
@@ -260,7 +276,7 @@ void add_warnings(FuelCalibrationResult& res, const std::vector<std::vector<doub
                                format_number(std::round(res.correlation[a][b] * 1000) / 1000) +
                                "): other pairs of values fit about as well");
   if (exhausted)
-    res.warnings.push_back("the optimiser stopped at max_evaluations before converging: raise it in the set file");
+    res.warnings.push_back("a local fit stopped at max_evaluations before converging: raise it in the set file");
 }
 
 }  // namespace
@@ -309,11 +325,12 @@ FuelCalibrationResult calibrate_fuel(const FuelCalibrationRequest& req, Registry
     for (double v : residuals(u)) s += v * v;
     return s;
   };
-  const std::vector<double> start = coarse_start(sum_sq, u0);
-  const std::vector<double> u = fuel_detail::minimise(sum_sq, start, set.max_evaluations, res.algorithm);
-  res.algorithm = "a " + std::to_string(grid_points(keys.size())) + "-point grid, then " + res.algorithm;
+  bool exhausted = false;
+  const std::vector<double> u =
+      best_fit(sum_sq, starts(sum_sq, u0), set.max_evaluations, res.algorithm, exhausted, evaluations);
+  res.algorithm = res.algorithm + " from the model's values and the best 2 of a " +
+                  std::to_string(grid_points(keys.size())) + "-point grid";
   res.evaluations = evaluations;
-  const bool exhausted = evaluations >= static_cast<std::size_t>(set.max_evaluations);
   const std::vector<double> x = x_of(u);
   const Runs after = run_all(tests, keys, x, set.objective, reg);
   res.residuals = after.residuals.size();
