@@ -4,7 +4,8 @@
 # plugins/shaft/engine_curves.cpp, engine_thermal.hpp and plugins/powertrain/conventional.cpp):
 # FASTSim's power-fraction fuel; a cold start's extra fuel (FASTSim's thermal model); key-off
 # start-stop (engine off at standstill, the 12 V battery's energy accounted); converter slip; the
-# shift schedule (which speed it compares); BSFC map clamps in the summary; the DP over gears
+# shift schedule (which speed it compares); BSFC, motor and machine map clamps in the summary; a
+# parallel car's warm-up; the DP over gears
 # against an enumeration of every gear.
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
@@ -33,6 +34,28 @@ run shift "$work/shift.yaml"
 ok "shift schedule: up on the next gear's speed, down on the present gear's" 'check shift shift'
 run clamps "$work/clamps.yaml"
 ok "BSFC map clamps reported in summary.json (one per look-up outside the axes)" 'check clamps clamps'
+# Every map's clamps reach summary.json: the series run's motor map with its speed axis scaled to
+# 1.2 x 4400 rpm (every interval turning faster with power flowing looks the map up at least once;
+# unscaled, the lap never leaves the map: 0), the parallel machine's and engine's.
+run series "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml"
+run series_short "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml" --set powertrain.motor.efficiency_map.x_scale=1.2
+run parallel "$SRC/scenarios/examples/parallel_hev_jn1015.yaml"
+ok "motor, machine and engine map clamps in summary.json" '"$py" -c "
+import csv, json, sys
+d = \"$work\"
+s0 = json.load(open(d + \"/series/summary.json\"))[\"powertrain\"][\"motor\"][\"efficiency_map_clamps\"]
+s1 = json.load(open(d + \"/series_short/summary.json\"))[\"powertrain\"][\"motor\"][\"efficiency_map_clamps\"]
+beyond = sum(1 for r in csv.DictReader(open(d + \"/series_short/timeseries.csv\"))
+             if float(r[\"motor_speed_rpm\"]) > 4400 * 1.2 and float(r[\"motor_elec_kw\"]) != 0)
+p = json.load(open(d + \"/parallel/summary.json\"))[\"powertrain\"]
+sys.exit(0 if s0 == 0 and beyond > 0 and s1 >= beyond and \"efficiency_map_clamps\" in p[\"machine\"] and \"fuel_model\" in p[\"engine\"] else 1)"'
+# The parallel car's engine warms up too: more fuel from cold, the balance still closed.
+run parallel_cold "$SRC/scenarios/examples/parallel_hev_jn1015.yaml" --set powertrain.engine.thermal.initial_temp_c=22
+ok "parallel: a cold start burns more, the balance closes" '"$py" -c "
+import json, sys
+w = json.load(open(\"$work/parallel/summary.json\"))[\"energy\"]
+c = json.load(open(\"$work/parallel_cold/summary.json\"))[\"energy\"]
+sys.exit(0 if c[\"fuel_kwh\"] > w[\"fuel_kwh\"] and abs(c[\"balance_residual_kwh\"]) < 1e-9 else 1)"'
 # The DP over gears against every fixed gear: each interval's fuel is the least of the gears that
 # follow the trace (the car has no memory, so the optimum is per interval).
 for g in 1 2 3 4 5 6; do run "gear$g" "$work/gear$g.yaml" || break; done
