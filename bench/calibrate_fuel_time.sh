@@ -2,7 +2,7 @@
 # Whole-process wall time of `hevsim calibrate --fuel` on a calibration set (default: the Camry's
 # three tests, scenarios/calibration/camry_fuel.yaml): reading the set, preparing every test,
 # the grid and the NLopt fit (each evaluation runs every test), the checks, atomic outputs.
-# Prints min / median / max over N runs and the evaluations of one. Target (issue): < 10 s.
+# Prints min / median / max over N runs and the evaluations of one. Target: under 10 s.
 set -eu
 cd "$(dirname "$0")/.."
 bin=${HEVSIM:-build/bin/hevsim}

@@ -116,7 +116,7 @@ ok "bad set file: exit 2, nothing written" '[ $rc -eq 2 ] && [ ! -e "$work/bad_o
 ok "unknown key at file:line:col with did-you-mean" 'grep -q "bad.yaml:8:5: error: tests\[0\].fuel_colum: unknown key .fuel_colum. (did you mean .fuel_column.?)" "$work/err"'
 ok "min above max, at its line" 'grep -q "bad.yaml:4:.*error: fit\[0\].max: must be above min = 3 (got 1)" "$work/err"'
 
-# The road-load fit given the Camry's fuel-flow column (cm^3/s) as a wheel-power log (kW): the issue's case.
+# The road-load fit given the Camry's fuel-flow column (cm^3/s) as a wheel-power log (kW) by mistake.
 cat >"$work/mistake_log.yaml" <<EOF
 hevsim: 1
 extends: $SRC/scenarios/validation/camry_2018_xle.yaml
