@@ -137,4 +137,8 @@ j = json.load(open(\"$work/camry/fit.json\"))
 segs = [s for s in j[\"segments\"] if s[\"set\"] == \"calibration\"]
 peak = [p[\"value\"] for p in j[\"parameters\"] if p[\"key\"].endswith(\"peak_efficiency\")][0]
 sys.exit(0 if len(segs) == 5 and all(abs(s[\"error_after\"]) <= 0.05 for s in segs) and peak <= 0.41 and not any(\"implausible\" in w for w in j[\"warnings\"]) else 1)"'
+# A fitted model that misses the trace (no kick-down on the US06) is said to, not fitted silently.
+"$HEVSIM" calibrate --fuel "$SRC/scenarios/calibration/camry_fuel.yaml" --out "$work/nokick" -q --set powertrain.kickdown=false 2>"$work/nokick.err"
+mv "$work/nokick.err" "$work/nokick/err"
+ok "the fitted model's own run warnings: warned" 'warned "$work/nokick" "missed"'
 finish

@@ -177,13 +177,16 @@ std::vector<double> best_fit(const std::function<double(const std::vector<double
 struct Runs {
   std::vector<std::vector<double>> kw;  // per test
   std::vector<double> residuals;
+  std::vector<std::string> warnings;  // the runs' own, "test 'name': ..." (when asked for)
 };
 
 Runs run_all(const std::vector<Prepared>& tests, const std::vector<FuelFitKey>& keys, const std::vector<double>& x,
-             const std::string& objective, const Registry& reg) {
+             const std::string& objective, const Registry& reg, bool with_warnings = false) {
   Runs r;
   for (const auto& t : tests) {
-    r.kw.push_back(fuel_detail::run_fuel(t, keys, x, reg));
+    std::vector<std::string> w;
+    r.kw.push_back(fuel_detail::run_fuel(t, keys, x, reg, with_warnings ? &w : nullptr));
+    for (const auto& m : w) r.warnings.push_back("test '" + t.test->name + "': " + m);
     fuel_detail::append_residuals(t, r.kw.back(), objective, r.residuals);
   }
   return r;
@@ -332,7 +335,7 @@ FuelCalibrationResult calibrate_fuel(const FuelCalibrationRequest& req, Registry
                   std::to_string(grid_points(keys.size())) + "-point grid";
   res.evaluations = evaluations;
   const std::vector<double> x = x_of(u);
-  const Runs after = run_all(tests, keys, x, set.objective, reg);
+  const Runs after = run_all(tests, keys, x, set.objective, reg, true);
   res.residuals = after.residuals.size();
   res.rms_before = rms(before.residuals, cal_segments);
   res.rms_after = rms(after.residuals, cal_segments);
@@ -349,6 +352,8 @@ FuelCalibrationResult calibrate_fuel(const FuelCalibrationRequest& req, Registry
   res.correlation = parameter_correlation(jac);
   add_segments(res, tests, before, after);
   add_warnings(res, jac, exhausted);
+  // Why: what makes a run implausible (the car missing the trace) makes the fit absorb it silently.
+  for (const auto& w : after.warnings) res.warnings.push_back(w + " (the fitted model)");
   // The calibrated model: the model scenario itself (its own cycle) with the fitted values.
   Diagnostics diags;
   res.calibrated = resolve_scenario(root, reg, diags);

@@ -135,13 +135,17 @@ Prepared prepare(const FuelTest& t, const Value& model_root, const FuelCalibrati
 }
 
 std::vector<double> run_fuel(const Prepared& p, const std::vector<FuelFitKey>& keys, const std::vector<double>& x,
-                             const Registry& reg) {
+                             const Registry& reg, std::vector<std::string>* warnings) {
   Value tree = p.resolved;
   for (std::size_t j = 0; j < keys.size(); ++j) set_number(tree, keys[j].key, x[j]);
   Plant plant = build_plant(tree, reg, 1);
   Recording rec;
   rec.memory = true;
   const RunResult r = run_plant(plant, p.test->name, rec);
+  if (warnings)
+    if (const Json* w = r.summary.find("warnings"))
+      for (const auto& e : w->elements())
+        if (const Json* m = e.find("message")) warnings->push_back(m->string());
   const std::vector<double>* f = r.series.column("fuel_kw");
   if (!f) return std::vector<double>(p.measured_kw.size(), 0.0);
   return *f;

@@ -31,9 +31,10 @@ void set_number(Value& root, const std::string& key, double v);
 
 /// The model on the test's log (its cycle, its overrides), validated; reads the log's fuel.
 Prepared prepare(const FuelTest& t, const Value& model_root, const FuelCalibrationSet& set, const Registry& reg);
-/// The model's fuel power per interval with the keys at `x`.
+/// The model's fuel power per interval with the keys at `x`; with `warnings`, the run's own
+/// plausibility warnings (trace miss, energy balance, ...) are appended to it.
 std::vector<double> run_fuel(const Prepared& p, const std::vector<FuelFitKey>& keys, const std::vector<double>& x,
-                             const Registry& reg);
+                             const Registry& reg, std::vector<std::string>* warnings = nullptr);
 /// Fuel energy over a segment, kJ.
 double segment_kj(const Prepared& p, const Prepared::Seg& s, const std::vector<double>& kw);
 /// The objective's residuals of the calibration segments of one test.
