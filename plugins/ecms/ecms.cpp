@@ -114,7 +114,9 @@ class Ecms final : public hevsim::Strategy {
       entry_time_ = in.time_s;
     }
     out.mode = cs_ ? 1 : 0;
-    if (!cs_) {
+    // Without a battery (a conventional car) there is no energy to trade: H is the fuel alone, and
+    // the SOC guards (SOC 0 would force "the candidate that charges most") do not apply.
+    if (!cs_ || !battery_) {
       out.control = set_[least_fuel(in.step)];
       return out;
     }
@@ -198,7 +200,7 @@ class Ecms final : public hevsim::Strategy {
       if (any && ++sampled >= 50) break;
     }
     s0_ = p_.s0;
-    if (s0_ <= 0) {
+    if (s0_ <= 0 && battery_) {
       if (!(cheapest < kInf))
         throw hevsim::RuntimeError("strategy.ecms: no candidate of powertrain '" + plan.powertrain_type +
                                    "' trades fuel for battery energy; set s0");

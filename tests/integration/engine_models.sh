@@ -5,8 +5,7 @@
 # FASTSim's power-fraction fuel; a cold start's extra fuel (FASTSim's thermal model); key-off
 # start-stop (engine off at standstill, the 12 V battery's energy accounted); converter slip; the
 # shift schedule (which speed it compares); BSFC, motor and machine map clamps in the summary; a
-# parallel car's warm-up; the DP over gears
-# against an enumeration of every gear.
+# parallel car's warm-up; the DP and ECMS over gears against an enumeration of every gear.
 set -u
 : "${HEVSIM:?}" "${SRC:?}" "${BUILD:?}"
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
@@ -61,4 +60,6 @@ sys.exit(0 if c[\"fuel_kwh\"] > w[\"fuel_kwh\"] and abs(c[\"balance_residual_kwh
 for g in 1 2 3 4 5 6; do run "gear$g" "$work/gear$g.yaml" || break; done
 run dp "$work/dp.yaml"
 ok "DP on the conventional car (gear as control) = the best admissible gear in every interval" 'check dp dp'
+run ecms "$work/ecms.yaml"
+ok "ECMS on the conventional car (no battery: fuel alone) = the best admissible gear too" 'check dp ecms'
 finish

@@ -127,6 +127,11 @@ extends: {src}/scenarios/examples/conventional_udds.yaml
 powertrain: {{gear_source: control}}
 strategy: {{type: strategy.dp, decision_period_s: 1}}
 """)
+    open(f"{d}/ecms.yaml", "w").write(f"""hevsim: 1
+extends: {src}/scenarios/examples/conventional_udds.yaml
+powertrain: {{gear_source: control}}
+strategy: {{type: strategy.ecms, decision_period_s: 1}}
+""")
 
 
 def series(d, run):
@@ -254,7 +259,7 @@ def check_dp(d, run):
     for k in range(len(dp["fuel_kw"])):
         ok = [g["fuel_kw"][k] for g in gears if g["trace_miss_kw"][k] <= 1e-9]
         expect(ok and close(dp["fuel_kw"][k], min(ok), 1e-12, 1e-12), f"interval {k}: DP fuel {dp['fuel_kw'][k]}, best gear {min(ok) if ok else None}")
-    expect(summary(d, run)["energy"]["trace_miss_kwh"] < 1e-9, "the DP run misses the trace")
+    expect(summary(d, run)["energy"]["trace_miss_kwh"] < 1e-9, f"the {run} run misses the trace")
 
 
 if __name__ == "__main__":
