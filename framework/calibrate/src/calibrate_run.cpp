@@ -299,6 +299,7 @@ CalibrationResult calibrate(const CalibrationRequest& req, Session& session) {
   if (motor_fit) {
     fit_motor(res, req, model, *log, session);
     revalidate(res.calibrated, session, req.allow_scenario_code);
+    add_fit_warnings(res);
     return res;
   }
   fit_vehicle(res, req, model, log.get(), names);
@@ -317,6 +318,7 @@ CalibrationResult calibrate(const CalibrationRequest& req, Session& session) {
   res.before = to_json(cycle_analysis(model.trace, model.demand, model.dt));
   res.after = to_json(cycle_analysis(after.trace, after.demand, after.dt));
   if (log) res.measured = to_json(cycle_analysis(log->trace, log->demand, log->dt));
+  add_fit_warnings(res);
   return res;
 }
 

@@ -22,7 +22,9 @@ namespace hevsim {
 // 4: cycles carry named channels (CycleTrace/Demand::channels) instead of a gear vector;
 //    StrategyInput lost `gear`; RunRecord::totals (typed distance, fuel, SOC) for reports;
 //    Powertrain::control_points() (joint control points: a control space that is not a product);
-//    Machine::max_generating_torque_nm(), min_speed_rad_s(), max_speed_rad_s().
+//    Machine::max_generating_torque_nm(), min_speed_rad_s(), max_speed_rad_s(); the component roles
+//    report summaries (Motor, Machine, Engine::summary()) and the engine a thermal state
+//    (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c).
 constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
