@@ -53,6 +53,17 @@ class BevPowertrain final : public hevsim::Powertrain {
     if (plan_load_.empty()) throw hevsim::RuntimeError("powertrain.bev: evaluate() before plan_controls()");
     out.battery_kw = plan_load_[k];
   }
+  void evaluate_at(const hevsim::OperatingPoint& p, std::size_t, const hevsim::Control&,
+                   hevsim::Flows& out) const override {
+    out = hevsim::Flows{};
+    if (p.at != hevsim::LoadPoint::wheel) {
+      out.battery_kw = p.power_kw + (p.at == hevsim::LoadPoint::bus ? 0.0 : run_.accessory_kw);
+      return;
+    }
+    // Why no guarded(): a point has no step; the planner that asks names the point.
+    const hevsim::MotorStep m = motor_->step(p.wheel_power_kw, p.speed_mps, 1e18, 1e18);
+    out.battery_kw = m.elec_kw + run_.accessory_kw;
+  }
 
   void step(std::size_t k, const hevsim::Control&, hevsim::Bus& bus, hevsim::Flows& out) override {
     const double t = run_.trace->time_s[k];

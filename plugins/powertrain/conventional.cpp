@@ -149,15 +149,26 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
   std::size_t mode() const override { return 0; }
 
   void evaluate(std::size_t k, std::size_t, const hevsim::Control& c, hevsim::Flows& out) const override {
-    out = hevsim::Flows{};
-    if (p_.start_stop && !(run_.demand->speed_mps[k] > 0)) {
-      key_off(run_.accessory_kw, out);
-      return;
+    const hevsim::Demand& d = *run_.demand;
+    planned({gears_[k], d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k]}, c, out);
+  }
+  /// The gear as the run takes it: gear_source cycle, the point's channel `gear`; control, the
+  /// strategy's; schedule, the schedule's without a history (point_gear).
+  void evaluate_at(const hevsim::OperatingPoint& p, std::size_t, const hevsim::Control& c,
+                   hevsim::Flows& out) const override {
+    if (p.at != hevsim::LoadPoint::wheel)
+      throw hevsim::RuntimeError(
+          "powertrain.conventional needs the load at the wheels (got a measured electrical load)");
+    int gear = 0;
+    if (p_.gear_source == "cycle") {
+      const double* g = p.channel("gear");
+      if (!g)
+        throw hevsim::RuntimeError("powertrain.conventional: gear_source cycle, but the operating point has no gear");
+      gear = std::clamp(static_cast<int>(std::lround(*g)), 1, static_cast<int>(p_.gear_ratios.size()));
+    } else if (p_.gear_source == "schedule") {
+      gear = hevsim_powertrain::point_gear(p_, p.speed_mps);
     }
-    compute(k, c, run_.accessory_kw, 0.0, out);
-    // Why: a planner minimising fuel would otherwise choose gears in which the engine cannot follow
-    // the trace (less work, less fuel) or would turn faster than it can.
-    out.feasible = !(out.trace_miss_kw > 1e-9) && out.channel[kSpeed] <= engine_->max_speed_rad_s();
+    planned({gear, p.speed_mps, p.accel_mps2, p.wheel_force_n}, c, out);
   }
   void step(std::size_t k, const hevsim::Control& c, hevsim::Bus& bus, hevsim::Flows& out) override {
     const double t = run_.trace->time_s[k];
@@ -172,7 +183,9 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
       was_off_ = true;
     } else {
       const double rch = lv_kj_ > 0 ? std::min(p_.lv_recharge_kw, lv_kj_ / (p_.lv_charge_efficiency * dt_)) : 0.0;
-      hevsim::guarded(engine_type_, "fuel_kw()", k, t, [&] { compute(k, c, other, rch, out); });
+      const hevsim::Demand& d = *run_.demand;
+      const Load L{gears_[k], d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k]};
+      hevsim::guarded(engine_type_, "fuel_kw()", k, t, [&] { compute(L, c, other, rch, out); });
       lv_kj_ = std::max(0.0, lv_kj_ - p_.lv_charge_efficiency * rch * dt_);
       warm_up(out);
       if (was_off_) ++restarts_;
@@ -203,6 +216,25 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
   }
 
  private:
+  /// One interval's load: the planned gear (0: the strategy's) and the wheel side.
+  struct Load {
+    int gear;
+    double v, a, force_n;
+  };
+
+  /// evaluate(): the run's flows with the accessories on the alternator and no 12 V recharge.
+  void planned(const Load& L, const hevsim::Control& c, hevsim::Flows& out) const {
+    out = hevsim::Flows{};
+    if (p_.start_stop && !(L.v > 0)) {
+      key_off(run_.accessory_kw, out);
+      return;
+    }
+    compute(L, c, run_.accessory_kw, 0.0, out);
+    // Why: a planner minimising fuel would otherwise choose gears in which the engine cannot follow
+    // the trace (less work, less fuel) or would turn faster than it can.
+    out.feasible = !(out.trace_miss_kw > 1e-9) && out.channel[kSpeed] <= engine_->max_speed_rad_s();
+  }
+
   bool warm_enough() const { return !thermal_ || engine_->coolant_temp_c() >= p_.start_stop_min_coolant_c; }
 
   /// Keyed off at standstill: the 12 V battery powers the bus's other loads.
@@ -227,19 +259,16 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
   }
 
   /// One interval with the engine running; the alternator carries `other` plus the 12 V recharge `rch`.
-  void compute(std::size_t k, const hevsim::Control& c, double other, double rch, hevsim::Flows& out) const {
-    const hevsim::Demand& d = *run_.demand;
-    int gear = gears_[k] > 0
-                   ? gears_[k]
+  void compute(const Load& in, const hevsim::Control& c, double other, double rch, hevsim::Flows& out) const {
+    int gear = in.gear > 0
+                   ? in.gear
                    : std::clamp(static_cast<int>(std::lround(c.value[0])), 1, static_cast<int>(p_.gear_ratios.size()));
-    hevsim_powertrain::ShaftLoad L =
-        hevsim_powertrain::shaft_load(p_, gear, d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k]);
+    hevsim_powertrain::ShaftLoad L = hevsim_powertrain::shaft_load(p_, gear, in.v, in.a, in.force_n);
     const double alt_in = (other + rch) / p_.alternator_efficiency;  // kW the alternator takes from the engine
-    const bool unlocked = d.speed_mps[k] < p_.converter_lockup_speed_mps;
+    const bool unlocked = in.v < p_.converter_lockup_speed_mps;
     // Kick-down: a lower gear while the scheduled one asks more torque than the engine has.
-    while (p_.kickdown && gears_[k] > 0 && gear > 1 && L.tg > 0 && short_of_torque(L, alt_in, unlocked)) {
-      const hevsim_powertrain::ShaftLoad lower =
-          hevsim_powertrain::shaft_load(p_, gear - 1, d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k]);
+    while (p_.kickdown && in.gear > 0 && gear > 1 && L.tg > 0 && short_of_torque(L, alt_in, unlocked)) {
+      const hevsim_powertrain::ShaftLoad lower = hevsim_powertrain::shaft_load(p_, gear - 1, in.v, in.a, in.force_n);
       if (engine_speed(lower, unlocked) > engine_->max_speed_rad_s()) break;
       L = lower;
       --gear;

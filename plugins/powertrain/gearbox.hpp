@@ -106,6 +106,17 @@ inline std::vector<int> plan_gears(const GearboxParams& g, const hevsim::Demand&
   return out;
 }
 
+/// The schedule's gear at speed v without a history: the gear it reaches shifting up from
+/// standstill (the upshift rule of plan_gears() from gear 1). Why: a point planner has no previous
+/// gear; in a run the downshift hysteresis can hold a higher gear after a deceleration.
+inline int point_gear(const GearboxParams& g, double v) {
+  const int top = static_cast<int>(g.gear_ratios.size());
+  const double wv = v / g.wheel_radius_m;
+  int gear = 1;
+  while (gear < top && wv * g.gear_ratios[static_cast<std::size_t>(gear)] > g.upshift_shaft_speed_rad_s) ++gear;
+  return gear;
+}
+
 /// The gearbox side of one interval in gear g.
 struct ShaftLoad {
   double w = 0;         ///< shaft speed, rad/s

@@ -102,20 +102,29 @@ class ParallelPowertrain final : public hevsim::Powertrain {
   std::size_t mode() const override { return 0; }
 
   void evaluate(std::size_t k, std::size_t, const hevsim::Control& c, hevsim::Flows& out) const override {
-    out = hevsim::Flows{};
-    Split s = split(k, c);
-    if (!s.feasible) {
-      out.feasible = false;
-      return;
+    const hevsim::Demand& d = *run_.demand;
+    planned(split_at(d.at, gears_[k], d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k], c), out);
+  }
+  /// The gear as the run takes it: gear_source cycle, the point's channel `gear`; control, the
+  /// strategy's; schedule, the schedule's without a history (point_gear).
+  void evaluate_at(const hevsim::OperatingPoint& p, std::size_t, const hevsim::Control& c,
+                   hevsim::Flows& out) const override {
+    int gear = 0;
+    if (p_.gear_source == "cycle") {
+      const double* g = p.channel("gear");
+      if (!g) throw hevsim::RuntimeError("powertrain.parallel: gear_source cycle, but the operating point has no gear");
+      gear = *g >= 1 && *g <= static_cast<double>(p_.gear_ratios.size()) && *g == std::floor(*g) ? static_cast<int>(*g)
+                                                                                                 : -1;
+    } else if (p_.gear_source == "schedule") {
+      gear = hevsim_powertrain::point_gear(p_, p.speed_mps);
     }
-    finish(s, nullptr, out);
-    out.battery_kw += run_.accessory_kw;
-    out.other_loads_kw = run_.accessory_kw;
+    planned(split_at(p.at, gear, p.speed_mps, p.accel_mps2, p.wheel_force_n, c), out);
   }
 
   void step(std::size_t k, const hevsim::Control& c, hevsim::Bus& bus, hevsim::Flows& out) override {
     const double t = run_.trace->time_s[k];
-    Split s = split(k, c);
+    const hevsim::Demand& d = *run_.demand;
+    Split s = split_at(d.at, gears_[k], d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k], c);
     // Whether the engine will deliver power in this interval decides the OBD scheduler's draw.
     const double other = bus.other_loads_kw(s.te > 0 ? hevsim::EngineState::delivering : hevsim::EngineState::off);
     hevsim::guarded(machine_type_, "electrical_kw()", k, t,
@@ -153,19 +162,19 @@ class ParallelPowertrain final : public hevsim::Powertrain {
     bool coupled = false, turning = false, feasible = true;
   };
 
-  Split split(std::size_t k, const hevsim::Control& c) const {
-    const hevsim::Demand& d = *run_.demand;
+  /// One interval's split in `gear` (0: the strategy's, c.value[1]; -1: none is admissible).
+  Split split_at(hevsim::LoadPoint at, int gear, double v, double a, double force_n, const hevsim::Control& c) const {
     Split s;
     s.u = std::clamp(c.value[0], -1.0, 1.0);
-    s.gear = gears_[k] > 0 ? gears_[k] : static_cast<int>(std::lround(c.value[1]));
+    s.gear = gear != 0 ? gear : static_cast<int>(std::lround(c.value[1]));
     if (s.gear < 1 || s.gear > static_cast<int>(p_.gear_ratios.size())) {
       s.feasible = false;
       s.gear = 1;
       return s;
     }
-    if (d.at != hevsim::LoadPoint::wheel)
+    if (at != hevsim::LoadPoint::wheel)
       throw hevsim::RuntimeError("powertrain.parallel needs the load at the wheels (got a measured electrical load)");
-    s.load = hevsim_powertrain::shaft_load(p_, s.gear, d.speed_mps[k], d.accel_mps2[k], d.wheel_force_n[k]);
+    s.load = hevsim_powertrain::shaft_load(p_, s.gear, v, a, force_n);
     s.turning = s.load.w > 0;
     if (!s.turning) return s;  // at standstill nothing turns: no fuel, no machine power
     s.coupled = s.u < 1.0;
@@ -186,6 +195,18 @@ class ParallelPowertrain final : public hevsim::Powertrain {
     if (s.feasible && !machine_->electrical_kw(w, s.tm, s.elec_kw)) s.feasible = false;
     if (s.feasible && !engine_->fuel_kw(w, s.te, s.fuel_kw)) s.feasible = false;
     return s;
+  }
+
+  /// evaluate(): a split before the limits, as flows (the accessories on the bus).
+  void planned(Split s, hevsim::Flows& out) const {
+    out = hevsim::Flows{};
+    if (!s.feasible) {
+      out.feasible = false;
+      return;
+    }
+    finish(s, nullptr, out);
+    out.battery_kw += run_.accessory_kw;
+    out.other_loads_kw = run_.accessory_kw;
   }
 
   /// The run: keeps the split within the parts' and the bus's limits.

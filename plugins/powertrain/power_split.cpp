@@ -78,13 +78,14 @@ class PowerSplit final : public hevsim::Powertrain {
   std::size_t mode() const override { return 0; }
 
   void evaluate(std::size_t k, std::size_t, const hevsim::Control& c, hevsim::Flows& out) const override {
-    out = hevsim::Flows{};
-    const SplitState s = solve_point(P_, loads_[k], controls_.engine_point(c));
-    if (!s.feasible) {
-      out.feasible = false;
-      return;
-    }
-    finish(loads_[k], s, run_.accessory_kw, out);
+    from_load(loads_[k], c, out);
+  }
+  void evaluate_at(const hevsim::OperatingPoint& p, std::size_t, const hevsim::Control& c,
+                   hevsim::Flows& out) const override {
+    if (p.at != hevsim::LoadPoint::wheel)
+      throw hevsim::RuntimeError(
+          "powertrain.power_split needs the load at the wheels (got a measured electrical load)");
+    from_load(split_load(P_.g, p.speed_mps, p.wheel_force_n), c, out);
   }
 
   void step(std::size_t k, const hevsim::Control& c, hevsim::Bus& bus, hevsim::Flows& out) override {
@@ -136,6 +137,16 @@ class PowerSplit final : public hevsim::Powertrain {
     g.brake_speed_mph = p.friction_brake_speeds_mph;
     g.brake_friction_share = p.friction_brake_shares;
     return g;
+  }
+
+  void from_load(const SplitLoad& L, const hevsim::Control& c, hevsim::Flows& out) const {
+    out = hevsim::Flows{};
+    const SplitState s = solve_point(P_, L, controls_.engine_point(c));
+    if (!s.feasible) {
+      out.feasible = false;
+      return;
+    }
+    finish(L, s, run_.accessory_kw, out);
   }
 
   static hevsim::EngineState engine_state(const EnginePoint& e) {

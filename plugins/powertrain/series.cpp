@@ -96,9 +96,17 @@ class SeriesPowertrain final : public hevsim::Powertrain {
   }
 
   void evaluate(std::size_t k, std::size_t m, const hevsim::Control& c, hevsim::Flows& out) const override {
-    out = hevsim::Flows{};
     if (plan_load_.empty()) throw hevsim::RuntimeError("powertrain.series: evaluate() before plan_controls()");
-    const double load = plan_load_[k];
+    from_load(plan_load_[k], m, c, out);
+  }
+  void evaluate_at(const hevsim::OperatingPoint& p, std::size_t m, const hevsim::Control& c,
+                   hevsim::Flows& out) const override {
+    from_load(point_load(p), m, c, out);
+  }
+
+  /// The flows of one interval whose bus load (traction and accessories) is `load`.
+  void from_load(double load, std::size_t m, const hevsim::Control& c, hevsim::Flows& out) const {
+    out = hevsim::Flows{};
     const double pw = c.value[0];
     if (!(pw > 0)) {
       out.battery_kw = load;
@@ -238,6 +246,16 @@ class SeriesPowertrain final : public hevsim::Powertrain {
         plan_load_[k] = d.power_kw[k] + run_.accessory_kw;
       }
     }
+  }
+  /// The bus load at an operating point as plan_traction() computes it for an interval.
+  double point_load(const hevsim::OperatingPoint& p) const {
+    if (p.at != hevsim::LoadPoint::wheel) return p.power_kw + run_.accessory_kw;
+    // Why not guarded(): a point has no step; the planner that asks names the point.
+    const hevsim::MotorStep m = motor_->step(p.wheel_power_kw, p.speed_mps, 1e9, kNoCap);
+    if (!std::isfinite(m.elec_kw))
+      throw hevsim::RuntimeError(motor_type_ + ": electrical power is not finite (got " +
+                                 hevsim::format_number(m.elec_kw) + ")");
+    return m.elec_kw + run_.accessory_kw;
   }
   hevsim::MotorStep drive(std::size_t k, double wheel_kw, double speed_mps, double regen_cap, double drive_cap) const {
     return hevsim::guarded(motor_type_, "step()", k, (*trace_time_)[k],

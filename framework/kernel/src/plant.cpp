@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "kernel/digest.hpp"
 #include "kernel/logging.hpp"
 #include "kernel/paths.hpp"
 
@@ -140,6 +141,7 @@ const std::string& Plant::type(RoleId id) const {
 Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads) {
   Plant p;
   p.sim = simulation_spec().bind(*resolved.find("simulation"));
+  p.digests = plant_digests(resolved);
   if (const Value* o = resolved.find("output")) p.output = output_spec().bind(*o);
   if (threads == 0) threads = run_threads();
   Diagnostics diags;
@@ -203,6 +205,7 @@ void rebuild_role(Plant& p, const Value& resolved, RoleId id, const Registry& re
   }
   diags.throw_if_any();
   p.parts[static_cast<std::size_t>(id)] = std::move(parts);
+  p.digests = plant_digests(resolved);
 }
 
 }  // namespace hevsim::kernel

@@ -79,6 +79,7 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   if (plan.powertrain) plan.controls = plan.powertrain->control_space();
   plan.battery = p.battery();
   plan.obd = p.obd();
+  plan.digests = p.digests;
   for (std::size_t r = 0; r < kRoleCount && intervals > 0; ++r) {
     const RoleInfo& role = kKernelRoles[r];
     const Value* sec = resolved.find(role.key);

@@ -305,6 +305,7 @@ struct PowertrainLoop {
       plan.controls = pt.control_space();
       plan.battery = batt;
       plan.obd = obd;
+      plan.digests = p.digests;
       site.at(strat_type, "prepare()");
       strat->prepare(plan);
     }

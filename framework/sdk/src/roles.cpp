@@ -20,6 +20,37 @@ const Channel* find_channel(const std::vector<Channel>& channels, const std::str
   return nullptr;
 }
 
+const double* OperatingPoint::channel(const std::string& n) const {
+  for (const ChannelValue& c : channels)
+    if (c.name == n) return &c.value;
+  return nullptr;
+}
+
+OperatingPoint operating_point(const Demand& d, std::size_t k) {
+  OperatingPoint p;
+  p.at = d.at;
+  auto at = [k](const std::vector<double>& v) { return k < v.size() ? v[k] : 0.0; };
+  p.speed_mps = at(d.speed_mps);
+  p.accel_mps2 = at(d.accel_mps2);
+  p.wheel_force_n = at(d.wheel_force_n);
+  p.wheel_power_kw = at(d.wheel_power_kw);
+  p.power_kw = at(d.power_kw);
+  for (const Channel& c : d.channels) p.channels.push_back({c.name, at(c.values)});
+  return p;
+}
+
+void Powertrain::evaluate_at(const OperatingPoint&, std::size_t, const Control&, Flows&) const {
+  throw RuntimeError(
+      "this powertrain does not evaluate operating points away from a trip (Powertrain::evaluate_at is not "
+      "implemented)");
+}
+
+std::string Plan::digest(const std::string& key) const {
+  for (const auto& d : digests)
+    if (d.first == key) return d.second;
+  return "";
+}
+
 const char* to_string(EngineState s) {
   switch (s) {
     case EngineState::off:

@@ -24,6 +24,9 @@ struct Plant {
   SimulationParams sim;
   OutputParams output;
   std::array<std::vector<Part>, kRoleCount> parts;
+  /// The digests of the sections the plant's behaviour depends on (kernel/digest.hpp), handed to
+  /// the plugins in Plan::digests.
+  std::vector<std::pair<std::string, std::string>> digests;
 
   const std::vector<Part>& of(RoleId id) const { return parts[static_cast<std::size_t>(id)]; }
   template <class R>

@@ -24,7 +24,9 @@ namespace hevsim {
 //    Powertrain::control_points() (joint control points: a control space that is not a product);
 //    Machine::max_generating_torque_nm(), min_speed_rad_s(), max_speed_rad_s(); the component roles
 //    report summaries (Motor, Machine, Engine::summary()) and the engine a thermal state
-//    (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c).
+//    (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c);
+//    Powertrain::evaluate_at(OperatingPoint, ...) (evaluation away from a planned trip; the default
+//    throws) and Plan's section digests (Plan::digest).
 constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 

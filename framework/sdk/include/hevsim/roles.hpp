@@ -14,6 +14,7 @@
 #include <hevsim/json.hpp>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 HEVSIM_SDK_API_BEGIN
@@ -296,6 +297,32 @@ class Powertrain;
 /// candidates, the last variable varying fastest. Empty for a powertrain without controls.
 std::vector<Control> candidate_controls(const Powertrain& pt);
 
+/// The value of one cycle channel at an operating point ("gear" = 3).
+struct ChannelValue {
+  std::string name;
+  double value = 0;
+};
+
+/// The load of one interval away from a planned trip, for planners that evaluate a powertrain at
+/// driving states rather than at the intervals of one trip (stochastic dynamic programming over a
+/// Markov chain of driving: `hevsim sdp train`). It holds what a Demand holds for an interval: the
+/// road grade and the vehicle's load model are in the wheel force, which the vehicle gives
+/// (Vehicle::demand). `channels` are the cycle channels the point prescribes (a gear).
+struct OperatingPoint {
+  LoadPoint at = LoadPoint::wheel;
+  double speed_mps = 0;       ///< mean speed over the interval (>= 0)
+  double accel_mps2 = 0;      ///< mean acceleration over the interval
+  double wheel_force_n = 0;   ///< tractive force at the wheels (negative: braking)
+  double wheel_power_kw = 0;  ///< tractive power at the wheels (negative: braking)
+  double power_kw = 0;        ///< when `at` is traction_electrical or bus: the known power (+ = drawn)
+  std::vector<ChannelValue> channels;
+  /// The value of channel `n`, nullptr when the point does not prescribe it.
+  const double* channel(const std::string& n) const;
+};
+
+/// Interval k of a demand as an operating point, with every channel's value in that interval.
+OperatingPoint operating_point(const Demand& d, std::size_t k);
+
 /// Set once per run, before any step or evaluation.
 struct PowertrainRun {
   double dt_s = 1;
@@ -348,6 +375,15 @@ class Powertrain : public PluginBase {
   /// from mode `m` under control `c`, battery limits not applied (the battery applies them), the
   /// bus's other loads being the accessories only. Flows::feasible says whether `c` is admissible.
   virtual void evaluate(std::size_t k, std::size_t m, const Control& c, Flows& out) const = 0;
+  /// Planning away from the trip (stateless, may be called from several threads at once, after
+  /// begin(), which gives the time step and the accessory load): the flows at operating point `p`
+  /// from mode `m` under control `c`, as evaluate() gives them for an interval with that load
+  /// (evaluate(k, m, c) equals evaluate_at(operating_point(demand, k), m, c) where the point
+  /// carries what the powertrain planned for interval k, such as a scheduled gear). Like
+  /// evaluate(), the flows do not depend on the battery's state: one call serves every SOC a
+  /// planner holds, the battery applying its limits per state (predict_many, prepare_states).
+  /// The default throws RuntimeError: such a powertrain cannot be used by point planners.
+  virtual void evaluate_at(const OperatingPoint& p, std::size_t m, const Control& c, Flows& out) const;
   /// The run: applies `c` in interval k from the current mode within the bus's limits (demand it
   /// cannot meet becomes trace miss), advances the mode. Must call bus.other_loads_kw() once.
   /// `out` arrives default-initialised (every field 0, feasible).
@@ -390,6 +426,14 @@ struct Plan {
   std::vector<ControlVariable> controls;  ///< powertrain->control_space()
   const Battery* battery = nullptr;       ///< nullptr without a battery
   const ObdScheduler* obd = nullptr;      ///< nullptr without OBD
+  /// Digests of the scenario's sections the plant's behaviour depends on ("simulation",
+  /// "vehicle", "powertrain", "battery"), for a plugin that must tell whether something trained
+  /// on another scenario fits this one (strategy.sdp's policy file): 16 hex digits each, equal
+  /// when the sections resolve to the same values and the files they name hold the same bytes,
+  /// their initial state (keys beginning with `initial_`, the battery's SOC) left out.
+  std::vector<std::pair<std::string, std::string>> digests;
+  /// The digest of section `key`, "" when the scenario has none.
+  std::string digest(const std::string& key) const;
 };
 
 /// Energy-management strategy role.
