@@ -6,11 +6,13 @@
 #                Python module; never by plugins, not exported;
 #  - matrix/:    scenario matrices (a batch library on the kernel's public run API);
 #  - calibrate/: fitting a model to test logs (a batch library on the same API);
-#  - study/:     gap attribution between runs and strategy tuning (on the same API).
+#  - study/:     gap attribution between runs and strategy tuning (on the same API);
+#  - sdp/:       training policies by stochastic dynamic programming (on the same API).
 add_subdirectory(sdk)
 add_subdirectory(kernel)
 if(NOT HEVSIM_FUZZ)
   add_subdirectory(matrix)
   add_subdirectory(calibrate)
   add_subdirectory(study)
+  add_subdirectory(sdp)
 endif()

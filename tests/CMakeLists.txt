@@ -12,7 +12,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(${HEVSIM_DP_KERNEL_SOURCE} TARGET_DIRECTORY hevsim_unit_tests PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
 find_package(Threads REQUIRED)  # the DP solver's threads (plugins/dp/dp_threads.hpp)
-target_link_libraries(hevsim_unit_tests PRIVATE hevsim_kernel hevsim_matrix hevsim_calibrate hevsim_study Catch2::Catch2WithMain Threads::Threads)
+target_link_libraries(hevsim_unit_tests PRIVATE hevsim_kernel hevsim_matrix hevsim_calibrate hevsim_study hevsim_sdp Catch2::Catch2WithMain Threads::Threads)
 target_include_directories(hevsim_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins)
 target_compile_definitions(hevsim_unit_tests PRIVATE
   HEVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HEVSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")

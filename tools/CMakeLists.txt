@@ -1,7 +1,8 @@
 find_package(CLI11 CONFIG REQUIRED)
 # The command lines live here (hevsim and its subcommands); framework/ holds the libraries they call.
-add_executable(hevsim hevsim/main.cpp hevsim/cli.cpp hevsim/matrix_cli.cpp hevsim/calibrate_cmd.cpp hevsim/study_cli.cpp)
-target_link_libraries(hevsim PRIVATE hevsim_kernel hevsim_matrix hevsim_calibrate hevsim_study CLI11::CLI11)
+add_executable(hevsim hevsim/main.cpp hevsim/cli.cpp hevsim/matrix_cli.cpp hevsim/calibrate_cmd.cpp hevsim/study_cli.cpp
+  hevsim/sdp_cli.cpp)
+target_link_libraries(hevsim PRIVATE hevsim_kernel hevsim_matrix hevsim_calibrate hevsim_study hevsim_sdp CLI11::CLI11)
 target_compile_definitions(hevsim PRIVATE HEVSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(hevsim PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" BUILD_WITH_INSTALL_RPATH ON)
 install(TARGETS hevsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

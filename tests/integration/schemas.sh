@@ -15,10 +15,11 @@ fi
 "$HEVSIM" schema --out "$work/schemas2" >/dev/null && diff -r "$work/schemas" "$work/schemas2" >/dev/null ||
   { echo "FAIL hevsim schema output differs between two runs (not deterministic)"; fail=1; }
 # Every shipped scenario (scenarios/**/*.yaml) names its schema on line 1. Matrix files
-# (scenarios/matrix/) and fuel calibration sets (scenarios/calibration/) are not scenarios and have
-# no schema yet (docs/matrix.md, docs/calibration.md).
+# (scenarios/matrix/), fuel calibration sets (scenarios/calibration/) and SDP training files
+# (scenarios/sdp/*.sdp.yaml) are not scenarios and have no schema yet (docs/matrix.md,
+# docs/calibration.md, docs/sdp.md).
 while IFS= read -r f; do
-  case "$f" in "$SRC"/scenarios/matrix/* | "$SRC"/scenarios/calibration/*) continue ;; esac
+  case "$f" in "$SRC"/scenarios/matrix/* | "$SRC"/scenarios/calibration/* | *.sdp.yaml) continue ;; esac
   rel=$(realpath --relative-to="$(dirname "$f")" "$SRC/schemas/scenario.schema.json")
   want="# yaml-language-server: \$schema=$rel"
   [ "$(head -n 1 "$f")" = "$want" ] || { echo "FAIL ${f#"$SRC"/}: line 1 must be: $want"; fail=1; }
@@ -43,7 +44,7 @@ resolver = jsonschema.RefResolver(base_uri=root_uri, referrer=root, store=store)
 bad = 0
 files = sorted((src / "scenarios").rglob("*.yaml"))
 for f in files:
-    if "matrix" in f.parts or "calibration" in f.parts:
+    if "matrix" in f.parts or "calibration" in f.parts or f.name.endswith(".sdp.yaml"):
         continue
     doc = yaml.safe_load(f.read_text())
     errs = list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(doc))

@@ -52,6 +52,10 @@ struct StudyCommands {
 StudyCommands add_study_cli(CLI::App& app);
 int run_study_cli(const StudyCommands& c);
 
+/// hevsim sdp train | show | keys (sdp_cli.cpp): registered on `app`, run after app.parse().
+CLI::App* add_sdp_cli(CLI::App& app);
+int run_sdp_cli(CLI::App& sdp);
+
 /// hevsim matrix: registers the subcommand and its own subcommands on `app`; run_matrix_cli()
 /// executes whichever was chosen (after app.parse()).
 CLI::App* add_matrix_cli(CLI::App& app);

@@ -252,6 +252,7 @@ int main(int argc, char** argv) {
   add_verbosity(*schema, a.verb);
   CLI::App* matrix = add_matrix_cli(app);
   const StudyCommands study = add_study_cli(app);
+  CLI::App* sdp = add_sdp_cli(app);
   // Why handed over before parsing: calibrate parses its own options (tools/hevsim/calibrate_cmd.cpp,
   // with its own --help); it is listed here for the help and the unknown-command check.
   app.add_subcommand("calibrate", "fit road load or motor efficiency to a test log (hevsim calibrate --help)")
@@ -295,6 +296,7 @@ int main(int argc, char** argv) {
   set_log_level(a.verb.level());
   if (*matrix) return run_matrix_cli(*matrix);
   if ((study.gap && *study.gap) || (study.tune && *study.tune)) return run_study_cli(study);
+  if (*sdp) return run_sdp_cli(*sdp);
   return guarded("hevsim", [&] {
     if (*run) return cmd_run(a);
     if (*val) return cmd_validate(a);

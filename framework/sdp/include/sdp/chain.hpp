@@ -1,0 +1,54 @@
+#pragma once
+// The Markov chain of driving (docs/sdp.md#the-chain): the driving state of an interval is its bin
+// of (speed, wheel power) or (speed, acceleration); the transition probabilities per time step are
+// the maximum-likelihood estimates from counts of consecutive intervals in training trips,
+//   P(s -> s') = n(s, s') / n(s),   n(s) = sum_s' n(s, s'),
+// each trip read as a loop (its last interval followed by its first: every trip starts and ends at
+// standstill, and every state visited then has a successor). States no training interval visits
+// are left out of the chain; a run that meets one takes the nearest visited bin's decisions
+// (nearest in bin steps, speed and second variable alike; ties to the lower bin).
+#include <cstddef>
+#include <cstdint>
+#include <hevsim/roles.hpp>
+#include <string>
+#include <vector>
+
+namespace hevsim::sdp {
+
+/// The bins: speed bin i holds [e_(i-1), e_i) of `speed_edges_mps` (bin 0 everything below the
+/// first edge, the last bin everything from the last edge up); likewise the second variable.
+struct Bins {
+  std::vector<double> speed_edges_mps;
+  std::vector<double> second_edges;  ///< kW (wheel power) or m/s^2 (acceleration)
+  bool acceleration = false;         ///< the second variable is the acceleration, not the wheel power
+  std::size_t second_bins() const { return second_edges.size() + 1; }
+  std::size_t count() const { return (speed_edges_mps.size() + 1) * second_bins(); }
+  /// The bin of an interval with this speed and wheel power (or acceleration).
+  std::size_t bin(double speed_mps, double second) const;
+  /// The bin of interval k of a demand.
+  std::size_t bin_of(const Demand& d, std::size_t k) const;
+};
+
+/// The estimated chain over the visited bins.
+struct Chain {
+  Bins bins;
+  std::vector<std::uint32_t> bin_of_state;  ///< per state, its bin (ascending)
+  std::vector<std::uint32_t> state_of_bin;  ///< per bin, its state, or for an unvisited bin the nearest visited one's
+  std::vector<std::uint8_t> visited;        ///< per bin
+  std::vector<std::uint64_t> visits;        ///< per state: n(s), intervals that left it
+  std::vector<std::uint32_t> row, col;      ///< per state, its successors (compressed rows, ascending)
+  std::vector<std::uint64_t> count;         ///< n(s, s') per successor
+  std::size_t states() const { return bin_of_state.size(); }
+  /// n(s, s') / n(s) per successor.
+  std::vector<double> probabilities() const;
+};
+
+/// The chain of trips given as their intervals' bins (each trip at least one interval).
+Chain estimate_chain(const Bins& bins, const std::vector<std::vector<std::uint32_t>>& trips);
+
+/// A deterministic chain over the intervals of one trip: the state is the interval, interval k is
+/// followed by k + 1 with certainty, and an absorbing end state (its own successor) follows the last.
+/// Solved for `intervals` steps from zero end values it is the DP of that trip (docs/sdp.md#tests).
+Chain deterministic_chain(std::size_t intervals);
+
+}  // namespace hevsim::sdp
