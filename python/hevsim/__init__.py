@@ -85,7 +85,8 @@ def describe(type):
     return json.loads(_core.describe(type))
 
 
-from . import env, matrix  # noqa: E402,F401
+from . import env, matrix, sdp  # noqa: E402,F401
 
 __all__ = ["run", "validate", "plugins", "describe", "set_log_level", "Result", "Strategy", "Input", "Output", "ControlVariable",
-           "ConfigError", "PluginError", "RunError", "InputError", "HevsimError", "Diagnostic", "env", "matrix", "prefix"]
+           "ConfigError", "PluginError", "RunError", "InputError", "HevsimError", "Diagnostic", "env", "matrix", "sdp",
+           "prefix"]

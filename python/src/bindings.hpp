@@ -41,6 +41,8 @@ void bind_functions(py::module_& m) {
   m.def("validate", &validate, py::arg("scenario"), py::arg("sets"), py::arg("allow"), py::arg("fragment"));
   m.def("plugins", &plugins);
   m.def("describe", &describe, py::arg("type"));
+  m.def("sdp_train", &sdp_train, py::arg("file"), py::arg("out"), py::arg("threads"), py::arg("allow"));
+  m.def("sdp_describe", &sdp_describe, py::arg("policy"));
   m.def("matrix_check", &matrix_check, py::arg("file"), py::arg("allow"));
   m.def("matrix_run", &matrix_run, py::arg("matrix"), py::arg("out"), py::arg("jobs"), py::arg("resume"),
         py::arg("shard_k"), py::arg("shard_n"), py::arg("allow"));

@@ -6,6 +6,7 @@
 #include "kernel/schema.hpp"
 #include "kernel/yaml_io.hpp"
 #include "run.hpp"
+#include "sdp/sdp.hpp"
 #include "simulation.hpp"
 
 using namespace hevsim;
@@ -58,6 +59,24 @@ int matrix_run(const std::string& file, const std::string& out, int jobs, bool r
   o.allow_scenario_code = allow;
   py::gil_scoped_release nogil;
   return matrix::run_matrix(session(), o).failed ? 1 : 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// SDP: the CLI's trainer (framework/sdp), its report as JSON text
+
+std::string sdp_train(const std::string& file, const std::string& out, unsigned threads, bool allow) {
+  py::gil_scoped_release nogil;
+  const sdp::SdpSpec spec = sdp::load_sdp(session(), file, allow);
+  sdp::TrainOptions o;
+  o.out = out;
+  o.threads = threads;
+  o.allow_scenario_code = allow;
+  return sdp::report_json(sdp::train(session(), spec, o)).dump(2);
+}
+
+std::string sdp_describe(const std::string& policy) {
+  py::gil_scoped_release nogil;
+  return sdp::describe_policy(policy);
 }
 
 // ---------------------------------------------------------------------------------------------
