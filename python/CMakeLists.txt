@@ -6,7 +6,7 @@ set(HEVSIM_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
 set(_pkg ${CMAKE_BINARY_DIR}/python/hevsim)
 
 pybind11_add_module(hevsim_python MODULE NO_EXTRAS src/module.cpp)  # the other src/ files are its headers
-target_link_libraries(hevsim_python PRIVATE hevsim_kernel hevsim_matrix)
+target_link_libraries(hevsim_python PRIVATE hevsim_kernel hevsim_matrix hevsim_study)
 # The package finds the prefix (plugins, data) relative to itself: build/python/hevsim -> build,
 # <prefix>/${HEVSIM_PYTHON_INSTALL_DIR}/hevsim -> <prefix>.
 file(RELATIVE_PATH _to_prefix /p/${HEVSIM_PYTHON_INSTALL_DIR}/hevsim /p)

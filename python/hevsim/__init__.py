@@ -86,6 +86,8 @@ def describe(type):
 
 
 from . import env, matrix  # noqa: E402,F401
+from .study import gap, tune  # noqa: E402,F401
 
 __all__ = ["run", "validate", "plugins", "describe", "set_log_level", "Result", "Strategy", "Input", "Output", "ControlVariable",
-           "ConfigError", "PluginError", "RunError", "InputError", "HevsimError", "Diagnostic", "env", "matrix", "prefix"]
+           "ConfigError", "PluginError", "RunError", "InputError", "HevsimError", "Diagnostic", "env", "matrix", "prefix",
+           "gap", "tune"]

@@ -7,6 +7,8 @@
 #include "kernel/yaml_io.hpp"
 #include "run.hpp"
 #include "simulation.hpp"
+#include "study/gap.hpp"
+#include "study/tune.hpp"
 
 using namespace hevsim;
 using namespace hevsim::python;
@@ -58,6 +60,44 @@ int matrix_run(const std::string& file, const std::string& out, int jobs, bool r
   o.allow_scenario_code = allow;
   py::gil_scoped_release nogil;
   return matrix::run_matrix(session(), o).failed ? 1 : 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Studies: gap attribution and tuning (framework/study/), as `hevsim gap` and `hevsim tune`
+
+/// gap.json of two run folders, as text (json.loads in Python).
+std::string gap(const std::string& base, const std::string& other, double correction_efficiency, double bin_kw) {
+  py::gil_scoped_release nogil;
+  study::GapOptions o;
+  o.correction_efficiency = correction_efficiency;
+  o.bin_kw = bin_kw;
+  return study::gap_json(study::gap(base, other, o)).dump(2);
+}
+
+/// tune.json of a tuning file or dict, as text. A dict's relative paths are relative to `cwd`.
+std::string tune(py::handle file_or_dict, const std::string& cwd, const std::string& out, int jobs, bool resume,
+                 bool allow, bool check) {
+  study::TuneOptions o;
+  o.out = out;
+  o.jobs = static_cast<unsigned>(std::max(0, jobs));
+  o.resume = resume;
+  o.allow_scenario_code = allow;
+  o.check_only = check;
+  if (!check && out.empty()) throw InputError("hevsim.tune needs out= (the output folder), or check=True");
+  if (py::isinstance<py::str>(file_or_dict) || py::hasattr(file_or_dict, "__fspath__")) {
+    const std::string file = py::str(py::module_::import("os").attr("fspath")(file_or_dict)).cast<std::string>();
+    py::gil_scoped_release nogil;
+    const study::TuneSpec spec = study::load_tune(session(), file, allow);
+    return study::tune(session(), spec, o).dump(2);
+  }
+  if (!py::isinstance(file_or_dict, py::module_::import("collections.abc").attr("Mapping")))
+    throw py::type_error("a tuning file is a path or a dict (got a " + type_name(file_or_dict) + ")");
+  Diagnostics d;
+  const Value root = to_value(file_or_dict, "", d);
+  d.throw_if_any();
+  py::gil_scoped_release nogil;
+  const study::TuneSpec spec = study::load_tune(session(), root, cwd + "/<dict>", "", allow);
+  return study::tune(session(), spec, o).dump(2);
 }
 
 // ---------------------------------------------------------------------------------------------

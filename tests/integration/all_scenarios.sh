@@ -13,7 +13,7 @@ while IFS= read -r f; do
     scenarios/components/*)
       "$HEVSIM" validate --fragment "$f" >/dev/null 2>"$work/err" || { fail=$((fail + 1)); echo "FAIL fragment $rel"; cat "$work/err"; }
       continue ;;
-    scenarios/matrix/* | scenarios/calibration/*) continue ;;  # matrix files, fuel calibration sets
+    scenarios/matrix/* | scenarios/calibration/* | *.tune.yaml) continue ;;  # matrix files, fuel calibration sets, tuning files
   esac
   out="$work/$(echo "$rel" | tr / _)"
   if ! "$HEVSIM" validate "$f" >/dev/null 2>"$work/err"; then fail=$((fail + 1)); echo "FAIL validate $rel"; cat "$work/err"; continue; fi

@@ -14,12 +14,14 @@ if ! diff -r "$work/schemas" "$SRC/schemas" >"$work/diff"; then
 fi
 "$HEVSIM" schema --out "$work/schemas2" >/dev/null && diff -r "$work/schemas" "$work/schemas2" >/dev/null ||
   { echo "FAIL hevsim schema output differs between two runs (not deterministic)"; fail=1; }
-# Every shipped scenario (scenarios/**/*.yaml) names its schema on line 1. Matrix files
-# (scenarios/matrix/) and fuel calibration sets (scenarios/calibration/) are not scenarios and have
-# no schema yet (docs/matrix.md, docs/calibration.md).
+# Every shipped scenario (scenarios/**/*.yaml) names its schema on line 1, and every tuning file
+# (*.tune.yaml) names tune.schema.json. Matrix files (scenarios/matrix/) and fuel calibration sets
+# (scenarios/calibration/) have no schema yet (docs/matrix.md, docs/calibration.md).
 while IFS= read -r f; do
   case "$f" in "$SRC"/scenarios/matrix/* | "$SRC"/scenarios/calibration/*) continue ;; esac
-  rel=$(realpath --relative-to="$(dirname "$f")" "$SRC/schemas/scenario.schema.json")
+  schema=scenario.schema.json
+  case "$f" in *.tune.yaml) schema=tune.schema.json ;; esac
+  rel=$(realpath --relative-to="$(dirname "$f")" "$SRC/schemas/$schema")
   want="# yaml-language-server: \$schema=$rel"
   [ "$(head -n 1 "$f")" = "$want" ] || { echo "FAIL ${f#"$SRC"/}: line 1 must be: $want"; fail=1; }
 done < <(find "$SRC/scenarios" -name '*.yaml' | sort)
@@ -42,11 +44,19 @@ root = store[root_uri]
 resolver = jsonschema.RefResolver(base_uri=root_uri, referrer=root, store=store)
 bad = 0
 files = sorted((src / "scenarios").rglob("*.yaml"))
+tune_uri = (src / "schemas" / "tune.schema.json").resolve().as_uri()
+tune = store[tune_uri]
+tune_resolver = jsonschema.RefResolver(base_uri=tune_uri, referrer=tune, store=store)
+def tune_errors(doc):
+    return list(jsonschema.Draft202012Validator(tune, resolver=tune_resolver).iter_errors(doc))
 for f in files:
     if "matrix" in f.parts or "calibration" in f.parts:
         continue
     doc = yaml.safe_load(f.read_text())
-    errs = list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(doc))
+    if f.name.endswith(".tune.yaml"):
+        errs = tune_errors(doc)
+    else:
+        errs = list(jsonschema.Draft202012Validator(root, resolver=resolver).iter_errors(doc))
     if errs:
         bad += 1
         print(f"FAIL {f.relative_to(src)}: " + "; ".join(e.message[:200] for e in errs[:3]))
@@ -78,6 +88,22 @@ for what, eff, should_fail in cases:
     if bool(errs) != should_fail:
         bad += 1
         print(f"FAIL schema {'accepts' if should_fail else 'rejects'} {what}: " + "; ".join(e.message[:200] for e in errs[:3]))
+# The tuning schema says no to what load_tune refuses in form (a typo, an inverted form, a wrong type).
+good_tune = {"hevsim_tune": 1, "base": "b.yaml", "parameters": [{"key": "strategy.soc_high_pct", "min": 14, "max": 17}],
+             "constraints": ["soc.min_pct >= 12", "energy.trace_miss_kwh <= baseline + 0.001"],
+             "reference": {"strategy": {"type": "strategy.dp", "soc_resolution_pct": 0.01}}}
+tune_cases = [("a valid tuning file", good_tune, False),
+              ("a typo at the top of a tuning file", dict(good_tune, paramters=[]), True),
+              ("a parameter without max", dict(good_tune, parameters=[{"key": "strategy.x", "min": 1}]), True),
+              ("a non-numeric bound", dict(good_tune, parameters=[{"key": "strategy.x", "min": "low", "max": 2}]), True),
+              ("a constraint with another operator", dict(good_tune, constraints=["soc.min_pct > 12"]), True),
+              ("an unknown algorithm", dict(good_tune, algorithm={"global": "GN_MAGIC"}), True),
+              ("a reference with an unknown strategy key", dict(good_tune, reference={"strategy": {"soc_resolutin_pct": 1}}), True)]
+for what, doc, should_fail in tune_cases:
+    errs = tune_errors(doc)
+    if bool(errs) != should_fail:
+        bad += 1
+        print(f"FAIL tune schema {'accepts' if should_fail else 'rejects'} {what}: " + "; ".join(e.message[:200] for e in errs[:3]))
 # Override sections (no type, merged into an extended scenario's section) take only the keys some
 # plugin of their role declares, with those keys' types.
 def top(doc):

@@ -27,6 +27,7 @@
 #include "kernel/scenario.hpp"
 #include "kernel/schema.hpp"
 #include "kernel/yaml_io.hpp"
+#include "study/tune.hpp"
 
 namespace fs = std::filesystem;
 using namespace hevsim;
@@ -186,7 +187,8 @@ int cmd_plugins_reference() {
 int cmd_schema(const Args& a) {
   Session session;
   const Registry& reg = session.registry();
-  const auto schemas = all_schemas(reg);
+  auto schemas = all_schemas(reg);
+  schemas["tune.schema.json"] = hevsim::study::tune_schema_text();
   if (a.out.empty()) {
     std::cout << schemas.at("scenario.schema.json");
     return kOk;
@@ -247,7 +249,7 @@ int main(int argc, char** argv) {
   CLI::App* cc = app.add_subcommand("compare-cycle", "Table 2 (wheel energy and power) of two scenarios side by side");
   cc->add_option("scenarios", a.scenarios, "two scenario files")->required()->expected(2);
   add_scenario_options(*cc, a);
-  CLI::App* schema = app.add_subcommand("schema", "write JSON Schemas (scenario + one per plugin type)");
+  CLI::App* schema = app.add_subcommand("schema", "write JSON Schemas (scenario, one per plugin type, tuning files)");
   schema->add_option("--out,-o", a.out, "folder (default: print the scenario schema)");
   add_verbosity(*schema, a.verb);
   CLI::App* matrix = add_matrix_cli(app);

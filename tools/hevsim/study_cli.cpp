@@ -103,6 +103,18 @@ int cmd_tune(TuneArgs& a) {
   kernel::Session session;
   const study::TuneSpec spec = study::load_tune(session, a.file, a.allow_plugins);
   a.opt.allow_scenario_code = a.allow_plugins;
+  if (a.opt.check_only) {
+    const Json c = study::tune(session, spec, a.opt);
+    if (a.verb.level() >= 0)
+      std::cout << a.file << ": ok (" << spec.parameters.size() << " parameters, "
+                << static_cast<long>(c.find("training_cases")->number()) << " training cases"
+                << (c.find("held_out_cases")
+                        ? ", " + std::to_string(static_cast<long>(c.find("held_out_cases")->number())) + " held out"
+                        : std::string())
+                << ")\n";
+    return kOk;
+  }
+  if (a.opt.out.empty()) throw InputError("tune needs an output folder (--out DIR), or --check");
   Json result;
   {
     TuneProgressPrinter progress(a.verb.level() < 0);
@@ -141,8 +153,10 @@ StudyCommands add_study_cli(CLI::App& app) {
                               "held-out cases beside a DP reference (docs/tuning.md); writes DIR/tune.json, "
                               "tuned.yaml, table.txt, convergence.png");
   c.tune->add_option("tuning_file", t.file, "tuning file (hevsim_tune: 1)")->required();
-  c.tune->add_option("--out,-o", t.opt.out, "output folder (new or empty; with --resume a previous hevsim tune)")
-      ->required();
+  c.tune->add_option("--out,-o", t.opt.out, "output folder (new or empty; with --resume a previous hevsim tune)");
+  c.tune->add_flag("--check", t.opt.check_only,
+                   "validate the tuning file and every case, run the first baseline case (its metric names), "
+                   "write nothing");
   c.tune->add_option("--jobs,-j", t.opt.jobs, "cases run at once (default: every core)")->check(CLI::Range(1, 1024));
   c.tune->add_flag("--resume", t.opt.resume, "replay the journal of a killed tune in --out, then go on");
   c.tune->add_flag("--no-plot", t.no_plot, "do not draw convergence.png");

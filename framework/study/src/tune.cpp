@@ -78,6 +78,8 @@ struct Run {
   Clock::time_point t0 = Clock::now();
   std::vector<Evaluation> evals;
   std::map<std::vector<double>, std::size_t> seen;  // unit point -> index in evals
+  double search_seconds = 0;                        ///< the global and local passes (replays included)
+  std::size_t search_runs = 0;                      ///< case runs made by them (replayed evaluations run nothing)
   std::size_t replayed = 0, budget = 0;
   std::string phase;
   bool out_of_time = false;
@@ -236,9 +238,9 @@ void pass(Run& r, const std::string& method, int evaluations, std::vector<double
 
 /// The metric of the objective and of each constraint, checked on the baseline's first case
 /// before anything else runs: a name the summary lacks is an error at its line (did you mean).
-void check_metrics(const TuneSpec& spec, const std::vector<CaseRun>& base, const Evaluator& ev) {
+void check_metrics(const TuneSpec& spec, const std::vector<CaseRun>& base, const Evaluator& ev,
+                   const std::vector<std::string>& paths) {
   Diagnostics d;
-  const std::vector<std::string> paths = ev.metric_paths();
   auto missing = [&](const std::string& m, const Mark& at, const std::string& path) {
     const std::string dym = did_you_mean(m, paths);
     d.error(at, path,
@@ -254,6 +256,9 @@ void check_metrics(const TuneSpec& spec, const std::vector<CaseRun>& base, const
   for (std::size_t k = 0; k < spec.constraints.size(); ++k)
     if (!std::isfinite(base.front().constraint[k]))
       missing(spec.constraints[k].metric, spec.constraints[k].mark, "constraints[" + std::to_string(k) + "]");
+  for (std::size_t k = 0; k < spec.report.size(); ++k)
+    if (!std::isfinite(base.front().report[k]))
+      missing(spec.report[k], spec.report_marks[k], "report[" + std::to_string(k) + "]");
   d.throw_if_any();
 }
 
@@ -278,10 +283,29 @@ void prepare_out(const TuneOptions& o) {
                               kernel::output_marker_text("hevsim tune"));
 }
 
-Json case_rows(const std::string& set, const Evaluator& ev, const std::vector<CaseRun>& base,
+Json case_rows(const TuneSpec& spec, const std::string& set, const Evaluator& ev, const std::vector<CaseRun>& base,
                const std::vector<CaseRun>& tuned, const std::vector<CaseRun>* ref) {
   Json rows = Json::array();
   for (std::size_t i = 0; i < ev.size(); ++i) {
+    // The constraints of this case alone: held-out cases are not tuned on, so they may fail them.
+    // The baseline against itself, to tell a case no strategy of the family can meet from one the
+    // tuned values fail.
+    const std::vector<double> sl = slack(spec, {tuned[i]}, {base[i]});
+    const std::vector<double> bl = slack(spec, {base[i]}, {base[i]});
+    Json unmet = Json::array(), base_unmet = Json::array(), values = Json::object();
+    for (std::size_t k = 0; k < sl.size(); ++k) {
+      const TuneConstraint& c = spec.constraints[k];
+      if (sl[k] > 0) unmet.push_back(c.text);
+      if (bl[k] > 0) base_unmet.push_back(c.text);
+      Json v = Json::object();
+      auto put = [&](const char* name, const CaseRun& run) {
+        v[name] = run.ok && std::isfinite(run.constraint[k]) ? Json(run.constraint[k]) : Json();
+      };
+      put("baseline", base[i]);
+      put("tuned", tuned[i]);
+      if (ref) put("reference", (*ref)[i]);
+      values[c.metric] = v;
+    }
     Json r = Json::object();
     r["id"] = ev.ids()[i];
     r["set"] = set;
@@ -292,6 +316,23 @@ Json case_rows(const std::string& set, const Evaluator& ev, const std::vector<Ca
     r["reference"] = ref ? num((*ref)[i]) : none;
     const double gap = ref && (*ref)[i].ok && base[i].ok ? base[i].objective - (*ref)[i].objective : 0.0;
     r["gap_closed"] = gap > 0 && tuned[i].ok ? Json((base[i].objective - tuned[i].objective) / gap) : none;
+    r["constraints_met"] = unmet.elements().empty();
+    if (!unmet.elements().empty()) r["constraints_unmet"] = unmet;
+    r["baseline_constraints_met"] = base_unmet.elements().empty();
+    if (!base_unmet.elements().empty()) r["baseline_constraints_unmet"] = base_unmet;
+    r["constraint_metrics"] = values;
+    Json rep = Json::object();
+    for (std::size_t k = 0; k < spec.report.size(); ++k) {
+      Json v = Json::object();
+      auto put = [&](const char* name, const CaseRun& run) {
+        v[name] = run.ok && std::isfinite(run.report[k]) ? Json(run.report[k]) : Json();
+      };
+      put("baseline", base[i]);
+      put("tuned", tuned[i]);
+      if (ref) put("reference", (*ref)[i]);
+      rep[spec.report[k]] = v;
+    }
+    r["report"] = rep;
     if (!tuned[i].ok) r["error"] = tuned[i].error;
     rows.push_back(r);
   }
@@ -314,7 +355,7 @@ Json set_summary(const TuneSpec& spec, const std::vector<CaseRun>& base, const s
 /// Every case set the tune reports on: its evaluator, the baseline runs, the reference's.
 struct CaseSet {
   std::string name;
-  std::unique_ptr<Evaluator> ev, ref;
+  std::unique_ptr<Evaluator> ev, bl, ref;  ///< the tuned strategy's cases, the baseline's, the reference's
   std::vector<CaseRun> base, ref_runs, tuned;
 };
 
@@ -374,7 +415,7 @@ Json result_json(const TuneSpec& spec, Run& r, std::vector<CaseSet>& sets, const
   j["tuned_sets"] = tuned_sets;
   Json cases = Json::array(), summ = Json::object();
   for (auto& c : sets) {
-    const Json rows = case_rows(c.name, *c.ev, c.base, c.tuned, c.ref ? &c.ref_runs : nullptr);
+    const Json rows = case_rows(spec, c.name, *c.ev, c.base, c.tuned, c.ref ? &c.ref_runs : nullptr);
     for (const auto& row : rows.elements()) cases.push_back(row);
     summ[c.name] = set_summary(spec, c.base, c.tuned, c.ref ? &c.ref_runs : nullptr);
   }
@@ -384,12 +425,17 @@ Json result_json(const TuneSpec& spec, Run& r, std::vector<CaseSet>& sets, const
   for (const auto& e : r.evals) ev.push_back(detail::evaluation_json(e));
   j["evaluations"] = ev;
   std::size_t runs = 0;
-  for (const auto& c : sets) runs += c.ev->runs() + (c.ref ? c.ref->runs() : 0);
+  for (const auto& c : sets) runs += c.ev->runs() + (c.bl ? c.bl->runs() : 0) + (c.ref ? c.ref->runs() : 0);
   Json tm = Json::object();
   tm["seconds"] = seconds;
   tm["case_runs"] = static_cast<unsigned long>(runs);
   tm["evaluations"] = static_cast<unsigned long>(r.evals.size());
   tm["replayed"] = static_cast<unsigned long>(r.replayed);
+  // The candidates' throughput: what bench/tune_throughput.sh reads.
+  tm["search_seconds"] = r.search_seconds;
+  tm["search_case_runs"] = static_cast<unsigned long>(r.search_runs);
+  tm["search_case_runs_per_s"] =
+      r.search_seconds > 0 ? Json(static_cast<double>(r.search_runs) / r.search_seconds) : Json();
   j["timing"] = tm;
   return j;
 }
@@ -409,33 +455,59 @@ std::string tuned_yaml(kernel::Session& session, const TuneSpec& spec, const Eva
                                spec.file + "\nBase: " + spec.base + "\nRun it with: hevsim run tuned.yaml --out DIR");
 }
 
+/// Every evaluator of the tune (training and held-out cases, their baseline and reference
+/// strategies), built before anything runs so that every case's problems are reported at once.
+std::vector<CaseSet> make_sets(kernel::Session& session, const TuneSpec& spec, unsigned jobs, bool allow) {
+  std::vector<CaseSet> sets;
+  Diagnostics d;
+  for (const char* name : {"training", "held_out"}) {
+    const matrix::Matrix& cases = std::string(name) == "training" ? spec.training : spec.held_out;
+    if (cases.cases.empty() && sets.size() == 1) break;
+    CaseSet c;
+    c.name = name;
+    auto make = [&](std::unique_ptr<Evaluator>& ev, const Value* strategy) {
+      try {
+        ev = std::make_unique<Evaluator>(session, spec, cases, jobs, allow, strategy);
+      } catch (const ConfigError& e) {
+        d.merge(e);
+      }
+    };
+    make(c.ev, nullptr);
+    if (spec.baseline) make(c.bl, &*spec.baseline);
+    if (spec.reference) make(c.ref, &*spec.reference);
+    sets.push_back(std::move(c));
+  }
+  d.throw_if_any();
+  return sets;
+}
+
 }  // namespace
 
 Json tune(kernel::Session& session, const TuneSpec& spec, const TuneOptions& opts, TuneEvents* events) {
   const auto t0 = Clock::now();
   const unsigned jobs = opts.jobs ? opts.jobs : kernel::run_threads();
-  std::vector<CaseSet> sets(1);
-  sets[0].name = "training";
-  sets[0].ev = std::make_unique<Evaluator>(session, spec, spec.training, jobs, opts.allow_scenario_code);
-  if (!spec.held_out.cases.empty()) {
-    sets.emplace_back();
-    sets.back().name = "held_out";
-    sets.back().ev = std::make_unique<Evaluator>(session, spec, spec.held_out, jobs, opts.allow_scenario_code);
+  std::vector<CaseSet> sets = make_sets(session, spec, jobs, opts.allow_scenario_code);
+  // The baseline of the first case set first: it checks the metric names before anything is written.
+  auto baseline = [&](CaseSet& c) {
+    Evaluator& ev = c.bl ? *c.bl : *c.ev;
+    c.base = ev.run({});
+  };
+  baseline(sets[0]);
+  check_metrics(spec, sets[0].base, *sets[0].ev, (sets[0].bl ? *sets[0].bl : *sets[0].ev).metric_paths());
+  if (opts.check_only) {
+    Json j = Json::object();
+    j["checked"] = true;
+    j["parameters"] = static_cast<double>(spec.parameters.size());
+    for (const auto& c : sets) j[c.name + "_cases"] = static_cast<double>(c.ev->size());
+    return j;
   }
-  // The baseline first: it checks the metric names before anything is written.
-  sets[0].base = sets[0].ev->run({});
-  check_metrics(spec, sets[0].base, *sets[0].ev);
   prepare_out(opts);
   TuneProgress pg;
   pg.phase = "baseline and reference";
   if (events) events->progress(pg);
   for (auto& c : sets) {
-    if (c.base.empty()) c.base = c.ev->run({});
-    if (spec.reference) {
-      c.ref = std::make_unique<Evaluator>(session, spec, c.name == "training" ? spec.training : spec.held_out, jobs,
-                                          opts.allow_scenario_code, &*spec.reference);
-      c.ref_runs = c.ref->run({});
-    }
+    if (c.base.empty()) baseline(c);
+    if (c.ref) c.ref_runs = c.ref->run({});
   }
   const std::string key = spec.text_hash + "/" + std::to_string(spec.parameters.size());
   detail::Journal journal((fs::path(opts.out) / "journal.jsonl").string(), key, spec.parameters.size(),
@@ -443,6 +515,8 @@ Json tune(kernel::Session& session, const TuneSpec& spec, const TuneOptions& opt
   Run r(session, spec, *sets[0].ev, sets[0].base, journal, events);
   std::vector<double> u0;
   for (const auto& p : spec.parameters) u0.push_back(p.start ? detail::to_unit(p, *p.start) : 0.5);
+  const auto search_t0 = Clock::now();
+  const std::size_t search_runs0 = sets[0].ev->runs();
   r.phase = "start";
   r.budget = 1;
   guarded_evaluate(r, u0);
@@ -451,6 +525,8 @@ Json tune(kernel::Session& session, const TuneSpec& spec, const TuneOptions& opt
   const std::string local =
       spec.algorithm.local == "auto" ? (spec.constraints.empty() ? "LN_BOBYQA" : "LN_COBYLA") : spec.algorithm.local;
   pass(r, local, spec.algorithm.local_evaluations, r.best()->u, true);
+  r.search_seconds = std::chrono::duration<double>(Clock::now() - search_t0).count();
+  r.search_runs = sets[0].ev->runs() - search_runs0;
   const Evaluation best = *r.best();
   for (auto& c : sets) c.tuned = c.ev->run(r.sets_of(best.x));
   const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -462,41 +538,82 @@ Json tune(kernel::Session& session, const TuneSpec& spec, const TuneOptions& opt
   return result;
 }
 
+namespace {
+
+std::string cell(const Json* v, bool pct = false) {
+  if (!v || v->kind() != Json::Kind::number) return "-";
+  char c[40];
+  std::snprintf(c, sizeof c, pct ? "%.1f %%" : "%.3f", pct ? 100.0 * v->number() : v->number());
+  return c;
+}
+
+/// One row: set, case, baseline, tuned, DP, gap closed, then free text (the constraints).
+std::string table_line(const std::string& a, const std::string& b, const std::string& c, const std::string& d,
+                       const std::string& e, const std::string& f, const std::string& g) {
+  char l[160];
+  std::snprintf(l, sizeof l, "%-10s %-28s %12s %12s %12s %11s", a.c_str(), excerpt(b, 28).c_str(), c.c_str(), d.c_str(),
+                e.c_str(), f.c_str());
+  std::string s = std::string(l) + (g.empty() ? "" : "  " + g);
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s + "\n";
+}
+
+std::string constraint_text(const Json& r) {
+  std::string held = "hold";
+  if (const Json* u = r.find("constraints_unmet")) {
+    held = "NOT MET:";
+    for (const auto& x : u->elements()) held += " " + x.string() + ";";
+  }
+  if (const Json* u = r.find("baseline_constraints_unmet")) {
+    held += " (baseline not:";
+    for (const auto& x : u->elements()) held += " " + x.string() + ";";
+    held += ")";
+  }
+  return held;
+}
+
+/// The report metrics, one block each: per case baseline, tuned and DP.
+std::string report_blocks(const Json& t) {
+  std::string s;
+  const Json* first =
+      t.find("cases") && !t.find("cases")->elements().empty() ? &t.find("cases")->elements()[0] : nullptr;
+  const Json* rep = first ? first->find("report") : nullptr;
+  if (!rep) return s;
+  for (const auto& m : rep->members()) {
+    s += "\nreported: " + m.first + "\n";
+    for (const auto& r : t.find("cases")->elements()) {
+      const Json* v = r.find_path("report")->find(m.first);
+      s += table_line(r.find("set")->string(), r.find("id")->string(), cell(v ? v->find("baseline") : nullptr),
+                      cell(v ? v->find("tuned") : nullptr), cell(v ? v->find("reference") : nullptr), "", "");
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
 std::string tune_table(const Json& t) {
-  auto cell = [](const Json* v, bool pct = false) {
-    if (!v || v->kind() != Json::Kind::number) return std::string("-");
-    char c[40];
-    std::snprintf(c, sizeof c, pct ? "%.1f %%" : "%.3f", pct ? 100.0 * v->number() : v->number());
-    return std::string(c);
-  };
-  auto line = [](const std::string& a, const std::string& b, const std::string& c, const std::string& d,
-                 const std::string& e, const std::string& f) {
-    char l[256];
-    std::snprintf(l, sizeof l, "%-10s %-40s %12s %12s %12s %11s\n", a.c_str(), b.c_str(), c.c_str(), d.c_str(),
-                  e.c_str(), f.c_str());
-    return std::string(l);
-  };
   const std::string name = t.find("name") ? t.find("name")->string() : std::string();
   const std::string metric = t.find_path("objective.metric")->string();
   const std::string reduce_text = t.find_path("objective.reduce")->string();
   std::string s = "tune " + name + ": " + metric + " per case, at the best feasible point of the training cases\n";
-  s += line("set", "case", "baseline", "tuned", "DP", "gap closed");
+  s += table_line("set", "case", "baseline", "tuned", "DP", "gap closed", "constraints");
   for (const auto& r : t.find("cases")->elements())
-    s += line(r.find("set")->string(), r.find("id")->string(), cell(r.find("baseline")), cell(r.find("tuned")),
-              cell(r.find("reference")), cell(r.find("gap_closed"), true));
+    s += table_line(r.find("set")->string(), r.find("id")->string(), cell(r.find("baseline")), cell(r.find("tuned")),
+                    cell(r.find("reference")), cell(r.find("gap_closed"), true), constraint_text(r));
   for (const auto& kv : t.find("summary")->members()) {
     const Json& m = kv.second;
     const std::string what =
         reduce_text + " of " + std::to_string(static_cast<long>(m.find("cases")->number())) + " cases";
-    s += line(kv.first, what, cell(m.find("baseline")), cell(m.find("tuned")), cell(m.find("reference")),
-              cell(m.find("gap_closed"), true));
+    s += table_line(kv.first, what, cell(m.find("baseline")), cell(m.find("tuned")), cell(m.find("reference")),
+                    cell(m.find("gap_closed"), true), "");
   }
   s += "best:";
   for (const auto& kv : t.find_path("best.x")->members())
     s += " " + kv.first + "=" + format_number(kv.second.number(), 6);
   s += t.find_path("best.feasible")->boolean() ? " (feasible)\n"
                                                : " (NOT feasible: no evaluation met every constraint)\n";
-  return s;
+  return s + report_blocks(t);
 }
 
 }  // namespace hevsim::study

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <hevsim/files.hpp>
 #include <hevsim/text.hpp>
 #include <thread>
@@ -23,12 +24,31 @@ void number_paths(const Json& j, const std::string& prefix, std::vector<std::str
   }
 }
 
-double metric(const Json& summary, const std::string& path) {
+double number_at(const Json& summary, const std::string& path, double fallback) {
   const Json* v = summary.find_path(path);
-  return v && v->kind() == Json::Kind::number ? v->number() : std::nan("");
+  return v && v->kind() == Json::Kind::number ? v->number() : fallback;
 }
 
 }  // namespace
+
+}  // namespace hevsim::study::detail
+
+namespace hevsim::study {
+
+double metric_value(const Json& summary, const std::string& path, double eta) {
+  const bool per_km = path == kDerivedMetrics[1];
+  if (path != kDerivedMetrics[0] && !per_km) return detail::number_at(summary, path, std::nan(""));
+  const double fuel = detail::number_at(summary, "energy.fuel_kwh", std::nan(""));
+  const double chem = detail::number_at(summary, "energy.battery_chemical_net_kwh", 0.0);  // no battery: nothing stored
+  const double km = detail::number_at(summary, "cycle.distance_km", std::nan(""));
+  if (!(eta > 0)) return std::nan("");
+  const double kwh = fuel + chem / eta;
+  return per_km ? (km > 0 ? 1000.0 * kwh / km : std::nan("")) : kwh;
+}
+
+}  // namespace hevsim::study
+
+namespace hevsim::study::detail {
 
 Evaluator::Evaluator(kernel::Session& session, const TuneSpec& spec, const matrix::Matrix& cases, unsigned jobs,
                      bool allow, const Value* strategy)
@@ -72,11 +92,16 @@ CaseRun Evaluator::run_one(unsigned worker, std::size_t c, const std::vector<std
     }
     if (!sets.empty()) s_.reconfigure(*slot, sets);
     const Json summary = s_.run(*slot, kernel::RunOutputs()).json();
-    out.objective = metric(summary, spec_.objective);
-    for (const auto& k : spec_.constraints) out.constraint.push_back(metric(summary, k.metric));
+    out.objective = metric_value(summary, spec_.objective, spec_.correction_efficiency);
+    for (const auto& k : spec_.constraints)
+      out.constraint.push_back(metric_value(summary, k.metric, spec_.correction_efficiency));
+    for (const auto& m : spec_.report) out.report.push_back(metric_value(summary, m, spec_.correction_efficiency));
     out.ok = std::isfinite(out.objective);
     if (!out.ok) out.error = "the summary has no number at '" + spec_.objective + "'";
-    if (c == 0 && paths_.empty()) number_paths(summary, "", paths_);
+    if (c == 0 && paths_.empty()) {
+      number_paths(summary, "", paths_);
+      for (const char* d : kDerivedMetrics) paths_.push_back(d);
+    }
   } catch (const ConfigError& e) {
     for (const auto& x : e.diagnostics()) out.error += (out.error.empty() ? "" : "; ") + x.path + ": " + x.message;
   } catch (const std::exception& e) {
@@ -196,6 +221,12 @@ Journal::Journal(const std::string& file, const std::string& key, std::size_t np
         continue;
       }
       recorded_.push_back(evaluation_of(j, np, nc, where));
+    }
+    // Drop a partial last line before appending: the next entry must start on a line of its own.
+    if (pos < text.size() && !recorded_.empty()) {
+      std::error_code ec;
+      std::filesystem::resize_file(file, pos, ec);
+      if (ec) throw InputError("cannot truncate the partial last line of '" + file + "': " + ec.message());
     }
   }
   f_ = std::fopen(file.c_str(), recorded_.empty() ? "w" : "a");

@@ -21,9 +21,20 @@ namespace {
 using kernel::Registry;
 
 const std::vector<std::string>& tune_keys() {
-  static const std::vector<std::string> k = {"hevsim_tune", "name",      "description", "base",
-                                             "training",    "held_out",  "parameters",  "objective",
-                                             "constraints", "reference", "algorithm"};
+  static const std::vector<std::string> k = {"hevsim_tune",
+                                             "name",
+                                             "description",
+                                             "base",
+                                             "training",
+                                             "held_out",
+                                             "parameters",
+                                             "objective",
+                                             "constraints",
+                                             "reference",
+                                             "baseline",
+                                             "algorithm",
+                                             "correction_efficiency",
+                                             "report"};
   return k;
 }
 
@@ -116,12 +127,15 @@ TuneParameter read_parameter(const Value& v, const std::string& path, const Valu
   p.integer = info->kind == ParamKind::integer;
   const Value* mn = v.find("min");
   const Value* mx = v.find("max");
-  if (!mn || !number_of(*mn, p.min))
+  const bool have_min = mn && number_of(*mn, p.min), have_max = mx && number_of(*mx, p.max);
+  if (!have_min)
     d.error(mn ? mn->mark() : v.mark(), path + ".min",
             "expected a number (got " + (mn ? mn->describe() : "nothing") + ")");
-  if (!mx || !number_of(*mx, p.max))
+  if (!have_max)
     d.error(mx ? mx->mark() : v.mark(), path + ".max",
             "expected a number (got " + (mx ? mx->describe() : "nothing") + ")");
+  if (!have_min) mn = nullptr;  // one error per bound
+  if (!have_max) mx = nullptr;
   if (mn && mx && !(p.min < p.max))
     d.error(mx->mark(), path + ".max", "must be above min = " + format_number(p.min) + " (got " + mx->describe() + ")");
   const auto outside = [&](double x) {
@@ -294,19 +308,25 @@ void read_objective(const Value& v, TuneSpec& s, Diagnostics& d) {
 
 TuneEvents::~TuneEvents() = default;
 
+namespace {
+std::string hash_text(const std::string& text) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(kernel::fnv1a64(text.data(), text.size())));
+  return b;
+}
+}  // namespace
+
 TuneSpec load_tune(kernel::Session& session, const std::string& file, bool allow_scenario_code) {
-  TuneSpec s;
-  s.file = kernel::absolute(file);
   const Value root = kernel::load_yaml_file(file);
   std::string text, err;
-  if (read_regular_file(file, limits::kYamlFileBytes, "YAML files", text, err)) {
-    char b[24];
-    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(kernel::fnv1a64(text.data(), text.size())));
-    s.text_hash = b;
-  }
-  if (!root.is_map())
-    throw ConfigError(root.mark(), "", "a tuning file must be a YAML map (got " + root.describe() + ")");
-  Diagnostics d;
+  if (!read_regular_file(file, limits::kYamlFileBytes, "YAML files", text, err)) throw InputError(err);
+  return load_tune(session, root, kernel::absolute(file), hash_text(text), allow_scenario_code);
+}
+
+namespace {
+
+/// Unknown keys, the format version, the name and the base scenario.
+void read_header(const Value& root, TuneSpec& s, Diagnostics& d) {
   for (const auto& e : root.entries())
     if (std::find(tune_keys().begin(), tune_keys().end(), e.key) == tune_keys().end()) {
       const std::string dym = did_you_mean(e.key, tune_keys());
@@ -316,15 +336,124 @@ TuneSpec load_tune(kernel::Session& session, const std::string& file, bool allow
   const Value* vv = root.find("hevsim_tune");
   if (!vv || !vv->parse_int(ver) || ver != kTuneFormatVersion)
     d.error(vv ? vv->mark() : root.mark(), "hevsim_tune", "expected the format version: hevsim_tune: 1");
-  const std::string dir = kernel::parent_dir(s.file);
   const Value* nm = root.find("name");
-  s.name = nm && nm->is_scalar() ? nm->text() : fs::path(file).stem().string();
+  s.name = nm && nm->is_scalar() ? nm->text() : fs::path(s.file).stem().string();
   const Value* base = root.find("base");
   if (!base)
     d.error(root.mark(), "base", "give the base scenario whose parameters are tuned");
   else
-    s.base = matrix::matrix_scenario_file(*base, dir, "base", d);
-  d.throw_if_any();
+    s.base = matrix::matrix_scenario_file(*base, kernel::parent_dir(s.file), "base", d);
+}
+
+/// The parameters, checked against the resolved base scenario's plugin specs.
+void read_parameters(const Value& root, const Value& resolved, const Registry& reg, TuneSpec& s, Diagnostics& d) {
+  const Value* ps = root.find("parameters");
+  if (ps && ps->is_sequence() && ps->items().size() > kMaxTuneParameters)
+    d.error(ps->mark(), "parameters",
+            "more than " + std::to_string(kMaxTuneParameters) + " parameters (got " +
+                std::to_string(ps->items().size()) + ")");
+  else if (!ps || !ps->is_sequence() || ps->items().empty())
+    d.error(ps ? ps->mark() : root.mark(), "parameters", "give a list of parameters to tune ({key, min, max})");
+  else
+    for (std::size_t i = 0; i < ps->items().size(); ++i)
+      s.parameters.push_back(read_parameter(ps->items()[i], "parameters[" + std::to_string(i) + "]", resolved, reg, d));
+  for (std::size_t i = 0; i < s.parameters.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (!s.parameters[i].key.empty() && s.parameters[i].key == s.parameters[j].key)
+        d.error(s.parameters[i].mark, "parameters[" + std::to_string(i) + "].key",
+                "'" + s.parameters[i].key + "' is tuned twice");
+}
+
+/// The objective and the constraints.
+void read_goal(const Value& root, TuneSpec& s, Diagnostics& d) {
+  if (const Value* ob = root.find("objective")) read_objective(*ob, s, d);
+  const Value* cs = root.find("constraints");
+  if (!cs) return;
+  if (!cs->is_sequence())
+    d.error(cs->mark(), "constraints", "expected a list (got " + cs->describe() + ")");
+  else if (cs->items().size() > kMaxTuneConstraints)
+    d.error(cs->mark(), "constraints",
+            "more than " + std::to_string(kMaxTuneConstraints) + " constraints (got " +
+                std::to_string(cs->items().size()) + ")");
+  else
+    for (std::size_t i = 0; i < cs->items().size(); ++i)
+      s.constraints.push_back(read_constraint(cs->items()[i], "constraints[" + std::to_string(i) + "]", d));
+}
+
+/// The reference and baseline strategy sections.
+void read_strategies(const Value& root, TuneSpec& s, Diagnostics& d) {
+  for (const char* key : {"reference", "baseline"})
+    if (const Value* sec = root.find(key)) {
+      const Value* st = sec->is_map() ? sec->find("strategy") : nullptr;
+      if (!st || !st->is_map() || sec->entries().size() != 1)
+        d.error(sec->mark(), key,
+                std::string("expected {strategy: {type: ..., ...}}: the strategy the ") + key + " runs with");
+      else if (std::string(key) == "reference")
+        s.reference = *st;
+      else
+        s.baseline = *st;
+    }
+}
+
+/// The report metrics.
+void read_report(const Value& root, TuneSpec& s, Diagnostics& d) {
+  const Value* rp = root.find("report");
+  if (!rp) return;
+  if (!rp->is_sequence()) {
+    d.error(rp->mark(), "report", "expected a list of summary metrics (got " + rp->describe() + ")");
+    return;
+  }
+  if (rp->items().size() > kMaxTuneReport) {
+    d.error(
+        rp->mark(), "report",
+        "more than " + std::to_string(kMaxTuneReport) + " metrics (got " + std::to_string(rp->items().size()) + ")");
+    return;
+  }
+  for (std::size_t i = 0; i < rp->items().size(); ++i) {
+    const Value& m = rp->items()[i];
+    if (!m.is_scalar() || m.text().empty()) {
+      d.error(m.mark(), "report[" + std::to_string(i) + "]", "expected a metric path (got " + m.describe() + ")");
+      continue;
+    }
+    s.report.push_back(m.text());
+    s.report_marks.push_back(m.mark());
+  }
+}
+
+/// The correction efficiency: required when a derived SOC-corrected metric is used.
+void read_correction(const Value& root, TuneSpec& s, Diagnostics& d) {
+  bool derived = false;
+  for (const char* m : kDerivedMetrics) {
+    derived = derived || s.objective == m;
+    for (const auto& c : s.constraints) derived = derived || c.metric == m;
+    for (const auto& r : s.report) derived = derived || r == m;
+  }
+  if (const Value* ce = root.find("correction_efficiency")) {
+    s.correction_mark = ce->mark();
+    if (!number_of(*ce, s.correction_efficiency) || !(s.correction_efficiency > 0 && s.correction_efficiency <= 1))
+      d.error(ce->mark(), "correction_efficiency", "expected a number in (0, 1] (got " + ce->describe() + ")");
+  } else if (derived) {
+    d.error(root.mark(), "correction_efficiency",
+            "the SOC-corrected metrics need the fuel-to-stored-energy efficiency that prices stored energy (e.g. "
+            "correction_efficiency: 0.25)");
+  }
+}
+
+}  // namespace
+
+TuneSpec load_tune(kernel::Session& session, const Value& root, const std::string& file, const std::string& text_hash,
+                   bool allow_scenario_code) {
+  TuneSpec s;
+  s.file = file;
+  s.text_hash = text_hash.empty() ? hash_text(kernel::emit_yaml(root)) : text_hash;
+  if (!root.is_map())
+    throw ConfigError(root.mark(), "", "a tuning file must be a YAML map (got " + root.describe() + ")");
+  Diagnostics d;
+  read_header(root, s, d);
+  // Without a base scenario nothing else can be checked; the other errors wait for the end.
+  if (s.base.empty() ||
+      std::any_of(d.list().begin(), d.list().end(), [](const Diagnostic& x) { return x.path == "base"; }))
+    d.throw_if_any();
   // The base scenario resolved: what the parameters are checked against.
   kernel::ScenarioInput in;
   in.file = s.base;
@@ -339,35 +468,12 @@ TuneSpec load_tune(kernel::Session& session, const std::string& file, bool allow
   } catch (const ConfigError& e) {
     d.merge(e);
   }
-  const Value* ps = root.find("parameters");
-  if (!ps || !ps->is_sequence() || ps->items().empty())
-    d.error(ps ? ps->mark() : root.mark(), "parameters", "give a list of parameters to tune ({key, min, max})");
-  else
-    for (std::size_t i = 0; i < ps->items().size(); ++i)
-      s.parameters.push_back(
-          read_parameter(ps->items()[i], "parameters[" + std::to_string(i) + "]", resolved, session.registry(), d));
-  for (std::size_t i = 0; i < s.parameters.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (!s.parameters[i].key.empty() && s.parameters[i].key == s.parameters[j].key)
-        d.error(s.parameters[i].mark, "parameters[" + std::to_string(i) + "].key",
-                "'" + s.parameters[i].key + "' is tuned twice");
-  if (const Value* ob = root.find("objective")) read_objective(*ob, s, d);
-  if (const Value* cs = root.find("constraints")) {
-    if (!cs->is_sequence())
-      d.error(cs->mark(), "constraints", "expected a list (got " + cs->describe() + ")");
-    else
-      for (std::size_t i = 0; i < cs->items().size(); ++i)
-        s.constraints.push_back(read_constraint(cs->items()[i], "constraints[" + std::to_string(i) + "]", d));
-  }
-  if (const Value* ref = root.find("reference")) {
-    const Value* st = ref->is_map() ? ref->find("strategy") : nullptr;
-    if (!st || !st->is_map() || ref->entries().size() != 1)
-      d.error(ref->mark(), "reference",
-              "expected {strategy: {type: strategy.dp, ...}}: the strategy the reference runs with");
-    else
-      s.reference = *st;
-  }
+  read_parameters(root, resolved, session.registry(), s, d);
+  read_goal(root, s, d);
+  read_strategies(root, s, d);
   if (const Value* al = root.find("algorithm")) read_algorithm(*al, s.algorithm, d);
+  read_report(root, s, d);
+  read_correction(root, s, d);
   d.throw_if_any();
   return s;
 }

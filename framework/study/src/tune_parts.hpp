@@ -16,6 +16,7 @@ struct CaseRun {
   std::string error;
   double objective = std::nan("");
   std::vector<double> constraint;  ///< the metric of each constraint (NaN where the summary lacks it)
+  std::vector<double> report;      ///< each of the spec's report metrics (NaN where absent)
 };
 
 /// Runs the cases of a case set with given parameter values (key=value assignments), `jobs` at a

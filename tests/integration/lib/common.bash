@@ -15,8 +15,13 @@ finish() {
   [ "$fail" -eq 0 ]
 }
 
-# ok NAME EXPR: counts a check; EXPR is evaluated, a false result is a reported failure.
-ok() { n=$((n + 1)); if ! eval "$2"; then fail=$((fail + 1)); echo "FAIL $1"; fi; }
+# ok NAME EXPR: counts a check; EXPR is evaluated, a false result is a reported failure. EXPR sees
+# in $? the status of the command before `ok` (e.g. ok "exits 2" '[ $? -eq 2 ]').
+ok() {
+  local last=$?
+  n=$((n + 1))
+  if ! { (exit "$last"); eval "$2"; }; then fail=$((fail + 1)); echo "FAIL $1"; fi
+}
 
 # norm_results DIR: a matrix output's results.json and results.csv without their timing fields
 # (seconds, wall_seconds, run_seconds; the csv's last column): what must be identical between

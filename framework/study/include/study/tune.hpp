@@ -15,6 +15,11 @@
 namespace hevsim::study {
 
 constexpr int kTuneFormatVersion = 1;
+/// Limits of a tuning file (docs/tuning.md), checked before anything runs: NLopt's DIRECT and
+/// COBYLA keep O(n^2) state in the parameters and each evaluation runs every case.
+constexpr std::size_t kMaxTuneParameters = 32;
+constexpr std::size_t kMaxTuneConstraints = 64;
+constexpr std::size_t kMaxTuneReport = 64;
 
 /// One parameter the tuner moves: a scenario key path that holds a number.
 struct TuneParameter {
@@ -52,24 +57,56 @@ struct TuneSpec {
   std::string base;  ///< absolute base scenario (tuned.yaml is it with the tuned values)
   matrix::Matrix training, held_out;
   std::vector<TuneParameter> parameters;
-  std::string objective = "ec.cs_fuel_corrected_wh_per_km";
+  /// A summary metric path, or one the tuner derives (kDerivedMetrics): the trip's SOC-corrected
+  /// fuel, fuel + (chemical energy drawn from the battery) / correction_efficiency, per km or in kWh.
+  std::string objective = "soc_corrected_fuel_wh_per_km";
   Mark objective_mark;
   bool objective_sum = false;  ///< sum over the cases (default: mean)
   std::vector<TuneConstraint> constraints;
+  /// Metrics reported per case beside the objective (baseline, tuned, reference), not optimised.
+  std::vector<std::string> report;
+  std::vector<Mark> report_marks;
   std::optional<Value> reference;  ///< the strategy section the DP reference runs with
+  /// The strategy section of the baseline runs (default: the base scenario's own): the strategy a
+  /// tuned family is compared with, e.g. the shipped rule-based strategy for a tuned power follower.
+  std::optional<Value> baseline;
+  /// Fuel-to-stored-energy efficiency of the derived SOC-corrected metrics: one value for every
+  /// run, so that stored energy is priced alike whatever the candidate (required by those metrics).
+  double correction_efficiency = 0;
+  Mark correction_mark;
   TuneAlgorithm algorithm;
   std::string text_hash;  ///< of the file's text (the resume journal must match it)
 };
 
+/// The metrics the tuner derives from every run's summary (beside its own key paths):
+///   soc_corrected_fuel_kwh        E_fuel + E_chem,drawn / eta_c           (energy.fuel_kwh,
+///   energy.battery_chemical_net_kwh) soc_corrected_fuel_wh_per_km  1000 (E_fuel + E_chem,drawn / eta_c) /
+///   cycle.distance_km
+inline const char* const kDerivedMetrics[] = {"soc_corrected_fuel_kwh", "soc_corrected_fuel_wh_per_km"};
+
+/// The value of a metric (a summary path or a derived one) in a run's summary; NaN when absent.
+double metric_value(const Json& summary, const std::string& path, double correction_efficiency);
+
+/// The JSON Schema of tuning files (`hevsim schema` writes it as tune.schema.json).
+const char* tune_schema_text();
+
 /// Reads and validates a tuning file (every problem at its place, ConfigError); parameters are
 /// checked against the base scenario's plugin specs.
 TuneSpec load_tune(kernel::Session& session, const std::string& file, bool allow_scenario_code = false);
+/// The same from a tree (a Python dict): `file` names where it stands for (relative paths in it
+/// are relative to its folder; marks point into it); `text_hash`, the resume journal's key, is
+/// that of the tree's YAML when empty.
+TuneSpec load_tune(kernel::Session& session, const Value& root, const std::string& file,
+                   const std::string& text_hash = "", bool allow_scenario_code = false);
 
 struct TuneOptions {
   std::string out;    ///< output folder
   unsigned jobs = 0;  ///< cases run at once (0: every core)
   bool resume = false;
   bool allow_scenario_code = false;
+  /// Validate everything and run the first baseline case (the metric names), write nothing; tune()
+  /// then returns {checked, parameters, training_cases, held_out_cases}.
+  bool check_only = false;
 };
 
 /// Progress while the tuner runs (from its thread).
