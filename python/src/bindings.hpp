@@ -150,6 +150,14 @@ void bind_plan(py::module_& m) {
       .def("control_space", [](const PowertrainView& v) { return to_list(v.pt().control_space()); })
       .def("default_control",
            [](const PowertrainView& v) { return control_list(v.pt().default_control(), v.s->names.size()); })
+      .def("control_points",
+           [](const PowertrainView& v) {
+             // The joint points a powertrain declares (power-split: engine off or at a speed-torque
+             // point); empty when its control space is the product of its variables' candidates.
+             py::list out;
+             for (const Control& c : v.pt().control_points()) out.append(control_list(c, v.s->names.size()));
+             return out;
+           })
       .def("loss_names", [](const PowertrainView& v) { return to_list(v.pt().loss_names()); })
       .def("channel_names", [](const PowertrainView& v) { return to_list(v.pt().channel_names()); })
       .def("needs_battery", [](const PowertrainView& v) { return v.pt().needs_battery(); })

@@ -191,3 +191,29 @@ def test_every_architecture_takes_a_python_strategy(hevsim, path, sets):
     py = hevsim.run(path, set=sets, strategy=Default())
     assert_same_run(ref, py, tol=0)
     assert py.summary["energy"] == ref.summary["energy"]
+
+
+class Points(hevsim.Strategy):
+    """Records the powertrain's declared joint control points; drives the default control."""
+
+    def prepare(self, plan):
+        self.points = plan.powertrain.control_points()
+        self.names = plan.control_names
+        self.c = plan.powertrain.default_control()
+
+    def decide(self, inp):
+        return self.c
+
+
+def test_control_points_are_the_declared_joint_points(hevsim):
+    # docs/architectures.md: the power-split offers engine off (0, 0) and 12 speeds x 20 torques.
+    p = Points()
+    hevsim.run(scenario("examples", "power_split_prius_udds_ecms.yaml"), strategy=p)
+    assert len(p.points) == 1 + 12 * 20
+    assert all(len(c) == len(p.names) == 2 for c in p.points)
+    assert [0.0, 0.0] in [list(c) for c in p.points]
+    assert len({tuple(c) for c in p.points}) == len(p.points)
+    # The series powertrain's space is the product of its one variable's candidates: none declared.
+    s = Points()
+    hevsim.run(os.path.join(PAPER, "eec_1lap_cs_rule_based.yaml"), strategy=s)
+    assert s.points == []

@@ -62,7 +62,7 @@ std::vector<Warning> plausibility_warnings(const RunSummary& s, const CycleTrace
     w.push_back({"trace_miss", "the powertrain missed " + format_number(miss) + " kWh of the trace (" +
                                    pct(miss / need) + " of the propulsion energy asked for, more than " +
                                    pct(plausible::kMaxTraceMissShare) +
-                                   "): the motor cannot follow this cycle; the results describe a slower trip"});
+                                   "): the powertrain cannot follow this cycle; the results describe a slower trip"});
   // Why the battery's own sums: what the bus asked of the battery is what it delivered plus what it
   // refused, whatever the architecture and its loads (traction, accessories, OBD).
   const double unmet = e.battery_unmet_kwh, asked = e.battery_out_kwh + std::max(0.0, unmet);
