@@ -11,6 +11,7 @@
 #include <hevsim/logger.hpp>
 #include <hevsim/text.hpp>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -208,18 +209,16 @@ void add_scenario_options(CLI::App& sub, Args& a) {
   add_verbosity(sub, a.verb);
 }
 
-}  // namespace
+/// The subcommands main dispatches to after parsing (calibrate is handed over before it).
+struct Commands {
+  CLI::App *run = nullptr, *val = nullptr, *pdesc = nullptr, *pref = nullptr, *cc = nullptr, *schema = nullptr,
+           *matrix = nullptr;
+  StudyCommands study;
+};
 
-int main(int argc, char** argv) {
-  Args a;
-  CLI::App app{"Energy management of plug-in hybrid vehicles: scenarios of plugins, run and compared.", "hevsim"};
-  app.footer(
-      "exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 plugin load error\n"
-      "every command has --help");
-  app.set_version_flag("--version",
-                       std::string("hevsim " HEVSIM_VERSION " (plugin ABI ") + std::to_string(kAbiVersion) + ")");
-  app.require_subcommand(0, 1);
-
+/// Adds the run, validate, plugins, compare-cycle, schema, matrix and study subcommands, bound to `a`.
+Commands add_commands(CLI::App& app, Args& a) {
+  Commands c;
   CLI::App* run =
       app.add_subcommand("run", "simulate; writes DIR/summary.json, timeseries.csv, scenario.resolved.yaml");
   run->add_option("scenario", a.scenario, "scenario file")->required();
@@ -250,16 +249,19 @@ int main(int argc, char** argv) {
   CLI::App* schema = app.add_subcommand("schema", "write JSON Schemas (scenario + one per plugin type)");
   schema->add_option("--out,-o", a.out, "folder (default: print the scenario schema)");
   add_verbosity(*schema, a.verb);
-  CLI::App* matrix = add_matrix_cli(app);
-  const StudyCommands study = add_study_cli(app);
-  // Why handed over before parsing: calibrate parses its own options (tools/hevsim/calibrate_cmd.cpp,
-  // with its own --help); it is listed here for the help and the unknown-command check.
-  app.add_subcommand("calibrate", "fit road load or motor efficiency to a test log (hevsim calibrate --help)")
-      ->allow_extras();
-  if (argc > 1 && std::string(argv[1]) == "calibrate")
-    return hevsim::cli::calibrate_command(std::vector<std::string>(argv + 2, argv + argc));
-  CLI::App* help = app.add_subcommand("help", "this help");
+  c.run = run;
+  c.val = val;
+  c.pdesc = pdesc;
+  c.pref = pref;
+  c.cc = cc;
+  c.schema = schema;
+  c.matrix = add_matrix_cli(app);
+  c.study = add_study_cli(app);
+  return c;
+}
 
+/// The usage error for a first word that names no command (CLI11 would misreport it); none if it does.
+std::optional<int> unknown_command(CLI::App& app, int argc, char** argv) {
   // Why checked first: CLI11 reports an unknown word as "a subcommand is required" or an extra
   // argument; say what it is.
   if (argc > 1 && argv[1][0] != '-') {
@@ -274,6 +276,11 @@ int main(int argc, char** argv) {
           "hevsim");
     }
   }
+  return std::nullopt;
+}
+
+/// Parses the command line into app; the exit code when that ends the program (--help, --version, an error).
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -286,6 +293,30 @@ int main(int argc, char** argv) {
     }
     return usage_error("hevsim", e.what(), where);
   }
+  return std::nullopt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  CLI::App app{"Energy management of plug-in hybrid vehicles: scenarios of plugins, run and compared.", "hevsim"};
+  app.footer(
+      "exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 plugin load error\n"
+      "every command has --help");
+  app.set_version_flag("--version",
+                       std::string("hevsim " HEVSIM_VERSION " (plugin ABI ") + std::to_string(kAbiVersion) + ")");
+  app.require_subcommand(0, 1);
+  const Commands c = add_commands(app, a);
+  // Why handed over before parsing: calibrate parses its own options (tools/hevsim/calibrate_cmd.cpp,
+  // with its own --help); it is listed here for the help and the unknown-command check.
+  app.add_subcommand("calibrate", "fit road load or motor efficiency to a test log (hevsim calibrate --help)")
+      ->allow_extras();
+  if (argc > 1 && std::string(argv[1]) == "calibrate")
+    return hevsim::cli::calibrate_command(std::vector<std::string>(argv + 2, argv + argc));
+  CLI::App* help = app.add_subcommand("help", "this help");
+  if (const auto rc = unknown_command(app, argc, argv)) return *rc;
+  if (const auto rc = parse_command_line(app, argc, argv)) return *rc;
   if (*help) {
     // Why the formatter: app.help() would describe the `help` subcommand itself.
     std::cout << app.get_formatter()->make_help(&app, "hevsim", CLI::AppFormatMode::Normal);
@@ -293,15 +324,15 @@ int main(int argc, char** argv) {
   }
   if (app.get_subcommands().empty()) return usage_error("hevsim", "no command given", "hevsim");
   set_log_level(a.verb.level());
-  if (*matrix) return run_matrix_cli(*matrix);
-  if ((study.gap && *study.gap) || (study.tune && *study.tune)) return run_study_cli(study);
+  if (*c.matrix) return run_matrix_cli(*c.matrix);
+  if ((c.study.gap && *c.study.gap) || (c.study.tune && *c.study.tune)) return run_study_cli(c.study);
   return guarded("hevsim", [&] {
-    if (*run) return cmd_run(a);
-    if (*val) return cmd_validate(a);
-    if (*cc) return cmd_compare_cycle(a);
-    if (*schema) return cmd_schema(a);
-    if (*pdesc) return cmd_plugins_describe(a);
-    if (*pref) return cmd_plugins_reference();
+    if (*c.run) return cmd_run(a);
+    if (*c.val) return cmd_validate(a);
+    if (*c.cc) return cmd_compare_cycle(a);
+    if (*c.schema) return cmd_schema(a);
+    if (*c.pdesc) return cmd_plugins_describe(a);
+    if (*c.pref) return cmd_plugins_reference();
     return cmd_plugins_list(a);
   });
 }

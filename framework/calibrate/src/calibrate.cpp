@@ -79,10 +79,8 @@ std::string describe_group(const std::vector<std::size_t>& g, const std::vector<
          "); fit fewer of them or use a log with more varied driving";
 }
 
-}  // namespace
-
-FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLoadValues& model,
-                        const std::vector<std::string>& names, bool coastdown, double min_speed_mps) {
+/// Rejects unknown, repeated, unidentifiable or mixed-form fit parameters before any fitting.
+void check_road_load_names(const std::vector<std::string>& names, const RoadLoadValues& model, bool coastdown) {
   std::vector<std::string> known;
   for (const auto& p : road_load_parameters()) known.push_back(p.first);
   std::set<std::string> seen;
@@ -106,6 +104,12 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
   if (phys && !model.cd_a_crr_form && model.b_n_per_mps != 0)
     throw InputError("the scenario's road load has B = " + format_number(model.b_n_per_mps) +
                      " N/(m/s) and the CdA/Crr form has no B term: fit a_n, b_n_per_mps, c_n_per_mps2 instead");
+}
+
+/// The linear design of the intervals above min_speed; `speeds` gets their distinct speeds (in um/s).
+LinearDesign road_load_design(const std::vector<RoadLoadSample>& samples, const RoadLoadValues& model,
+                              const std::vector<std::string>& names, bool coastdown, double min_speed_mps,
+                              std::set<long long>& speeds) {
   const bool fit_i = has(names, "rotating_inertia_factor"), fit_a = has(names, "a_n") || has(names, "crr"),
              fit_b = has(names, "b_n_per_mps"), fit_c = has(names, "c_n_per_mps2") || has(names, "cd_a_m2");
   const double mg = model.mass_kg * model.gravity_m_s2;
@@ -114,7 +118,6 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
   d.names = names;
   d.columns.assign(names.size(), {});
   for (const auto& n : names) d.lower.push_back(n == "rotating_inertia_factor" ? 1.0 : 0.0);
-  std::set<long long> speeds;
   for (const auto& s : samples) {
     const double v = s.speed_mps;
     if (!(v > min_speed_mps)) continue;
@@ -128,6 +131,13 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
     for (std::size_t j = 0; j < names.size(); ++j) d.columns[j].push_back(factor * unit_force(names[j], s, model));
     speeds.insert(std::llround(v * 1e6));
   }
+  return d;
+}
+
+/// Throws when the design cannot be fitted: not a coast-down, too few intervals, or unidentifiable groups.
+void check_road_load_design(const LinearDesign& d, const std::vector<RoadLoadSample>& samples,
+                            const std::vector<std::string>& names, bool coastdown, double min_speed_mps,
+                            std::size_t distinct_speeds) {
   const std::size_t n = d.y.size();
   if (coastdown) {
     // Why: a drive cycle fitted as a coast-down gives numbers, all wrong; a coast-down only slows.
@@ -145,11 +155,15 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
   const auto groups = unidentifiable(d);
   if (!groups.empty()) {
     std::vector<std::string> msgs;
-    for (const auto& g : groups) msgs.push_back(describe_group(g, names, d, speeds.size()));
+    for (const auto& g : groups) msgs.push_back(describe_group(g, names, d, distinct_speeds));
     throw CalibrationError(joined(msgs, "; "));
   }
-  const LinearFit fit = bounded_least_squares(d);
+}
 
+/// The report of a road-load fit: residuals before and after, fitted parameters and their notes.
+FitReport road_load_report(const LinearDesign& d, const LinearFit& fit, const RoadLoadValues& model,
+                           const std::vector<std::string>& names, bool coastdown) {
+  const std::size_t n = d.y.size();
   FitReport r;
   r.method = coastdown ? "coastdown" : "wheel_power";
   r.samples = n;
@@ -194,6 +208,18 @@ FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLo
         ") ends at its bound 0, i.e. the log asks for a negative resistance (is the power's sign reversed, "
         "or the mass far too high?)");
   return r;
+}
+
+}  // namespace
+
+FitReport fit_road_load(const std::vector<RoadLoadSample>& samples, const RoadLoadValues& model,
+                        const std::vector<std::string>& names, bool coastdown, double min_speed_mps) {
+  check_road_load_names(names, model, coastdown);
+  std::set<long long> speeds;
+  const LinearDesign d = road_load_design(samples, model, names, coastdown, min_speed_mps, speeds);
+  check_road_load_design(d, samples, names, coastdown, min_speed_mps, speeds.size());
+  const LinearFit fit = bounded_least_squares(d);
+  return road_load_report(d, fit, model, names, coastdown);
 }
 
 }  // namespace hevsim::kernel

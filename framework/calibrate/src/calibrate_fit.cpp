@@ -39,6 +39,53 @@ VectorXd solve_on(const MatrixXd& a, const VectorXd& b, const std::vector<Eigen:
   return sub.colPivHouseholderQr().solve(b);
 }
 
+/// Lawson-Hanson active-set solution z >= 0 of min ||a z - b||^2; `free` gets the final free set P.
+VectorXd lawson_hanson(const MatrixXd& a, const VectorXd& b, std::vector<bool>& free) {
+  const Eigen::Index m = a.rows(), pn = a.cols();
+  VectorXd z = VectorXd::Zero(pn);
+  free.assign(static_cast<std::size_t>(pn), false);
+  const double tol = 1e-12 * std::max(1.0, (a.transpose() * b).cwiseAbs().maxCoeff()) *
+                     static_cast<double>(std::max<Eigen::Index>(m, pn));
+  for (int outer = 0; outer < 10 * static_cast<int>(pn) + 10; ++outer) {
+    const VectorXd w = a.transpose() * (b - a * z);
+    Eigen::Index t = -1;
+    double best = tol;
+    for (Eigen::Index j = 0; j < pn; ++j)
+      if (!free[static_cast<std::size_t>(j)] && w(j) > best) {
+        best = w(j);
+        t = j;
+      }
+    if (t < 0) break;
+    free[static_cast<std::size_t>(t)] = true;
+    for (int inner = 0; inner < 10 * static_cast<int>(pn) + 10; ++inner) {
+      std::vector<Eigen::Index> set;
+      for (Eigen::Index j = 0; j < pn; ++j)
+        if (free[static_cast<std::size_t>(j)]) set.push_back(j);
+      if (set.empty()) break;
+      const VectorXd sp = solve_on(a, b, set);
+      VectorXd s = VectorXd::Zero(pn);
+      for (std::size_t k = 0; k < set.size(); ++k) s(set[k]) = sp(static_cast<Eigen::Index>(k));
+      bool feasible = true;
+      for (Eigen::Index j : set) feasible = feasible && s(j) > 0;
+      if (feasible) {
+        z = s;
+        break;
+      }
+      // Step from z towards s only as far as the first coordinate that reaches zero.
+      double alpha = 1.0;
+      for (Eigen::Index j : set)
+        if (s(j) <= 0) alpha = std::min(alpha, z(j) / (z(j) - s(j)));
+      z += alpha * (s - z);
+      for (Eigen::Index j : set)
+        if (z(j) <= 1e-15 * std::max(1.0, z.cwiseAbs().maxCoeff())) {
+          z(j) = 0;
+          free[static_cast<std::size_t>(j)] = false;
+        }
+    }
+  }
+  return z;
+}
+
 }  // namespace
 
 std::vector<std::vector<std::size_t>> unidentifiable(const LinearDesign& d) {
@@ -90,47 +137,8 @@ LinearFit bounded_least_squares(const LinearDesign& d) {
     a.col(j) /= scale(j);
   }
   const VectorXd b = y - x0 * lower;
-  VectorXd z = VectorXd::Zero(pn);
-  std::vector<bool> free(static_cast<std::size_t>(pn), false);
-  const double tol = 1e-12 * std::max(1.0, (a.transpose() * b).cwiseAbs().maxCoeff()) *
-                     static_cast<double>(std::max<Eigen::Index>(m, pn));
-  for (int outer = 0; outer < 10 * static_cast<int>(pn) + 10; ++outer) {
-    const VectorXd w = a.transpose() * (b - a * z);
-    Eigen::Index t = -1;
-    double best = tol;
-    for (Eigen::Index j = 0; j < pn; ++j)
-      if (!free[static_cast<std::size_t>(j)] && w(j) > best) {
-        best = w(j);
-        t = j;
-      }
-    if (t < 0) break;
-    free[static_cast<std::size_t>(t)] = true;
-    for (int inner = 0; inner < 10 * static_cast<int>(pn) + 10; ++inner) {
-      std::vector<Eigen::Index> set;
-      for (Eigen::Index j = 0; j < pn; ++j)
-        if (free[static_cast<std::size_t>(j)]) set.push_back(j);
-      if (set.empty()) break;
-      const VectorXd sp = solve_on(a, b, set);
-      VectorXd s = VectorXd::Zero(pn);
-      for (std::size_t k = 0; k < set.size(); ++k) s(set[k]) = sp(static_cast<Eigen::Index>(k));
-      bool feasible = true;
-      for (Eigen::Index j : set) feasible = feasible && s(j) > 0;
-      if (feasible) {
-        z = s;
-        break;
-      }
-      // Step from z towards s only as far as the first coordinate that reaches zero.
-      double alpha = 1.0;
-      for (Eigen::Index j : set)
-        if (s(j) <= 0) alpha = std::min(alpha, z(j) / (z(j) - s(j)));
-      z += alpha * (s - z);
-      for (Eigen::Index j : set)
-        if (z(j) <= 1e-15 * std::max(1.0, z.cwiseAbs().maxCoeff())) {
-          z(j) = 0;
-          free[static_cast<std::size_t>(j)] = false;
-        }
-    }
-  }
+  std::vector<bool> free;
+  const VectorXd z = lawson_hanson(a, b, free);
   LinearFit f;
   f.x.resize(p);
   f.standard_error.assign(p, std::numeric_limits<double>::quiet_NaN());

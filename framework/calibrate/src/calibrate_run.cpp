@@ -160,9 +160,9 @@ void fit_vehicle(CalibrationResult& res, const CalibrationRequest& req, const Lo
     if (p.name == "rotating_inertia_factor") set_number(out, p.name, p.value);
 }
 
-void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded& log,
-               Session& session) {
-  Value* motor = motor_section(res.calibrated);
+/// The calibrated scenario's motor section, once the model is checked to have a map.csv motor map it can scale.
+Value* scalable_motor_section(Value& calibrated, const Loaded& model) {
+  Value* motor = motor_section(calibrated);
   if (!model.plant.powertrain() || !motor)
     throw InputError("motor_efficiency_scale needs a model scenario with a powertrain that has a motor section");
   if (model.demand.at != LoadPoint::wheel)
@@ -170,67 +170,53 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
   Value* map = motor->find("efficiency_map");
   if (!map || !map->find("type") || map->find("type")->text() != "map.csv" || !map->find("file"))
     throw InputError("motor_efficiency_scale scales the motor's efficiency_map, which must be a map.csv section");
-  const Grid2D grid = read_grid_csv(map->find("file")->text(), map->mark(), "motor.efficiency_map.file");
-  const double top = *std::max_element(grid.values.begin(), grid.values.end());
-  const double s_before = number_at(*map, "value_scale", 1.0), s_max = 1.0 / top;
-  const double acc = log.demand.at == LoadPoint::bus ? model.plant.sim.accessory_load_kw : 0.0;
-  const std::size_t n = model.demand.wheel_power_kw.size();
-  std::vector<std::size_t> used;
-  std::vector<double> y;
-  for (std::size_t k = 0; k < n; ++k)
-    // Why motoring only: while braking, the logged power depends on the vehicle's brake blending and
-    // the battery's acceptance, which the model does not know.
-    if (model.demand.speed_mps[k] > req.min_speed_mps && model.demand.wheel_power_kw[k] > 0.0) {
-      used.push_back(k);
-      y.push_back(log.demand.power_kw[k] - acc);
-    }
+  return motor;
+}
+
+/// Traction electrical power (kW) of the calibrated powertrain with its motor map scaled by s, at the
+/// intervals `used` (every interval when `all`).
+std::vector<double> traction_kw(const Value& calibrated, Session& session, const Loaded& model, double s,
+                                const std::vector<std::size_t>& used, bool all) {
   // The powertrain with its motor map scaled by s, built through the real specs; its traction
   // electrical power per interval is its planning evaluation under its default control (for series
   // and battery-electric powertrains: no on-board generation), accessories left out.
-  auto elec = [&](double s, bool all) {
-    Value tree = res.calibrated;
-    tree.erase("strategy");
-    tree.erase("obd");
-    tree.erase("reports");
-    Value* mot = motor_section(tree);
-    set_number(*mot->find("efficiency_map"), "value_scale", s);
-    Plant p = session.build(tree);
-    Powertrain& pt = *p.powertrain();
-    PowertrainRun run;
-    run.dt_s = model.dt;
-    run.trace = &model.trace;
-    run.demand = &model.demand;
-    run.accessory_kw = 0;
-    pt.begin(run);
-    pt.reset();
-    const Control c = pt.default_control();
-    pt.plan_controls({c});
-    std::vector<double> e;
-    const std::size_t count = all ? n : used.size();
-    for (std::size_t i = 0; i < count; ++i) {
-      const std::size_t k = all ? i : used[i];
-      Flows f;
-      pt.evaluate(k, 0, c, f);
-      e.push_back(f.battery_kw);
-    }
-    return e;
-  };
-  if (used.size() < 2)
-    throw CalibrationError("only " + std::to_string(used.size()) + " intervals with the motor turning: too few to fit");
-  const ScalarFit f = fit_scalar([&](double s) { return elec(s, false); }, y, s_before, 1e-6, s_max);
-  FitReport& r = res.fit;
-  r.method = log.demand.at == LoadPoint::bus ? "bus" : "motor_electrical";
-  r.samples = used.size();
-  r.dof = used.size() - 1;
+  Value tree = calibrated;
+  tree.erase("strategy");
+  tree.erase("obd");
+  tree.erase("reports");
+  Value* mot = motor_section(tree);
+  set_number(*mot->find("efficiency_map"), "value_scale", s);
+  Plant p = session.build(tree);
+  Powertrain& pt = *p.powertrain();
+  PowertrainRun run;
+  run.dt_s = model.dt;
+  run.trace = &model.trace;
+  run.demand = &model.demand;
+  run.accessory_kw = 0;
+  pt.begin(run);
+  pt.reset();
+  const Control c = pt.default_control();
+  pt.plan_controls({c});
+  std::vector<double> e;
+  const std::size_t count = all ? model.demand.wheel_power_kw.size() : used.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t k = all ? i : used[i];
+    Flows f;
+    pt.evaluate(k, 0, c, f);
+    e.push_back(f.battery_kw);
+  }
+  return e;
+}
+
+/// Fills the motor fit's report: residuals, the fitted scale and the notes on bound and data used.
+void motor_report(FitReport& r, const ScalarFit& f, const std::string& method, std::size_t used, double rms_before,
+                  double s_before, double s_max, double acc) {
+  r.method = method;
+  r.samples = used;
+  r.dof = used - 1;
   r.residual_unit = "kW";
-  auto rms = [&](double s) {
-    const auto e = elec(s, false);
-    double ss = 0;
-    for (std::size_t i = 0; i < e.size(); ++i) ss += (y[i] - e[i]) * (y[i] - e[i]);
-    return std::sqrt(ss / static_cast<double>(e.size()));
-  };
-  r.rms_before = rms(s_before);
-  r.rms_after = std::sqrt(f.rss / static_cast<double>(used.size()));
+  r.rms_before = rms_before;
+  r.rms_after = std::sqrt(f.rss / static_cast<double>(used));
   FittedParameter p;
   p.name = "motor_efficiency_scale";
   p.before = s_before;
@@ -249,6 +235,38 @@ void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Load
   if (acc > 0)
     r.notes.push_back("the bus log includes accessories: the model's accessory_load_kw (" + format_number(acc) +
                       " kW) was subtracted");
+}
+
+void fit_motor(CalibrationResult& res, const CalibrationRequest& req, const Loaded& model, const Loaded& log,
+               Session& session) {
+  Value* motor = scalable_motor_section(res.calibrated, model);
+  const Value* map = motor->find("efficiency_map");
+  const Grid2D grid = read_grid_csv(map->find("file")->text(), map->mark(), "motor.efficiency_map.file");
+  const double top = *std::max_element(grid.values.begin(), grid.values.end());
+  const double s_before = number_at(*map, "value_scale", 1.0), s_max = 1.0 / top;
+  const double acc = log.demand.at == LoadPoint::bus ? model.plant.sim.accessory_load_kw : 0.0;
+  const std::size_t n = model.demand.wheel_power_kw.size();
+  std::vector<std::size_t> used;
+  std::vector<double> y;
+  for (std::size_t k = 0; k < n; ++k)
+    // Why motoring only: while braking, the logged power depends on the vehicle's brake blending and
+    // the battery's acceptance, which the model does not know.
+    if (model.demand.speed_mps[k] > req.min_speed_mps && model.demand.wheel_power_kw[k] > 0.0) {
+      used.push_back(k);
+      y.push_back(log.demand.power_kw[k] - acc);
+    }
+  auto elec = [&](double s, bool all) { return traction_kw(res.calibrated, session, model, s, used, all); };
+  if (used.size() < 2)
+    throw CalibrationError("only " + std::to_string(used.size()) + " intervals with the motor turning: too few to fit");
+  const ScalarFit f = fit_scalar([&](double s) { return elec(s, false); }, y, s_before, 1e-6, s_max);
+  auto rms = [&](double s) {
+    const auto e = elec(s, false);
+    double ss = 0;
+    for (std::size_t i = 0; i < e.size(); ++i) ss += (y[i] - e[i]) * (y[i] - e[i]);
+    return std::sqrt(ss / static_cast<double>(e.size()));
+  };
+  motor_report(res.fit, f, log.demand.at == LoadPoint::bus ? "bus" : "motor_electrical", used.size(), rms(s_before),
+               s_before, s_max, acc);
   set_number(*motor->find("efficiency_map"), "value_scale", f.value);
   res.section_key = "motor";
   res.table_quantity = "motor electrical power";

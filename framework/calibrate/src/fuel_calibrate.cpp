@@ -285,6 +285,38 @@ void add_warnings(FuelCalibrationResult& res, const std::vector<std::vector<doub
     res.warnings.push_back("a local fit stopped at max_evaluations before converging: raise it in the set file");
 }
 
+/// The fit's start in the scaled keys (0..1 over each key's bounds), the model's values clamped into
+/// the bounds with a note for each that had to move.
+std::vector<double> scaled_start(const std::vector<FuelFitKey>& keys, const std::vector<double>& x0,
+                                 std::vector<std::string>& notes) {
+  std::vector<double> u0;
+  for (std::size_t j = 0; j < keys.size(); ++j) {
+    const double c = std::clamp(x0[j], keys[j].lower, keys[j].upper);
+    if (c != x0[j])
+      notes.push_back(keys[j].key + ": the model's " + format_number(x0[j]) +
+                      " lies outside the bounds; the fit "
+                      "starts from " +
+                      format_number(c));
+    u0.push_back((c - keys[j].lower) / (keys[j].upper - keys[j].lower));
+  }
+  return u0;
+}
+
+/// The calibrated model: the model scenario itself (its own cycle) with the fitted values, validated again.
+Value calibrated_model(const Value& root, const std::string& model_file, const std::vector<FuelFitKey>& keys,
+                       const std::vector<double>& x, Session& session, bool allow_code) {
+  ResolveOptions ro;
+  ro.allow_scenario_code = allow_code;
+  Value calibrated = session.resolve(root, ro, model_file);
+  for (std::size_t j = 0; j < keys.size(); ++j) fuel_detail::set_number(calibrated, keys[j].key, x[j]);
+  try {
+    session.resolve(calibrated, ro, model_file);
+  } catch (const ConfigError& e) {
+    throw CalibrationError("the fitted values are outside what the plugins accept: " + e.diagnostics().front().message);
+  }
+  return calibrated;
+}
+
 }  // namespace
 
 FuelCalibrationResult calibrate_fuel(const FuelCalibrationRequest& req, Session& session) {
@@ -306,16 +338,7 @@ FuelCalibrationResult calibrate_fuel(const FuelCalibrationRequest& req, Session&
     for (const auto& s : t.segs) cal_segments += s.validation ? 0 : 1;
   if (cal_segments == 0) throw CalibrationError("no calibration segment: every test is held out for validation");
   const std::vector<double> x0 = check_keys(keys, tests, session, req.allow_scenario_code);
-  std::vector<double> u0;
-  for (std::size_t j = 0; j < keys.size(); ++j) {
-    const double c = std::clamp(x0[j], keys[j].lower, keys[j].upper);
-    if (c != x0[j])
-      res.notes.push_back(keys[j].key + ": the model's " + format_number(x0[j]) +
-                          " lies outside the bounds; the fit "
-                          "starts from " +
-                          format_number(c));
-    u0.push_back((c - keys[j].lower) / (keys[j].upper - keys[j].lower));
-  }
+  const std::vector<double> u0 = scaled_start(keys, x0, res.notes);
   auto x_of = [&](const std::vector<double>& u) {
     std::vector<double> x(u.size());
     for (std::size_t j = 0; j < u.size(); ++j)
@@ -360,16 +383,7 @@ FuelCalibrationResult calibrate_fuel(const FuelCalibrationRequest& req, Session&
   add_warnings(res, jac, exhausted);
   // Why: what makes a run implausible (the car missing the trace) makes the fit absorb it silently.
   for (const auto& w : after.warnings) res.warnings.push_back(w + " (the fitted model)");
-  // The calibrated model: the model scenario itself (its own cycle) with the fitted values.
-  ResolveOptions ro;
-  ro.allow_scenario_code = req.allow_scenario_code;
-  res.calibrated = session.resolve(root, ro, set.model);
-  for (std::size_t j = 0; j < keys.size(); ++j) fuel_detail::set_number(res.calibrated, keys[j].key, x[j]);
-  try {
-    session.resolve(res.calibrated, ro, set.model);
-  } catch (const ConfigError& e) {
-    throw CalibrationError("the fitted values are outside what the plugins accept: " + e.diagnostics().front().message);
-  }
+  res.calibrated = calibrated_model(root, set.model, keys, x, session, req.allow_scenario_code);
   return res;
 }
 
