@@ -283,6 +283,21 @@ void prepare_out(const TuneOptions& o) {
                               kernel::output_marker_text("hevsim tune"));
 }
 
+/// One metric of a case in its baseline, tuned and reference runs: {baseline, tuned, reference}
+/// (null where a run failed or lacks it).
+Json three_runs(std::vector<double> CaseRun::*field, std::size_t k, const CaseRun& base, const CaseRun& tuned,
+                const CaseRun* ref) {
+  Json v = Json::object();
+  auto put = [&](const char* name, const CaseRun& run) {
+    const std::vector<double>& x = run.*field;
+    v[name] = run.ok && k < x.size() && std::isfinite(x[k]) ? Json(x[k]) : Json();
+  };
+  put("baseline", base);
+  put("tuned", tuned);
+  if (ref) put("reference", *ref);
+  return v;
+}
+
 Json case_rows(const TuneSpec& spec, const std::string& set, const Evaluator& ev, const std::vector<CaseRun>& base,
                const std::vector<CaseRun>& tuned, const std::vector<CaseRun>* ref) {
   Json rows = Json::array();
@@ -297,14 +312,7 @@ Json case_rows(const TuneSpec& spec, const std::string& set, const Evaluator& ev
       const TuneConstraint& c = spec.constraints[k];
       if (sl[k] > 0) unmet.push_back(c.text);
       if (bl[k] > 0) base_unmet.push_back(c.text);
-      Json v = Json::object();
-      auto put = [&](const char* name, const CaseRun& run) {
-        v[name] = run.ok && std::isfinite(run.constraint[k]) ? Json(run.constraint[k]) : Json();
-      };
-      put("baseline", base[i]);
-      put("tuned", tuned[i]);
-      if (ref) put("reference", (*ref)[i]);
-      values[c.metric] = v;
+      values[c.metric] = three_runs(&CaseRun::constraint, k, base[i], tuned[i], ref ? &(*ref)[i] : nullptr);
     }
     Json r = Json::object();
     r["id"] = ev.ids()[i];
@@ -323,14 +331,7 @@ Json case_rows(const TuneSpec& spec, const std::string& set, const Evaluator& ev
     r["constraint_metrics"] = values;
     Json rep = Json::object();
     for (std::size_t k = 0; k < spec.report.size(); ++k) {
-      Json v = Json::object();
-      auto put = [&](const char* name, const CaseRun& run) {
-        v[name] = run.ok && std::isfinite(run.report[k]) ? Json(run.report[k]) : Json();
-      };
-      put("baseline", base[i]);
-      put("tuned", tuned[i]);
-      if (ref) put("reference", (*ref)[i]);
-      rep[spec.report[k]] = v;
+      rep[spec.report[k]] = three_runs(&CaseRun::report, k, base[i], tuned[i], ref ? &(*ref)[i] : nullptr);
     }
     r["report"] = rep;
     if (!tuned[i].ok) r["error"] = tuned[i].error;
