@@ -7,11 +7,18 @@ set -u
 . "$(dirname "$0")/lib/common.bash"
 make_work
 scen=$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml
+case_dir=$work/mx/cases/only
 
 "$HEVSIM" run "$scen" --out "$work/cli" -q; ok "hevsim run exits 0" '[ $? -eq 0 ]'
-PYTHONPATH=$BUILD/python /usr/bin/python3 -c "import hevsim, sys; hevsim.run(sys.argv[1], out=sys.argv[2])" \
-  "$scen" "$work/py"
-ok "hevsim.run(out=) exits 0" '[ $? -eq 0 ]'
+# The Python module is not built under HEVSIM_SANITIZE (an instrumented extension cannot load into
+# the system's interpreter); there the comparison is CLI against matrix only.
+compared=("$case_dir")
+if [ -d "$BUILD/python/hevsim" ]; then
+  PYTHONPATH=$BUILD/python /usr/bin/python3 -c "import hevsim, sys; hevsim.run(sys.argv[1], out=sys.argv[2])" \
+    "$scen" "$work/py"
+  ok "hevsim.run(out=) exits 0" '[ $? -eq 0 ]'
+  compared+=("$work/py")
+fi
 cat >"$work/m.yaml" <<YAML
 hevsim_matrix: 1
 name: one
@@ -22,8 +29,7 @@ metrics: [energy.fuel_kwh]
 YAML
 "$HEVSIM" matrix run "$work/m.yaml" --out "$work/mx" -q 2>/dev/null
 ok "hevsim matrix run exits 0" '[ $? -eq 0 ]'
-case_dir=$work/mx/cases/only
-for d in "$work/py" "$case_dir"; do
+for d in "${compared[@]}"; do
   ok "summary.json of $(basename "$d") is the CLI's, byte for byte" 'cmp -s "$work/cli/summary.json" "$d/summary.json"'
   ok "timeseries.csv of $(basename "$d") is the CLI's, byte for byte" 'cmp -s "$work/cli/timeseries.csv" "$d/timeseries.csv"'
   ok "scenario.resolved.yaml of $(basename "$d") is the CLI's but for its header" \
