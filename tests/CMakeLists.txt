@@ -6,7 +6,7 @@ file(GLOB HEVSIM_UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit
 # The DP kernel is plugin-internal; the unit tests compile it too (dp_core.hpp's tests).
 set(HEVSIM_DP_KERNEL_SOURCE ${CMAKE_SOURCE_DIR}/plugins/dp/dp_kernel.cpp)
 # So is the SAE J1711 arithmetic of report.sae_j1711 (a separate CS test run is fed to it directly).
-set(HEVSIM_J1711_CORE_SOURCE ${CMAKE_SOURCE_DIR}/plugins/reports/j1711_core.cpp)
+set(HEVSIM_J1711_CORE_SOURCE ${CMAKE_SOURCE_DIR}/plugins/reports/j1711_core.cpp ${CMAKE_SOURCE_DIR}/plugins/reports/j1711_runs.cpp)
 add_executable(hevsim_unit_tests ${HEVSIM_UNIT_SOURCES} ${HEVSIM_DP_KERNEL_SOURCE} ${HEVSIM_J1711_CORE_SOURCE})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(${HEVSIM_DP_KERNEL_SOURCE} TARGET_DIRECTORY hevsim_unit_tests PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -38,6 +38,14 @@
 
 namespace {
 
+/// A start SOC a procedure asks for must lie within the battery's physical range.
+void check_start(double soc_pct, double lo, double hi) {
+  if (!(soc_pct >= lo && soc_pct <= hi))
+    throw hevsim::RuntimeError("a run was to start at " + hevsim::format_number(soc_pct) +
+                               " % SOC, outside the battery's " + hevsim::format_number(lo) + " .. " +
+                               hevsim::format_number(hi) + " %");
+}
+
 using hevsim::ConfigError;
 using hevsim::Mark;
 
@@ -237,6 +245,11 @@ class EquivalentCircuit : public hevsim::Battery {
   void reset() override {
     soc_ = p_.initial_soc_pct;
     v1_ = 0;
+  }
+  void reset_to(double soc_pct) override {
+    check_start(soc_pct, p_.soc_min_pct, p_.soc_max_pct);
+    soc_ = soc_pct;
+    v1_ = 0;  // at rest
   }
   double soc_pct() const override { return soc_; }
   double capacity_kwh() const override { return cap_kwh_; }
@@ -1005,6 +1018,10 @@ class TableBattery final : public hevsim::Battery {
   }
 
   void reset() override { soc_now_ = p_.initial_soc_pct; }
+  void reset_to(double soc_pct) override {
+    check_start(soc_pct, p_.soc_min_pct, p_.soc_max_pct);
+    soc_now_ = soc_pct;
+  }
   double soc_pct() const override { return soc_now_; }
   double capacity_kwh() const override { return cap_kwh_; }
   double voc_v() const override { return table(ocv_, soc_now_ / 100.0); }

@@ -352,6 +352,7 @@ class MapGenset final : public hevsim::Genset {
     t.bus_kw = p_.warmup_spin_kw;
     return t;
   }
+  double fuel_lhv_mj_per_kg() const override { return p_.fuel_lhv_mj_per_kg; }
   hevsim::Json counters() const override {
     hevsim::Json j = hevsim::Json::object();
     j["starts"] = static_cast<unsigned long>(starts_);

@@ -16,13 +16,22 @@ class BevPowertrain final : public hevsim::Powertrain {
  public:
   struct Params {
     hevsim::Value motor;
+    double charger_kw;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.section("motor", &Params::motor, "motor", "Traction drive: motor behind its single-speed gear (eq. 4).");
+    s.number("charger_kw", &Params::charger_kw, "kW", "On-board charger AC rating.")
+        .def(6.6)
+        .gt(0)
+        .le(1000)
+        .reason(
+            "A common Level-2 on-board charger rating (not from a data sheet); reports read only that a BEV has a "
+            "plug, the rating changes no figure.");
     return s;
   }
-  BevPowertrain(const Params& p, hevsim::Context& ctx) {
+  double charger_kw() const override { return p_.charger_kw; }
+  BevPowertrain(const Params& p, hevsim::Context& ctx) : p_(p) {
     motor_ = ctx.create<hevsim::Motor>(p.motor);
     motor_type_ = p.motor.find("type")->text();
   }
@@ -87,6 +96,7 @@ class BevPowertrain final : public hevsim::Powertrain {
   }
 
  private:
+  Params p_;
   /// The drive's step, or the measured electrical load as a step without losses.
   hevsim::MotorStep traction(std::size_t k, double regen_cap, double drive_cap) const {
     const hevsim::Demand& d = *run_.demand;

@@ -183,6 +183,7 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
     fuel_kj_ += out.fuel_kw * dt_;
   }
 
+  double fuel_lhv_mj_per_kg() const override { return engine_->fuel_lhv_mj_per_kg(); }
   hevsim::Json summary() const override {
     hevsim::Json j = hevsim::Json::object();
     j["engine_type"] = engine_type_;

@@ -105,6 +105,7 @@ class PowerSplit final : public hevsim::Powertrain {
     if (s.e.on) (s.e.fuel_cut ? cut_s_ : on_s_) += run_.dt_s;
   }
 
+  double fuel_lhv_mj_per_kg() const override { return engine_->fuel_lhv_mj_per_kg(); }
   hevsim::Json summary() const override {
     hevsim::Json j = hevsim::Json::object();
     j["engine_type"] = engine_type_;

@@ -23,6 +23,7 @@ class SeriesPowertrain final : public hevsim::Powertrain {
   struct Params {
     hevsim::Value motor, genset;
     double max_regen_current_a;
+    double charger_kw;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
@@ -34,6 +35,14 @@ class SeriesPowertrain final : public hevsim::Powertrain {
         .ge(0)
         .le(1e5)
         .reason("The paper limits regen current while the gen-set charges but gives no number.");
+    s.number("charger_kw", &Params::charger_kw, "kW",
+             "On-board charger AC rating; 0: no plug (charge sustaining only).")
+        .def(3.3)
+        .ge(0)
+        .le(1000)
+        .reason(
+            "Paper section 2.2: a 3.3 kW BRUSA on-board charger. Reports read only whether there is one (> 0): "
+            "a vehicle without a plug is never charge depleting.");
     return s;
   }
 
@@ -47,6 +56,9 @@ class SeriesPowertrain final : public hevsim::Powertrain {
     warm_steps_ = start_.delay_s > 0 ? static_cast<std::size_t>(std::ceil(start_.delay_s / dt_ - 1e-9)) : 0;
     for (const auto& pt : points_) plan_fuel_.push_back({pt.elec_kw, pt.fuel_kw});
   }
+
+  double fuel_lhv_mj_per_kg() const override { return genset_->fuel_lhv_mj_per_kg(); }
+  double charger_kw() const override { return p_.charger_kw; }
 
   std::vector<hevsim::ControlVariable> control_space() const override {
     hevsim::ControlVariable v;

@@ -1,2 +1,2 @@
 # j1711_core.cpp is also compiled into the unit tests (tests/CMakeLists.txt).
-hevsim_add_plugin(hevsim_reports SOURCES sae_j1711.cpp j1711_core.cpp fuel_economy.cpp)
+hevsim_add_plugin(hevsim_reports SOURCES sae_j1711.cpp j1711_core.cpp j1711_runs.cpp fuel_economy.cpp j1711_procedure.cpp)

@@ -24,6 +24,7 @@ const UfCurve kMdiuf{"mdiuf", 400.0, {13.1, -18.7, 5.22, 8.15, 3.53, -1.34, -4.0
 Json per_km(double kwh, double km) { return km > 0 ? Json(kwh * 1000.0 / km) : Json(); }
 
 void accumulate(Sums& s, const TripAccumulator::Interval& x, double dt, double h) {
+  // (x.mode_cs is forced to 1 by the caller for a vehicle without a charger.)
   s.m += x.speed_mps * dt;
   s.fuel_kwh += x.fuel_kw * h;
   s.dc_kwh += x.battery_kw * h;
@@ -38,8 +39,7 @@ double nec_basis_kwh(const Sums& x) { return x.fuel_kwh > 0 ? x.fuel_kwh : x.whe
 
 /// J1711's end of the CD test: a cycle whose |NEC| is within cd_end_nec_pct of its basis.
 bool charge_sustaining(const Sums& x, double cd_end_nec_pct) {
-  const double ref = nec_basis_kwh(x);
-  return ref > 0 && std::fabs(100.0 * -x.chem_kwh / ref) <= cd_end_nec_pct;
+  return charge_sustaining_cycle(x.chem_kwh, x.fuel_kwh, x.wheel_pos_kwh, cd_end_nec_pct);
 }
 
 struct Conversion {
@@ -120,14 +120,18 @@ const std::vector<std::string>& headline_keys() {
 }
 
 TripAccumulator::TripAccumulator(std::vector<Cycle> cycles, double dt_s, bool has_genset, const Settings& s)
-    : dt_(dt_s), h_(dt_s / 3600.0), cd_end_pct_(s.cd_end_nec_pct) {
+    : dt_(dt_s), h_(dt_s / 3600.0), cd_end_pct_(s.cd_end_nec_pct), plug_in_(s.plug_in) {
   t_.has_genset = has_genset;
   t_.cycles = std::move(cycles);
   t_.cycle.resize(t_.cycles.size());
   t_.first_cs_cycle = t_.cycles.size();
+  // Why: a vehicle without a charger has no CD test; every cycle is charge sustaining.
+  if (!plug_in_ && !t_.cycles.empty()) t_.first_cs_cycle = 0;
 }
 
-void TripAccumulator::add(const Interval& x) {
+void TripAccumulator::add(const Interval& in) {
+  Interval x = in;
+  if (!plug_in_) x.mode_cs = 1;
   const std::size_t nc = t_.cycles.size();
   // A cycle is judged when it is over: the first that sustains charge starts the CS test.
   while (c_ < nc && k_ >= t_.cycles[c_].end) {
@@ -325,6 +329,8 @@ Json cycle_by_cycle(const TripSums& t, const TripSums* cs_test, const Settings& 
   std::size_t first_cs = nc;  // J1711: the first cycle meeting the criterion ends the CD test
   for (std::size_t i = 0; i < nc; ++i)
     if (cycle_row(sums[i], t.cycles[i], i, s, rows[i]) && first_cs == nc) first_cs = i;
+  if (!s.plug_in) first_cs = nc > 0 ? 0 : nc;                                              // no charger: no CD test
+  if (s.plug_in && s.first_cs_cycle != kJudge) first_cs = std::min(s.first_cs_cycle, nc);  // the procedure's
   if (first_cs != t.first_cs_cycle)
     throw RuntimeError(
         "report.sae_j1711: the trip was summed with another end-of-CD criterion than it is reported with");
@@ -362,6 +368,7 @@ Json cycle_by_cycle(const TripSums& t, const TripSums* cs_test, const Settings& 
   Json j = Json::object();
   j["cd_end_nec_pct"] = s.cd_end_nec_pct;
   j["cs_nec_tolerance_pct"] = s.cs_nec_tolerance_pct;
+  if (!s.plug_in) j["plug_in"] = false;
   j["cycles"] = table;
   j["cd_cycles"] = n_cd;
   j["transition_cycle"] = has_transition ? Json(n_cd) : Json();

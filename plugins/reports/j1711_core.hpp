@@ -57,7 +57,21 @@ struct TripView {
 /// parts the whole trip is one cycle; intervals before the first part form a cycle of their own.
 std::vector<Cycle> cycles_from_parts(const std::vector<std::pair<std::string, std::size_t>>& parts, std::size_t n);
 
+constexpr std::size_t kJudge = static_cast<std::size_t>(-1);
+
+/// What procedure.sae_j1711 tells report.sae_j1711 (the same library): its runs' phases, and the keys
+/// of its summary section holding the end of the CD test it found.
+constexpr const char* kPhaseCd = "cd";
+constexpr const char* kPhaseCs = "cs";
+constexpr const char* kCdEndKey = "cd_end_nec_pct";          ///< the criterion it judged with
+constexpr const char* kFirstCsKey = "first_cs_cycle_index";  ///< 0-based CD-test run meeting it, or null
+
 struct Settings {
+  /// False for a vehicle without a charger (Powertrain::charger_kw() == 0): every interval is
+  /// charge sustaining, whatever the strategy's mode flag says, and no cycle is CD.
+  bool plug_in = true;
+  /// The first charge-sustaining cycle when a procedure has judged it (kJudge: by cd_end_nec_pct).
+  std::size_t first_cs_cycle = kJudge;
   double charger_efficiency = 0.83;
   std::string uf_curve = "fuf";
   double soc_correction_efficiency = 0;  ///< 0: the run's sum genset_elec_kw / sum fuel_kw
@@ -71,6 +85,9 @@ struct Sums {
   bool any_cs = false;
   double km() const { return m / 1000.0; }
 };
+
+/// a += b (every sum; any_cs or-ed).
+void add(Sums& a, const Sums& b);
 
 /// Everything both methods need of a run: sums per test cycle, per CD/CS mode, over the CS test
 /// (the cycles from the first charge-sustaining one on) and over the whole run. Its size grows
@@ -108,11 +125,30 @@ class TripAccumulator {
  private:
   TripSums t_;
   double dt_, h_, cd_end_pct_;
+  bool plug_in_ = true;
   std::size_t k_ = 0, c_ = 0;
 };
 
 /// A TripView's sums (the view's cycles; Settings for the end-of-CD criterion).
 TripSums summarize(const TripView& t, const Settings& s);
+
+/// J1711's end of the CD test: |NEC| <= `pct` % of the cycle's fuel energy (of its positive
+/// tractive energy when it burns none). NEC = -chemical energy out; false with no basis.
+bool charge_sustaining_cycle(double chem_out_kwh, double fuel_kwh, double wheel_pos_kwh, double pct);
+
+/// A run of a vehicle without a charger: every interval charge sustaining (the strategy's CD
+/// intervals moved to CS), the whole trip the CS test, no CD cycle.
+void as_charge_sustaining(TripSums& t);
+
+/// Several runs as one trip, each run one test cycle (a procedure's CD test): the runs' sums in
+/// order; the first CS cycle from `s.first_cs_cycle` (or judged).
+TripSums concatenate(const std::vector<TripSums>& runs, const std::vector<std::string>& labels, const Settings& s);
+
+/// A charge-sustaining hybrid's test (SAE J1711 HEV test, J1711-2010's rule): |NEC| within
+/// cs_nec_tolerance_pct of the fuel energy: the fuel as it is; outside it: no figure (status
+/// not_charge_balanced). Fuel economy in Wh/km, and L/100 km and mpg with the fuel's heating value
+/// and density (null where unknown).
+Json hev_cs_test(const TripSums& t, const Settings& s, double lhv_mj_per_kg, double density_kg_per_l);
 
 /// The keys both methods fill; the report copies the chosen method's values to its top level.
 const std::vector<std::string>& headline_keys();

@@ -142,19 +142,84 @@ class SaeJ1711 final : public hevsim::Report {
   }
 
   hevsim::Json compute(const hevsim::RunRecord& run) const override {
+    // Why a record without a powertrain counts as a plug-in: hand-built trips (tests) name no charger.
+    const bool plug_in = !run.totals || !run.totals->powertrain || run.totals->charger_kw > 0;
+    if (run.runs) return compute_procedure(run, plug_in);
+    j1711::TripSums t = sums_of(run);
+    j1711::Settings s = settings();
+    s.plug_in = plug_in;
+    if (!plug_in) j1711::as_charge_sustaining(t);
+    // Why both always: the two readings differ, and a report that shows only one hides by how much.
+    const hevsim::Json trip = j1711::paper_trip_level(t, s);
+    hevsim::Json cbc = j1711::cycle_by_cycle(t, nullptr, s);
+    cbc["cycles_from"] = p_.cycles_from;
+    hevsim::Json j = assemble(t, trip, cbc, "run");
+    if (!plug_in) j["hev"] = hev(t, s, *run.totals);
+    return j;
+  }
+
+ private:
+  static j1711::TripSums sums_of(const hevsim::RunRecord& run) {
     auto* stream = dynamic_cast<Stream*>(run.stream);
     if (!stream) throw hevsim::RuntimeError("report.sae_j1711: the run has no time series");
     double initial_soc = stream->first_soc();
     if (run.totals && run.totals->battery) initial_soc = run.totals->soc_initial_pct;
-    const j1711::TripSums t = stream->finish(initial_soc);
-    const j1711::Settings s = settings();
-    // Why both always: the two readings differ, and a report that shows only one hides by how much.
-    const hevsim::Json trip = j1711::paper_trip_level(t, s);
-    // Why no separate CS test yet: the kernel runs one scenario per report (see the docs).
-    hevsim::Json cbc = j1711::cycle_by_cycle(t, nullptr, s);
-    cbc["cycles_from"] = p_.cycles_from;
+    return stream->finish(initial_soc);
+  }
 
+  static hevsim::Json hev(const j1711::TripSums& cs, const j1711::Settings& s, const hevsim::RunTotals& tot) {
+    return j1711::hev_cs_test(cs, s, tot.fuel_lhv_mj_per_kg, tot.fuel_density_kg_per_l);
+  }
+
+  /// A procedure's runs: the CD test's cycles (phases cd and cd_confirm, one cycle per run, the end of
+  /// CD where the procedure found it) and the CS test (phase cs) as the separate CS run.
+  hevsim::Json compute_procedure(const hevsim::RunRecord& run, bool plug_in) const {
+    std::vector<j1711::TripSums> cd, cs;
+    std::vector<std::string> cd_labels, cs_labels;
+    std::size_t first_confirm = j1711::kJudge;
+    // Why the procedure's judgement: it ended the CD test there; the report must not judge anew.
+    if (run.procedure)
+      if (const hevsim::Json* v = run.procedure->find(j1711::kFirstCsKey))
+        if (v->kind() == hevsim::Json::Kind::number) first_confirm = static_cast<std::size_t>(v->number());
+    for (const hevsim::RunRecord& r : *run.runs) {
+      if (r.phase == j1711::kPhaseCd) {
+        cd.push_back(sums_of(r));
+        cd_labels.push_back(r.label);
+      } else if (r.phase == j1711::kPhaseCs) {
+        cs.push_back(sums_of(r));
+        cs_labels.push_back(r.label);
+      }
+    }
+    j1711::Settings s = settings();
+    s.plug_in = plug_in;
+    s.first_cs_cycle = first_confirm == j1711::kJudge ? cd.size() : first_confirm;
+    if (cs.empty()) throw hevsim::RuntimeError("report.sae_j1711: the procedure ran no CS test (phase cs)");
+    j1711::Settings cs_settings = s;
+    cs_settings.first_cs_cycle = j1711::kJudge;
+    j1711::TripSums cs_trip = j1711::concatenate(cs, cs_labels, cs_settings);
+    if (!plug_in || cd.empty()) {
+      // A charge-sustaining hybrid (or a procedure without a CD test): the CS test is the trip.
+      s.plug_in = false;
+      j1711::as_charge_sustaining(cs_trip);
+      const hevsim::Json trip = j1711::paper_trip_level(cs_trip, s);
+      hevsim::Json cbc = j1711::cycle_by_cycle(cs_trip, nullptr, s);
+      hevsim::Json j = assemble(cs_trip, trip, cbc, "procedure");
+      j["hev"] = hev(cs_trip, s, *run.totals);
+      return j;
+    }
+    const j1711::TripSums cd_trip = j1711::concatenate(cd, cd_labels, s);
+    const hevsim::Json trip = j1711::paper_trip_level(cd_trip, s);
+    hevsim::Json cbc = j1711::cycle_by_cycle(cd_trip, &cs_trip, s);
+    hevsim::Json j = assemble(cd_trip, trip, cbc, "procedure");
+    if (run.procedure)
+      if (const hevsim::Json* v = run.procedure->find(j1711::kCdEndKey)) j["cycle_by_cycle"]["cd_end_nec_pct"] = *v;
+    return j;
+  }
+
+  hevsim::Json assemble(const j1711::TripSums& t, const hevsim::Json& trip, const hevsim::Json& cbc,
+                        const char* source) const {
     hevsim::Json j = hevsim::Json::object();
+    if (std::string(source) == "procedure") j["source"] = source;
     j["method"] = p_.method;
     j["charger_efficiency"] = p_.charger_efficiency;
     j["uf_curve"] = p_.uf_curve;
@@ -169,7 +234,6 @@ class SaeJ1711 final : public hevsim::Report {
     return j;
   }
 
- private:
   j1711::Settings settings() const {
     j1711::Settings s;
     s.charger_efficiency = p_.charger_efficiency;

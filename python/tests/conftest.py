@@ -24,7 +24,10 @@ def cli_run(scen, out, *sets, env=None):
     subprocess.run(cmd, check=True, env=env)
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
-    return summary, read_csv(os.path.join(out, "timeseries.csv"))
+    series = os.path.join(out, "timeseries.csv")
+    if not os.path.exists(series):  # a procedure: one file per run; Python keeps the last run's series
+        series = os.path.join(out, sorted(f for f in os.listdir(out) if f.startswith("timeseries_"))[-1])
+    return summary, read_csv(series)
 
 
 def read_csv(path):

@@ -18,7 +18,10 @@ while IFS= read -r f; do
   out="$work/$(echo "$rel" | tr / _)"
   if ! "$HEVSIM" validate "$f" >/dev/null 2>"$work/err"; then fail=$((fail + 1)); echo "FAIL validate $rel"; cat "$work/err"; continue; fi
   if ! "$HEVSIM" run "$f" --out "$out" -q 2>"$work/err"; then fail=$((fail + 1)); echo "FAIL run $rel"; cat "$work/err"; continue; fi
-  for x in summary.json timeseries.csv scenario.resolved.yaml; do
+  # A procedure's run folder holds each run's series (timeseries_NN_<label>.csv) instead of one.
+  series=timeseries.csv
+  grep -q '^procedure:' "$out/scenario.resolved.yaml" && series=$(cd "$out" && ls timeseries_01_*.csv 2>/dev/null | head -1)
+  for x in summary.json "${series:-timeseries_01_*.csv}" scenario.resolved.yaml; do
     [ -s "$out/$x" ] || { fail=$((fail + 1)); echo "FAIL $rel: no $x"; }
   done
   head -c 4 "$f" | grep -q '^# ya' || { fail=$((fail + 1)); echo "FAIL $rel: first line is not the yaml-language-server schema comment"; }
@@ -26,7 +29,9 @@ while IFS= read -r f; do
   if ! "$HEVSIM" run "$out/scenario.resolved.yaml" --out "$out.again" -q 2>"$work/err"; then
     fail=$((fail + 1)); echo "FAIL rerun $rel"; cat "$work/err"; continue
   fi
-  cmp -s "$out/timeseries.csv" "$out.again/timeseries.csv" || { fail=$((fail + 1)); echo "FAIL $rel: resolved re-run time series differs"; }
+  for x in "$out"/timeseries*.csv; do
+    cmp -s "$x" "$out.again/${x##*/}" || { fail=$((fail + 1)); echo "FAIL $rel: resolved re-run time series ${x##*/} differs"; }
+  done
   grep -v '"file"' "$out/summary.json" >"$work/a"; grep -v '"file"' "$out.again/summary.json" >"$work/b"
   sed -i 's/"name": .*//' "$work/a" "$work/b"
   cmp -s "$work/a" "$work/b" || { fail=$((fail + 1)); echo "FAIL $rel: resolved re-run summary differs"; diff "$work/a" "$work/b" | head; }

@@ -1,6 +1,7 @@
 #include "kernel/plant.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <hevsim/text.hpp>
 #include <stdexcept>
@@ -109,6 +110,39 @@ void make_part(const Registry& reg, double dt, unsigned threads, const RoleInfo&
   }
 }
 
+/// A procedure against the scenario's cycle, and the one heating value: `fuel:` against the engine's.
+void check_procedure_and_fuel(Plant& p, const Value& resolved, Diagnostics& diags) {
+  if (const Procedure* proc = p.procedure()) {
+    const Value* cyc = resolved.find("cycle");
+    if (proc->uses_scenario_cycle() && !p.cycle() && !cyc)
+      diags.error(resolved.find("procedure")->mark(), "cycle",
+                  "procedure '" + p.type(RoleId::procedure) +
+                      "' drives the scenario's cycle, so it needs a 'cycle' section (the test cycle it repeats)");
+    if (!proc->uses_scenario_cycle() && cyc)
+      diags.error(cyc->mark(), "cycle",
+                  "procedure '" + p.type(RoleId::procedure) +
+                      "' drives cycles of its own and would ignore this one; remove the 'cycle' section");
+  }
+  const Powertrain* pt = p.powertrain();
+  const double engine_lhv = pt ? pt->fuel_lhv_mj_per_kg() : 0.0;
+  p.fuel_lhv_mj_per_kg = engine_lhv;
+  const Value* fuel = resolved.find("fuel");
+  if (!fuel) return;
+  const FuelParams f = fuel_spec().bind(*fuel);
+  if (f.density_kg_per_l) p.fuel_density_kg_per_l = *f.density_kg_per_l;
+  if (!f.lhv_mj_per_kg) return;
+  // Why an error: two heating values give one run two fuel masses (the engine's and a report's).
+  if (engine_lhv > 0 && std::fabs(*f.lhv_mj_per_kg - engine_lhv) > 1e-9 * engine_lhv) {
+    const Value* v = fuel->find("lhv_mj_per_kg");
+    diags.error(v ? v->mark() : fuel->mark(), "fuel.lhv_mj_per_kg",
+                "differs from the heating value of the powertrain's engine (" + format_number(engine_lhv) +
+                    " MJ/kg, powertrain '" + p.type(RoleId::powertrain) + "'): give one heating value (got " +
+                    format_number(*f.lhv_mj_per_kg) + ")");
+    return;
+  }
+  p.fuel_lhv_mj_per_kg = *f.lhv_mj_per_kg;
+}
+
 }  // namespace
 
 bool threads_from_environment() { return std::getenv("HEVSIM_THREADS") != nullptr; }
@@ -173,6 +207,7 @@ Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads) 
     diags.error(resolved.find("powertrain")->mark(), "powertrain",
                 "powertrain '" + p.type(RoleId::powertrain) + "' declares more than " + std::to_string(kMaxLosses) +
                     " loss terms");
+  check_procedure_and_fuel(p, resolved, diags);
   diags.throw_if_any();
   // Why a default OBD scheduler: summaries then always report OBD events for powertrain runs.
   if (pt && !p.obd()) {

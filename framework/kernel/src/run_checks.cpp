@@ -59,7 +59,7 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   Diagnostics errors;
   std::vector<Diagnostic> warnings;
   const double dt = p.sim.time_step_s;
-  const CycleTrace trace = p.cycle()->trace();
+  const CycleTrace trace = p.cycle() ? p.cycle()->trace() : CycleTrace();
   const double duration = trace.size() >= 2 ? trace.time_s.back() - trace.time_s.front() : 0.0;
   const double q = std::floor(duration / dt + 1e-9);
   const Value* sim = resolved.find("simulation");
@@ -70,15 +70,20 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
                      format_number(q) + " intervals, more than the limit of " + std::to_string(limits::kRunIntervals) +
                      " (choose a longer time_step_s)");
   // Every plugin of the plant checks itself against the rest (PluginBase::check_plant).
-  const std::size_t intervals = q <= static_cast<double>(limits::kRunIntervals) ? static_cast<std::size_t>(q) : 0;
   Plan plan;
   plan.dt_s = dt;
-  plan.intervals = intervals;
   plan.powertrain = p.powertrain();
   plan.powertrain_type = p.type(RoleId::powertrain);
   if (plan.powertrain) plan.controls = plan.powertrain->control_space();
   plan.battery = p.battery();
   plan.obd = p.obd();
+  plan.fuel_lhv_mj_per_kg = p.fuel_lhv_mj_per_kg;
+  plan.fuel_density_kg_per_l = p.fuel_density_kg_per_l;
+  // Why one interval without a cycle: a procedure's own traces are not known before it runs.
+  const std::size_t intervals = !p.cycle()                                        ? 1
+                                : q <= static_cast<double>(limits::kRunIntervals) ? static_cast<std::size_t>(q)
+                                                                                  : 0;
+  plan.intervals = intervals;
   for (std::size_t r = 0; r < kRoleCount && intervals > 0; ++r) {
     const RoleInfo& role = kKernelRoles[r];
     const Value* sec = resolved.find(role.key);

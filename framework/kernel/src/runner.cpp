@@ -271,7 +271,8 @@ struct PowertrainLoop {
   Flows f;
   BatteryStep b;
 
-  PowertrainLoop(Plant& p_, RunResult& r_, std::size_t n_, double dt_, CallSite& site_, bool external_)
+  PowertrainLoop(Plant& p_, RunResult& r_, std::size_t n_, double dt_, CallSite& site_, bool external_,
+                 double start_soc_pct)
       : p(p_),
         r(r_),
         site(site_),
@@ -289,7 +290,7 @@ struct PowertrainLoop {
         acc(r.demand.at == LoadPoint::bus ? 0.0 : p.sim.accessory_load_kw),
         bus(batt, obd, obd_type, acc, dt) {
     // Why this order: the powertrain is begun and reset before its columns are laid out.
-    begin_plugins();
+    begin_plugins(start_soc_pct);
     lay = Layout(pt, batt != nullptr, pt_type, batt_type, strat_type);
     row.assign((lay.names.size() + 3) / 4 * 4, 0.0);
     ledger = EnergyLedger(pt.loss_names());
@@ -320,7 +321,7 @@ struct PowertrainLoop {
     return s;
   }
   /// begin() and reset() of every stateful plugin.
-  void begin_plugins() {
+  void begin_plugins(double start_soc_pct) {
     PowertrainRun run;
     run.dt_s = dt;
     run.trace = &r.trace;
@@ -333,6 +334,10 @@ struct PowertrainLoop {
     if (batt) {
       site.at(batt_type, "reset()");
       batt->reset();
+      if (start_soc_pct >= 0) {
+        site.at(batt_type, "reset_to()");
+        batt->reset_to(start_soc_pct);
+      }
     }
     if (obd) {
       site.at(obd_type, "reset()");
@@ -514,6 +519,30 @@ struct PowertrainLoop {
   }
 };
 
+/// What reports read of a run (RunRecord::totals): the summary's totals and the plant's fuel.
+RunTotals run_totals(const RunSummary& s, const Plant& p) {
+  RunTotals t;
+  t.distance_km = s.cycle.distance_km;
+  t.duration_s = s.cycle.duration_s;
+  t.powertrain = s.energy.has_value();
+  if (s.energy) {
+    t.fuel_kwh = s.energy->fuel_kwh;
+    t.battery_chemical_out_kwh = s.energy->battery_chemical_net_kwh;
+    t.trace_miss_kwh = s.energy->trace_miss_kwh;
+  }
+  t.tractive_positive_kwh = s.cycle.at_wheels ? s.cycle.positive_propulsion_energy_kwh : 0.0;
+  t.battery = s.soc.has_value();
+  if (s.soc) {
+    t.soc_initial_pct = s.soc->initial_pct;
+    t.soc_final_pct = s.soc->final_pct;
+    t.battery_capacity_kwh = s.soc->capacity_kwh;
+  }
+  t.fuel_lhv_mj_per_kg = p.fuel_lhv_mj_per_kg;
+  t.fuel_density_kg_per_l = p.fuel_density_kg_per_l;
+  t.charger_kw = p.powertrain() ? p.powertrain()->charger_kw() : 0.0;
+  return t;
+}
+
 }  // namespace
 
 struct Simulation::Impl {
@@ -533,7 +562,11 @@ struct Simulation::Impl {
   std::vector<std::string> columns;
   std::vector<std::unique_ptr<ReportStream>> streams;  // per report, nullptr where it has none
 
-  Impl(Plant& plant, std::string nm, Recording rec) : p(plant), name(std::move(nm)), recording(rec) {}
+  RunSetup setup;
+  std::unique_ptr<ReportStream> proc_stream;
+
+  Impl(Plant& plant, std::string nm, Recording rec, const RunSetup& s)
+      : p(plant), name(std::move(nm)), recording(rec), setup(s) {}
 
   /// Runs f(); whatever escapes becomes a kernel-made RuntimeError naming the call site.
   // Why the copies into kernel-made errors: nothing of an error may depend on a plugin library
@@ -569,7 +602,8 @@ struct Simulation::Impl {
     const std::string& cycle_type = p.type(RoleId::cycle);
     const std::string& vehicle_type = p.type(RoleId::vehicle);
     site.at(cycle_type, "trace()");
-    r.trace = resample(p.cycle()->trace(), dt);
+    if (!setup.trace && !p.cycle()) throw RuntimeError("the run names no trace and the scenario has no cycle");
+    r.trace = resample(setup.trace ? *setup.trace : p.cycle()->trace(), dt);
     site.at(vehicle_type, "demand()");
     r.demand = p.vehicle()->demand(r.trace, dt);
     n = r.trace.size() - 1;  // intervals
@@ -586,7 +620,8 @@ struct Simulation::Impl {
     s.vehicle = p.vehicle()->summary();
     s.cycle = cycle_analysis(r.trace, r.demand, dt);
 
-    if (p.powertrain()) loop = std::make_unique<PowertrainLoop>(p, r, n, dt, site, who == Decisions::external);
+    if (p.powertrain())
+      loop = std::make_unique<PowertrainLoop>(p, r, n, dt, site, who == Decisions::external, setup.initial_soc_pct);
     columns = loop ? loop->lay.names : load_only_names();
     open_rows(columns);
     if (loop) {
@@ -616,6 +651,11 @@ struct Simulation::Impl {
       streams.push_back(static_cast<const Report&>(*rep.object).open(start));
       if (streams.back()) rows.streams.push_back({streams.back().get(), &rep.type});
     }
+    if (setup.procedure) {
+      site.at(p.type(RoleId::procedure), "open()");
+      proc_stream = setup.procedure->open(start);
+      if (proc_stream) rows.streams.push_back({proc_stream.get(), &p.type(RoleId::procedure)});
+    }
   }
 
   void check_step(bool with_strategy) const {
@@ -635,29 +675,14 @@ struct Simulation::Impl {
                          " intervals");
   }
 
-  RunResult finish() {
-    if (loop) loop->finish();
-    site.k = kNoStep;
-    site.at(Rows::kernel_name(), "writing the time series");
-    for (RowSink* sk : rows.sinks) sk->close();
+  void compute_reports() {
     RunSummary& s = r.summary;
-    RunTotals totals;
-    totals.distance_km = s.cycle.distance_km;
-    totals.duration_s = s.cycle.duration_s;
-    totals.powertrain = s.energy.has_value();
-    totals.fuel_kwh = s.energy ? s.energy->fuel_kwh : 0.0;
-    totals.battery = s.soc.has_value();
-    if (s.soc) {
-      totals.soc_initial_pct = s.soc->initial_pct;
-      totals.soc_final_pct = s.soc->final_pct;
-      totals.battery_capacity_kwh = s.soc->capacity_kwh;
-    }
     const Json so_far = to_json(s);
     RunRecord rec;
     rec.trace = &r.trace;
     rec.demand = &r.demand;
     rec.dt_s = dt;
-    rec.totals = &totals;
+    rec.totals = &r.totals;
     rec.summary = &so_far;
     rec.battery = p.battery();
     const auto& reports = p.of(RoleId::report);
@@ -666,6 +691,22 @@ struct Simulation::Impl {
       const Report& report = static_cast<const Report&>(*reports[i].object);
       rec.stream = streams[i].get();
       s.reports.emplace_back(report.key(), report.compute(rec));
+    }
+  }
+
+  RunResult finish() {
+    if (loop) loop->finish();
+    site.k = kNoStep;
+    site.at(Rows::kernel_name(), "writing the time series");
+    for (RowSink* sk : rows.sinks) sk->close();
+    RunSummary& s = r.summary;
+    r.totals = run_totals(s, p);
+    if (setup.procedure) {
+      // Why no reports here: under a procedure they sum up every run at once (Session::run).
+      for (auto& st : streams) r.report_streams.emplace_back(std::move(st));
+      r.procedure_stream = std::move(proc_stream);
+    } else {
+      compute_reports();
     }
     streams.clear();
     s.output.timeseries = p.output.timeseries;
@@ -679,8 +720,8 @@ struct Simulation::Impl {
   }
 };
 
-Simulation::Simulation(Plant& plant, std::string scenario_name, Recording recording)
-    : impl_(std::make_unique<Impl>(plant, std::move(scenario_name), recording)) {}
+Simulation::Simulation(Plant& plant, std::string scenario_name, Recording recording, const RunSetup& setup)
+    : impl_(std::make_unique<Impl>(plant, std::move(scenario_name), recording, setup)) {}
 Simulation::~Simulation() = default;
 
 void Simulation::begin(Decisions who) {
@@ -719,8 +760,8 @@ const RunResult& Simulation::partial() const { return impl_->r; }
 const Flows& Simulation::last_flows() const { return impl_->loop ? impl_->loop->f : impl_->no_flows; }
 const BatteryStep& Simulation::last_battery_step() const { return impl_->loop ? impl_->loop->b : impl_->no_step; }
 
-RunResult run_plant(Plant& p, const std::string& scenario_name, Recording recording) {
-  Simulation sim(p, scenario_name, recording);
+RunResult run_plant(Plant& p, const std::string& scenario_name, Recording recording, const RunSetup& setup) {
+  Simulation sim(p, scenario_name, recording, setup);
   sim.begin();
   sim.run_to_end();
   return sim.finish();

@@ -26,6 +26,8 @@ const std::vector<TopKey>& top_level_keys() {
          "Extra plugin folders (relative to this file), searched after HEVSIM_PLUGIN_PATH."},
         {"simulation", "", false, false, "Kernel settings: time step and accessory load."},
         {"output", "", false, false, "What a run writes: the time series in full, thinned or not at all."},
+        {"fuel", "", false, false,
+         "The fuel: lower heating value and density every report uses (default: the engine's heating value)."},
     };
     // The sections: one per kernel role, from the one role list.
     for (const RoleInfo& r : kKernelRoles) k.push_back({r.key, r.name, r.list, r.required, r.help});
@@ -65,6 +67,21 @@ const Spec<OutputParams>& output_spec() {
         .ge(1)
         .le(1000000000)
         .reason("Used only with timeseries: every_n; 10 thins a 1 s run to 10 s rows, the paper's DP stage length.");
+    return s;
+  }();
+  return spec;
+}
+
+const Spec<FuelParams>& fuel_spec() {
+  static const Spec<FuelParams> spec = [] {
+    Spec<FuelParams> s;
+    s.optional_number("lhv_mj_per_kg", &FuelParams::lhv_mj_per_kg, "MJ/kg",
+                      "Lower heating value (= kJ/g); must equal the engine's where the engine states one.")
+        .gt(0)
+        .le(150);
+    s.optional_number("density_kg_per_l", &FuelParams::density_kg_per_l, "kg/L", "Density, for volumes (L, mpg).")
+        .gt(0)
+        .le(2);
     return s;
   }();
   return spec;
@@ -633,6 +650,13 @@ Value resolve_top_level(const TopKey& k, const Value& v, const Registry& reg, Di
     return Value::scalar(v.text(), v.mark(), true);
   }
   if (k.key == "plugin_paths") return resolve_plugin_paths(v, diags);
+  if (k.key == "fuel") return resolve_map(fuel_spec(), v, k.key, reg, diags, false);
+  // Why the short form: a procedure is named like the standard it follows (`procedure: sae_j1711`).
+  if (k.key == "procedure" && v.is_scalar() && v.text().find('.') == std::string::npos) {
+    Value sec = Value::map(v.mark());
+    sec.set("type", Value::scalar("procedure." + v.text(), v.mark()), v.mark());
+    return resolve_section(sec, k.role, k.key, reg, diags);
+  }
   if (const ParamSpec* ks = settings_spec(k.key)) return resolve_map(*ks, v, k.key, reg, diags, false);
   if (k.list) {
     Value seq = Value::sequence(v.mark());
@@ -667,7 +691,10 @@ Value resolve_scenario_impl(const Value& root, const Registry& reg, Diagnostics&
     const Value::Entry* e = root.find_entry(k.key);
     if (k.key == "extends") continue;
     if (!e) {
-      if (k.required && !fragment) {
+      // Why: a procedure may bring its own cycles; whether it needs the scenario's is checked once
+      // it is built (kernel/plant.cpp).
+      const bool procedure_cycle = k.key == "cycle" && root.find("procedure");
+      if (k.required && !fragment && !procedure_cycle) {
         std::string extra =
             k.role.empty() ? "" : " {type: " + k.role + ".<name>, ...}; known: " + joined(reg.types(k.role));
         diags.error(root.mark(), k.key, "missing required section '" + k.key + "'" + extra);

@@ -197,6 +197,7 @@ void Session::reconfigure(Prepared& p, const std::vector<std::string>& sets) {
 }
 
 RunResult Session::run(Prepared& p, const RunOutputs& out) {
+  if (p.plant.procedure()) return run_procedure(p, out);
   Recording rec;
   rec.memory = out.keep_series;
   if (out.folder) rec.sink = &out.folder->timeseries(p.plant.output.step(), p.threads > 1);

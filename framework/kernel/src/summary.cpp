@@ -119,6 +119,21 @@ Json to_json(const RunSummary& s) {
     oj["energy_kwh"] = s.obd_energy_kwh;
     j["obd"] = oj;
   }
+  if (s.procedure) {
+    Json pj = s.procedure->facts.is_object() ? s.procedure->facts : Json::object();
+    pj["type"] = s.procedure->type;
+    Json runs = Json::array();
+    for (const auto& r : s.procedure->runs) {
+      Json rj = Json::object();
+      rj["label"] = r.label;
+      rj["phase"] = r.phase;
+      rj["timeseries"] = r.timeseries.empty() ? Json() : Json(r.timeseries);
+      rj["summary"] = r.summary;
+      runs.push_back(rj);
+    }
+    pj["runs"] = runs;
+    j["procedure"] = pj;
+  }
   for (const auto& r : s.reports) j[r.first] = r.second;
   j["output"] = output_json(s.output);
   Json w = Json::array();

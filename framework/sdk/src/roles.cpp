@@ -32,6 +32,11 @@ const char* to_string(EngineState s) {
   return "?";
 }
 
+void Battery::reset_to(double soc_pct) {
+  throw RuntimeError("this battery model cannot start a run at a stated SOC (" + std::to_string(soc_pct) +
+                     " %): it has no reset_to()");
+}
+
 bool Battery::predict(double soc_pct, double power_kw, double dt_s, double& soc_next) const {
   const BatteryStep s = predict_step(soc_pct, power_kw, dt_s);
   soc_next = s.soc_pct;

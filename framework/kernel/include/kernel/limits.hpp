@@ -21,6 +21,10 @@ constexpr std::size_t kExtendsDepth = 32;
 constexpr std::size_t kExtendsFiles = 256;
 /// Time-step intervals of one run (cycle duration / simulation.time_step_s).
 constexpr std::size_t kRunIntervals = 2000000;
+/// Runs of one procedure, whatever it declares (Procedure::max_runs()).
+constexpr std::size_t kProcedureRuns = 1000;
+/// Intervals of all the runs of one procedure together.
+constexpr std::size_t kProcedureIntervals = 20000000;
 /// Diagnostics printed for one command; the rest are counted.
 constexpr std::size_t kPrintedDiagnostics = 50;
 

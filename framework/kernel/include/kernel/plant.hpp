@@ -23,6 +23,8 @@ struct Plant {
   };
   SimulationParams sim;
   OutputParams output;
+  /// The run's fuel: `fuel:` where given, else the powertrain's engine (0: unknown).
+  double fuel_lhv_mj_per_kg = 0, fuel_density_kg_per_l = 0;
   std::array<std::vector<Part>, kRoleCount> parts;
 
   const std::vector<Part>& of(RoleId id) const { return parts[static_cast<std::size_t>(id)]; }
@@ -40,6 +42,7 @@ struct Plant {
   Battery* battery() const { return one<Battery>(RoleId::battery); }
   Strategy* strategy() const { return one<Strategy>(RoleId::strategy); }
   ObdScheduler* obd() const { return one<ObdScheduler>(RoleId::obd); }
+  Procedure* procedure() const { return one<Procedure>(RoleId::procedure); }
 };
 
 /// Creates every plugin of a resolved scenario; all creation errors are collected (ConfigError),

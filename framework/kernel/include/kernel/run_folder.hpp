@@ -35,6 +35,8 @@ class RunFolder {
   /// The folder's timeseries.csv, streamed (rows: every `step`-th, see OutputParams::step()); with
   /// `background`, formatted on a thread of its own. Once per folder.
   CsvWriter& timeseries(std::size_t step, bool background);
+  /// A further time series of its own name (a procedure's runs: "timeseries_01_cd_1.csv"); once per name.
+  CsvWriter& timeseries_file(const std::string& name, std::size_t step, bool background);
   void write(const std::string& name, const std::string& content);
   /// Every file written so far, the time series once its writer is closed (with hash_files(true)).
   const std::map<std::string, FileFacts>& files();
@@ -50,6 +52,11 @@ class RunFolder {
   std::map<std::string, std::string> kept_;  // in memory until place()
   std::string ts_text_;                      // the time series of a folder in memory
   std::unique_ptr<CsvWriter> ts_;
+  struct Extra {
+    std::string text;  // the series of a folder in memory
+    std::unique_ptr<CsvWriter> writer;
+  };
+  std::map<std::string, Extra> extra_;
   std::map<std::string, FileFacts> facts_;
   bool hash_ = false;
 };

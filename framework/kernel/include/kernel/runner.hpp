@@ -1,7 +1,9 @@
 #pragma once
 // Kernel-private: runs the simulation loop over a built plant.
 #include <hevsim/plugin.hpp>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "kernel/export.hpp"
 #include "kernel/plant.hpp"
@@ -16,6 +18,11 @@ struct RunResult {
   Demand demand;
   TimeSeries series;
   RunSummary summary;
+  RunTotals totals;  ///< what reports read of the run
+  /// A run of a procedure (RunSetup::procedure): the reports are not computed; their streams of the
+  /// run (one per report, nullptr where it has none) and the procedure's are kept for the session.
+  std::vector<std::shared_ptr<ReportStream>> report_streams;
+  std::shared_ptr<ReportStream> procedure_stream;
   /// summary.json's object (serialised from `summary` on each call).
   Json json() const { return to_json(summary); }
 };
@@ -30,8 +37,17 @@ struct Recording {
   RowSink* sink = nullptr;
 };
 
+/// How one run of a procedure differs from the scenario's own run.
+struct RunSetup {
+  const CycleTrace* trace = nullptr;  ///< the trace to drive (unresampled); nullptr: the scenario's cycle
+  double initial_soc_pct = -1;        ///< >= 0: the battery starts there (Battery::reset_to)
+  /// The procedure the run belongs to: its stream is opened, and the reports are left to the session.
+  const Procedure* procedure = nullptr;
+};
+
 /// Runs the loop (throws RuntimeError on a failed run, naming plugin, step and value).
-RunResult run_plant(Plant& plant, const std::string& scenario_name, Recording recording = {});
+RunResult run_plant(Plant& plant, const std::string& scenario_name, Recording recording = {},
+                    const RunSetup& setup = {});
 
 /// Resamples a trace to a uniform step (linear in speed and grade, gears held).
 CycleTrace resample(const CycleTrace& in, double dt_s);

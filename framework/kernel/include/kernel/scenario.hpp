@@ -1,6 +1,7 @@
 #pragma once
 // Kernel-private: scenario files (extends, --set) and their validation against plugin specs.
 #include <hevsim/value.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,13 @@ struct OutputParams {
   }
 };
 const Spec<OutputParams>& output_spec();
+
+/// The fuel the engine burns (`fuel:`): the one heating value and density every report uses. Both
+/// optional; a heating value must agree with the engine's (Powertrain::fuel_lhv_mj_per_kg()).
+struct FuelParams {
+  std::optional<double> lhv_mj_per_kg, density_kg_per_l;
+};
+const Spec<FuelParams>& fuel_spec();
 
 /// The kernel's own settings maps (no `type` key): "simulation", "output".
 struct KernelSettings {

@@ -101,7 +101,9 @@ class Session {
   /// prepared scenario is unchanged then) and PluginError.
   void reconfigure(Prepared& p, const std::vector<std::string>& sets);
   /// Runs the loop (RuntimeError on a failed run), records the plant check's warnings and the
-  /// scenario file in the summary, and writes the outputs.
+  /// scenario file in the summary, and writes the outputs. With a procedure: every run it asks for,
+  /// in order, each run's time series (timeseries_NN_<label>.csv) and one summary (its `procedure`
+  /// section holds every run's own summary; the top-level cycle, energy and SOC sum the runs).
   RunResult run(Prepared& p, const RunOutputs& out);
 
   /// Types whose sections make the host run code named by the scenario (refused without the opt-in).
@@ -111,6 +113,8 @@ class Session {
   std::mutex& lock() { return mu_; }
 
  private:
+  /// run() for a plant with a procedure (procedure.cpp).
+  RunResult run_procedure(Prepared& p, const RunOutputs& out);
   Registry reg_;
   std::mutex mu_;
   std::set<std::string> code_types_;

@@ -21,7 +21,7 @@ class Simulation {
   };
 
   /// `plant` must outlive the simulation; one simulation at a time per plant (they share its plugins).
-  Simulation(Plant& plant, std::string scenario_name, Recording recording = {});
+  Simulation(Plant& plant, std::string scenario_name, Recording recording = {}, const RunSetup& setup = {});
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;

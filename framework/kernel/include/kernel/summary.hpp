@@ -75,6 +75,17 @@ struct Warning {
   std::string message;
 };
 
+/// summary.procedure: a procedure's own section and its runs (each with its own summary).
+struct ProcedureFacts {
+  std::string type;
+  Json facts = Json::object();  ///< what Procedure::compute returned
+  struct Run {
+    std::string label, phase, timeseries;  ///< timeseries: the run's file in a run folder
+    Json summary;                          ///< the run's summary.json object (no reports)
+  };
+  std::vector<Run> runs;
+};
+
 struct RunSummary {
   ScenarioFacts scenario;
   Json vehicle = Json::object();  ///< the vehicle plugin's facts (left out when empty)
@@ -88,6 +99,7 @@ struct RunSummary {
   std::optional<PluginSection> obd;
   std::size_t obd_events = 0;
   double obd_energy_kwh = 0;
+  std::optional<ProcedureFacts> procedure;            ///< runs of a procedure: the whole, summed
   std::vector<std::pair<std::string, Json>> reports;  ///< (summary key, section), in report order
   OutputFacts output;
   std::vector<Warning> warnings;

@@ -24,7 +24,10 @@ namespace hevsim {
 //    Powertrain::control_points() (joint control points: a control space that is not a product);
 //    Machine::max_generating_torque_nm(), min_speed_rad_s(), max_speed_rad_s(); the component roles
 //    report summaries (Motor, Machine, Engine::summary()) and the engine a thermal state
-//    (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c).
+//    (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c); the procedure role (Procedure,
+//    ProcedureRun; RunRecord::label, phase, runs, procedure), Battery::reset_to(soc),
+//    Powertrain::fuel_lhv_mj_per_kg() and charger_kw(), RunTotals' battery chemical energy, wheel
+//    propulsion, trace miss, fuel and charger, Plan's fuel, Genset::fuel_lhv_mj_per_kg().
 constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 

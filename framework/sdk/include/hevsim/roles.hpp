@@ -33,7 +33,7 @@ struct RoleInfo {
   const char* help;
 };
 
-enum class RoleId : std::size_t { cycle, vehicle, powertrain, battery, strategy, obd, report, count };
+enum class RoleId : std::size_t { cycle, vehicle, powertrain, battery, strategy, obd, report, procedure, count };
 
 /// In loop order. Drives the role constants below, the registry's accepted roles, the scenario's
 /// top-level keys and the plant.
@@ -46,6 +46,8 @@ inline constexpr RoleInfo kKernelRoles[] = {
     {"strategy", "strategy", false, false, "Energy-management strategy (needed by powertrains with controls)."},
     {"obd", "obd", false, false, "OBD scheduler (default: none)."},
     {"report", "reports", true, false, "Report plugins that add metrics to summary.json."},
+    {"procedure", "procedure", false, false,
+     "Test procedure: several runs of the scenario in order (SAE J1711 CD and CS tests, ...), one run folder."},
 };
 static_assert(sizeof(kKernelRoles) / sizeof(kKernelRoles[0]) == static_cast<std::size_t>(RoleId::count),
               "kKernelRoles must list every RoleId, in order");
@@ -195,6 +197,9 @@ class Battery : public PluginBase {
  public:
   static constexpr const char* kRole = role_info(RoleId::battery).name;
   virtual void reset() = 0;  ///< back to the configured initial state
+  /// Back to the configured initial state, but at `soc_pct` (at rest): how a procedure starts a run
+  /// at the SOC where an earlier one ended. The default throws RuntimeError (the model cannot).
+  virtual void reset_to(double soc_pct);
   virtual double soc_pct() const = 0;
   virtual double capacity_kwh() const = 0;
   /// Largest discharge (>= 0) and charge (>= 0) terminal power available now, kW.
@@ -326,6 +331,12 @@ class Powertrain : public PluginBase {
   virtual std::vector<std::string> channel_names() const { return {}; }
   /// False for powertrains without an HV battery (conventional).
   virtual bool needs_battery() const { return true; }
+  /// Lower heating value of the fuel its engine burns, MJ/kg (= kJ/g); 0: no engine. Reports take
+  /// the run's fuel from here (or from the scenario's `fuel:` section, which must then agree).
+  virtual double fuel_lhv_mj_per_kg() const { return 0; }
+  /// AC power of the on-board charger, kW; 0: no plug (a charge-sustaining hybrid, a conventional
+  /// car). A vehicle without a charger is never charge depleting in a report.
+  virtual double charger_kw() const { return 0; }
   /// Number of discrete memory states (engine off / warming up / running, ...); mode 0 is the
   /// state at the start of a run.
   virtual std::size_t modes() const { return 1; }
@@ -390,6 +401,8 @@ struct Plan {
   std::vector<ControlVariable> controls;  ///< powertrain->control_space()
   const Battery* battery = nullptr;       ///< nullptr without a battery
   const ObdScheduler* obd = nullptr;      ///< nullptr without OBD
+  /// The run's fuel (RunTotals::fuel_lhv_mj_per_kg, fuel_density_kg_per_l): 0 where unknown.
+  double fuel_lhv_mj_per_kg = 0, fuel_density_kg_per_l = 0;
 };
 
 /// Energy-management strategy role.
@@ -470,6 +483,14 @@ struct RunTotals {
   double fuel_kwh = 0;
   bool battery = false;  ///< the SOC fields hold (the run has a battery)
   double soc_initial_pct = 0, soc_final_pct = 0, battery_capacity_kwh = 0;
+  /// Chemical energy the battery gave over the run (negative: it gained), kWh: -dSOC/100 C by eq. 8.
+  double battery_chemical_out_kwh = 0;
+  /// Positive tractive energy the trace asked at the wheels (summary.cycle's), and trace miss, kWh.
+  double tractive_positive_kwh = 0, trace_miss_kwh = 0;
+  /// The fuel: the scenario's `fuel:` section, else the powertrain's engine (0: unknown).
+  double fuel_lhv_mj_per_kg = 0, fuel_density_kg_per_l = 0;
+  /// The powertrain's on-board charger (Powertrain::charger_kw()); 0: no plug.
+  double charger_kw = 0;
 };
 
 /// What a report sees after the run.
@@ -484,6 +505,14 @@ struct RunRecord {
   const Battery* battery = nullptr;
   /// What this report's open() returned, after every interval went through it (nullptr if none).
   ReportStream* stream = nullptr;
+  /// Under a procedure: the run's label and what it is to the procedure (ProcedureRun); "" otherwise.
+  std::string label, phase;
+  /// Under a procedure, in the record a report's compute() gets once: every run in order, each with
+  /// this report's stream of that run; the record's own totals are then those of all runs together
+  /// and its stream is nullptr. nullptr for a single run.
+  const std::vector<RunRecord>* runs = nullptr;
+  /// The procedure's section (what Procedure::compute returned); nullptr without a procedure.
+  const Json* procedure = nullptr;
 };
 
 /// Report role: adds derived metrics (e.g. SAE J1711 / J2841) to the summary.
@@ -500,6 +529,48 @@ class Report : public PluginBase {
     return nullptr;
   }
   virtual Json compute(const RunRecord& run) const = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Procedures: several runs of one scenario, in order
+
+/// One run a procedure asks the kernel for.
+struct ProcedureRun {
+  /// Names the run in the summary and its time-series file: lower-case letters, digits and '_'.
+  std::string label;
+  /// What the run is to the procedure and its reports ("cd", "cs", "udds", ...).
+  std::string phase;
+  /// The trace to drive at its own sample times (the kernel resamples it); no samples: the scenario's cycle.
+  CycleTrace trace;
+  /// SOC at the start, %; < 0: where the previous run ended (the first run: the battery's configured
+  /// initial SOC). Every run starts at rest: the powertrain, strategy and OBD scheduler begin anew
+  /// (a key-off soak between the runs).
+  double initial_soc_pct = -1;
+};
+
+/// Procedure role: decides the runs of a test procedure one at a time from the runs so far (an end
+/// criterion judged on each), and sums them up. The kernel runs them in order on the one plant,
+/// hands every run to the reports and writes one run folder (each run's time series, one summary).
+class Procedure : public PluginBase {
+ public:
+  static constexpr const char* kRole = role_info(RoleId::procedure).name;
+  /// Whether some run drives the scenario's `cycle:` (ProcedureRun::trace empty); false: the
+  /// procedure brings every trace, and a scenario with a `cycle:` section is refused.
+  virtual bool uses_scenario_cycle() const { return true; }
+  /// The most runs this procedure asks for (its declared bound); the kernel stops a run beyond it.
+  virtual std::size_t max_runs() const = 0;
+  /// Per run, as Report::open: what the procedure gathers to judge the run.
+  virtual std::unique_ptr<ReportStream> open(const RunStart& run) const {
+    (void)run;
+    return nullptr;
+  }
+  /// The next run after `done` (the finished runs in order, each with this procedure's stream of
+  /// it); false when the procedure is complete. `plant` is the plant without a trip (no demand):
+  /// the powertrain (a charger or not), the battery, the fuel.
+  virtual bool next(const Plan& plant, const std::vector<RunRecord>& done, ProcedureRun& out) const = 0;
+  /// The procedure's own section of summary.json (summary key "procedure"), after the last run.
+  /// Strings in its "warnings" array also go to the summary's warnings.
+  virtual Json compute(const std::vector<RunRecord>& runs) const = 0;
 };
 
 }  // namespace hevsim

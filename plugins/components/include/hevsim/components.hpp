@@ -126,6 +126,8 @@ class Genset : public PluginBase {
   virtual GensetStart start_transient() const { return {}; }
   /// Counters for the summary (starts, warm-up time, ...).
   virtual Json counters() const = 0;
+  /// Lower heating value of the fuel, MJ/kg (= kJ/g); 0: not stated.
+  virtual double fuel_lhv_mj_per_kg() const { return 0; }
 };
 
 // ---------------------------------------------------------------------------------------------
