@@ -33,5 +33,7 @@ battery:
   coulombic_efficiency_charge: 0.9   # MODEL.md
   max_discharge_current_a: 100       # MODEL.md
   max_charge_current_a: 125          # MODEL.md
+fuel:
+  density_kg_per_l: 0.745      # not in MODEL.md; gasoline (E0) at 15 degC, 0.72-0.77 kg/L (EN 228); the heating value is the engine's (42.5 MJ/kg)
 reports:
-  - {type: report.fuel_economy, fuel_lhv_mj_per_kg: 42.5}
+  - {type: report.fuel_economy}
