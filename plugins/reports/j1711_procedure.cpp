@@ -12,7 +12,7 @@
 // verified (the criterion's value: J1711 is paywalled): docs/procedures.md.
 #include <hevsim/plugin.hpp>
 
-#include "j1711_core.hpp"
+#include "j1711_sequence.hpp"
 
 namespace {
 
@@ -67,22 +67,12 @@ class SaeJ1711Procedure final : public hevsim::Procedure {
 
   bool next(const hevsim::Plan& plant, const std::vector<hevsim::RunRecord>& done,
             hevsim::ProcedureRun& out) const override {
-    const bool plug_in = plant.powertrain && plant.powertrain->charger_kw() > 0;
-    for (const auto& r : done)
-      if (r.phase == j1711::kPhaseCs) return false;  // the CS test is the last run
-    const double stated = p_.cs_start == "stated" || !plug_in ? p_.cs_initial_soc_pct : -1;
-    if (!plug_in) return cs_test(stated, out);
-    if (!done.empty()) {
-      const hevsim::RunTotals& last = *done.back().totals;
-      const bool met = ended(last);
-      if (met || done.size() >= static_cast<std::size_t>(p_.max_cd_cycles))
-        // The last CD cycle ended where the cycle that met the criterion began (or at the end of the last).
-        return cs_test(stated >= 0 ? stated : met ? last.soc_initial_pct : last.soc_final_pct, out);
-    }
-    out.label = "cd_" + std::to_string(done.size() + 1);
-    out.phase = j1711::kPhaseCd;
-    out.initial_soc_pct = -1;  // the first from the battery's own SOC, each later one where the last ended
-    return true;
+    j1711::Sequence q;
+    q.plug_in = plant.powertrain && plant.powertrain->charger_kw() > 0;
+    q.max_cd_cycles = p_.max_cd_cycles;
+    q.cd_end_nec_pct = p_.cd_end_nec_pct;
+    q.cs_soc_pct = p_.cs_start == "stated" || !q.plug_in ? p_.cs_initial_soc_pct : -1;
+    return j1711::next_run(q, j1711::of_sequence(done, ""), out);
   }
 
   hevsim::Json compute(const std::vector<hevsim::RunRecord>& runs) const override {
@@ -131,16 +121,7 @@ class SaeJ1711Procedure final : public hevsim::Procedure {
   }
 
  private:
-  bool ended(const hevsim::RunTotals& t) const {
-    return j1711::charge_sustaining_cycle(t.battery_chemical_out_kwh, t.fuel_kwh, t.tractive_positive_kwh,
-                                          p_.cd_end_nec_pct);
-  }
-  static bool cs_test(double soc, hevsim::ProcedureRun& out) {
-    out.label = "cs";
-    out.phase = j1711::kPhaseCs;
-    out.initial_soc_pct = soc;
-    return true;
-  }
+  bool ended(const hevsim::RunTotals& t) const { return j1711::ends_cd(t, p_.cd_end_nec_pct); }
   Params p_;
 };
 

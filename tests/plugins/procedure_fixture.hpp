@@ -87,8 +87,11 @@ struct RunSums {
 };
 inline RunSums sums(const Csv& c) {
   RunSums s;
-  const auto &v = c.at("speed_mps"), &f = c.at("fuel_kw"), &b = c.at("battery_kw"), &l = c.at("battery_loss_kw"),
-             &soc = c.at("soc_pct"), &w = c.at("wheel_power_kw");
+  const auto &v = c.at("speed_mps"), &f = c.at("fuel_kw"), &w = c.at("wheel_power_kw");
+  const bool batt = c.col.count("battery_kw") > 0;  // a conventional car has none
+  const std::vector<double> zero(c.rows, 0.0);
+  const auto &b = batt ? c.at("battery_kw") : zero, &l = batt ? c.at("battery_loss_kw") : zero,
+             &soc = batt ? c.at("soc_pct") : zero;
   const std::vector<double>* g = c.col.count("genset_elec_kw") ? &c.at("genset_elec_kw") : nullptr;
   for (std::size_t k = 0; k < c.rows; ++k) {
     s.m += v[k];

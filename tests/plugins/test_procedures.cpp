@@ -220,3 +220,42 @@ TEST_CASE("One heating value: a fuel: section or a report that disagrees with th
   CHECK(c[0].path == "reports[0].fuel_density_kg_per_l");
   CHECK(diagnostics("d.yaml", "fuel: {lhv_mj_per_kg: 42.5}\n").empty());  // the same value: fine
 }
+
+TEST_CASE("procedure.epa_label: derived five-cycle values by the published equations, from the runs' time series",
+          "[procedure][label]") {
+  TempDir tmp("label");
+  const std::string out = (tmp.dir / "conv").string();
+  const Json j = run_to_folder(tmp.write("conv.yaml", "hevsim: 1\nextends: " + std::string(HEVSIM_SOURCE_DIR) +
+                                                          "/scenarios/examples/conventional_udds.yaml\n"
+                                                          "fuel: {density_kg_per_l: 0.745}\nprocedure: epa_label\n"),
+                               out);
+  CHECK(at(j, "procedure.vehicle").string() == "conventional");
+  // Unadjusted mpg by hand: miles over gallons of the run's fuel energy (42.5 MJ/kg, 0.745 kg/L).
+  auto mpg = [&](int i, const char* label) {
+    const RunSums s = sums(read_csv(series_file(out, i, label)));
+    const double gallons = s.fuel * 3.6 / 42.5 / 0.745 / 3.785411784;
+    return (s.m / 1609.344) / gallons;
+  };
+  const double city = mpg(1, "city_cs"), hwy = mpg(2, "highway_cs");
+  // 40 CFR 600.210-12 derived five-cycle: 1 / (intercept + slope / mpg), EPA's 2017 coefficients
+  // (city 0.004091 + 1.1601 / mpg, highway 0.003191 + 1.2945 / mpg; FASTSim's longparams.json).
+  const double city_adj = 1 / (0.004091 + 1.1601 / city), hwy_adj = 1 / (0.003191 + 1.2945 / hwy);
+  CHECK(number(j, "procedure.city.unadjusted_mpg") == Approx(city).epsilon(1e-12));
+  CHECK(number(j, "procedure.city.mpg") == Approx(city_adj).epsilon(1e-12));
+  CHECK(number(j, "procedure.highway.mpg") == Approx(hwy_adj).epsilon(1e-12));
+  const double comb = 1 / (0.55 / city_adj + 0.45 / hwy_adj);
+  CHECK(number(j, "procedure.combined.mpg") == Approx(comb).epsilon(1e-12));
+  CHECK(number(j, "procedure.combined.l_per_100km") == Approx(100 * 3.785411784 / 1.609344 / comb).epsilon(1e-12));
+
+  SECTION("the 2008 coefficients") {
+    const std::string out8 = (tmp.dir / "conv8").string();
+    const Json k =
+        run_to_folder(tmp.write("conv8.yaml", "hevsim: 1\nextends: " + std::string(HEVSIM_SOURCE_DIR) +
+                                                  "/scenarios/examples/conventional_udds.yaml\n"
+                                                  "fuel: {density_kg_per_l: 0.745}\n"
+                                                  "procedure: {type: procedure.epa_label, coefficients: \"2008\"}\n"),
+                      out8);
+    CHECK(number(k, "procedure.city.mpg") == Approx(1 / (0.003259 + 1.1805 / city)).epsilon(1e-12));
+    CHECK(number(k, "procedure.highway.mpg") == Approx(1 / (0.001376 + 1.3466 / hwy)).epsilon(1e-12));
+  }
+}

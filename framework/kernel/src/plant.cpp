@@ -118,10 +118,6 @@ void check_procedure_and_fuel(Plant& p, const Value& resolved, Diagnostics& diag
       diags.error(resolved.find("procedure")->mark(), "cycle",
                   "procedure '" + p.type(RoleId::procedure) +
                       "' drives the scenario's cycle, so it needs a 'cycle' section (the test cycle it repeats)");
-    if (!proc->uses_scenario_cycle() && cyc)
-      diags.error(cyc->mark(), "cycle",
-                  "procedure '" + p.type(RoleId::procedure) +
-                      "' drives cycles of its own and would ignore this one; remove the 'cycle' section");
   }
   const Powertrain* pt = p.powertrain();
   const double engine_lhv = pt ? pt->fuel_lhv_mj_per_kg() : 0.0;

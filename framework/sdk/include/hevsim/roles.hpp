@@ -555,7 +555,7 @@ class Procedure : public PluginBase {
  public:
   static constexpr const char* kRole = role_info(RoleId::procedure).name;
   /// Whether some run drives the scenario's `cycle:` (ProcedureRun::trace empty); false: the
-  /// procedure brings every trace, and a scenario with a `cycle:` section is refused.
+  /// procedure brings every trace (a scenario's `cycle:` is then not run, with a warning).
   virtual bool uses_scenario_cycle() const { return true; }
   /// The most runs this procedure asks for (its declared bound); the kernel stops a run beyond it.
   virtual std::size_t max_runs() const = 0;
