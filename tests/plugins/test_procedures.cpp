@@ -259,3 +259,49 @@ TEST_CASE("procedure.epa_label: derived five-cycle values by the published equat
     CHECK(number(k, "procedure.highway.mpg") == Approx(1 / (0.001376 + 1.3466 / hwy)).epsilon(1e-12));
   }
 }
+
+TEST_CASE("procedure.sae_j1634: range and consumption by hand on a small battery that loses the trace in HWFET1",
+          "[procedure][j1634]") {
+  TempDir tmp("j1634");
+  const std::string out = (tmp.dir / "bev").string();
+  const std::string c = std::string(HEVSIM_SOURCE_DIR) + "/scenarios/components/";
+  const Json j = run_to_folder(tmp.write("bev.yaml", "hevsim: 1\nextends: [" + c + "vehicle_malibu_test_mass.yaml, " +
+                                                         c + "motor_uqm100_scaled.yaml, " + c +
+                                                         "battery_lfp_18p9kwh.yaml]\n"
+                                                         "powertrain: {type: powertrain.bev}\n"
+                                                         "battery: {capacity_kwh: 3, initial_soc_pct: 100}\n"
+                                                         "procedure: sae_j1634\n"),
+                               out);
+  // 3 kWh from full: UDDS1 takes about 1.9 kWh, so the battery empties in HWFET1 and the test ends there.
+  const std::vector<Json>& runs = at(j, "procedure.runs").elements();
+  REQUIRE(runs.size() == 2);
+  const Csv udds = read_csv(series_file(out, 1, "udds_1")), hwfet = read_csv(series_file(out, 2, "hwfet_1"));
+  // The end of the test: the first interval whose trace miss exceeds 1 kW; the SOC is at its 0 % floor then.
+  std::size_t lost = 0;
+  while (lost < hwfet.rows && hwfet.at("trace_miss_kw")[lost] <= 1.0) ++lost;
+  REQUIRE(lost < hwfet.rows);
+  REQUIRE(lost > 0);
+  CHECK(hwfet.at("soc_pct")[lost - 1] < 0.5);
+  CHECK(at(j, "procedure.end_of_test").string() == "hwfet_1 at " + format_number(hwfet.at("time_s")[lost]) + " s");
+  double m_u = 0, dc_u = 0, chem = 0, m_h = 0, dc_h = 0;
+  for (std::size_t k = 0; k < udds.rows; ++k) {
+    m_u += udds.at("speed_mps")[k];
+    dc_u += udds.at("battery_kw")[k] / 3600.0;
+    chem += (udds.at("battery_kw")[k] + udds.at("battery_loss_kw")[k]) / 3600.0;
+  }
+  for (std::size_t k = 0; k < lost; ++k) {
+    m_h += hwfet.at("speed_mps")[k];
+    dc_h += hwfet.at("battery_kw")[k] / 3600.0;
+    chem += (hwfet.at("battery_kw")[k] + hwfet.at("battery_loss_kw")[k]) / 3600.0;
+  }
+  const double ube = dc_u + dc_h;
+  CHECK(number(j, "procedure.range_km") == Approx((m_u + m_h) / 1000.0).epsilon(1e-12));
+  CHECK(number(j, "procedure.ube_kwh") == Approx(ube).epsilon(1e-12));
+  CHECK(ube == Approx(3.0).epsilon(0.15));                        // nearly the whole pack at its terminals
+  const double ec_u = dc_u * 1e6 / m_u, ec_h = dc_h * 1e6 / m_h;  // Wh/km
+  CHECK(number(j, "procedure.udds.dc_wh_per_km") == Approx(ec_u).epsilon(1e-12));
+  CHECK(number(j, "procedure.hwfet.dc_wh_per_km") == Approx(ec_h).epsilon(1e-12));
+  CHECK(number(j, "procedure.udds.range_km") == Approx(ube * 1000.0 / ec_u).epsilon(1e-12));
+  CHECK(number(j, "procedure.udds.ac_wh_per_km") ==
+        Approx(chem / 0.83 * 1000.0 / (ube * 1000.0 / ec_u)).epsilon(1e-12));
+}

@@ -320,6 +320,18 @@ Json scenario_schema(const Registry& reg) {
       p["items"] = items;
     } else if (const KernelSettings* ks = settings_of(k.key)) {
       p = map_schema(ks->spec, "", nullptr);
+    } else if (k.key == "fuel") {
+      p = map_schema(fuel_spec(), "", nullptr);
+    } else if (k.key == "procedure") {
+      // A procedure section, or its short name (`procedure: sae_j1711` for procedure.sae_j1711).
+      p = Json::object();
+      Json any = Json::array();
+      any.push_back(section_ref(k.role));
+      Json name = Json::object();
+      name["type"] = "string";
+      name["pattern"] = "^[a-z0-9_]+$";
+      any.push_back(name);
+      p["anyOf"] = any;
     } else if (k.list) {
       p = Json::object();
       p["type"] = "array";
