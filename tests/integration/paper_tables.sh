@@ -12,7 +12,8 @@ ok "paper-tables runs (exit $rc: $(head -c 300 "$work/err.txt"))" '[ $rc -eq 0 ]
 /usr/bin/python3 "$SRC/tools/paper-tables" --hevsim "$HEVSIM" --method cycle_by_cycle >"$work/cbc.txt" 2>"$work/err2.txt"; rc=$?
 ok "paper-tables --method cycle_by_cycle runs (exit $rc: $(head -c 300 "$work/err2.txt"))" '[ $rc -eq 0 ]'
 for s in eec_3lap_rule_based eec_3lap_dp_cs eec_3lap_ecms_cs eec_1lap_cs_dp eec_1lap_cs_dp_obd eec_1lap_cs_ecms \
-  eec_1lap_cs_ecms_obd eec_1lap_cs_rule_based eec_1lap_cs_rule_based_obd eec_1lap_cs_dp_measured; do
+  eec_1lap_cs_ecms_obd eec_1lap_cs_rule_based eec_1lap_cs_rule_based_obd eec_1lap_cs_dp_measured \
+  eec_j1711_rule_based eec_j1711_dp eec_j1711_ecms; do
   "$HEVSIM" run "$SRC/scenarios/paper/$s.yaml" --out "$work/$s" -q; rc=$?
   ok "$s runs" '[ $rc -eq 0 ]'
 done
@@ -56,6 +57,17 @@ for name, fname in [("headline", "headline.txt"), ("cycle_by_cycle", "cbc.txt")]
         c = s["ec"]["cycle_by_cycle"]
         said = f"- {who}: cycle_by_cycle UF-weighted figures null, status {c['status']}" in text
         check(f"{name}: {who} cycle_by_cycle null explained ({c['status']})", said == (c["uf_weighted_total_wh_per_km"] is None))
+    # Table 3 by the J1711 procedure: its columns are the procedure runs' ec, beside the trip-level reading.
+    tj = rows(text.split("Table 3 by the SAE J1711 procedure")[1].split("Table 4 (")[0])
+    jr = [S["eec_j1711_rule_based"], S["eec_j1711_dp"], S["eec_j1711_ecms"]]
+    for label, k in [("UF-weighted total EC", "uf_weighted_total_wh_per_km"), ("UF-weighted fuel EC", "uf_weighted_fuel_wh_per_km"),
+                     ("CD distance (J1711: D_n)", "cd_range_km"), ("CS fuel EC (SOC-corrected)", "cs_fuel_corrected_wh_per_km")]:
+        for col, s in zip([4, 7, 9], jr):
+            check(f"{name} J1711 {label} col {col}: {tj[label][col]} vs {s['ec'][k]}", near(tj[label][col], s["ec"][k], 2))
+        for col, s in zip([3, 6, 8], runs):
+            check(f"{name} trip-level {label} col {col}", near(tj[label][col], s["ec"]["paper_trip_level"][k], 2))
+    for s in jr:
+        check(f"{name}: J1711 procedure status ok", s["ec"]["cycle_by_cycle"]["status"] == "ok" and s["ec"]["uf_weighted_total_wh_per_km"] is not None)
     t4 = rows(text.split("Table 4 (")[1])
     for strat in ["dp", "ecms", "rule_based"]:
         a0, a1 = S[f"eec_1lap_cs_{strat}"], S[f"eec_1lap_cs_{strat}_obd"]
