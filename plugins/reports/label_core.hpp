@@ -3,8 +3,8 @@
 // Equations and sources (docs/procedures.md):
 //   derived five-cycle fuel economy (40 CFR 600.210-12(a)(2), (b)(2)):
 //     FE_adj = 1 / (intercept + slope / FE),  city and highway each with their own coefficients;
-//   electric vehicles: the same mapping on miles per gallon equivalent (33.705 kWh per gallon,
-//     40 CFR 600.116-12), but never below 0.7 FE (EPA's 0.7 factor; FASTSim's max_epa_adj = 0.3);
+//   electric vehicles: the same mapping on miles per gallon equivalent (EPA's 33.705 kWh per
+//     gallon), but never below 0.7 FE (EPA's 0.7 factor; FASTSim's max_epa_adj = 0.3);
 //   combined: 55 % city, 45 % highway by distance: 1 / FE_comb = 0.55 / FE_city + 0.45 / FE_hwy;
 //   L/100 km = 235.2145833 / mpg (100 x 3.785411784 L/gal / 1.609344 km/mi).
 #include <string>
@@ -12,7 +12,7 @@
 namespace hevsim::label {
 
 constexpr double kKmPerMile = 1.609344, kLitrePerGallon = 3.785411784;
-constexpr double kKwhPerGge = 33.705;  ///< kWh per gallon of gasoline equivalent (40 CFR 600.116-12)
+constexpr double kKwhPerGge = 33.705;  ///< kWh per gallon of gasoline equivalent (EPA; FASTSim: 33.7)
 constexpr double kElectricFloor = 0.7;
 constexpr double kCityShare = 0.55;
 
