@@ -86,6 +86,9 @@ TEST_CASE("procedure.sae_j1711: the CD test stops at the first cycle within 1 %,
   const double uf_n = fuf(d);
   CHECK(number(j, "ec.cd_range_km") == Approx(d / 1000.0).epsilon(1e-12));
   CHECK(number(j, "ec.utility_factor") == Approx(uf_n).epsilon(1e-12));
+  // The CD figures: UF-weighted means over the CD cycles, sum_i UF_i EC_i / UF(D_n).
+  CHECK(number(j, "ec.cd_fuel_wh_per_km") == Approx(w_fuel / uf_n).epsilon(1e-9));
+  CHECK(number(j, "ec.cd_ac_wh_per_km") == Approx(w_ac / uf_n).epsilon(1e-9));
   // The CS test: SOC-corrected to zero NEC at its gen-set's average efficiency.
   const double eta = cs.gen_with_fuel / cs.fuel_with_gen;
   const double cs_wpk = (cs.fuel + cs.chem / eta) * 1e6 / cs.m;

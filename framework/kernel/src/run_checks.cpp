@@ -104,9 +104,9 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   const Value* cyc = resolved.find("cycle");
   // Why a warning, not an error: a scenario that extends one with a cycle cannot remove it.
   if (p.procedure() && !p.procedure()->uses_scenario_cycle() && cyc)
-    warnings.push_back(Diagnostic{cyc->mark(), "cycle",
-                                  "procedure '" + p.type(RoleId::procedure) +
-                                      "' drives cycles of its own: this cycle is not run"});
+    warnings.push_back(
+        Diagnostic{cyc->mark(), "cycle",
+                   "procedure '" + p.type(RoleId::procedure) + "' drives cycles of its own: this cycle is not run"});
   if (trace_plausibility)
     for (const auto& w : trace_warnings(trace))
       warnings.push_back(Diagnostic{cyc ? cyc->mark() : resolved.mark(), "cycle", w.second});

@@ -262,6 +262,21 @@ Json plugin_schema(const TypeInfo& t, const Registry* reg) {
   return out;
 }
 
+namespace {
+/// A procedure section, or its short name (`procedure: sae_j1711` for procedure.sae_j1711).
+Json procedure_schema(const std::string& role) {
+  Json p = Json::object();
+  Json any = Json::array();
+  any.push_back(section_ref(role));
+  Json name = Json::object();
+  name["type"] = "string";
+  name["pattern"] = "^[a-z0-9_]+$";
+  any.push_back(name);
+  p["anyOf"] = any;
+  return p;
+}
+}  // namespace
+
 Json scenario_schema(const Registry& reg) {
   Json s = Json::object();
   s["$schema"] = "https://json-schema.org/draft/2020-12/schema";
@@ -323,15 +338,7 @@ Json scenario_schema(const Registry& reg) {
     } else if (k.key == "fuel") {
       p = map_schema(fuel_spec(), "", nullptr);
     } else if (k.key == "procedure") {
-      // A procedure section, or its short name (`procedure: sae_j1711` for procedure.sae_j1711).
-      p = Json::object();
-      Json any = Json::array();
-      any.push_back(section_ref(k.role));
-      Json name = Json::object();
-      name["type"] = "string";
-      name["pattern"] = "^[a-z0-9_]+$";
-      any.push_back(name);
-      p["anyOf"] = any;
+      p = procedure_schema(k.role);
     } else if (k.list) {
       p = Json::object();
       p["type"] = "array";
