@@ -22,3 +22,8 @@ metrics:
   - soc.min_pct
   - ec.paper_trip_level.cs_fuel_corrected_kwh
   - energy.trace_miss_kwh
+exclude:
+  # The parallel example cannot drive US06 at t = 577 s (91 kW at the wheels, more than engine and
+  # machine give together in any gear), so the DP, which plans only feasible splits, has no
+  # schedule; the causal strategies run it and miss the trace there (energy.trace_miss_kwh).
+  - {base: ../sdp/parallel_cs_dp.yaml, cycle.name: us06}

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# hevsim sdp train / show and strategy.sdp from the command line: a policy trained on the parallel
+# example and one on the paper vehicle (series) run their scenarios; the policy is the same bit for
+# bit on 1 and 2 threads (but for its recorded solve time); it keeps the parallel example's SOC in
+# its grid and beats the rule-based strategy on a training cycle; a policy for another powertrain
+# or another vehicle, a truncated and an oversized policy file and a broken training file are
+# refused with a located error and exit 2.
+set -u
+: "${HEVSIM:?}" "${SRC:?}"
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
+make_work
+S=$SRC/scenarios/sdp
+
+# ---- training, on 1 and 2 threads -----------------------------------------------------------
+"$HEVSIM" sdp train "$S/parallel_cs.sdp.yaml" --out "$work/par.policy" -j 1 >"$work/train.txt" 2>&1; rc=$?
+ok "parallel policy trains (exit 0)" '[ $rc -eq 0 ] && [ -s "$work/par.policy" ]'
+ok "training reports the chain, the iterations and the time" \
+  'grep -q "^chain: .* driving states visited" "$work/train.txt" && grep -q "^solve: [0-9]* iterations, residual .* on 1 threads" "$work/train.txt"'
+"$HEVSIM" sdp train "$S/parallel_cs.sdp.yaml" --out "$work/par.policy" -j 2 -q 2>"$work/err"; rc=$?
+ok "an existing --out without --force: exit 2" '[ $rc -eq 2 ] && grep -q "pass --force" "$work/err"'
+"$HEVSIM" sdp train "$S/parallel_cs.sdp.yaml" --out "$work/par2.policy" -j 2 -q; rc=$?
+same_policy() {  # the header but for its solve time and thread count, and every array's bytes
+  python3 - "$1" "$2" <<'PY'
+import sys
+def parts(f):
+    b = open(f, "rb").read()
+    i = b.index(b"\nend\n") + 5
+    head = [l for l in b[:i].split(b"\n") if not l.startswith((b"solve_time_s ", b"threads "))]
+    size = {b"u8": 1, b"u16": 2, b"u32": 4, b"u64": 8, b"f64": 8}
+    arrays, at = [], i
+    for l in head:
+        if l.startswith(b"array "):
+            _, name, kind, count = l.split(b" ")
+            at = (at + 7) // 8 * 8  # each array starts at a multiple of 8 bytes
+            arrays.append(b[at:at + size[kind] * int(count)])
+            at += size[kind] * int(count)
+    return head, arrays, at == len(b)
+sys.exit(0 if parts(sys.argv[1]) == parts(sys.argv[2]) else 1)
+PY
+}
+[ $rc -eq 0 ] && same_policy "$work/par.policy" "$work/par2.policy"
+ok "the policy does not depend on the threads (its solve time and thread count aside)" '[ $? -eq 0 ]'
+"$HEVSIM" sdp show "$work/par.policy" >"$work/show.txt"; rc=$?
+ok "sdp show prints the header" \
+  '[ $rc -eq 0 ] && grep -q "^name parallel_cs" "$work/show.txt" && grep -q "^powertrain_type powertrain.parallel" "$work/show.txt"'
+
+# ---- the parallel policy runs and does what it was trained for --------------------------------
+"$HEVSIM" run "$S/parallel_cs_sdp.yaml" --set "strategy.policy=$work/par.policy" --out "$work/par" -q; rc=$?
+ok "strategy.sdp runs on the parallel example (exit 0)" '[ $rc -eq 0 ]'
+"$HEVSIM" run "$S/parallel_cs_rule_based.yaml" --out "$work/rb" -q; rc=$?
+ok "the rule-based run (exit 0)" '[ $rc -eq 0 ]'
+python3 - "$work/par/summary.json" "$work/rb/summary.json" >"$work/cmp.txt" <<'EOF'; rc=$?
+import json, sys
+sdp, rb = (json.load(open(f)) for f in sys.argv[1:])
+key = lambda s: s["ec"]["paper_trip_level"]["cs_fuel_corrected_kwh"]
+print(key(sdp), key(rb), sdp["soc"]["min_pct"], sdp["soc"]["max_pct"])
+# The training file's SOC grid is 45-65 %; its window 50-60 %; UDDS is a training cycle.
+sys.exit(0 if key(sdp) < key(rb) and 45 <= sdp["soc"]["min_pct"] and sdp["soc"]["max_pct"] <= 65 else 1)
+EOF
+ok "SDP beats the rule-based SOC-corrected fuel on UDDS and keeps the SOC in its grid ($(cat "$work/cmp.txt"))" '[ $rc -eq 0 ]'
+
+# ---- the series (paper vehicle), on a coarser grid than the shipped file ---------------------
+sed -e "s#^scenario: \.\./#scenario: $SRC/scenarios/#" -e "s#file: \.\./\.\./#file: $SRC/#" \
+  -e 's/^soc_points: .*/soc_points: 60/' "$S/paper_cs.sdp.yaml" >"$work/paper.sdp.yaml"
+"$HEVSIM" sdp train "$work/paper.sdp.yaml" --out "$work/paper.policy" -q; rc=$?
+ok "paper (series) policy trains (exit 0)" '[ $rc -eq 0 ]'
+"$HEVSIM" run "$S/paper_cs_sdp.yaml" --set "strategy.policy=$work/paper.policy" --out "$work/paper" -q; rc=$?
+ok "strategy.sdp runs on the series paper vehicle (exit 0)" '[ $rc -eq 0 ] && grep -q "\"policy_name\": \"paper_cs\"" "$work/paper/summary.json"'
+
+# ---- refused: mismatched, truncated, oversized, a broken training file ----------------------
+"$HEVSIM" run "$S/paper_cs_sdp.yaml" --set "strategy.policy=$work/par.policy" --out "$work/x1" -q 2>"$work/err"; rc=$?
+ok "a parallel policy on the series: exit 2, at the --set" \
+  '[ $rc -eq 2 ] && grep -q "^<--set strategy.policy=.*>:1:17: error: strategy.policy: the policy is for powertrain.parallel; this scenario.s powertrain is powertrain.series" "$work/err"'
+"$HEVSIM" run "$S/parallel_cs_sdp.yaml" --set "strategy.policy=$work/par.policy" --set vehicle.mass_kg=1500 \
+  --out "$work/x2" -q 2>"$work/err"; rc=$?
+ok "another vehicle mass: exit 2, the vehicle section named" \
+  '[ $rc -eq 2 ] && grep -q "error: strategy.policy: the scenario.s vehicle section differs from the one the policy was trained on" "$work/err"'
+head -c 2000 "$work/par.policy" >"$work/trunc.policy"
+"$HEVSIM" run "$S/parallel_cs_sdp.yaml" --set "strategy.policy=$work/trunc.policy" --out "$work/x3" -q 2>"$work/err"; rc=$?
+ok "a truncated policy: exit 2, located in the policy file" \
+  '[ $rc -eq 2 ] && grep -q "^$work/trunc.policy:[0-9]*:[0-9]*: error: strategy.policy: .*truncated" "$work/err"'
+truncate -s 65M "$work/big.policy"
+"$HEVSIM" sdp show "$work/big.policy" 2>"$work/err"; rc=$?
+ok "an oversized policy: exit 2, the limit named" '[ $rc -eq 2 ] && grep -q "is 65 MiB, more than the limit of 64 MiB" "$work/err"'
+printf 'hevsim_sdp: 1\nscenario: %s\ntraining: [{type: cycle.standard, name: udds}]\nsoc_min_pct: 45\nsoc_max_pct: 65\nwindow_low_pct: 50\nwindow_high_pct: 60\nsoc_points: 2\n' \
+  "$S/parallel_schedule.yaml" >"$work/bad.sdp.yaml"
+"$HEVSIM" sdp train "$work/bad.sdp.yaml" --out "$work/bad.policy" 2>"$work/err"; rc=$?
+ok "a training file with 2 SOC points: exit 2 at its line, nothing written" \
+  '[ $rc -eq 2 ] && grep -q "bad.sdp.yaml:8:13: error: soc_points: must be >= 3 (got 2)" "$work/err" && [ ! -e "$work/bad.policy" ]'
+finish
