@@ -55,3 +55,13 @@ python3 -c "
 rb, sdp = $rb, $sdp
 print(f'online, paper vehicle, {$laps} laps of LA92: rule-based {rb:.3f} s, sdp {sdp:.3f} s, ratio {sdp / rb:.3f} '
       f'(+{100 * (sdp / rb - 1):.1f} %; target < +10 %)')"
+# The strategy's own share of the SDP run (its decide() and the policy's reading), where perf is
+# installed and allowed: what the ratio above leaves to the plant.
+if command -v perf >/dev/null && perf record -o "$work/perf.data" -q -- "$hevsim" run scenarios/sdp/paper_cs_sdp.yaml \
+  --out "$work/run" --force -q --set "cycle=$cycle" --set output.timeseries=none \
+  --set "strategy.policy=$work/paper_cs.policy" 2>/dev/null; then
+  perf report -i "$work/perf.data" --no-children --sort symbol --stdio 2>/dev/null |
+    awk '/SdpStrategy|hevsim_sdp::/ {gsub("%", "", $1); s += $1} END {printf "strategy.sdp own share of the SDP run (perf): %.1f %%\n", s}'
+else
+  echo "strategy.sdp own share: perf not available"
+fi
