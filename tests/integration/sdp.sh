@@ -4,7 +4,7 @@
 # bit on 1 and 2 threads (but for its recorded solve time); it keeps the parallel example's SOC in
 # its grid and beats the rule-based strategy on a training cycle; a policy for another powertrain
 # or another vehicle, a truncated and an oversized policy file and a broken training file are
-# refused with a located error and exit 2.
+# refused with a located error and exit 2; the evaluation's other scenarios validate.
 set -u
 : "${HEVSIM:?}" "${SRC:?}"
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
@@ -87,4 +87,10 @@ printf 'hevsim_sdp: 1\nscenario: %s\ntraining: [{type: cycle.standard, name: udd
 "$HEVSIM" sdp train "$work/bad.sdp.yaml" --out "$work/bad.policy" 2>"$work/err"; rc=$?
 ok "a training file with 2 SOC points: exit 2 at its line, nothing written" \
   '[ $rc -eq 2 ] && grep -q "bad.sdp.yaml:8:13: error: soc_points: must be >= 3 (got 2)" "$work/err" && [ ! -e "$work/bad.policy" ]'
+
+# ---- the evaluation's other scenarios (cli.all_scenarios leaves scenarios/sdp/ to this test) ---
+for f in "$S"/*_rule_based.yaml "$S"/*_ecms.yaml "$S"/*_dp.yaml "$S"/parallel_schedule.yaml; do
+  "$HEVSIM" validate "$f" >/dev/null 2>"$work/err"; rc=$?
+  ok "scenarios/sdp/$(basename "$f") validates" '[ $rc -eq 0 ]'
+done
 finish
