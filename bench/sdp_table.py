@@ -8,7 +8,8 @@ import sys
 
 TRAINING = ["udds", "hwfet"]          # with the 10-15 mode, which the matrix does not run
 HELD_OUT = ["us06", "la92", "nycc", "sc03"]
-STRATEGIES = ["rule_based", "ecms", "dp", "sdp"]
+STRATEGIES = ["rule_based", "ecms", "dp", "sdp", "sdplookahead"]
+SDPS = ["sdp", "sdplookahead"]
 METRIC = "ec.paper_trip_level.cs_fuel_corrected_kwh"
 
 
@@ -23,25 +24,32 @@ def load(path):
 
 def main():
     fuel = load(sys.argv[1])
-    print("| vehicle | cycles | cycle | rule-based | ECMS | DP | SDP | SDP vs DP | gap closed |")
-    print("|---|---|---|---:|---:|---:|---:|---:|---:|")
+    print("| vehicle | cycles | cycle | rule-based | ECMS | DP | SDP | SDP lookahead | SDP vs DP | gap closed "
+          "| lookahead vs DP | gap closed |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for vehicle in ["paper", "parallel"]:
         for group, cycles in (("training", TRAINING), ("held-out", HELD_OUT)):
-            over, closed = [], []
+            over = {s: [] for s in SDPS}
+            closed = {s: [] for s in SDPS}
             for c in cycles:
                 v = {s: fuel.get((vehicle, s, c)) for s in STRATEGIES}
                 cells = [f"{v[s]:.3f}" if v[s] is not None else "n/a" for s in STRATEGIES]
-                vs = gap = "n/a"
-                if v["dp"] is not None and v["sdp"] is not None:
-                    over.append(v["sdp"] / v["dp"] - 1)
-                    vs = f"{100 * over[-1]:+.1f} %"
-                    if v["rule_based"] is not None and v["rule_based"] != v["dp"]:
-                        closed.append((v["rule_based"] - v["sdp"]) / (v["rule_based"] - v["dp"]))
-                        gap = f"{100 * closed[-1]:.0f} %"
-                print(f"| {vehicle} | {group} | {c} | " + " | ".join(cells) + f" | {vs} | {gap} |")
-            if over:
-                print(f"| {vehicle} | {group} | **mean** ({len(over)} cycles) | | | | | "
-                      f"**{100 * sum(over) / len(over):+.1f} %** | **{100 * sum(closed) / len(closed):.0f} %** |")
+                for s in SDPS:
+                    vs = gap = "n/a"
+                    if v["dp"] is not None and v[s] is not None:
+                        over[s].append(v[s] / v["dp"] - 1)
+                        vs = f"{100 * over[s][-1]:+.1f} %"
+                        if v["rule_based"] is not None and v["rule_based"] != v["dp"]:
+                            closed[s].append((v["rule_based"] - v[s]) / (v["rule_based"] - v["dp"]))
+                            gap = f"{100 * closed[s][-1]:.0f} %"
+                    cells += [vs, gap]
+                print(f"| {vehicle} | {group} | {c} | " + " | ".join(cells) + " |")
+            if over["sdp"]:
+                means = []
+                for s in SDPS:
+                    means += [f"**{100 * sum(over[s]) / len(over[s]):+.1f} %**",
+                              f"**{100 * sum(closed[s]) / len(closed[s]):.0f} %**"]
+                print(f"| {vehicle} | {group} | **mean** ({len(over['sdp'])} cycles) | | | | | | " + " | ".join(means) + " |")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 #  1. training the paper vehicle's policy (scenarios/sdp/paper_cs.sdp.yaml: 200 SOC points x 100
 #     driving-state bins x the gen-set's 6 controls x 11 modes) on THREADS threads (default 2):
 #     the trainer's own report (model, solve, total seconds), median of REPEATS trainings;
-#  2. the online strategy's cost: whole-process wall time of `hevsim run` with strategy.sdp against
+#  2. the online strategy's cost: whole-process wall time of `hevsim run` with strategy.sdp (and
+#     with decision: lookahead) against
 #     the same vehicle with the shipped rule-based strategy, on LAPS laps of LA92 (default 200,
 #     about 80 h of driving, so that the steps outweigh the process start) without a time series,
 #     median of REPEATS runs each, as a ratio. Both runs include process start, plugin loading and
@@ -51,10 +52,11 @@ run_median() {  # scenario [policy] -> median wall seconds
 }
 rb=$(run_median scenarios/sdp/paper_cs_rule_based.yaml)
 sdp=$(run_median scenarios/sdp/paper_cs_sdp.yaml --set "strategy.policy=$work/paper_cs.policy")
+la=$(run_median scenarios/sdp/paper_cs_sdplookahead.yaml --set "strategy.policy=$work/paper_cs.policy")
 python3 -c "
-rb, sdp = $rb, $sdp
+rb, sdp, la = $rb, $sdp, $la
 print(f'online, paper vehicle, {$laps} laps of LA92: rule-based {rb:.3f} s, sdp {sdp:.3f} s, ratio {sdp / rb:.3f} '
-      f'(+{100 * (sdp / rb - 1):.1f} %; target < +10 %)')"
+      f'(+{100 * (sdp / rb - 1):.1f} %; target < +10 %); sdp lookahead {la:.3f} s, ratio {la / rb:.3f}')"
 # The strategy's own share of the SDP run (its decide() and the policy's reading), where perf is
 # installed and allowed: what the ratio above leaves to the plant.
 if command -v perf >/dev/null && perf record -o "$work/perf.data" -q -- "$hevsim" run scenarios/sdp/paper_cs_sdp.yaml \

@@ -10,7 +10,9 @@
 // A bin no training interval visited takes the nearest visited bin's decisions.
 // Causal: it uses nothing of the trip beyond what the interval's input gives.
 #include <hevsim/plugin.hpp>
+#include <memory>
 
+#include "lookahead.hpp"
 #include "policy_file.hpp"
 
 namespace {
@@ -20,7 +22,7 @@ using hevsim_sdp::Policy;
 class SdpStrategy final : public hevsim::Strategy {
  public:
   struct Params {
-    std::string policy, driving_state;
+    std::string policy, driving_state, decision;
     double cs_threshold_pct = 100;
   };
   static hevsim::Spec<Params> spec() {
@@ -34,6 +36,14 @@ class SdpStrategy final : public hevsim::Strategy {
         .reason(
             "The policy is solved with the demand of the decided interval known (Lin et al. 2004); previous "
             "measures what a one-step-late state costs.");
+    s.choice("decision", &Params::decision, {"table", "lookahead"},
+             "table: the trained decision (the policy's control for the driving state, mode and SOC: a look-up); "
+             "lookahead: the control minimising this interval's own step cost (the powertrain evaluated at it, the "
+             "battery's prediction) plus the policy's expected value of where it leads (docs/sdp.md).")
+        .def("table")
+        .reason(
+            "The policy as trained and solved; lookahead replaces the driving state's mean flows by the "
+            "interval's, at the price of evaluating every control each interval.");
     s.number("cs_threshold_pct", &Params::cs_threshold_pct, "%",
              "SOC below which the strategy reports charge-sustaining mode (for the J1711 split); 100: always CS.")
         .def(100.0)
@@ -73,14 +83,24 @@ class SdpStrategy final : public hevsim::Strategy {
     if (plan.powertrain && plan.powertrain->modes() != policy_.modes)
       report.error("policy", "the powertrain has " + std::to_string(plan.powertrain->modes()) + " modes, the policy " +
                                  std::to_string(policy_.modes) + file);
+    if (p_.decision == "lookahead" && p_.driving_state == "previous")
+      report.error("decision", "lookahead evaluates the interval decided, which driving_state: previous must not see");
+    if (p_.decision == "lookahead" && (!plan.powertrain || !plan.battery))
+      report.error("decision", "lookahead needs the scenario's powertrain and battery");
     if (plan.dt_s != policy_.time_step_s)
       report.error("policy", "the scenario's time step is " + hevsim::format_number(plan.dt_s) + " s, the policy's " +
                                  hevsim::format_number(policy_.time_step_s) + " s" + file);
   }
 
-  void prepare(const hevsim::Plan&) override {
+  void prepare(const hevsim::Plan& plan) override {
     have_prev_ = false;
     unvisited_ = 0;
+    if (p_.decision == "lookahead") {
+      pt_ = plan.powertrain;
+      battery_ = plan.battery;
+      pt_->plan_controls(controls_);
+      if (!lookahead_) lookahead_ = std::make_unique<hevsim_sdp::Lookahead>(policy_);
+    }
   }
 
   hevsim::StrategyOutput decide(const hevsim::StrategyInput& in) override {
@@ -97,7 +117,9 @@ class SdpStrategy final : public hevsim::Strategy {
     if (policy_.bin_of_state[s] != bin) ++unvisited_;
     const std::size_t m = in.powertrain_mode < policy_.modes ? in.powertrain_mode : policy_.modes - 1;
     hevsim::StrategyOutput out;
-    out.control = controls_[hevsim_sdp::decide(policy_, s * policy_.modes + m, in.soc_pct)];
+    std::size_t u = hevsim_sdp::decide(policy_, s * policy_.modes + m, in.soc_pct);
+    if (lookahead_) u = lookahead_->decide(*pt_, *battery_, controls_, in.step, m, s, in.soc_pct, in.dt_s, u);
+    out.control = controls_[u];
     out.mode = in.soc_pct < p_.cs_threshold_pct ? 1 : 0;
     return out;
   }
@@ -107,6 +129,7 @@ class SdpStrategy final : public hevsim::Strategy {
     j["policy"] = p_.policy;
     j["policy_name"] = policy_.name;
     j["criterion"] = policy_.criterion;
+    j["decision"] = p_.decision;
     j["driving_states"] = static_cast<unsigned long>(policy_.states);
     j["bins"] = static_cast<unsigned long>(policy_.bins());
     j["unvisited_bin_steps"] = static_cast<unsigned long>(unvisited_);
@@ -120,6 +143,9 @@ class SdpStrategy final : public hevsim::Strategy {
   bool have_prev_ = false;
   double prev_speed_ = 0, prev_second_ = 0;
   std::size_t unvisited_ = 0;
+  const hevsim::Powertrain* pt_ = nullptr;
+  const hevsim::Battery* battery_ = nullptr;
+  std::unique_ptr<hevsim_sdp::Lookahead> lookahead_;
 };
 
 }  // namespace

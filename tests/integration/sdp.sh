@@ -67,6 +67,16 @@ ok "paper (series) policy trains (exit 0)" '[ $rc -eq 0 ]'
 "$HEVSIM" run "$S/paper_cs_sdp.yaml" --set "strategy.policy=$work/paper.policy" --out "$work/paper" -q; rc=$?
 ok "strategy.sdp runs on the series paper vehicle (exit 0)" '[ $rc -eq 0 ] && grep -q "\"policy_name\": \"paper_cs\"" "$work/paper/summary.json"'
 
+# ---- decision: lookahead on both, and not with a one-step-late driving state ------------------
+"$HEVSIM" run "$S/parallel_cs_sdplookahead.yaml" --set "strategy.policy=$work/par.policy" --out "$work/parla" -q; rc=$?
+ok "lookahead runs on the parallel example" '[ $rc -eq 0 ] && grep -q "\"decision\": \"lookahead\"" "$work/parla/summary.json"'
+"$HEVSIM" run "$S/paper_cs_sdplookahead.yaml" --set "strategy.policy=$work/paper.policy" --out "$work/paperla" -q; rc=$?
+ok "lookahead runs on the series paper vehicle" '[ $rc -eq 0 ] && ! cmp -s "$work/paperla/timeseries.csv" "$work/paper/timeseries.csv"'
+"$HEVSIM" run "$S/parallel_cs_sdplookahead.yaml" --set "strategy.policy=$work/par.policy" --set strategy.driving_state=previous \
+  --out "$work/x0" -q 2>"$work/err"; rc=$?
+ok "lookahead with driving_state: previous: exit 2 at the decision key" \
+  '[ $rc -eq 2 ] && grep -q "parallel_cs_sdplookahead.yaml:8:13: error: strategy.decision: lookahead evaluates the interval decided" "$work/err"'
+
 # ---- refused: mismatched, truncated, oversized, a broken training file ----------------------
 "$HEVSIM" run "$S/paper_cs_sdp.yaml" --set "strategy.policy=$work/par.policy" --out "$work/x1" -q 2>"$work/err"; rc=$?
 ok "a parallel policy on the series: exit 2, at the --set" \

@@ -1,7 +1,7 @@
 // The SDP policy file (plugins/sdp/policy_file.hpp): a round trip, and every kind of broken file
 // refused with an error located in it, never a crash: truncated anywhere, bytes flipped anywhere,
 // counts that do not fit the file or the limits, bad values, and a file over the size limit
-// (a sparse file: nothing is read).
+// (a sparse file: nothing is read); the lookahead's expected value and step cost by hand.
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
@@ -10,6 +10,7 @@
 #include <fstream>
 #include <hevsim/diagnostics.hpp>
 
+#include "sdp/lookahead.hpp"
 #include "sdp/policy_file.hpp"
 
 using namespace hevsim_sdp;
@@ -184,4 +185,37 @@ TEST_CASE("a truncated, corrupted or oversized policy file is refused with a loc
     CHECK_THAT(refusal((dir() / "absent.policy").string()), Catch::Contains("cannot open"));
     CHECK_THAT(refusal(dir().string()), Catch::Contains("is a directory"));
   }
+}
+
+TEST_CASE("the lookahead's expected value and step cost are the ones computed by hand", "[sdp][policy]") {
+  // Two driving states, one mode, SOC grid 10, 12, 14 %. Values V(0) = 1, 2, 4 and V(1) = 3, 3, 0;
+  // counts 0 -> 0: 3, 0 -> 1: 1 (P = 3/4, 1/4); 1 -> 0: 2 (P = 1).
+  Policy p;
+  p.states = 2;
+  p.modes = 1;
+  p.soc_points = 3;
+  p.soc_min_pct = 10;
+  p.soc_max_pct = 14;
+  p.visits = {4, 2};
+  p.transition_row = {0, 2, 3};
+  p.transition_col = {0, 1, 0};
+  p.transition_count = {3, 1, 2};
+  p.value_kwh = {1, 2, 4, 3, 3, 0};
+  p.electricity_price = 2;
+  p.battery_capacity_kwh = 10;
+  p.unmet_cost = 100;
+  p.window_low_pct = 11;
+  p.window_high_pct = 13;
+  p.window_penalty = 0.5;
+  const Lookahead la(p);
+  // E(0) = 3/4 (1, 2, 4) + 1/4 (3, 3, 0) = (1.5, 2.25, 3); E(1) = V(0) = (1, 2, 4).
+  CHECK(la.expected(0, 0, 10) == Approx(1.5));
+  CHECK(la.expected(0, 0, 11) == Approx(1.875));     // halfway between 1.5 and 2.25
+  CHECK(la.expected(0, 0, 13.5) == Approx(2.8125));  // 1/4 of 2.25 + 3/4 of 3
+  CHECK(la.expected(1, 0, 9) == Approx(1));          // clamped to the grid
+  CHECK(la.expected(1, 0, 20) == Approx(4));
+  // One hour at 3 kW of fuel from 12 % to 13.5 % with 0.01 kW unmet: 3 + 100 x 0.01 + 2 x (-1.5 %
+  // of 10 kWh) + 0.5 x (13.5 - 13) = 3 + 1 - 0.3 + 0.25.
+  CHECK(la.cost(3, 12, 13.5, 0.01, 3600) == Approx(3.95));
+  CHECK(la.cost(3, 12, 10.5, -5, 3600) == Approx(3 + 0.3 + 0.25));  // charging is not unmet; 0.5 % below
 }
