@@ -118,8 +118,7 @@ TestModel prepare(const FuelTest& t, const Value& model_root, const FuelCalibrat
   const CycleTrace tr = resample(plant.cycle()->trace(), dt);
   p.time_s = tr.time_s;
   double lhv = t.lhv_mj_per_kg;
-  if (!(lhv > 0) && plant.powertrain())
-    if (const Json* l = plant.powertrain()->summary().find("fuel_lhv_mj_per_kg")) lhv = l->number();
+  if (!(lhv > 0) && plant.powertrain()) lhv = plant.powertrain()->fuel_lhv_mj_per_kg();
   if (!(lhv > 0) && t.fuel_unit != "kw")
     throw InputError("test '" + t.name +
                      "': the model's powertrain names no fuel heating value; give fuel_lhv_mj_per_kg");
