@@ -85,9 +85,9 @@ def describe(type):
     return json.loads(_core.describe(type))
 
 
-from . import env, matrix  # noqa: E402,F401
+from . import env, matrix, sdp  # noqa: E402,F401
 from .study import gap, tune  # noqa: E402,F401
 
 __all__ = ["run", "validate", "plugins", "describe", "set_log_level", "Result", "Strategy", "Input", "Output", "ControlVariable",
-           "ConfigError", "PluginError", "RunError", "InputError", "HevsimError", "Diagnostic", "env", "matrix", "prefix",
-           "gap", "tune"]
+           "ConfigError", "PluginError", "RunError", "InputError", "HevsimError", "Diagnostic", "env", "matrix", "sdp",
+           "prefix", "gap", "tune"]

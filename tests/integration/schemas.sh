@@ -15,10 +15,11 @@ fi
 "$HEVSIM" schema --out "$work/schemas2" >/dev/null && diff -r "$work/schemas" "$work/schemas2" >/dev/null ||
   { echo "FAIL hevsim schema output differs between two runs (not deterministic)"; fail=1; }
 # Every shipped scenario (scenarios/**/*.yaml) names its schema on line 1, and every tuning file
-# (*.tune.yaml) names tune.schema.json. Matrix files (scenarios/matrix/) and fuel calibration sets
-# (scenarios/calibration/) have no schema yet (docs/matrix.md, docs/calibration.md).
+# (*.tune.yaml) names tune.schema.json. Matrix files (scenarios/matrix/), fuel calibration sets
+# (scenarios/calibration/) and SDP training files (scenarios/sdp/*.sdp.yaml) have no schema yet
+# (docs/matrix.md, docs/calibration.md, docs/sdp.md).
 while IFS= read -r f; do
-  case "$f" in "$SRC"/scenarios/matrix/* | "$SRC"/scenarios/calibration/*) continue ;; esac
+  case "$f" in "$SRC"/scenarios/matrix/* | "$SRC"/scenarios/calibration/* | *.sdp.yaml) continue ;; esac
   schema=scenario.schema.json
   case "$f" in *.tune.yaml) schema=tune.schema.json ;; esac
   rel=$(realpath --relative-to="$(dirname "$f")" "$SRC/schemas/$schema")
@@ -50,7 +51,7 @@ tune_resolver = jsonschema.RefResolver(base_uri=tune_uri, referrer=tune, store=s
 def tune_errors(doc):
     return list(jsonschema.Draft202012Validator(tune, resolver=tune_resolver).iter_errors(doc))
 for f in files:
-    if "matrix" in f.parts or "calibration" in f.parts:
+    if "matrix" in f.parts or "calibration" in f.parts or f.name.endswith(".sdp.yaml"):
         continue
     doc = yaml.safe_load(f.read_text())
     if f.name.endswith(".tune.yaml"):

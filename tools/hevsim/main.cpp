@@ -214,11 +214,11 @@ void add_scenario_options(CLI::App& sub, Args& a) {
 /// The subcommands main dispatches to after parsing (calibrate is handed over before it).
 struct Commands {
   CLI::App *run = nullptr, *val = nullptr, *pdesc = nullptr, *pref = nullptr, *cc = nullptr, *schema = nullptr,
-           *matrix = nullptr;
+           *matrix = nullptr, *sdp = nullptr;
   StudyCommands study;
 };
 
-/// Adds the run, validate, plugins, compare-cycle, schema, matrix and study subcommands, bound to `a`.
+/// Adds the run, validate, plugins, compare-cycle, schema, matrix, study and sdp subcommands, bound to `a`.
 Commands add_commands(CLI::App& app, Args& a) {
   Commands c;
   CLI::App* run =
@@ -259,6 +259,7 @@ Commands add_commands(CLI::App& app, Args& a) {
   c.schema = schema;
   c.matrix = add_matrix_cli(app);
   c.study = add_study_cli(app);
+  c.sdp = add_sdp_cli(app);
   return c;
 }
 
@@ -328,6 +329,7 @@ int main(int argc, char** argv) {
   set_log_level(a.verb.level());
   if (*c.matrix) return run_matrix_cli(*c.matrix);
   if ((c.study.gap && *c.study.gap) || (c.study.tune && *c.study.tune)) return run_study_cli(c.study);
+  if (*c.sdp) return run_sdp_cli(*c.sdp);
   return guarded("hevsim", [&] {
     if (*c.run) return cmd_run(a);
     if (*c.val) return cmd_validate(a);

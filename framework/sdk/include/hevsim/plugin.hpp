@@ -27,7 +27,9 @@ namespace hevsim {
 //    (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c); the procedure role (Procedure,
 //    ProcedureRun; RunRecord::label, phase, runs, procedure), Battery::reset_to(soc),
 //    Powertrain::fuel_lhv_mj_per_kg() and charger_kw(), RunTotals' battery chemical energy, wheel
-//    propulsion, trace miss, fuel and charger, Plan's fuel, Genset::fuel_lhv_mj_per_kg().
+//    propulsion, trace miss, fuel and charger, Plan's fuel, Genset::fuel_lhv_mj_per_kg();
+//    Powertrain::evaluate_at(OperatingPoint, ...) (evaluation away from a planned trip; the default
+//    throws) and Plan's section digests (Plan::digest).
 constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
