@@ -6,6 +6,7 @@
 //   P_elec = P_gen_in * eta_gen(n_gen, T_gen),  P_fuel = P_eng / eta_eng
 // Balance, by construction each step: fuel = elec + engine_loss + generator_loss.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <hevsim/components.hpp>
 #include <hevsim/plugin.hpp>
@@ -219,16 +220,19 @@ class MapGenset final : public hevsim::Genset {
     return 0.5 * (lo + hi);
   }
   hevsim::GensetPoint point(double elec) const {
-    // Why the cache: strategies ask for the same point step after step, and each new point costs
-    // a bisection (80 map look-ups).
-    if (elec == cache_elec_) return cache_point_;
+    // Why the cache: strategies ask for the same few points step after step (a thermostat one, an
+    // SDP policy or a multi-point rule a handful), and each new point costs a bisection (80 map
+    // look-ups). kCachePoints entries, replaced oldest first; a point is a pure function of elec.
+    for (std::size_t i = 0; i < kCachePoints; ++i)
+      if (elec == cache_elec_[i]) return cache_point_[i];
     hevsim::GensetPoint g;
     g.engine_speed_rpm = p_.engine_speed_rpm;
     g.engine_torque_nm = elec > 0 ? torque_for(elec) : 0.0;
     g.elec_kw = elec;
     g.fuel_kw = elec > 0 ? fuel_at(p_.engine_speed_rpm, g.engine_torque_nm) : 0.0;
-    cache_elec_ = elec;
-    cache_point_ = g;
+    cache_elec_[cache_next_] = elec;
+    cache_point_[cache_next_] = g;
+    cache_next_ = (cache_next_ + 1) % kCachePoints;
     return g;
   }
   /// Fig. 7 on a 15 x 12 engine speed x torque grid, and per speed the torque of best efficiency.
@@ -390,8 +394,11 @@ class MapGenset final : public hevsim::Genset {
 
  private:
   Params p_;
-  mutable double cache_elec_ = -1.0;  // last point() asked for, and its result
-  mutable hevsim::GensetPoint cache_point_;
+  static constexpr std::size_t kCachePoints = 8;
+  // The last kCachePoints points point() was asked for, and their results (-1: empty).
+  mutable std::array<double, kCachePoints> cache_elec_ = {-1, -1, -1, -1, -1, -1, -1, -1};
+  mutable std::array<hevsim::GensetPoint, kCachePoints> cache_point_{};
+  mutable std::size_t cache_next_ = 0;
   hevsim::Owned<hevsim::Map> eng_, gen_;
   double tmax_ = 0, max_elec_ = 0;
   std::vector<double> full_n_, full_t_;

@@ -339,6 +339,16 @@ TEST_CASE("genset.map fuel_for matches a hand calculation at an engine-map node"
   REQUIRE(g->fuel_for(elec, f));
   CHECK(f == Approx(fuel_hand).epsilon(1e-9));
   CHECK(fuel_hand == Approx(54.25).epsilon(1e-3));
+  // The same answer whatever was asked before: interleaved with more other points than the
+  // gen-set keeps (its cache of recent points), and again after them.
+  for (int round = 0; round < 3; ++round)
+    for (int k = 1; k <= 12; ++k) {
+      double other = 0;
+      REQUIRE(g->fuel_for(elec * k / 13.0, other));
+      CHECK(other < fuel_hand);  // less electrical power at one engine speed: less fuel
+      REQUIRE(g->fuel_for(elec, f));
+      CHECK(f == Approx(fuel_hand).epsilon(1e-9));
+    }
   // Full torque at 2500 rpm is the map's top column, 81.9268 N m.
   CHECK(g->max_elec_kw() == Approx(0.9 * 81.9268 * 2500 * M_PI / 30 / 1000).epsilon(1e-12));
 }
