@@ -3,7 +3,7 @@
 add_library(hevsim_kernel SHARED
   src/logging.cpp src/yaml_io.cpp src/paths.cpp src/registry.cpp src/scenario.cpp src/schema.cpp
   src/plant.cpp src/trace.cpp src/ledger.cpp src/runner.cpp src/recording.cpp src/output.cpp src/run_checks.cpp
-  src/plausibility.cpp src/summary.cpp src/run_folder.cpp src/session.cpp)
+  src/plausibility.cpp src/summary.cpp src/run_folder.cpp src/session.cpp src/tree_limits.cpp)
 target_include_directories(hevsim_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hevsim_kernel PUBLIC hevsim_sdk PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
 # Why hidden: the headers' HEVSIM_KERNEL_API_BEGIN/END blocks are the interface (kernel/export.hpp).

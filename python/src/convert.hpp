@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "kernel/tree_limits.hpp"
+
 namespace py = pybind11;
 
 namespace hevsim::python {
@@ -60,45 +62,97 @@ inline void set_config_error(const ConfigError& e) {
 // Python -> Value (scenarios given as dicts)
 
 /// Where a node of a Python scenario came from: "<dict>" for the root, "<dict:battery.capacity_kwh>".
-inline Mark dict_mark(const std::string& path) { return Mark{path.empty() ? "<dict>" : "<dict:" + path + ">", 0, 0}; }
+/// Why shortened: every node carries its mark, and a path is as long as all the keys above it.
+inline Mark dict_mark(const std::string& path) {
+  if (path.empty()) return Mark{"<dict>", 0, 0};
+  return Mark{"<dict:" + (path.size() > 120 ? path.substr(0, 60) + "..." + path.substr(path.size() - 57) : path) + ">",
+              0, 0};
+}
 
 inline std::string type_name(py::handle o) {
   return py::str(py::type::handle_of(o).attr("__name__")).cast<std::string>();
 }
 
-/// A Python object as a configuration node. Strings stay strings (like quoted YAML: "5" is not a
-/// number), numbers keep their shortest round-trip text, None is null; problems go to `diags`.
-inline Value to_value(py::handle o, const std::string& path, Diagnostics& diags) {
+/// A Python str as UTF-8, its size checked against the value-tree limits before it is encoded.
+inline std::string checked_text(py::handle o, const Mark& m, const std::string& path, kernel::TreeBudget& budget,
+                                bool key) {
+  // Why the code points first: encoding a huge string would allocate its UTF-8 copy.
+  budget.string(m, path, static_cast<std::size_t>(PyUnicode_GET_LENGTH(o.ptr())), key, true);
+  Py_ssize_t n = 0;
+  const char* utf8 = PyUnicode_AsUTF8AndSize(o.ptr(), &n);
+  if (!utf8) throw py::error_already_set();
+  budget.string(m, path, static_cast<std::size_t>(n), key);
+  return std::string(utf8, static_cast<std::size_t>(n));
+}
+
+/// The number of items of a container, checked against the limits before it is iterated.
+inline void check_items(py::handle o, const Mark& m, const std::string& path, kernel::TreeBudget& budget, bool map) {
+  const Py_ssize_t n = PyObject_Length(o.ptr());
+  if (n < 0) {
+    PyErr_Clear();  // no len(): the nodes limit stops it while it is iterated
+    return;
+  }
+  budget.items(m, path, static_cast<std::size_t>(n), map);
+}
+
+Value to_value(py::handle o, const std::string& path, Diagnostics& diags, kernel::TreeBudget& budget, std::size_t depth,
+               std::size_t key_bytes);
+
+/// A mapping's entries (keys must be strings), each value converted one level deeper.
+inline Value map_value(py::handle o, const std::string& path, const Mark& m, Diagnostics& diags,
+                       kernel::TreeBudget& budget, std::size_t depth) {
+  check_items(o, m, path, budget, true);
+  Value v = Value::map(m);
+  for (auto kv : py::reinterpret_borrow<py::object>(o).attr("items")()) {
+    py::tuple t = py::reinterpret_borrow<py::tuple>(kv);
+    if (!PyUnicode_Check(t[0].ptr())) {
+      diags.error(m, path, "keys must be strings (got a Python " + type_name(t[0]) + ")");
+      continue;
+    }
+    const std::string key = checked_text(t[0], m, path, budget, true);
+    const std::string kp = join_path(path, key);
+    const Mark km = dict_mark(kp);
+    v.set(key, to_value(t[1], kp, diags, budget, depth + 1, key.size() + km.file.size()), km);
+  }
+  return v;
+}
+
+/// A Python object as a configuration node, held to the limits of every value tree (depth,
+/// nodes, items, string and total size; kernel/tree_limits.hpp) as it is converted: a list that
+/// contains itself stops at the depth limit instead of recursing until the stack ends. Strings
+/// stay strings (like quoted YAML: "5" is not a number), numbers keep their shortest round-trip
+/// text, None is null; problems go to `diags`, a limit throws ConfigError.
+inline Value to_value(py::handle obj, const std::string& path, Diagnostics& diags, kernel::TreeBudget& budget,
+                      std::size_t depth = 0, std::size_t key_bytes = 0) {
   const Mark m = dict_mark(path);
+  budget.node(m, path, depth, key_bytes + m.file.size());
+  py::object o = py::reinterpret_borrow<py::object>(obj);
+  if (!PyList_Check(o.ptr()) && py::hasattr(o, "dtype") && py::hasattr(o, "item") && py::len(o.attr("shape")) == 0)
+    o = o.attr("item")();  // a NumPy scalar
   PyObject* p = o.ptr();
   if (o.is_none()) return Value::null(m);
   if (PyBool_Check(p)) return Value::scalar(p == Py_True ? "true" : "false", m);
-  if (PyLong_Check(p)) return Value::scalar(py::str(o).cast<std::string>(), m);
-  if (PyFloat_Check(p)) return Value::scalar(py::repr(py::float_(PyFloat_AsDouble(p))).cast<std::string>(), m);
-  if (PyUnicode_Check(p)) return Value::scalar(o.cast<std::string>(), m, true);
-  if (PyDict_Check(p) || py::isinstance(o, py::module_::import("collections.abc").attr("Mapping"))) {
-    Value v = Value::map(m);
-    for (auto kv : py::reinterpret_borrow<py::object>(o).attr("items")()) {
-      py::tuple t = py::reinterpret_borrow<py::tuple>(kv);
-      if (!PyUnicode_Check(t[0].ptr())) {
-        diags.error(m, path, "keys must be strings (got " + py::repr(t[0]).cast<std::string>() + ")");
-        continue;
-      }
-      const std::string key = t[0].cast<std::string>();
-      const std::string kp = join_path(path, key);
-      v.set(key, to_value(t[1], kp, diags), dict_mark(kp));
-    }
-    return v;
+  if (PyLong_Check(p)) {
+    // Why a bound: str() of a huge integer is a long computation and a long string.
+    int overflow = 0;
+    PyLong_AsLongLongAndOverflow(p, &overflow);
+    if (overflow) diags.error(m, path, "an integer beyond 64 bits (hevsim's numbers are doubles or 64-bit integers)");
+    return overflow ? Value::null(m) : Value::scalar(py::str(o).cast<std::string>(), m);
   }
-  if (py::hasattr(o, "__fspath__"))
-    return Value::scalar(py::str(py::module_::import("os").attr("fspath")(o)).cast<std::string>(), m, true);
-  if (py::hasattr(o, "dtype") && py::hasattr(o, "item") && py::len(o.attr("shape")) == 0)
-    return to_value(o.attr("item")(), path, diags);  // a NumPy scalar
+  if (PyFloat_Check(p)) return Value::scalar(py::repr(py::float_(PyFloat_AsDouble(p))).cast<std::string>(), m);
+  if (PyUnicode_Check(p)) return Value::scalar(checked_text(o, m, path, budget, false), m, true);
+  if (PyDict_Check(p) || py::isinstance(o, py::module_::import("collections.abc").attr("Mapping")))
+    return map_value(o, path, m, diags, budget, depth);
+  if (py::hasattr(o, "__fspath__")) {
+    py::object f = py::module_::import("os").attr("fspath")(o);
+    if (PyUnicode_Check(f.ptr())) return Value::scalar(checked_text(f, m, path, budget, false), m, true);
+  }
   if (PyList_Check(p) || PyTuple_Check(p) || py::hasattr(o, "__array__")) {
+    check_items(o, m, path, budget, false);
     Value v = Value::sequence(m);
     std::size_t i = 0;
-    for (auto it : py::iter(py::module_::import("builtins").attr("list")(o))) {
-      v.push_back(to_value(it, path + "[" + std::to_string(i) + "]", diags));
+    for (auto it : py::iter(o)) {
+      v.push_back(to_value(it, path + "[" + std::to_string(i) + "]", diags, budget, depth + 1, 0));
       ++i;
     }
     return v;
@@ -139,28 +193,46 @@ inline py::object to_python(const Value& v) {
   return py::none();
 }
 
-/// Python data (a strategy's summary()) as JSON; anything else becomes its str().
-inline Json to_json(py::handle o, int depth = 0) {
+/// Python data (a strategy's summary()) as JSON, held to the value-tree limits as a scenario dict
+/// is (a list that contains itself, a huge list: ConfigError); anything else becomes its str().
+inline Json to_json(py::handle o, kernel::TreeBudget& budget, const std::string& path = "", std::size_t depth = 0) {
+  const Mark m{"<summary()>", 0, 0};
+  budget.node(m, path, depth, 0);
   PyObject* p = o.ptr();
-  if (depth > 64) return Json("<nested too deep>");
   if (o.is_none()) return Json();
   if (PyBool_Check(p)) return Json(p == Py_True);
-  if (PyLong_Check(p)) return Json(static_cast<double>(PyLong_AsDouble(p)));
+  if (PyLong_Check(p)) {
+    const double d = PyLong_AsDouble(p);
+    if (d == -1.0 && PyErr_Occurred())
+      PyErr_Clear();  // beyond a double: written as its text
+    else
+      return Json(d);
+  }
   if (PyFloat_Check(p)) return Json(PyFloat_AsDouble(p));
-  if (PyUnicode_Check(p)) return Json(o.cast<std::string>());
+  if (PyUnicode_Check(p)) return Json(checked_text(o, m, path, budget, false));
   if (PyDict_Check(p)) {
+    check_items(o, m, path, budget, true);
     Json j = Json::object();
-    for (auto kv : py::reinterpret_borrow<py::dict>(o))
-      j[py::str(kv.first).cast<std::string>()] = to_json(kv.second, depth + 1);
+    for (auto kv : py::reinterpret_borrow<py::dict>(o)) {
+      py::str k(kv.first);
+      const std::string key = checked_text(k, m, path, budget, true);
+      j[key] = to_json(kv.second, budget, join_path(path, key), depth + 1);
+    }
     return j;
   }
   if (PyList_Check(p) || PyTuple_Check(p)) {
+    check_items(o, m, path, budget, false);
     Json j = Json::array();
-    for (auto it : o) j.push_back(to_json(it, depth + 1));
+    std::size_t i = 0;
+    for (auto it : o) j.push_back(to_json(it, budget, path + "[" + std::to_string(i++) + "]", depth + 1));
     return j;
   }
-  if (py::hasattr(o, "dtype") && py::hasattr(o, "tolist")) return to_json(o.attr("tolist")(), depth + 1);  // NumPy
-  return Json(py::str(o).cast<std::string>());
+  if (py::hasattr(o, "dtype") && py::hasattr(o, "tolist")) {  // NumPy
+    check_items(o, m, path, budget, false);
+    return to_json(o.attr("tolist")(), budget, path, depth);
+  }
+  py::str text(o);
+  return Json(checked_text(text, m, path, budget, false));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -2,10 +2,12 @@
 // Included once, by module.cpp (one translation unit).
 #pragma once
 #include <filesystem>
+#include <hevsim/files.hpp>
 #include <hevsim/plugin.hpp>
 #include <optional>
 
 #include "convert.hpp"
+#include "kernel/limits.hpp"
 #include "kernel/paths.hpp"
 #include "kernel/run_checks.hpp"
 #include "kernel/scenario.hpp"
@@ -123,22 +125,40 @@ struct Source {
   std::string file;  // "" for a dict
 };
 
+/// `set=` as --set assignments: a dict {key.path: value} (each value converted as a scenario's
+/// are, all of them one tree against the value-tree limits) or a list of "key.path=value"
+/// strings (each within the --set value limit, all of them within the tree's size limit).
 std::vector<std::string> set_list(py::handle sets) {
   std::vector<std::string> out;
   if (sets.is_none()) return out;
-  if (py::isinstance<py::str>(sets))
-    throw py::type_error("set= takes a dict {key.path: value} or a list of 'key.path=value' strings");
+  const bool mapping = py::isinstance(sets, py::module_::import("collections.abc").attr("Mapping"));
+  if (!mapping && (py::isinstance<py::str>(sets) || !(PyList_Check(sets.ptr()) || PyTuple_Check(sets.ptr()))))
+    throw InputError("set: takes a dict {key.path: value} or a list of 'key.path=value' strings (got a Python " +
+                     type_name(sets) + ")");
+  kernel::TreeBudget budget(kernel::TreeSource::python());
+  const Mark m{"<set=>", 0, 0};
+  check_items(sets, m, "set", budget, mapping);
   Diagnostics d;
-  if (py::isinstance(sets, py::module_::import("collections.abc").attr("Mapping"))) {
+  if (mapping) {
     for (auto kv : sets.attr("items")()) {
       py::tuple t = py::reinterpret_borrow<py::tuple>(kv);
-      const std::string key = py::str(t[0]).cast<std::string>();
-      out.push_back(key + "=" + kernel::flow_yaml(to_value(t[1], key, d)));
+      if (!PyUnicode_Check(t[0].ptr()))
+        throw InputError("set: keys are key paths, strings (got a Python " + type_name(t[0]) + ")");
+      const std::string key = checked_text(t[0], m, "set", budget, true);
+      out.push_back(key + "=" + kernel::flow_yaml(to_value(t[1], key, d, budget, 1, key.size())));
     }
   } else {
     for (auto it : sets) {
-      if (!py::isinstance<py::str>(it)) throw py::type_error("set= list items are 'key.path=value' strings");
-      out.push_back(it.cast<std::string>());
+      if (!PyUnicode_Check(it.ptr()))
+        throw InputError("set: list items are 'key.path=value' strings (got a Python " + type_name(it) + ")");
+      Py_ssize_t n = 0;
+      const char* utf8 = PyUnicode_AsUTF8AndSize(it.ptr(), &n);
+      if (!utf8) throw py::error_already_set();
+      if (static_cast<std::size_t>(n) > limits::kYamlFileBytes)
+        throw InputError("set: an assignment of " + format_bytes(static_cast<double>(n)) + ", more than the limit of " +
+                         format_bytes(static_cast<double>(limits::kYamlFileBytes)) + " for a --set value");
+      budget.node(m, "set", 1, static_cast<std::size_t>(n));
+      out.emplace_back(utf8, static_cast<std::size_t>(n));
     }
   }
   d.throw_if_any();
@@ -149,7 +169,10 @@ Source load_source(py::handle scenario, py::handle sets) {
   Source s;
   const std::vector<std::string> sl = set_list(sets);
   if (py::isinstance<py::str>(scenario) || py::hasattr(scenario, "__fspath__")) {
-    s.file = py::str(py::module_::import("os").attr("fspath")(scenario)).cast<std::string>();
+    py::object f = py::module_::import("os").attr("fspath")(scenario);
+    if (!PyUnicode_Check(f.ptr())) throw InputError("scenario: a file path as str (got a Python " + type_name(f) + ")");
+    kernel::TreeBudget path_budget(kernel::TreeSource::python());
+    s.file = checked_text(f, Mark{"<scenario=>", 0, 0}, "scenario", path_budget, false);
     py::gil_scoped_release nogil;
     kernel::ScenarioInput in;
     in.file = s.file;
@@ -158,9 +181,10 @@ Source load_source(py::handle scenario, py::handle sets) {
     return s;
   }
   if (!py::isinstance(scenario, py::module_::import("collections.abc").attr("Mapping")))
-    throw py::type_error("a scenario is a file path or a dict (got a " + type_name(scenario) + ")");
+    throw InputError("scenario: a file path or a dict (got a Python " + type_name(scenario) + ")");
   Diagnostics d;
-  Value root = to_value(scenario, "", d);
+  kernel::TreeBudget budget(kernel::TreeSource::python());
+  Value root = to_value(scenario, "", d, budget);
   d.throw_if_any();
   py::gil_scoped_release nogil;
   kernel::ScenarioInput in;

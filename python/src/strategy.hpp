@@ -234,7 +234,8 @@ class PyStrategy final : public Strategy {
     if (!summary_.is_none()) {
       try {
         py::object r = summary_();
-        if (!r.is_none()) j = to_json(r);
+        kernel::TreeBudget budget(kernel::TreeSource::python());
+        if (!r.is_none()) j = to_json(r, budget);
         if (!j.is_object()) {
           Json w = Json::object();
           w["value"] = j;
@@ -243,6 +244,8 @@ class PyStrategy final : public Strategy {
       } catch (py::error_already_set& e) {
         pending = e.value();
         throw RuntimeError("summary() of " + label_ + " raised " + e.what());
+      } catch (const ConfigError& e) {
+        throw RuntimeError("summary() of " + label_ + " returned what a summary cannot hold: " + e.what());
       }
     }
     j["class"] = label_;

@@ -66,7 +66,7 @@ def test_set_errors_point_at_the_override(hevsim):
     (d,) = e.value.diagnostics
     assert d.path == "battery.capacity_kwh" and d.file == "<--set battery.capacity_kwh=-3>"
     assert (d.line, d.column) == (1, len("battery.capacity_kwh=") + 1)
-    with pytest.raises(TypeError):
+    with pytest.raises(hevsim.InputError, match="^set: "):
         hevsim.run(BASE, set="battery.capacity_kwh=3")
 
 
@@ -92,7 +92,7 @@ def test_unknown_type_lists_the_known_ones(hevsim):
 
 
 def test_bad_scenario_argument(hevsim):
-    with pytest.raises(TypeError, match="file path or a dict"):
+    with pytest.raises(hevsim.InputError, match="^scenario: a file path or a dict"):
         hevsim.run(42)
     with pytest.raises(hevsim.ConfigError) as e:
         hevsim.run("/no/such/file.yaml")

@@ -116,6 +116,7 @@ namespace {
 struct ExtendsState {
   std::vector<std::string> stack;  ///< the chain being read (absolute files)
   std::size_t files_read = 0;      ///< every file read, for the fan-out limit
+  TreeBudget* budget = nullptr;    ///< every file's nodes, counted together
 };
 
 // Why the recursion is safe: its depth is the extends chain, at most limits::kExtendsDepth.
@@ -137,7 +138,7 @@ Value load_recursive(const std::string& file, ExtendsState& st, const Mark& from
                           " files read through extends (a file counts each time it is extended)");
   Value root;
   try {
-    root = load_yaml_file(abs);
+    root = load_yaml_file(abs, st.budget);
   } catch (const ConfigError& e) {
     // A missing base file is reported where it is named.
     if (!stack.empty() && e.diagnostics().size() == 1 && e.diagnostics()[0].mark.line == 0)
@@ -184,8 +185,32 @@ std::vector<std::string> split_key_path(const std::string& path) {
   return parts;
 }
 
-void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
-  const Mark origin{"<--set " + assignment + ">", 1, 1};
+namespace {
+
+/// Whether an override may set `parts`: within the depth limit, and not `extends`.
+bool settable(const std::vector<std::string>& parts, const std::string& path, const Mark& origin, Diagnostics& diags) {
+  if (parts.size() > limits::kValueDepth) {
+    diags.error(origin, excerpt(path, 60),
+                "a key path of " + std::to_string(parts.size()) + " parts, more than the nesting limit of " +
+                    std::to_string(limits::kValueDepth));
+    return false;
+  }
+  if (parts.front() == "extends") {
+    // Why refused, not ignored: the files extends names are read before any override applies.
+    diags.error(origin, "extends",
+                "cannot be set by an override (the files it names are read before overrides apply); name the "
+                "file in the scenario's extends:, or set the keys you want from it");
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void apply_set(Value& root, const std::string& assignment, Diagnostics& diags, TreeBudget* budget) {
+  // Why an excerpt: the assignment is the file name of every mark of its value.
+  const std::string name = "<--set " + excerpt(assignment, 200) + ">";
+  const Mark origin{name, 1, 1};
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     diags.error(origin, "", "expected key.path=value");
@@ -193,14 +218,15 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
   }
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  const std::vector<std::string> parts = split_key_path(path);
+  if (!settable(parts, path, origin, diags)) return;
   Value v;
   try {
-    v = parse_yaml_text(text, "<--set " + assignment + ">", 1, static_cast<int>(eq + 1));
+    v = parse_yaml_text(text, name, 1, static_cast<int>(eq + 1), budget);
   } catch (const ConfigError& e) {
     diags.merge(e);
     return;
   }
-  const std::vector<std::string> parts = split_key_path(path);
   Value* cur = &root;
   std::string walked;
   for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -251,11 +277,13 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
   }
 }
 
-Value load_scenario(const std::string& file, const std::vector<std::string>& sets) {
+Value load_scenario(const std::string& file, const std::vector<std::string>& sets, TreeBudget* budget) {
+  TreeBudget own(TreeSource::scenario());
   ExtendsState st;
+  st.budget = budget ? budget : &own;
   Value root = load_recursive(file, st, Mark{file, 0, 0});
   Diagnostics diags;
-  for (const auto& s : sets) apply_set(root, s, diags);
+  for (const auto& s : sets) apply_set(root, s, diags, st.budget);
   diags.throw_if_any();
   return root;
 }
@@ -483,9 +511,9 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     if (!e || (e->value.is_null() && p.kind != ParamKind::section)) {
       if (p.optional) continue;  // left out: absent from the resolved scenario too
       if (!p.has_default) {
-        diags.error(
-            e ? e->value.mark() : in.mark(), ppath,
-            "missing required key '" + p.key + "'" + (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
+        diags.error(e ? e->value.mark() : in.mark(), ppath,
+                    std::string(e ? "no value for required key '" : "missing required key '") + p.key + "'" +
+                        (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
         continue;
       }
       Value d = p.default_value;
@@ -570,7 +598,8 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
   Diagnostics all;
   Value out = resolve_scenario_impl(root, reg, all, true);
   for (const auto& d : all.list())
-    if (d.message.rfind("missing required key", 0) != 0) diags.add(d);
+    if (d.message.rfind("missing required key", 0) != 0 && d.message.rfind("no value for required key", 0) != 0)
+      diags.add(d);
   return out;
 }
 

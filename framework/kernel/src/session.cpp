@@ -33,7 +33,7 @@ void Session::add_code_type(const std::string& type) {
 namespace {
 
 /// An in-memory tree with its `extends:` files (relative to the current folder) merged under it.
-Value extend_tree(const Value& root) {
+Value extend_tree(const Value& root, TreeBudget& budget) {
   const Value* ext = root.find("extends");
   if (!ext) return root;
   std::vector<const Value*> bases;
@@ -52,7 +52,7 @@ Value extend_tree(const Value& root) {
     std::error_code ec;
     if (!fs::is_regular_file(file, ec))
       throw ConfigError(b->mark(), "extends", "cannot read '" + file + "': no such file");
-    deep_merge(merged, load_scenario(file, {}));
+    deep_merge(merged, load_scenario(file, {}, &budget));
   }
   Value own = root;
   own.erase("extends");
@@ -82,9 +82,12 @@ Value Session::load(const ScenarioInput& in) {
   if (!in.file.empty()) return load_scenario(in.file, in.sets);
   if (!in.tree.is_map())
     throw ConfigError(in.tree.mark(), "", "a scenario must be a map (got " + in.tree.describe() + ")");
-  Value merged = extend_tree(in.tree);
+  // The in-memory tree was held to the limits as it was made (a Python dict: TreeSource::python);
+  // the files it extends and the --set values count together, as for a scenario file.
+  TreeBudget budget(TreeSource::scenario());
+  Value merged = extend_tree(in.tree, budget);
   Diagnostics diags;
-  for (const auto& s : in.sets) apply_set(merged, s, diags);
+  for (const auto& s : in.sets) apply_set(merged, s, diags, &budget);
   diags.throw_if_any();
   return merged;
 }
@@ -145,7 +148,8 @@ Prepared Session::prepare(const ScenarioInput& in, const PrepareOptions& opts) {
 void Session::reconfigure(Prepared& p, const std::vector<std::string>& sets) {
   Value tree = p.resolved;
   Diagnostics diags;
-  for (const auto& s : sets) apply_set(tree, s, diags);
+  TreeBudget budget(TreeSource::scenario());
+  for (const auto& s : sets) apply_set(tree, s, diags, &budget);
   diags.throw_if_any();
   // The top-level sections the assignments touch.
   std::set<std::string> keys;

@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "kernel/limits.hpp"
+#include "kernel/tree_limits.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -22,81 +23,88 @@ Mark mark_of(const YAML::Mark& m, const std::string& file, int line_offset, int 
   return Mark{file, m.line + 1 + line_offset, m.column + 1 + (m.line == 0 ? col_offset : 0)};
 }
 
-/// yaml-cpp's node graph -> Value tree, within the node and depth limits. Why limits here: an
-/// alias is a reference in yaml-cpp's graph but a copy in the Value tree, so `&a [*a]` nests
-/// forever and nested anchors expand a small file exponentially.
+/// yaml-cpp's node graph -> Value tree, within the limits of every value tree (TreeBudget). Why
+/// limits here: an alias is a reference in yaml-cpp's graph but a copy in the Value tree, so
+/// `&a [*a]` nests forever and nested anchors expand a small file exponentially.
 struct Converter {
   std::string file;
   int line_offset = 0;
   int col_offset = 0;
   Diagnostics diags;
-  std::size_t nodes = 0;
+  TreeBudget& budget;
 
-  Value convert(const YAML::Node& n, const std::string& path, std::size_t depth) {
-    const Mark mk = mark_of(n.Mark(), file, line_offset, col_offset);
-    const auto short_path = [&] { return path.size() > 60 ? path.substr(0, 60) + "..." : path; };
-    if (++nodes > limits::kYamlNodes)
-      throw ConfigError(mk, short_path(),
-                        "more than " + std::to_string(limits::kYamlNodes) +
-                            " YAML nodes (each use of an alias counts its whole anchored value); a scenario "
-                            "or matrix file needs far fewer");
-    if (depth > limits::kYamlDepth)
-      throw ConfigError(mk, short_path(),
-                        "maps and lists nested more than " + std::to_string(limits::kYamlDepth) +
-                            " levels deep (an alias inside its own anchor, `&a [*a]`, nests forever)");
+  /// `key` (a map value's key, with its place) or nullptr; `key_bytes` what the key holds.
+  Value convert(const YAML::Node& n, const std::string& path, std::size_t depth, const Mark* key = nullptr,
+                std::size_t key_bytes = 0) {
+    Mark mk = mark_of(n.Mark(), file, line_offset, col_offset);
+    // Why the key's place: yaml-cpp marks an empty value (`cycle:`) at the next token, a line or
+    // more below (past the end of the file for the last key).
+    if (key && n.IsNull() && mk.line != key->line) mk = *key;
+    const std::size_t text = n.IsScalar() ? n.Scalar().size() : 0;
+    budget.node(mk, path, depth, key_bytes + text + mk.file.size());
     switch (n.Type()) {
       case YAML::NodeType::Null:
       case YAML::NodeType::Undefined:
         return Value::null(mk);
-      case YAML::NodeType::Scalar: {
-        const std::string& tag = n.Tag();
-        const bool quoted = tag == "!";
-        if (!quoted && !tag.empty() && tag != "?")
-          diags.error(mk, path, "YAML tags are not supported (got '" + excerpt(tag) + "')");
-        if (!quoted && (n.Scalar() == "~" || n.Scalar() == "null" || n.Scalar() == "Null" || n.Scalar() == "NULL"))
-          return Value::null(mk);
-        return Value::scalar(n.Scalar(), mk, quoted);
-      }
+      case YAML::NodeType::Scalar:
+        return scalar(n, mk, path);
       case YAML::NodeType::Sequence: {
+        budget.items(mk, path, n.size(), false);
         Value seq = Value::sequence(mk);
         std::size_t i = 0;
         for (const auto& item : n) seq.push_back(convert(item, path + "[" + std::to_string(i++) + "]", depth + 1));
         return seq;
       }
-      case YAML::NodeType::Map: {
-        Value map = Value::map(mk);
-        // Why an index: a linear duplicate search made a map of 100k keys take a minute.
-        std::unordered_map<std::string, std::size_t> index;
-        for (auto it = n.begin(); it != n.end(); ++it) {
-          // Why a copy: yaml-cpp's iterator hands out a temporary pair; a reference to its `first`
-          // dangles after this statement (ASan: stack-use-after-scope).
-          const YAML::Node k = it->first;
-          const Mark km = mark_of(k.Mark(), file, line_offset, col_offset);
-          if (!k.IsScalar()) {
-            diags.error(km, path, "map keys must be plain words");
-            continue;
-          }
-          const std::string key = k.Scalar();
-          const std::string child = join_path(path, key);
-          if (key == "<<") {
-            diags.error(km, child, "YAML merge keys ('<<') are not supported; use 'extends:'");
-            continue;
-          }
-          auto seen = index.find(key);
-          if (seen != index.end()) {
-            diags.error(km, child,
-                        "duplicate key '" + excerpt(key, 64) + "' (first defined at " +
-                            map.entries()[seen->second].key_mark.str() + ")");
-            continue;
-          }
-          Value v = convert(it->second, child, depth + 1);
-          index.emplace(key, map.entries().size());
-          map.entries().push_back(Value::Entry{key, km, std::move(v)});
-        }
-        return map;
-      }
+      case YAML::NodeType::Map:
+        budget.items(mk, path, n.size(), true);
+        return map(n, mk, path, depth);
     }
     return Value::null(mk);
+  }
+
+  Value scalar(const YAML::Node& n, const Mark& mk, const std::string& path) {
+    budget.string(mk, path, n.Scalar().size(), false);
+    const std::string& tag = n.Tag();
+    const bool quoted = tag == "!";
+    if (!quoted && !tag.empty() && tag != "?")
+      diags.error(mk, path, "YAML tags are not supported (got '" + excerpt(tag) + "')");
+    if (!quoted && (n.Scalar() == "~" || n.Scalar() == "null" || n.Scalar() == "Null" || n.Scalar() == "NULL"))
+      return Value::null(mk);
+    return Value::scalar(n.Scalar(), mk, quoted);
+  }
+
+  Value map(const YAML::Node& n, const Mark& mk, const std::string& path, std::size_t depth) {
+    Value map = Value::map(mk);
+    // Why an index: a linear duplicate search made a map of 100k keys take a minute.
+    std::unordered_map<std::string, std::size_t> index;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      // Why a copy: yaml-cpp's iterator hands out a temporary pair; a reference to its `first`
+      // dangles after this statement (ASan: stack-use-after-scope).
+      const YAML::Node k = it->first;
+      const Mark km = mark_of(k.Mark(), file, line_offset, col_offset);
+      if (!k.IsScalar()) {
+        diags.error(km, path, "map keys must be plain words");
+        continue;
+      }
+      const std::string& key = k.Scalar();
+      budget.string(km, path, key.size(), true);
+      const std::string child = join_path(path, key);
+      if (key == "<<") {
+        diags.error(km, child, "YAML merge keys ('<<') are not supported; use 'extends:'");
+        continue;
+      }
+      auto seen = index.find(key);
+      if (seen != index.end()) {
+        diags.error(km, child,
+                    "duplicate key '" + excerpt(key, 64) + "' (first defined at " +
+                        map.entries()[seen->second].key_mark.str() + ")");
+        continue;
+      }
+      Value v = convert(it->second, child, depth + 1, &km, key.size() + km.file.size());
+      index.emplace(key, map.entries().size());
+      map.entries().push_back(Value::Entry{key, km, std::move(v)});
+    }
+    return map;
   }
 };
 
@@ -201,7 +209,7 @@ struct DocumentStarts : YAML::EventHandler {
   void OnMapEnd() override {}
 };
 
-Value parse(const std::string& text, const std::string& file, int line_offset, int col_offset) {
+Value parse(const std::string& text, const std::string& file, int line_offset, int col_offset, TreeBudget* shared) {
   check_text(text, file, line_offset, col_offset);
   std::vector<YAML::Node> docs;
   try {
@@ -231,7 +239,7 @@ Value parse(const std::string& text, const std::string& file, int line_offset, i
     if (!probe.starts.empty()) docs.push_back(YAML::Load(text));
   } catch (const YAML::DeepRecursion& e) {
     throw ConfigError(mark_of(e.mark, file, line_offset, col_offset), "",
-                      "maps and lists nested more than " + std::to_string(limits::kYamlDepth) + " levels deep");
+                      "maps and lists nested more than " + std::to_string(limits::kValueDepth) + " levels deep");
   } catch (const YAML::Exception& e) {
     Mark m = mark_of(e.mark, file, line_offset, col_offset);
     int tl = 0, tc = 0;
@@ -240,7 +248,8 @@ Value parse(const std::string& text, const std::string& file, int line_offset, i
                         "tab character in indentation (YAML indents with spaces only)");
     throw ConfigError(m, "", "YAML syntax error: " + e.msg);
   }
-  Converter c{file, line_offset, col_offset, {}, 0};
+  TreeBudget own(TreeSource::yaml());
+  Converter c{file, line_offset, col_offset, {}, shared ? *shared : own};
   Value v = docs.empty() ? Value::null(Mark{file, 1 + line_offset, 1}) : c.convert(docs[0], "", 0);
   c.diags.throw_if_any();
   return v;
@@ -248,17 +257,18 @@ Value parse(const std::string& text, const std::string& file, int line_offset, i
 
 }  // namespace
 
-Value load_yaml_file(const std::string& path) {
+Value load_yaml_file(const std::string& path, TreeBudget* budget) {
   std::string text, err;
   if (!read_regular_file(path, limits::kYamlFileBytes, "YAML files", text, err, false))
     throw ConfigError(Mark{path, 0, 0}, "", err);
-  Value v = parse(text, path, 0, 0);
+  Value v = parse(text, path, 0, 0, budget);
   if (v.is_null()) throw ConfigError(Mark{path, 1, 1}, "", "file is empty (expected a YAML map)");
   return v;
 }
 
-Value parse_yaml_text(const std::string& text, const std::string& origin, int line, int col_offset) {
-  return parse(text, origin, line - 1, col_offset);
+Value parse_yaml_text(const std::string& text, const std::string& origin, int line, int col_offset,
+                      TreeBudget* budget) {
+  return parse(text, origin, line - 1, col_offset, budget);
 }
 
 namespace {

@@ -11,10 +11,19 @@ namespace hevsim::limits {
 
 /// Scenario, component and matrix files (YAML), and a `--set` value.
 constexpr std::size_t kYamlFileBytes = 1u << 20;  // 1 MiB
-/// Value nodes of one YAML document after aliases are expanded (aliases count once per use).
-constexpr std::size_t kYamlNodes = 100000;
-/// Nesting depth of maps and lists in one YAML document.
-constexpr std::size_t kYamlDepth = 64;
+// Every configuration value tree, whatever its source (a YAML file, a `--set` value, the tree
+// `extends:` and `--set` merge, a Python dict), is held to these while it is built
+// (kernel/tree_limits.hpp), so an input beyond one is refused before the tree it would make exists.
+/// Value nodes of one tree (in YAML: aliases expanded, each use counting its whole anchored value).
+constexpr std::size_t kValueNodes = 100000;
+/// Nesting depth of maps and lists in one tree.
+constexpr std::size_t kValueDepth = 64;
+/// Items of one list, keys of one map.
+constexpr std::size_t kValueItems = 10000;
+/// Bytes of one scalar or key (UTF-8).
+constexpr std::size_t kValueStringBytes = 64u << 10;  // 64 KiB
+/// Bytes a tree holds: its scalars and keys and the source name each node is marked with.
+constexpr std::size_t kValueBytes = 32u << 20;  // 32 MiB
 /// Length of an `extends:` chain (a file extending a file extending ...).
 constexpr std::size_t kExtendsDepth = 32;
 /// Files read through `extends:` for one scenario, counting a file each time it is read.

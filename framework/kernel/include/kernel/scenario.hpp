@@ -6,6 +6,7 @@
 
 #include "kernel/export.hpp"
 #include "kernel/registry.hpp"
+#include "kernel/tree_limits.hpp"
 
 HEVSIM_KERNEL_API_BEGIN
 namespace hevsim::kernel {
@@ -13,14 +14,16 @@ namespace hevsim::kernel {
 constexpr int kFormatVersion = 1;
 
 /// Reads `file`, follows `extends:` (deep merge, cycle detection), applies `--set` overrides.
-/// Throws ConfigError.
-Value load_scenario(const std::string& file, const std::vector<std::string>& sets);
+/// The files and the --set values count together against the value-tree limits (`budget`, or
+/// one of its own made with TreeSource::scenario()). Throws ConfigError.
+Value load_scenario(const std::string& file, const std::vector<std::string>& sets, TreeBudget* budget = nullptr);
 
 /// "a.b.c" -> {"a", "b", "c"} (empty parts kept, so callers can report them).
 std::vector<std::string> split_key_path(const std::string& path);
 
-/// Applies one "key.path=value" override.
-void apply_set(Value& root, const std::string& assignment, Diagnostics& diags);
+/// Applies one "key.path=value" override (its value counted in `budget` when given). `extends`
+/// cannot be set: the files it names are read before any override applies.
+void apply_set(Value& root, const std::string& assignment, Diagnostics& diags, TreeBudget* budget = nullptr);
 
 /// Deep merge: maps merge key by key, anything else is replaced; a map whose `type` differs from
 /// the base's replaces the base map entirely (parameters of another type do not carry over).
