@@ -123,6 +123,13 @@ ok "merge of 3 shards exit 0" '[ $rc -eq 0 ]'
 ok "merge of 3 shards == unsharded run" 'same_results "$work/m" "$work/j1" && same_cases "$work/m" "$work/j1"'
 "$HEVSIM" matrix merge "$work/m2" "$work/s0" "$work/s0" 2>/dev/null; rc=$?
 ok "merge refuses a shard given twice" '[ $rc -eq 2 ]'
+# A shard folder holding only its results.json (the case folders lost or never copied): refused,
+# naming the case, instead of "merged" with an empty cases/.
+mkdir -p "$work/bare" && cp "$work/s0/results.json" "$work/bare/"
+"$HEVSIM" matrix merge "$work/m3" "$work/bare" "$work/s1" "$work/s2" 2>"$work/err"; rc=$?
+ok "merge refuses a shard without its case folders" '[ $rc -eq 2 ] && grep -q "but its folder .* is missing" "$work/err" && [ ! -e "$work/m3" ]'
+"$HEVSIM" matrix merge "$work/m4" "$work/s0/results.json" "$work/s1" "$work/s2" 2>/dev/null; rc=$?
+ok "merge takes a shard's results.json for its folder" '[ $rc -eq 0 ] && same_cases "$work/m4" "$work/j1"'
 "$HEVSIM" matrix run "$work/slow.yaml" --out "$work/x" --shard 3/3 2>/dev/null; rc=$?
 ok "--shard 3/3 is a usage error" '[ $rc -eq 2 ]'
 

@@ -8,8 +8,10 @@
 #include <hevsim/text.hpp>
 #include <map>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "kernel/output.hpp"
+#include "matrix/limits.hpp"
 #include "matrix/matrix.hpp"
 
 namespace fs = std::filesystem;
@@ -19,24 +21,40 @@ namespace hevsim::matrix {
 using namespace kernel;  // the kernel's run API (a private header or a source file only)
 namespace {
 
-Tolerance tolerance_for(const Json& tols, const std::string& metric) {
-  Tolerance t{0, 1e-9};
-  auto read = [](const Json* j, Tolerance& t) {
+/// The tolerance of each metric (the default for those without their own), looked up once per
+/// moved value: an index, since a results file may list thousands of metrics.
+class Tolerances {
+ public:
+  explicit Tolerances(const Json& tols) {
+    read(tols.find("default"), default_);
+    if (const Json* per = tols.find("metrics"))
+      for (const auto& kv : per->members()) {
+        Tolerance t = default_;
+        read(&kv.second, t);
+        own_.emplace(kv.first, t);
+      }
+  }
+  Tolerance of(const std::string& metric) const {
+    auto it = own_.find(metric);
+    return it == own_.end() ? default_ : it->second;
+  }
+
+ private:
+  static void read(const Json* j, Tolerance& t) {
     if (!j) return;
     if (const Json* a = j->find("abs")) t.abs = a->number();
     if (const Json* r = j->find("rel")) t.rel = r->number();
-  };
-  read(tols.find("default"), t);
-  if (const Json* per = tols.find("metrics")) read(per->find(metric), t);
-  return t;
-}
+  }
+  Tolerance default_{0, 1e-9};
+  std::unordered_map<std::string, Tolerance> own_;
+};
 
 }  // namespace
 
 namespace {
 
 /// The rows of one case's comparison; counts moved values and regressions.
-void compare_case(const std::string& id, const Json& b, const Json& r, const Json& tols, CompareReport& rep) {
+void compare_case(const std::string& id, const Json& b, const Json& r, const Tolerances& tols, CompareReport& rep) {
   auto line = [&](std::string metric, std::string bv, std::string rv, std::string dl, std::string rel,
                   std::string verdict) {
     rep.rows.push_back({id, metric, bv, rv, dl, rel, verdict});
@@ -47,9 +65,11 @@ void compare_case(const std::string& id, const Json& b, const Json& r, const Jso
          "REGRESSION: status changed" + (rs == "failed" ? " (" + excerpt(r.find("error")->string(), 200) + ")" : ""));
     ++rep.regressions;
   }
-  const Json* rm = r.find("metrics");
+  std::unordered_map<std::string, const Json*> rm;  // Why an index: one lookup per baseline metric
+  for (const auto& kv : r.find("metrics")->members()) rm.emplace(kv.first, &kv.second);
   for (const auto& mk : b.find("metrics")->members()) {
-    const Json* rv = rm->find(mk.first);
+    const auto found = rm.find(mk.first);
+    const Json* rv = found == rm.end() ? nullptr : found->second;
     const bool bnum = mk.second.kind() == Json::Kind::number;
     const bool rnum = rv && rv->kind() == Json::Kind::number;
     if (!bnum && !rnum) continue;
@@ -62,7 +82,7 @@ void compare_case(const std::string& id, const Json& b, const Json& r, const Jso
     const double bv = mk.second.number(), x = rv->number();
     if (bv == x) continue;
     ++rep.moved;
-    const Tolerance t = tolerance_for(tols, mk.first);
+    const Tolerance t = tols.of(mk.first);
     const bool ok = within(x, bv, t);
     rep.regressions += !ok;
     const std::string lim = "(abs " + format_number(t.abs, 6) + ", rel " + format_number(t.rel, 6) + ")";
@@ -87,7 +107,7 @@ CompareReport compare_results(const std::string& results, const std::string& bas
   rep.had_baseline = have_base;
   if (have_base) {
     const Json base = read_results(baseline);
-    const Json& tols = *res.find("tolerances");
+    const Tolerances tols(*res.find("tolerances"));
     std::map<std::string, const Json*> rmap, bmap;
     for (const auto& r : res.find("cases")->elements()) rmap[r.find("id")->string()] = &r;
     for (const auto& r : base.find("cases")->elements()) bmap[r.find("id")->string()] = &r;
@@ -139,11 +159,70 @@ void copy_case_dir(const fs::path& from, const fs::path& to) {
 
 namespace {
 
-/// The shards' results files, checked to be of one matrix run, and `out` checked to be a folder
-/// merge may write into.
-std::vector<Json> read_shards(const std::string& out, const std::vector<std::string>& dirs) {
-  std::vector<Json> parts;
-  for (const auto& d : dirs) parts.push_back(read_results(d));
+/// One shard output: the folder its case folders are in, its rows, its timing and (the first
+/// shard's only) the rest of its results file, which stands for all of them.
+struct Shard {
+  std::string dir;
+  std::vector<Json> rows;
+  double wall = 0, run = 0;
+  Json settings;
+};
+
+/// The folder of a shard output given as a folder or as its results.json.
+std::string shard_folder(const std::string& given) {
+  std::error_code ec;
+  if (fs::is_directory(given, ec)) return given;
+  const fs::path parent = fs::path(given).parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
+
+/// Moves the member `key` out of an object (null when absent).
+Json take_member(Json& o, const std::string& key) {
+  for (auto& kv : o.members())
+    if (kv.first == key) return std::move(kv.second);
+  return Json();
+}
+
+/// Every row that ran must bring its case folder (a results file alone is not a shard output).
+void check_case_folders(const Shard& s, const std::string& given) {
+  std::error_code ec;
+  for (const auto& r : s.rows) {
+    if (r.find("status")->string() != "ok") continue;
+    const std::string id = r.find("id")->string();  // validated: a plain folder name
+    const fs::path dir = fs::path(s.dir) / "cases" / id;
+    if (fs::symlink_status(dir, ec).type() != fs::file_type::directory ||
+        !fs::is_regular_file(dir / "summary.json", ec))
+      throw InputError(given + ": case '" + id + "' ran (status ok) but its folder " + dir.string() +
+                       " with summary.json is missing: merge takes shard output folders, each with its cases/");
+  }
+}
+
+/// The shards' results files, checked to be of one matrix run, within the case limit in all and
+/// with their case folders, and `out` checked to be a folder merge may write into.
+std::vector<Shard> read_shards(const std::string& out, const std::vector<std::string>& dirs) {
+  std::vector<Shard> parts;
+  std::size_t rows = 0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    Json r = read_results(dirs[i]);
+    if (i > 0)
+      for (const char* k : {"matrix", "case_ids", "metrics", "tolerances"})
+        if (r.find(k)->dump(0) != parts[0].settings.find(k)->dump(0))
+          throw InputError(dirs[i] + ": '" + k + "' differs from " + dirs[0] + "'s: not shards of one matrix run");
+    Shard s;
+    s.dir = shard_folder(dirs[i]);
+    s.rows = std::move(take_member(r, "cases").elements());
+    const Json* ws = r.find("wall_seconds");
+    const Json* rs = r.find("run_seconds");
+    s.wall = ws ? ws->number() : 0.0;
+    s.run = rs ? rs->number() : 0.0;
+    if (i == 0) s.settings = std::move(r);
+    rows += s.rows.size();
+    if (rows > limits::kMatrixCases)
+      throw InputError(dirs[i] + ": the outputs hold more than " + std::to_string(limits::kMatrixCases) +
+                       " case rows in all, more than the cases a matrix may have");
+    check_case_folders(s, dirs[i]);
+    parts.push_back(std::move(s));
+  }
   // Why no emptiness rule: Slurm runs merge into the folder that holds the shards and logs. Merge
   // replaces only case folders that are hevsim outputs, and results files only in a hevsim output.
   std::error_code fe;
@@ -154,40 +233,71 @@ std::vector<Json> read_shards(const std::string& out, const std::vector<std::str
       if (fs::exists(fs::path(out) / f, fe))
         throw InputError("'" + out + "' holds a " + f + " but is not a hevsim output (no " + kOutputMarker +
                          " marker); merge will not replace it");
-  for (std::size_t i = 1; i < parts.size(); ++i)
-    for (const char* k : {"matrix", "case_ids", "metrics", "tolerances"})
-      if (parts[i].find(k)->dump(0) != parts[0].find(k)->dump(0))
-        throw InputError(dirs[i] + ": '" + k + "' differs from " + dirs[0] + "'s: not shards of one matrix run");
   return parts;
+}
+
+/// A merged row: the shard it came from, and the row (moved into the merged file at the end).
+struct Found {
+  Json* row;
+  std::size_t shard;
+};
+
+/// The rows of every shard by id; throws on a case in two shards.
+std::map<std::string, Found> gather_rows(std::vector<Shard>& parts, const std::vector<std::string>& dirs) {
+  std::map<std::string, Found> rows;
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    for (auto& r : parts[i].rows) {
+      const std::string id = r.find("id")->string();
+      auto ins = rows.emplace(id, Found{&r, i});
+      if (!ins.second)
+        throw InputError("case '" + id + "' is in more than one of the merged outputs (" +
+                         dirs[ins.first->second.shard] + ", " + dirs[i] + ")");
+    }
+  return rows;
+}
+
+/// The merged results file: the first shard's settings, shard "all", the rows in case order.
+Json merged_results(Json& first, std::vector<Json*>& ordered, double wall, double run) {
+  Json merged = Json::object();
+  for (auto& kv : first.members()) {
+    if (kv.first == "shard") {
+      merged["shard"] = "all";
+    } else if (kv.first == "cases") {
+      Json arr = Json::array();
+      for (Json* r : ordered) arr.push_back(std::move(*r));
+      merged["counts"] = case_counts(arr.elements());
+      merged.add_member("cases", std::move(arr));
+    } else if (kv.first == "wall_seconds" || kv.first == "run_seconds") {
+      merged[kv.first] = kv.first == "wall_seconds" ? wall : run;
+    } else if (kv.first != "counts") {  // counts: written with the cases
+      merged[kv.first] = std::move(kv.second);
+    }
+  }
+  return merged;
 }
 
 }  // namespace
 
 MergeReport merge_results(const std::string& out, const std::vector<std::string>& dirs) {
-  const std::vector<Json> parts = read_shards(out, dirs);
-  const Json& first = parts[0];
-  std::map<std::string, std::pair<Json, std::size_t>> rows;
+  std::vector<Shard> parts = read_shards(out, dirs);
+  Json& first = parts[0].settings;
   double wall = 0, run = 0;  // timing of the slowest shard
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const Json* ws = parts[i].find("wall_seconds");
-    const Json* rs = parts[i].find("run_seconds");
-    wall = std::max(wall, ws ? ws->number() : 0.0);
-    run = std::max(run, rs ? rs->number() : 0.0);
-    for (const auto& r : parts[i].find("cases")->elements()) {
-      const std::string id = r.find("id")->string();
-      if (!rows.emplace(id, std::make_pair(r, i)).second)
-        throw InputError("case '" + id + "' is in more than one of the merged outputs (" + dirs[rows[id].second] +
-                         ", " + dirs[i] + ")");
-    }
+  for (const auto& s : parts) {
+    wall = std::max(wall, s.wall);
+    run = std::max(run, s.run);
   }
+  const auto rows = gather_rows(parts, dirs);
   std::vector<std::string> missing;
-  std::vector<Json> ordered;
+  std::vector<Json*> ordered;
+  std::vector<std::pair<std::string, std::size_t>> folders;  // id, shard
   for (const auto& idj : first.find("case_ids")->elements()) {
     auto it = rows.find(idj.string());
-    if (it == rows.end())
+    if (it == rows.end()) {
       missing.push_back(idj.string());
-    else
-      ordered.push_back(it->second.first);
+    } else {
+      ordered.push_back(it->second.row);
+      folders.emplace_back(it->first, it->second.shard);
+    }
   }
   MergeReport rep;
   rep.outputs = parts.size();
@@ -200,31 +310,14 @@ MergeReport merge_results(const std::string& out, const std::vector<std::string>
   fs::create_directories(fs::path(out) / "cases", ec);
   if (!is_hevsim_output(out))
     write_file_atomic((fs::path(out) / kOutputMarker).string(), output_marker_text("hevsim matrix merge"));
-  for (const auto& r : ordered) {
-    const std::string id = r.find("id")->string();  // validated: a plain folder name
-    const fs::path src = fs::path(dirs[rows[id].second]) / "cases" / id;
-    const fs::path dst = fs::path(out) / "cases" / id;
-    if (fs::symlink_status(src, ec).type() != fs::file_type::directory) continue;
+  for (const auto& f : folders) {
+    const fs::path src = fs::path(parts[f.second].dir) / "cases" / f.first;  // ids validated: plain folder names
+    const fs::path dst = fs::path(out) / "cases" / f.first;
+    if (fs::symlink_status(src, ec).type() != fs::file_type::directory) continue;  // a failed case without one
     if (fs::exists(dst, ec) && fs::equivalent(src, dst, ec)) continue;
     copy_case_dir(src, dst);
   }
-  Json merged = Json::object();
-  for (const auto& kv : first.members()) {
-    if (kv.first == "shard")
-      merged["shard"] = "all";
-    else if (kv.first == "cases") {
-      Json arr = Json::array();
-      for (const auto& r : ordered) arr.push_back(r);
-      merged["counts"] = case_counts(ordered);
-      merged["cases"] = arr;
-    } else if (kv.first == "counts") {
-      // written with cases
-    } else if (kv.first == "wall_seconds" || kv.first == "run_seconds") {
-      merged[kv.first] = kv.first == "wall_seconds" ? wall : run;
-    } else {
-      merged[kv.first] = kv.second;
-    }
-  }
+  const Json merged = merged_results(first, ordered, wall, run);
   write_results(out, merged);
   rep.cases = ordered.size();
   rep.failed = static_cast<std::size_t>(merged.find("counts")->find("failed")->number());

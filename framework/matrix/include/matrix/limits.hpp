@@ -13,7 +13,12 @@ namespace hevsim::limits {
 constexpr std::size_t kResultsFileBytes = 64u << 20;  // 64 MiB
 /// Nesting depth of a JSON file read by `hevsim matrix`.
 constexpr std::size_t kJsonDepth = 64;
-/// Cases of one matrix (the axes' product before exclusions, plus explicit cases).
+/// Values (numbers, strings, lists, objects) of a JSON file read by `hevsim matrix`, counted while it
+/// is parsed. A results file of kMatrixCases cases with 40 metrics each stays within it.
+constexpr std::size_t kJsonValues = 500000;
+// Items of one JSON list and keys of one JSON object: at most kMatrixCases (below).
+/// Cases of one matrix (the axes' product before exclusions, plus explicit cases); also the ids
+/// and rows of a results file (counted while it is parsed) and the rows `matrix merge` gathers.
 constexpr std::size_t kMatrixCases = 10000;
 
 }  // namespace hevsim::limits

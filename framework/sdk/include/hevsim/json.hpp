@@ -45,8 +45,22 @@ class Json {
   /// Dotted-path lookup ("energy.fuel_kwh"); nullptr when absent.
   const Json* find_path(const std::string& dotted) const;
   void push_back(Json v);
+  /// Appends a member without looking for one of that name (turns null into an object): for a
+  /// reader that has ruled out duplicate keys itself, so that a wide object costs no search.
+  void add_member(std::string key, Json v) {
+    if (kind_ == Kind::null) kind_ = Kind::object;
+    members_.emplace_back(std::move(key), std::move(v));
+  }
+  /// Gives back the spare capacity of a finished array or object (a reader's last step for it).
+  void shrink_to_fit() {
+    elements_.shrink_to_fit();
+    members_.shrink_to_fit();
+  }
   const std::vector<std::pair<std::string, Json>>& members() const { return members_; }
   const std::vector<Json>& elements() const { return elements_; }
+  /// Mutable members and elements, for moving parts of a large tree instead of copying them.
+  std::vector<std::pair<std::string, Json>>& members() { return members_; }
+  std::vector<Json>& elements() { return elements_; }
 
   /// Serialises; numbers as hevsim::put_number writes them (round-trip exact); NaN/inf as null.
   /// Reading JSON back is the matrix library's (matrix::parse_json, nlohmann-json, within limits).
