@@ -82,8 +82,7 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
   auto need = [&](const std::string& c) {
     const int i = t.index(c);
     if (i < 0) {
-      throw ConfigError(Mark{file, 1, 1}, key,
-                        "no column '" + c + "' in the header (columns: " + t.columns_text() + ")");
+      throw ConfigError(Mark{file, 1, 1}, key, t.no_column(c));
     }
     return static_cast<std::size_t>(i);
   };

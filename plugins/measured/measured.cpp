@@ -62,8 +62,7 @@ class MeasuredVehicle final : public hevsim::Vehicle {
     auto need = [&](const std::string& c) {
       const int i = t.index(c);
       if (i < 0) {
-        throw ConfigError(Mark{p.file, 1, 1}, "vehicle.file",
-                          "no column '" + c + "' in the log (columns: " + t.columns_text() + ")");
+        throw ConfigError(Mark{p.file, 1, 1}, "vehicle.file", t.no_column(c));
       }
       return static_cast<std::size_t>(i);
     };

@@ -87,8 +87,7 @@ class MapMotor final : public hevsim::Motor {
     const int si = t.index(p.speed_column), ti = t.index(p.torque_column);
     if (si < 0 || ti < 0) {
       throw ConfigError(Mark{p.torque_limits_file, 1, 1}, si < 0 ? "speed_column" : "torque_column",
-                        "no column '" + (si < 0 ? p.speed_column : p.torque_column) + "' in the header (got " +
-                            t.columns_text() + ")");
+                        t.no_column(si < 0 ? p.speed_column : p.torque_column));
     }
     lim_n_ = t.columns[si];
     lim_t_ = t.columns[ti];

@@ -136,7 +136,7 @@ PowerSplitControls::PowerSplitControls(const PowerSplitParams& p, const hevsim::
     const hevsim::CsvTable t = hevsim::read_csv_table(lp.file, Mark{lp.file, 0, 0}, "operating_line.file");
     auto col = [&](const std::string& name, const char* key) {
       const int i = t.index(name);
-      if (i < 0) throw ConfigError(Mark{t.file, 1, 1}, key, "no column '" + name + "' (got " + t.columns_text() + ")");
+      if (i < 0) throw ConfigError(Mark{t.file, 1, 1}, key, t.no_column(name));
       return t.columns[static_cast<std::size_t>(i)];
     };
     line_p_ = col(lp.power_column, "operating_line.power_column");

@@ -98,9 +98,7 @@ class PowerSplitRules final : public hevsim::Strategy {
         hevsim::read_csv_table(p.operating_line_file, Mark{p.operating_line_file, 0, 0}, "operating_line_file");
     auto col = [&](const char* name) {
       const int i = t.index(name);
-      if (i < 0)
-        throw ConfigError(Mark{t.file, 1, 1}, "operating_line_file",
-                          std::string("no column '") + name + "' (got " + t.columns_text() + ")");
+      if (i < 0) throw ConfigError(Mark{t.file, 1, 1}, "operating_line_file", t.no_column(name));
       return t.columns[static_cast<std::size_t>(i)];
     };
     line_p_ = col("power_w");

@@ -222,8 +222,7 @@ class CurvesEngine final : public hevsim::Engine {
     if (eff_col.empty()) {
       if (t.header.size() != 2)
         throw ConfigError(Mark{pf.file, 1, 1}, "power_fraction.efficiency_column",
-                          "the file has " + std::to_string(t.header.size()) +
-                              " columns: name the efficiency column (got " + t.columns_text() + ")");
+                          "the file has " + std::to_string(t.header.size()) + " columns: name the efficiency column");
       eff_col = t.header[0] == pf.fraction_column ? t.header[1] : t.header[0];
     }
     pf_eta_ = column(t, eff_col, "power_fraction.efficiency_column");

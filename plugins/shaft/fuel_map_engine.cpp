@@ -114,9 +114,7 @@ class FuelMapEngine final : public hevsim::Engine {
  private:
   static const std::vector<double>& column(const hevsim::CsvTable& t, const std::string& name, const char* key) {
     const int i = t.index(name);
-    if (i < 0)
-      throw ConfigError(Mark{t.file, 1, 1}, key,
-                        "no column '" + name + "' in the header (got " + t.columns_text() + ")");
+    if (i < 0) throw ConfigError(Mark{t.file, 1, 1}, key, t.no_column(name));
     return t.columns[static_cast<std::size_t>(i)];
   }
 

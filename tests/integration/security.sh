@@ -109,6 +109,27 @@ for f in echo_cycle echo_extends echo_log echo_cells; do
   ok "$f: at most two excerpts" '[ "$(grep -o "S3CRET-[0-9]*" "$work/err" | sort -u | wc -l)" -le 2 ]'
 done
 
+# ---- a .env named as a data file: no header line, no cell of it in any message ------------------
+# (as a cycle, a map, a calibration log, a fuel-fit log; once every one of ten error lines quoted
+# the header 'DB_PASSWORD=hunter2' and the first line quoted 'API_KEY=sk-live-...')
+printf 'DB_PASSWORD=hunter2\nAPI_KEY=sk-live-0123456789abcdef\nAWS_SECRET=wJalrXUtnFEMI\n' >"$work/.env"
+printf 'hevsim: 1\ncycle: {type: cycle.csv, file: .env}\nvehicle: {type: vehicle.road_load, mass_kg: 2800, cd_a_m2: 0.75, crr: 0.009}\n' >"$work/env_cycle.yaml"
+printf 'hevsim: 1\nextends: %s\nvehicle: {type: vehicle.measured, file: .env}\n' "$udds" >"$work/env_log.yaml"
+printf 'hevsim: 1\nextends: %s\npowertrain:\n  motor:\n    efficiency_map: {type: map.csv, file: .env}\n' \
+  "$SRC/scenarios/paper/eec_1lap_cs_rule_based.yaml" >"$work/env_map.yaml"
+printf 'hevsim_calibration: 1\nmodel: %s\nfit:\n  - {key: powertrain.engine.idle_fuel_kw, min: 0, max: 5}\ntests:\n  - {name: t, log: .env, time_column: time_s, fuel_column: f, fuel_unit: g_per_s}\n' \
+  "$SRC/scenarios/validation/camry_2018_xle.yaml" >"$work/env_fuel.yaml"
+no_secret() { ! grep -Eq "hunter2|DB_PASSWORD|sk-live|API_KEY|wJalr|AWS_SECRET" "$work/err"; }
+for f in env_cycle env_log env_map; do
+  "$HEVSIM" validate "$work/$f.yaml" >/dev/null 2>"$work/err"; rc=$?
+  ok "$f: exit 2, refused at the header, nothing of the file shown" '[ $rc -eq 2 ] && grep -q "is not a column name\|row_axis" "$work/err" && no_secret'
+done
+"$HEVSIM" calibrate "$SRC/scenarios/examples/calibrate_road_load.yaml" "$work/env_log.yaml" --out "$work/env_fit" -q \
+  >/dev/null 2>"$work/err"; rc=$?
+ok "calibrate with a .env as its log: exit 2, nothing of the file shown" '[ $rc -eq 2 ] && no_secret'
+"$HEVSIM" calibrate --fuel "$work/env_fuel.yaml" --out "$work/env_fuel" -q >/dev/null 2>"$work/err"; rc=$?
+ok "calibrate --fuel with a .env as its log: exit 2, nothing of the file shown" '[ $rc -eq 2 ] && grep -q "is not a column name" "$work/err" && no_secret'
+
 # ---- temporaries: those of dead processes go, live ones and look-alikes stay ---------------------
 mkdir -p "$work/t"
 sleep 0 & dead=$!; wait $dead

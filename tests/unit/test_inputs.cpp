@@ -196,13 +196,27 @@ TEST_CASE("CSV: byte-order mark accepted, a column named twice rejected, content
   } catch (const ConfigError& e) {
     const auto& d = e.diagnostics();
     REQUIRE(d.size() == limits::kDataFileDiagnostics + 1);
-    CHECK(d[0].message == "column 'time_s': not a finite number (got 'secret0')");
-    CHECK(d[1].message == "column 'time_s': not a finite number");  // located, not quoted
+    CHECK(d[0].message == "column 1: not a finite number (got 'secret0')");
+    CHECK(d[1].message == "column 1: not a finite number");  // located, not quoted
     CHECK(d.back().message == "stopped after 10 problems in this file; is it the file meant?");
   }
-  CHECK(
-      read_csv_table(write("cols.csv", "a,b,c,d,e,f,g,h,i,j,k,l,m,n\n1,2,3,4,5,6,7,8,9,10,11,12,13,14\n"), Mark{}, "x")
-          .columns_text() == "a, b, c, d, e, f, g, h, i, j, k, l, ... (14 columns)");
+  const CsvTable cols = read_csv_table(
+      write("cols.csv", "Time_s,b,c,d,e,f,g,h,i,j,k,l,m,n\n1,2,3,4,5,6,7,8,9,10,11,12,13,14\n"), Mark{}, "x");
+  CHECK(cols.no_column("time_s") == "no column 'time_s' in the header (14 columns; did you mean 'Time_s'?)");
+  CHECK(cols.no_column("speed_mps") == "no column 'speed_mps' in the header (14 columns)");  // the header not listed
+  // A first line that is not a header of column names is refused, and not one byte of it quoted.
+  for (const char* first : {"DB_PASSWORD=hunter2", "root:x:0:0:root:/root:/bin/bash", "-----BEGIN PRIVATE KEY-----",
+                            "machine example.com login me password hunter2", "0,0", "time_s,{\"key\": 1}"}) {
+    const std::string f = write("first.csv", std::string(first) + "\nAPI_KEY=sk-live-0123456789\n1,2\n");
+    const std::string m = first_message([&] { read_csv_table(f, Mark{}, "cycle.file"); });
+    CHECK(m.find("is not a column name") != std::string::npos);
+    CHECK(m.find("hunter2") == std::string::npos);
+    CHECK(m.find("sk-live") == std::string::npos);
+    CHECK(first_message([&] { read_grid_csv(f, Mark{}, "file"); }).find("hunter2") == std::string::npos);
+  }
+  CHECK(is_column_name("Dyno_Spd[mph]"));
+  CHECK(is_column_name("speed_km/h"));
+  CHECK_FALSE(is_column_name(std::string(65, 'a')));
 }
 
 TEST_CASE("the run size is checked before anything is allocated", "[inputs][runner]") {

@@ -33,8 +33,7 @@ TEST_CASE("CSV reader points at the bad cell", "[table]") {
     FAIL("no error");
   } catch (const ConfigError& e) {
     REQUIRE(e.diagnostics().size() == 2);
-    CHECK(e.diagnostics()[0].str() ==
-          f + ":3:3: error: cycle.file: column 'speed_mps': not a finite number (got 'nan')");
+    CHECK(e.diagnostics()[0].str() == f + ":3:3: error: cycle.file: column 2: not a finite number (got 'nan')");
     CHECK(e.diagnostics()[1].str() == f + ":4:1: error: cycle.file: row has 1 cells, header has 2");
   }
   try {

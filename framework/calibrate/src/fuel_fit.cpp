@@ -64,9 +64,8 @@ std::vector<double> measured_kw(const FuelTest& t, const std::vector<double>& ti
   const CsvTable tab = read_csv_table(t.log, Mark{t.log, 0, 0}, t.name + ".log");
   const int ti = tab.index(t.time_column), fi = tab.index(t.fuel_column);
   if (ti < 0 || fi < 0)
-    throw ConfigError(Mark{t.log, 1, 1}, t.name + ".fuel_column",
-                      "no column '" + (ti < 0 ? t.time_column : t.fuel_column) +
-                          "' in the log (columns: " + tab.columns_text() + ")");
+    throw ConfigError(Mark{t.log, 1, 1}, t.name + (ti < 0 ? ".time_column" : ".fuel_column"),
+                      tab.no_column(ti < 0 ? t.time_column : t.fuel_column));
   const auto& tl = tab.columns[static_cast<std::size_t>(ti)];
   const auto& q = tab.columns[static_cast<std::size_t>(fi)];
   const double scale = t.fuel_unit == "kw" ? 1.0 : t.fuel_unit == "g_per_s" ? lhv : t.density_kg_per_l * lhv;

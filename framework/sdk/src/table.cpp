@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <hevsim/files.hpp>
 #include <hevsim/limits.hpp>
 #include <hevsim/table.hpp>
@@ -15,13 +16,19 @@ int CsvTable::index(const std::string& name) const {
   return -1;
 }
 
-std::string CsvTable::columns_text() const {
-  std::string s;
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (i == 12 || s.size() > 200) return s + ", ... (" + std::to_string(header.size()) + " columns)";
-    s += (s.empty() ? "" : ", ") + excerpt(header[i]);
-  }
-  return s;
+std::string CsvTable::no_column(const std::string& name) const {
+  const std::string dym = did_you_mean(name, header);
+  return "no column '" + excerpt(name, 64) + "' in the header (" + std::to_string(header.size()) +
+         (header.size() == 1 ? " column" : " columns") + (dym.empty() ? "" : "; did you mean '" + dym + "'?") + ")";
+}
+
+bool is_column_name(const std::string& cell) {
+  if (cell.empty() || cell.size() > 64) return false;
+  const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  if (!letter(cell[0])) return false;
+  for (char c : cell)
+    if (!letter(c) && !(c >= '0' && c <= '9') && !std::strchr(".-+/%()[]^*", c)) return false;
+  return true;
 }
 
 namespace {
@@ -113,6 +120,18 @@ class Lines {
   int line_ = 0;
 };
 
+/// Refuses a first line that is not a header of column names, without quoting any of it (why: a
+/// scenario may name any readable file as a data file, and a .env's first line is a secret).
+void check_header_names(const std::vector<Cell>& head, std::size_t first, const std::string& file, int line,
+                        const std::string& key_path) {
+  for (std::size_t c = first; c < head.size(); ++c)
+    if (!is_column_name(head[c].text))
+      throw ConfigError(Mark{file, line, head[c].col}, key_path,
+                        "header cell " + std::to_string(c + 1) +
+                            " is not a column name (1 .. 64 letters, digits and _ . - + / % ( ) [ ] ^ *, a letter or _ "
+                            "first): the first line of a data file names its columns; is this the file meant?");
+}
+
 /// Rejects a header naming one column twice (which one would a plugin read?).
 void check_unique_header(const std::vector<Cell>& head, std::size_t first, const std::string& file, int line,
                          const std::string& key_path) {
@@ -158,6 +177,7 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
   for (std::size_t c = 0; c < ncol; ++c)
     if (t.header[c].empty() || t.header[c].find('\0') != std::string::npos)
       throw ConfigError(Mark{file, ln, 1}, key_path, "header cell " + std::to_string(c + 1) + " is empty or not text");
+  check_header_names(head_cells, 0, file, ln, key_path);
   check_unique_header(head_cells, 0, file, ln, key_path);
   t.columns.assign(ncol, {});
   Diagnostics diags;
@@ -174,7 +194,7 @@ CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std
       double d = 0;
       if (!parse_number(cells[c].text, d)) {
         diags.error(Mark{file, ln, cells[c].col}, key_path,
-                    "column '" + show(t.header[c]) + "': not a finite number" + quote(cells[c].text));
+                    "column " + std::to_string(c + 1) + ": not a finite number" + quote(cells[c].text));
         continue;
       }
       t.columns[c].push_back(d);
@@ -198,10 +218,12 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
   const auto head = split(line);
   const int head_line = ln;
   const std::size_t bs = head[0].text.find('\\');
-  if (bs == std::string::npos || head.size() < 3)
+  // Why nothing of it is quoted: a first line of another form may be a secret (check_header_names).
+  if (bs == std::string::npos || head.size() < 3 || !is_column_name(head[0].text.substr(0, bs)) ||
+      !is_column_name(head[0].text.substr(bs + 1)))
     throw ConfigError(Mark{file, head_line, 1}, key_path,
-                      "first header cell must read `row_axis\\column_axis` and name at least two columns (got '" +
-                          show(head[0].text) + "')");
+                      "first header cell must read `row_axis\\column_axis` (two column names) and the header must "
+                      "name at least two columns; is this the file meant?");
   g.row_axis = head[0].text.substr(0, bs);
   g.col_axis = head[0].text.substr(bs + 1);
   // (A repeated column-axis value is caught below: the axis must be strictly increasing.)
@@ -211,7 +233,7 @@ Grid2D read_grid_csv(const std::string& file, const Mark& named_at, const std::s
     double d = 0;
     if (!parse_number(head[c].text, d))
       diags.error(Mark{file, head_line, head[c].col}, key_path,
-                  "column-axis value is not a finite number (got '" + show(head[c].text) + "')");
+                  "column-axis value " + std::to_string(c) + " is not a finite number");
     g.cols.push_back(d);
   }
   diags.throw_if_any();

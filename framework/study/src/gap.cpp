@@ -54,9 +54,7 @@ RunFolderData read_run(const std::string& dir) {
 
 const std::vector<double>& column(const RunFolderData& r, const std::string& name) {
   const int i = r.ts.index(name);
-  if (i < 0)
-    throw InputError(r.ts.file + ": no column '" + name + "' (columns: " + r.ts.columns_text() +
-                     "); gap reads a powertrain run's time series");
+  if (i < 0) throw InputError(r.ts.file + ": " + r.ts.no_column(name) + "; gap reads a powertrain run's time series");
   return r.ts.columns[static_cast<std::size_t>(i)];
 }
 

@@ -18,16 +18,25 @@ struct CsvTable {
   std::size_t rows() const { return lines.size(); }
   /// Index of a column, or -1.
   int index(const std::string& name) const;
-  /// The header for a message ("time_s, speed_mps"): each name a short excerpt, at most a dozen.
-  std::string columns_text() const;
+  /// The message for a column `name` the file lacks: "no column 'time_s' in the header (3 columns;
+  /// did you mean 'Time_s'?)". Why no list of the header: the file may not be the one meant (a
+  /// .env named as a cycle), so of its first line only a name close to the one asked for is shown.
+  std::string no_column(const std::string& name) const;
 };
+
+/// Whether a header cell is a column name: 1 .. 64 characters of letters, digits and
+/// _ . - + / % ( ) [ ] ^ *, a letter or _ first. The CSV readers refuse a first line of anything
+/// else, without quoting it.
+bool is_column_name(const std::string& cell);
 
 /// Reads `file` (already resolved). A missing or unreadable file, or one that is not a regular
 /// file of at most limits::kDataFileBytes, is reported at `named_at` (the scenario key that names
-/// it); bad content is reported at its own line and column, quoting at most a short excerpt, and
-/// the reader stops after limits::kDataFileDiagnostics problems. Accepts a UTF-8 byte-order mark;
-/// rejects UTF-16, empty files, a column named twice, ragged rows, cells that are not finite
-/// decimal numbers.
+/// it); bad content is reported at its own line and column, and the reader stops after
+/// limits::kDataFileDiagnostics problems. Of the file's content a message quotes only a short
+/// excerpt of the first bad data cell; a cell is named by its column number, never by the header
+/// text, and a first line that is not a header of column names (is_column_name) is refused
+/// without quoting it. Accepts a UTF-8 byte-order mark; rejects UTF-16, empty files, a column
+/// named twice, ragged rows, cells that are not finite decimal numbers.
 CsvTable read_csv_table(const std::string& file, const Mark& named_at, const std::string& key_path);
 
 /// A matrix CSV in the `row_axis\column_axis` layout: first header cell names both axes, the
