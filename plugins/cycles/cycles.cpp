@@ -1,5 +1,6 @@
 // Drive-cycle plugins: cycle.csv (a speed trace file), cycle.standard (the EPA traces shipped in
 // data/cycles, see data/cycles/PROVENANCE.md) and cycle.composite (segments, laps, pauses).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <hevsim/limits.hpp>
@@ -12,6 +13,23 @@ using hevsim::ConfigError;
 using hevsim::CycleTrace;
 using hevsim::Mark;
 
+/// The sources of `seg`'s samples from `first` on, appended at the end of `out` (the keys of a
+/// nested section prefixed with `key`, its place in the composite: "segments[1]").
+void add_sources(CycleTrace& out, const CycleTrace& seg, std::size_t first, const std::string& key) {
+  const std::size_t at = out.time_s.size();
+  for (std::size_t i = 0; i < seg.sources.size(); ++i) {
+    CycleTrace::Source s = seg.sources[i];
+    const std::size_t end = i + 1 < seg.sources.size() ? seg.sources[i + 1].first_sample : seg.size();
+    if (end <= first) continue;
+    const std::size_t skip = s.first_sample < first ? first - s.first_sample : 0;
+    if (skip)
+      s.lines.erase(s.lines.begin(), s.lines.begin() + static_cast<std::ptrdiff_t>(std::min(skip, s.lines.size())));
+    s.first_sample = at + (s.first_sample + skip - first);
+    if (!key.empty()) s.key = key + "." + s.key;
+    out.sources.push_back(std::move(s));
+  }
+}
+
 /// Repeats the last sample of every channel (a sample added at a pause).
 void hold_channels(CycleTrace& out) {
   for (auto& c : out.channels) c.values.push_back(c.values.back());
@@ -21,7 +39,8 @@ void hold_channels(CycleTrace& out) {
 /// otherwise `seg` starts one of its own sample intervals later (a linear ramp joins them).
 /// `pause_s` of standstill is inserted first when > 0. A channel is kept only when every segment
 /// carries it (in a composite of traces with and without gears, there are none).
-void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::string& label) {
+void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::string& label,
+            const std::string& key = "") {
   if (seg.size() == 0) return;
   const bool was_empty = out.time_s.empty();
   double offset = 0;
@@ -29,6 +48,7 @@ void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::s
   if (!out.time_s.empty()) {
     const double t_end = out.time_s.back();
     if (pause_s > 0) {
+      out.sources.push_back({out.time_s.size(), "", "pause_s", {}});
       if (out.speed_mps.back() != 0.0) {
         out.time_s.push_back(t_end + 1.0);
         out.speed_mps.push_back(0.0);
@@ -65,6 +85,7 @@ void append(CycleTrace& out, const CycleTrace& seg, double pause_s, const std::s
   }
   (void)was_empty;
   out.parts.push_back({label, out.time_s.empty() ? 0 : out.time_s.size() - (first ? 1 : 0)});
+  add_sources(out, seg, first, key);
   for (std::size_t k = first; k < seg.size(); ++k) {
     out.time_s.push_back(seg.time_s[k] + offset);
     out.speed_mps.push_back(seg.speed_mps[k]);
@@ -91,6 +112,7 @@ CycleTrace read_trace(const std::string& file, const Mark& named_at, const std::
   CycleTrace tr;
   tr.name = std::filesystem::path(file).stem().string();
   tr.time_s = t.columns[ti];
+  tr.sources.push_back({0, file, key.substr(key.find('.') + 1), t.lines});
   tr.speed_mps.reserve(t.rows());
   hevsim::Diagnostics d;
   for (std::size_t r = 0; r < t.rows(); ++r) {
@@ -250,12 +272,10 @@ class CompositeCycle final : public hevsim::Cycle {
                             std::to_string(hevsim::limits::kTraceSamples));
     trace_.name = "composite";
     for (int lap = 0; lap < p.laps; ++lap)
-      for (const auto& seg : segs) {
-        const std::size_t first_part = trace_.parts.size();
-        append(trace_, seg, trace_.time_s.empty() ? 0.0 : p.pause_s,
-               (p.laps > 1 ? "lap" + std::to_string(lap + 1) + "/" : std::string()) + seg.name);
-        (void)first_part;
-      }
+      for (std::size_t i = 0; i < segs.size(); ++i)
+        append(trace_, segs[i], trace_.time_s.empty() ? 0.0 : p.pause_s,
+               (p.laps > 1 ? "lap" + std::to_string(lap + 1) + "/" : std::string()) + segs[i].name,
+               "segments[" + std::to_string(i) + "]");
     if (segs.size() == 1) trace_.name = segs.front().name + (p.laps > 1 ? "x" + std::to_string(p.laps) : "");
   }
   CycleTrace trace() const override { return trace_; }

@@ -133,6 +133,13 @@ class ConventionalPowertrain final : public hevsim::Powertrain {
     return c;
   }
 
+  void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
+    if (plan.demand && plan.demand->at != hevsim::LoadPoint::wheel)
+      report.error("",
+                   "powertrain.conventional needs the load at the wheels (the vehicle gives a measured "
+                   "electrical load)");
+    hevsim_powertrain::check_gears(p_, plan, report);
+  }
   void begin(const hevsim::PowertrainRun& run) override {
     run_ = run;
     if (run.demand->at != hevsim::LoadPoint::wheel)

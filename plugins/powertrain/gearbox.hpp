@@ -75,6 +75,31 @@ inline hevsim::ControlVariable gear_control(const GearboxParams& g) {
   return c;
 }
 
+/// The plant check of gear_source cycle (hevsim validate, before anything runs): the trip must
+/// carry a gear channel, and each gear in it must be one of the gearbox's, reported at the
+/// cycle's row that prescribes it (a change of gear once, at most 10).
+inline void check_gears(const GearboxParams& g, const hevsim::Plan& plan, hevsim::PlantReport& report) {
+  if (g.gear_source != "cycle" || !plan.demand) return;
+  const hevsim::Channel* gears = plan.demand->channel("gear");
+  if (!gears) {
+    report.error("gear_source",
+                 "gear_source cycle, but the cycle prescribes no gears (a cycle.csv with gear_column, or a cycle "
+                 "channel named gear)");
+    return;
+  }
+  const int top = static_cast<int>(g.gear_ratios.size());
+  std::size_t shown = 0;
+  for (std::size_t k = 0; k < gears->values.size() && shown < 10; ++k) {
+    const double x = gears->values[k];
+    if ((x >= 1 && x <= top && x == std::floor(x)) || (k > 0 && x == gears->values[k - 1])) continue;
+    const std::string t = k < plan.time_s.size() ? " at t = " + hevsim::format_number(plan.time_s[k]) + " s" : "";
+    report.error_at(k, "gear_ratios",
+                    "the cycle prescribes gear " + hevsim::format_number(x) + t + "; the gearbox has " +
+                        std::to_string(top) + (top == 1 ? " gear" : " gears"));
+    ++shown;
+  }
+}
+
 /// Per interval: the gear the cycle or the schedule gives (0 where the strategy chooses).
 inline std::vector<int> plan_gears(const GearboxParams& g, const hevsim::Demand& d, const std::string& who) {
   const std::size_t n = d.speed_mps.size();

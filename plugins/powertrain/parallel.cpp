@@ -91,6 +91,9 @@ class ParallelPowertrain final : public hevsim::Powertrain {
             "torque_split_applied"};
   }
 
+  void check_plant(const hevsim::Plan& plan, hevsim::PlantReport& report) const override {
+    hevsim_powertrain::check_gears(p_, plan, report);
+  }
   void begin(const hevsim::PowertrainRun& run) override {
     run_ = run;
     gears_ = hevsim_powertrain::plan_gears(p_, *run.demand, "powertrain.parallel");

@@ -29,6 +29,8 @@ class SimPy {
     {
       py::gil_scoped_release nogil;
       box_->plant = session().build(box_->resolved);
+      // Why checked: what hevsim validate refuses (a gear the gearbox lacks) is refused here too.
+      session().check(box_->plant, box_->resolved, false);
     }
     if (!box_->plant.powertrain()) throw py::value_error("a steppable simulation needs a scenario with a powertrain");
     box_->file = src.file;

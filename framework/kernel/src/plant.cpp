@@ -8,6 +8,7 @@
 
 #include "kernel/logging.hpp"
 #include "kernel/paths.hpp"
+#include "kernel/scenario.hpp"
 
 namespace hevsim::kernel {
 namespace {
@@ -38,11 +39,7 @@ ConfigError locate(const ConfigError& e, const Value& section, const std::string
       rel = rel == role ? "" : rel.substr(role.size() + 1);
     }
     d.path = join_path(path, rel);
-    if (d.mark.file.empty() || (d.mark.line == 0 && d.mark.file[0] != '/')) {
-      const std::string first = rel.substr(0, rel.find_first_of(".["));
-      const Value::Entry* entry = first.empty() ? nullptr : section.find_entry(first);
-      d.mark = entry ? entry->value.mark() : section.mark();
-    }
+    if (d.mark.file.empty() || (d.mark.line == 0 && d.mark.file[0] != '/')) d.mark = value_at_path(section, rel).mark();
     out.push_back(std::move(d));
   }
   return ConfigError(std::move(out));

@@ -719,6 +719,20 @@ const RunResult& Simulation::partial() const { return impl_->r; }
 const Flows& Simulation::last_flows() const { return impl_->loop ? impl_->loop->f : impl_->no_flows; }
 const BatteryStep& Simulation::last_battery_step() const { return impl_->loop ? impl_->loop->b : impl_->no_step; }
 
+bool plan_trip(const Plant& p, const CycleTrace& raw, CycleTrace& trace, Demand& demand) {
+  try {
+    CycleTrace t = resample(raw, p.sim.time_step_s);
+    Demand d = p.vehicle()->demand(t, p.sim.time_step_s);
+    check_demand(d, t, t.size() - 1, p.type(RoleId::vehicle));
+    trace = std::move(t);
+    demand = std::move(d);
+    return true;
+  } catch (const std::exception&) {
+    // Why silent: a vehicle that fails here fails in the run, with the step and plugin named.
+    return false;
+  }
+}
+
 RunResult run_plant(Plant& p, const std::string& scenario_name, Recording recording) {
   Simulation sim(p, scenario_name, recording);
   sim.begin();

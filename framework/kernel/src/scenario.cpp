@@ -64,6 +64,7 @@ const Spec<OutputParams>& output_spec() {
         .def(10)
         .ge(1)
         .le(1000000000)
+        .only_with("timeseries", {"every_n"})
         .reason("Used only with timeseries: every_n; 10 thins a 1 s run to 10 s rows, the paper's DP stage length.");
     return s;
   }();
@@ -183,6 +184,23 @@ std::vector<std::string> split_key_path(const std::string& path) {
     start = dot + 1;
   }
   return parts;
+}
+
+const Value& value_at_path(const Value& root, const std::string& path) {
+  const Value* at = &root;
+  if (path.empty()) return root;
+  for (const auto& part : split_key_path(path)) {
+    const std::size_t br = part.find('[');
+    const Value* next = at->is_map() ? at->find(part.substr(0, br)) : nullptr;
+    if (!next) break;
+    at = next;
+    for (std::size_t b = br; b != std::string::npos && at->is_sequence(); b = part.find('[', b + 1)) {
+      const std::size_t i = static_cast<std::size_t>(std::strtoull(part.c_str() + b + 1, nullptr, 10));
+      if (i >= at->items().size()) return *at;
+      at = &at->items()[i];
+    }
+  }
+  return *at;
 }
 
 namespace {
@@ -480,6 +498,24 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
   }
 }
 
+/// The keys used only with another key's value (ParamInfo::only_with_key) while it holds another:
+/// an error where the scenario gives one (it would be ignored), and no default filled in.
+void drop_unused(const ParamSpec& spec, const Value& in, Value& out, const std::string& path, Diagnostics& diags) {
+  for (const auto& p : spec.params()) {
+    if (p.only_with_key.empty()) continue;
+    const Value* cond = out.find(p.only_with_key);
+    const auto& ok = p.only_with_values;
+    if (cond && cond->is_scalar() && std::find(ok.begin(), ok.end(), cond->text()) != ok.end()) continue;
+    const Value::Entry* e = in.is_map() ? in.find_entry(p.key) : nullptr;
+    if (e && !e->value.is_null())
+      diags.error(e->key_mark, join_path(path, p.key),
+                  "has no effect unless " + p.only_with_key + " is " + joined(ok) + " (got " + p.only_with_key + ": " +
+                      (cond && cond->is_scalar() ? excerpt(cond->text()) : std::string("none")) +
+                      "); remove it, or set " + p.only_with_key + ": " + ok.front());
+    out.erase(p.key);
+  }
+}
+
 }  // namespace
 
 Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& path, const Registry& reg,
@@ -525,6 +561,7 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     }
     out.set(p.key, resolve_value(p, e->value, ppath, reg, diags), e->key_mark);
   }
+  drop_unused(spec, in, out, path, diags);
   return out;
 }
 

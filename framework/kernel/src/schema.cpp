@@ -380,6 +380,11 @@ static void describe_params(std::ostringstream& os, const ParamSpec& spec, const
     if (!p.role.empty()) os << "  role " << p.role;
     os << "\n" << indent << "    " << p.help << "\n";
     if (!p.reason.empty()) os << indent << "    why this default: " << p.reason << "\n";
+    if (!p.only_with_key.empty()) {
+      os << indent << "    used only with " << p.only_with_key << ":";
+      for (const auto& x : p.only_with_values) os << " " << x;
+      os << "\n";
+    }
     if (p.kind == ParamKind::group) describe_params(os, *p.group, indent + "  ", prefix + p.key + ".");
   }
 }
@@ -416,6 +421,11 @@ static Json params_json(const ParamSpec& spec) {
     if (!p.role.empty()) pj["role"] = p.role;
     pj["help"] = p.help;
     if (!p.reason.empty()) pj["reason"] = p.reason;
+    if (!p.only_with_key.empty()) {
+      Json w = Json::array();
+      for (const auto& x : p.only_with_values) w.push_back(Json(x));
+      pj["only_with"][p.only_with_key] = w;
+    }
     params.push_back(pj);
   }
   return params;

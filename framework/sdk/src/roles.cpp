@@ -14,6 +14,18 @@ Context::~Context() = default;
 Logger::~Logger() = default;
 Bus::~Bus() = default;
 
+bool CycleTrace::source_of(std::size_t k, Mark& at, std::string& key) const {
+  const Source* src = nullptr;
+  for (const auto& s : sources)
+    if (s.first_sample <= k) src = &s;
+  if (!src) return false;
+  key = src->key;
+  const std::size_t i = k - src->first_sample;
+  at = Mark{src->file, !src->file.empty() && i < src->lines.size() ? src->lines[i] : 0, 0};
+  if (at.line > 0) at.col = 1;
+  return !src->file.empty() ? at.line > 0 : !key.empty();
+}
+
 const Channel* find_channel(const std::vector<Channel>& channels, const std::string& name) {
   for (const Channel& c : channels)
     if (c.name == name) return &c;

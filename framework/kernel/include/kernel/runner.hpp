@@ -36,6 +36,12 @@ RunResult run_plant(Plant& plant, const std::string& scenario_name, Recording re
 /// Resamples a trace to a uniform step (linear in speed and grade, gears held).
 CycleTrace resample(const CycleTrace& in, double dt_s);
 
+/// The trip of a plant as its run will see it: `raw` (the cycle's trace) resampled to the time
+/// step and the vehicle's demand with the trace's channels, checked as a run checks them. For
+/// the plant checks (plugins check cycle channels before anything runs); false, with nothing
+/// filled, when the vehicle fails to give a usable demand (the run then reports where it fails).
+bool plan_trip(const Plant& plant, const CycleTrace& raw, CycleTrace& trace, Demand& demand);
+
 /// Table 2 metrics of a demand (see docs/metrics.md).
 CycleFacts cycle_analysis(const CycleTrace& trace, const Demand& demand, double dt_s);
 

@@ -21,6 +21,11 @@ Value load_scenario(const std::string& file, const std::vector<std::string>& set
 /// "a.b.c" -> {"a", "b", "c"} (empty parts kept, so callers can report them).
 std::vector<std::string> split_key_path(const std::string& path);
 
+/// The value at a key path inside `root` ("segments[1].pause_s", "controls[2]"), or the deepest
+/// part of it that exists (`root` itself for "" or a first part it lacks): where a message
+/// about that key is located.
+const Value& value_at_path(const Value& root, const std::string& path);
+
 /// Applies one "key.path=value" override (its value counted in `budget` when given). `extends`
 /// cannot be set: the files it names are read before any override applies.
 void apply_set(Value& root, const std::string& assignment, Diagnostics& diags, TreeBudget* budget = nullptr);

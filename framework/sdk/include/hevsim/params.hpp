@@ -56,6 +56,11 @@ struct ParamInfo {
   /// absent from the resolved scenario. Cross-parameter rules say which combinations are allowed.
   bool optional = false;
   std::shared_ptr<const ParamSpec> group;  ///< group kind: the nested map's parameters
+  /// Used only while the sibling key `only_with_key` holds one of `only_with_values` (output's
+  /// every_n with timeseries: every_n): given otherwise, the key is an error (it would be
+  /// ignored), and its default is not filled in. Empty: always used.
+  std::string only_with_key;
+  std::vector<std::string> only_with_values;
 };
 
 /// Reports a cross-parameter problem against the key it names.
@@ -120,6 +125,12 @@ class ParamBuilder {
   }
   ParamBuilder& min_items(std::size_t n) {
     p_->min_items = n;
+    return *this;
+  }
+  /// Used only while the sibling `key` holds one of `values` (see ParamInfo::only_with_key).
+  ParamBuilder& only_with(const std::string& key, std::vector<std::string> values) {
+    p_->only_with_key = key;
+    p_->only_with_values = std::move(values);
     return *this;
   }
   /// Why this default was chosen (shown in describe and the docs).

@@ -25,7 +25,9 @@ namespace hevsim {
 //    Machine::max_generating_torque_nm(), min_speed_rad_s(), max_speed_rad_s(); the component roles
 //    report summaries (Motor, Machine, Engine::summary()) and the engine a thermal state
 //    (Engine::reset, warmup_fuel_factor, advance, coolant_temp_c).
-constexpr std::uint32_t kAbiVersion = 4;
+// 5: CycleTrace::sources (where samples came from), PlantReport::error_at, ParamInfo::only_with;
+//    plant checks get the trip; CsvTable::no_column replaces columns_text().
+constexpr std::uint32_t kAbiVersion = 5;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
 /// Deletes a plugin object, then releases the library that made it (held in `library`), so a

@@ -10,6 +10,7 @@
 /// powertrain plugin builds for itself (plugins/components/include/hevsim/components.hpp).
 #include <cstddef>
 #include <cstdint>
+#include <hevsim/diagnostics.hpp>
 #include <hevsim/export.hpp>
 #include <hevsim/json.hpp>
 #include <memory>
@@ -63,6 +64,13 @@ class PlantReport {
   virtual void error(const std::string& key, const std::string& message) = 0;
   /// Printed before the run and recorded in the summary's `warnings`; the run goes on.
   virtual void warning(const std::string& key, const std::string& message) = 0;
+  /// A configuration error found in the trip at `interval` (plan.time_s[interval]): a cycle
+  /// channel's value a plugin cannot use. The kernel locates it at the trace sample behind that
+  /// interval (a CSV row, CycleTrace::sources) when the cycle knows it, else at `key`.
+  virtual void error_at(std::size_t interval, const std::string& key, const std::string& message) {
+    (void)interval;
+    error(key, message);
+  }
 };
 
 /// Base of everything a plugin makes. Its out-of-line destructor (the key function) lives in the
@@ -74,9 +82,12 @@ class PluginBase {
   PluginBase(const PluginBase&) = delete;
   PluginBase& operator=(const PluginBase&) = delete;
   /// Once every plugin of the scenario is built, before anything runs (hevsim validate, hevsim run,
-  /// each matrix case): checks against the rest of the plant. `plan` has no trip yet (no demand;
-  /// `intervals` is the run's size). Example: a strategy says the powertrain does not offer the
-  /// control it commands (error), or which of its controls it will drop (warning).
+  /// each matrix case): checks against the rest of the plant and the trip. `plan` holds the trip
+  /// (`time_s`, `demand` with the cycle's channels) when the vehicle could give its demand, else
+  /// none (`demand` nullptr; `intervals` is the run's size either way). Examples: a strategy says
+  /// the powertrain does not offer the control it commands (error), or which of its controls it
+  /// will drop (warning); a powertrain that the cycle prescribes a gear its gearbox lacks
+  /// (error_at the interval, which the kernel locates at the cycle's CSV row).
   virtual void check_plant(const Plan& plan, PlantReport& report) const {
     (void)plan;
     (void)report;
@@ -112,8 +123,22 @@ struct CycleTrace {
     std::size_t first_sample;
   };
   std::vector<Part> parts;
+  /// Where samples came from, for messages about them (a time gap, a channel value): from
+  /// `first_sample` on (to the next source), the rows at `lines` of `file`, or (`file` empty) the
+  /// key `key` of the cycle's section (a composite's "pause_s", "segments[1].pause_s"). `key`
+  /// also names the section key a file came from ("file"). Optional: a cycle may give none.
+  struct Source {
+    std::size_t first_sample = 0;
+    std::string file;
+    std::string key;
+    std::vector<int> lines;  ///< 1-based file line of each sample from first_sample on
+  };
+  std::vector<Source> sources;
   std::size_t size() const { return time_s.size(); }
   const Channel* channel(const std::string& n) const { return find_channel(channels, n); }
+  /// Where sample `k` came from: a file row (`at` = file:line, `key` the section key naming the
+  /// file) or a key of the cycle's section (`at` without a file); false when unknown.
+  bool source_of(std::size_t k, Mark& at, std::string& key) const;
 };
 
 /// Drive cycle role: provides its trace at its own sample times; the kernel resamples it.
