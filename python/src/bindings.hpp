@@ -44,6 +44,9 @@ void bind_functions(py::module_& m) {
   m.def("matrix_check", &matrix_check, py::arg("file"), py::arg("allow"));
   m.def("matrix_run", &matrix_run, py::arg("matrix"), py::arg("out"), py::arg("jobs"), py::arg("resume"),
         py::arg("shard_k"), py::arg("shard_n"), py::arg("allow"));
+  m.def("gap", &gap, py::arg("base"), py::arg("other"), py::arg("correction_efficiency"), py::arg("bin_kw"));
+  m.def("tune", &tune, py::arg("tuning"), py::arg("cwd"), py::arg("out"), py::arg("jobs"), py::arg("resume"),
+        py::arg("allow"), py::arg("check"));
 }
 
 /// A run's result (summary, resolved scenario, time series).
@@ -147,6 +150,14 @@ void bind_plan(py::module_& m) {
       .def("control_space", [](const PowertrainView& v) { return to_list(v.pt().control_space()); })
       .def("default_control",
            [](const PowertrainView& v) { return control_list(v.pt().default_control(), v.s->names.size()); })
+      .def("control_points",
+           [](const PowertrainView& v) {
+             // The joint points a powertrain declares (power-split: engine off or at a speed-torque
+             // point); empty when its control space is the product of its variables' candidates.
+             py::list out;
+             for (const Control& c : v.pt().control_points()) out.append(control_list(c, v.s->names.size()));
+             return out;
+           })
       .def("loss_names", [](const PowertrainView& v) { return to_list(v.pt().loss_names()); })
       .def("channel_names", [](const PowertrainView& v) { return to_list(v.pt().channel_names()); })
       .def("needs_battery", [](const PowertrainView& v) { return v.pt().needs_battery(); })

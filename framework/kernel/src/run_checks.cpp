@@ -173,7 +173,7 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   Diagnostics errors;
   std::vector<Diagnostic> warnings;
   const double dt = p.sim.time_step_s;
-  const CycleTrace raw = p.cycle()->trace();
+  const CycleTrace raw = p.cycle() ? p.cycle()->trace() : CycleTrace();
   const double duration = raw.size() >= 2 ? raw.time_s.back() - raw.time_s.front() : 0.0;
   const double q = std::floor(duration / dt + 1e-9);
   TripSources trip;
@@ -187,7 +187,8 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   Demand demand;
   Plan plan;
   plan.dt_s = dt;
-  plan.intervals = q >= 0 ? static_cast<std::size_t>(q) : 0;
+  // Why one interval without a cycle: a procedure's own traces are not known before it runs.
+  plan.intervals = !p.cycle() ? 1 : q >= 0 ? static_cast<std::size_t>(q) : 0;
   if (trip.raw && plan_trip(p, raw, trace, demand)) {
     plan.time_s.assign(trace.time_s.begin(), trace.time_s.end() - 1);
     plan.demand = &demand;
@@ -197,9 +198,16 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   if (plan.powertrain) plan.controls = plan.powertrain->control_space();
   plan.battery = p.battery();
   plan.obd = p.obd();
+  plan.fuel_lhv_mj_per_kg = p.fuel_lhv_mj_per_kg;
+  plan.fuel_density_kg_per_l = p.fuel_density_kg_per_l;
   if (plan.intervals > 0) check_plugins(p, resolved, plan, trip, errors, warnings);
   errors.throw_if_any();
   const Value* cyc = resolved.find("cycle");
+  // Why a warning, not an error: a scenario that extends one with a cycle cannot remove it.
+  if (p.procedure() && !p.procedure()->uses_scenario_cycle() && cyc)
+    warnings.push_back(
+        Diagnostic{cyc->mark(), "cycle",
+                   "procedure '" + p.type(RoleId::procedure) + "' drives cycles of its own: this cycle is not run"});
   if (trace_plausibility)
     for (const auto& w : trace_warnings(raw))
       warnings.push_back(Diagnostic{cyc ? cyc->mark() : resolved.mark(), "cycle", w.second});
