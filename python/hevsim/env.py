@@ -23,6 +23,7 @@ import itertools
 import numpy as np
 
 from . import _core
+from .errors import InputError, RunError
 from .result import Result
 from .spaces import Box, Discrete
 
@@ -64,27 +65,32 @@ class EnergyManagementEnv:
                  soc_penalty_kwh_per_pct_h=500.0, cs_threshold_pct=14.0, terminal_soc_pct=None, terminal_penalty_kwh_per_pct=0.0,
                  max_decisions=None, allow_scenario_code=None):
         from . import _allowed
+        # Why before the scenario is read: a bad argument is reported whatever the scenario.
+        period = _number("decision_period_s", decision_period_s, low=0.0, open_low=True)
+        soc_low_pct = _number("soc_low_pct", soc_low_pct, low=0.0, high=100.0)
+        soc_high_pct = _number("soc_high_pct", soc_high_pct, low=0.0, high=100.0)
+        if not soc_low_pct <= soc_high_pct:
+            raise InputError(f"soc_low_pct: must be <= soc_high_pct (got {soc_low_pct} and {soc_high_pct})")
+        self.soc_low_pct, self.soc_high_pct = soc_low_pct, soc_high_pct
+        self.soc_penalty_kwh_per_pct_h = _number("soc_penalty_kwh_per_pct_h", soc_penalty_kwh_per_pct_h, low=0.0)
+        self.cs_threshold_pct = _number("cs_threshold_pct", cs_threshold_pct, low=0.0, high=100.0)
+        self.terminal_soc_pct = None if terminal_soc_pct is None else _number("terminal_soc_pct", terminal_soc_pct, low=0.0,
+                                                                              high=100.0)
+        self.terminal_penalty_kwh_per_pct = _number("terminal_penalty_kwh_per_pct", terminal_penalty_kwh_per_pct, low=0.0)
+        self.max_decisions = None if max_decisions is None else _whole("max_decisions", max_decisions, low=1)
         self._sim = _core._Simulation(scenario, set, _allowed(allow_scenario_code), True)
         self.dt_s = self._sim.dt_s
-        steps = decision_period_s / self.dt_s
-        self.steps_per_decision = int(round(steps))
+        steps = period / self.dt_s
+        self.steps_per_decision = int(round(steps)) if steps < 2**53 else 0
         if self.steps_per_decision < 1 or abs(steps - self.steps_per_decision) > 1e-9:
-            raise ValueError(f"decision_period_s = {decision_period_s} must be a positive multiple of the time step {self.dt_s} s")
+            raise InputError(f"decision_period_s: a positive multiple of the time step {self.dt_s} s (got {period})")
         self.decision_period_s = self.steps_per_decision * self.dt_s
-        if not soc_low_pct <= soc_high_pct:
-            raise ValueError("soc_low_pct must be <= soc_high_pct")
-        self.soc_low_pct, self.soc_high_pct = float(soc_low_pct), float(soc_high_pct)
-        self.soc_penalty_kwh_per_pct_h = float(soc_penalty_kwh_per_pct_h)
-        self.cs_threshold_pct = float(cs_threshold_pct)
-        self.terminal_soc_pct = terminal_soc_pct
-        self.terminal_penalty_kwh_per_pct = float(terminal_penalty_kwh_per_pct)
-        self.max_decisions = max_decisions
         self.controls = self._sim.controls
         self.control_names = [c.name for c in self.controls]
         if not self._sim.has_battery:
-            raise ValueError("EnergyManagementEnv needs a powertrain with a battery (the SOC is observed)")
+            raise InputError("scenario: EnergyManagementEnv needs a powertrain with a battery (the SOC is observed)")
         if not self.controls:
-            raise ValueError("the scenario's powertrain has no control variables: nothing to decide")
+            raise InputError("scenario: the scenario's powertrain has no control variables: nothing to decide")
         self._integer = np.array([c.integer for c in self.controls])
         low = np.array([c.min for c in self.controls], dtype=float)
         high = np.array([c.max for c in self.controls], dtype=float)
@@ -131,9 +137,9 @@ class EnergyManagementEnv:
 
     def step(self, action):
         if not self._episode_started:
-            raise RuntimeError("call reset() before step()")
+            raise RunError("step(): no episode has started; call reset() first")
         if self._done:
-            raise RuntimeError("the episode has ended; call reset()")
+            raise RunError("step(): the episode has ended; call reset() for a new one")
         control = self._control(action)
         k0 = self._sim.next_step
         n = 0
@@ -175,7 +181,7 @@ class EnergyManagementEnv:
         """The finished episode as a :class:`hevsim.Result` (summary.json, time series), as a run
         with these commands would give it; only once the episode has terminated."""
         if self._sim.next_step != self.intervals:
-            raise RuntimeError(f"the episode is at interval {self._sim.next_step} of {self.intervals}; result() needs it finished")
+            raise RunError(f"result(): the episode is at interval {self._sim.next_step} of {self.intervals}; result() needs it finished")
         return Result(self._sim.finish())
 
     def column(self, name):
@@ -190,11 +196,11 @@ class EnergyManagementEnv:
     def _control(self, action):
         if self.discrete:
             if not self.action_space.contains(action):
-                raise ValueError(f"action {action!r} is not in {self.action_space}")
+                raise InputError(f"action: {_excerpt(action)} is not in {self.action_space}")
             return self.actions[int(action)]
         a = np.asarray(action, dtype=float).reshape(-1)
         if a.shape != self.action_space.shape:
-            raise ValueError(f"action of shape {a.shape}; the action space is {self.action_space}")
+            raise InputError(f"action: of shape {a.shape}; the action space is {self.action_space}")
         a = np.clip(a, self.action_space.low, self.action_space.high)
         if self._integer.any():
             a = np.where(self._integer, np.round(a), a)
@@ -214,3 +220,33 @@ class EnergyManagementEnv:
     def _info(self, fuel_kwh, pen, term_pen):
         return {"fuel_kwh": fuel_kwh, "soc_penalty_kwh": pen, "terminal_penalty_kwh": term_pen,
                 "step": self._sim.next_step, "decisions": self._decisions}
+
+
+def _number(name, value, *, low=None, high=None, open_low=False):
+    """``value`` as a finite float within [low, high] (low excluded with ``open_low``); else
+    InputError naming the argument."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{name}: a number (got {_excerpt(value)}, a Python {type(value).__name__})")
+    v = float(value)
+    below = low is not None and (v <= low if open_low else v < low)
+    if not np.isfinite(v) or below or (high is not None and v > high):
+        lo = "" if low is None else f"{'>' if open_low else '>='} {low}"
+        hi = "" if high is None else f"<= {high}"
+        limits = " and ".join(x for x in (lo, hi) if x)
+        raise InputError(f"{name}: a finite number{' ' + limits if limits else ''} (got {_excerpt(value)})")
+    return v
+
+
+def _whole(name, value, *, low):
+    """``value`` as an int >= low; else InputError naming the argument."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InputError(f"{name}: a whole number (got {_excerpt(value)}, a Python {type(value).__name__})")
+    if value < low:
+        raise InputError(f"{name}: a whole number >= {low} (got {int(value)})")
+    return int(value)
+
+
+def _excerpt(value, n=40):
+    """A short printable repr of an argument for a message."""
+    r = "".join(c if c.isprintable() else "?" for c in repr(value)[:n + 1])
+    return r if len(r) <= n else r[:n] + "..."

@@ -64,10 +64,7 @@ class MatrixResults:
 
 def _run(matrix, folder, jobs, resume, shard, allowed):
     """The one use of the kernel's matrix API (besides the check): what ``hevsim matrix run`` calls."""
-    k, n = 0, 1
-    if shard is not None:
-        k, n = (int(x) for x in (shard.split("/") if isinstance(shard, str) else shard))
-    return _core.matrix_run(matrix, folder, int(jobs), bool(resume), k, n, bool(allowed))
+    return _core.matrix_run(matrix, folder, jobs, bool(resume), shard, bool(allowed))
 
 
 def run(matrix, out=None, *, jobs=1, resume=False, shard=None, allow_scenario_code=None):
@@ -76,7 +73,8 @@ def run(matrix, out=None, *, jobs=1, resume=False, shard=None, allow_scenario_co
 
     out: the output folder (cases/<id>/, results.csv, results.json); None runs into a temporary
         folder that is removed afterwards (the summaries are kept in memory).
-    jobs, resume, shard: as the CLI's --jobs, --resume, --shard K/N.
+    jobs, resume, shard: as the CLI's --jobs (1 to 4096), --resume, --shard K/N ("K/N" or (K, N));
+        a value the CLI refuses raises InputError naming the option, before anything runs.
     Failed cases are rows with status "failed" (no exception). The GIL is released while it runs.
     """
     matrix = os.fspath(matrix)

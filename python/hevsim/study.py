@@ -36,5 +36,5 @@ def tune(tuning, out=None, *, jobs=0, resume=False, check=False, allow_scenario_
     from . import _allowed
     t = tuning if isinstance(tuning, dict) else os.fspath(tuning)
     o = "" if out is None else os.fspath(out)
-    return json.loads(_core.tune(t, os.getcwd(), o, int(jobs), bool(resume), _allowed(allow_scenario_code),
+    return json.loads(_core.tune(t, os.getcwd(), o, jobs, bool(resume), _allowed(allow_scenario_code),
                                  bool(check)))

@@ -43,7 +43,7 @@ void bind_functions(py::module_& m) {
   m.def("describe", &describe, py::arg("type"));
   m.def("matrix_check", &matrix_check, py::arg("file"), py::arg("allow"));
   m.def("matrix_run", &matrix_run, py::arg("matrix"), py::arg("out"), py::arg("jobs"), py::arg("resume"),
-        py::arg("shard_k"), py::arg("shard_n"), py::arg("allow"));
+        py::arg("shard"), py::arg("allow"));
   m.def("gap", &gap, py::arg("base"), py::arg("other"), py::arg("correction_efficiency"), py::arg("bin_kw"));
   m.def("tune", &tune, py::arg("tuning"), py::arg("cwd"), py::arg("out"), py::arg("jobs"), py::arg("resume"),
         py::arg("allow"), py::arg("check"));

@@ -82,6 +82,8 @@ inline std::string checked_text(py::handle o, const Mark& m, const std::string& 
   const char* utf8 = PyUnicode_AsUTF8AndSize(o.ptr(), &n);
   if (!utf8) throw py::error_already_set();
   budget.string(m, path, static_cast<std::size_t>(n), key);
+  // Why values only: a key's bytes are counted with the node it names (to_value's key_bytes).
+  if (!key) budget.text(m, path, static_cast<std::size_t>(n));
   return std::string(utf8, static_cast<std::size_t>(n));
 }
 

@@ -3,6 +3,7 @@
 // The GIL is released while scenarios are read, plugins built and runs go on; Python strategies
 // take it back for each call (strategy.hpp).
 #include "kernel/logging.hpp"
+#include "kernel/options.hpp"
 #include "kernel/schema.hpp"
 #include "kernel/yaml_io.hpp"
 #include "run.hpp"
@@ -46,17 +47,47 @@ void matrix_check(const std::string& file, bool allow) {
   d.throw_if_any();
 }
 
+/// A Python int (or NumPy integer; not a bool) as an option's whole number; else InputError
+/// naming the option. Values too large for 64 bits are reported, not wrapped.
+long long whole_number(py::handle o, const std::string& name) {
+  if (!PyBool_Check(o.ptr()) && PyIndex_Check(o.ptr())) {
+    const py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(o.ptr()));
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+    if (!overflow) return v;
+  }
+  throw InputError(name + ": a whole number (got " + excerpt(py::repr(o).cast<std::string>(), 40) + ", a Python " +
+                   type_name(o) + ")");
+}
+
+/// shard= as the CLI's --shard: None, "K/N" or (K, N); checked by kernel::parse_shard.
+void set_shard(matrix::RunOptions& o, py::handle shard) {
+  if (shard.is_none()) return;
+  std::string text;
+  if (PyUnicode_Check(shard.ptr())) {
+    text = shard.cast<std::string>();
+  } else if ((PyTuple_Check(shard.ptr()) || PyList_Check(shard.ptr())) && py::len(shard) == 2) {
+    const py::sequence kn = py::reinterpret_borrow<py::sequence>(shard);
+    text = std::to_string(whole_number(kn[0], "shard")) + "/" + std::to_string(whole_number(kn[1], "shard"));
+  } else {
+    throw InputError("shard: 'K/N' or (K, N) (got a Python " + type_name(shard) + ")");
+  }
+  const kernel::Shard sh = kernel::parse_shard(text, "shard");
+  o.shard_k = sh.k;
+  o.shard_n = sh.n;
+  o.sharded = true;
+}
+
 /// `hevsim matrix run` through the matrix library (what the CLI calls): 0, or 1 when a case failed.
-int matrix_run(const std::string& file, const std::string& out, int jobs, bool resume, int shard_k, int shard_n,
+/// jobs and shard are checked as the CLI's --jobs and --shard (kernel/options.hpp).
+int matrix_run(const std::string& file, const std::string& out, py::handle jobs, bool resume, py::handle shard,
                bool allow) {
   matrix::RunOptions o;
   o.matrix = file;
   o.out = out;
-  o.jobs = jobs;
+  o.jobs = kernel::checked_jobs(whole_number(jobs, "jobs"), "jobs");
   o.resume = resume;
-  o.sharded = shard_n > 1 || shard_k > 0;
-  o.shard_k = shard_k;
-  o.shard_n = shard_n;
+  set_shard(o, shard);
   o.allow_scenario_code = allow;
   py::gil_scoped_release nogil;
   return matrix::run_matrix(session(), o).failed ? 1 : 0;
@@ -75,11 +106,11 @@ std::string gap(const std::string& base, const std::string& other, double correc
 }
 
 /// tune.json of a tuning file or dict, as text. A dict's relative paths are relative to `cwd`.
-std::string tune(py::handle file_or_dict, const std::string& cwd, const std::string& out, int jobs, bool resume,
+std::string tune(py::handle file_or_dict, const std::string& cwd, const std::string& out, py::handle jobs, bool resume,
                  bool allow, bool check) {
   study::TuneOptions o;
   o.out = out;
-  o.jobs = static_cast<unsigned>(std::max(0, jobs));
+  o.jobs = static_cast<unsigned>(kernel::checked_jobs(whole_number(jobs, "jobs"), "jobs", true));
   o.resume = resume;
   o.allow_scenario_code = allow;
   o.check_only = check;

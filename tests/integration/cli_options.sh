@@ -29,6 +29,13 @@ usage "matrix list --jobs" "$HEVSIM" matrix list "$m" --jobs 2
 usage "matrix compare --resume" "$HEVSIM" matrix compare a b --resume
 usage "matrix run --jobs 0" "$HEVSIM" matrix run "$m" --out "$work/o4" --jobs 0
 usage "matrix run --shard 2/2" "$HEVSIM" matrix run "$m" --out "$work/o5" --shard 2/2
+# The same definitions, and words, as hevsim.matrix.run's shard= and jobs= (python/tests/test_bad_inputs.py).
+"$HEVSIM" matrix run "$m" --out "$work/o6" --shard 3/2 2>"$work/err"; rc=$?
+ok "--shard 3/2: the option and the rule named" '[ $rc -eq 2 ] && grep -q "error: --shard: K/N, whole numbers with 0 <= K < N <= 4096 (got .3/2.)" "$work/err" && [ ! -e "$work/o6" ]'
+"$HEVSIM" matrix run "$m" --out "$work/o6" --shard a/b 2>"$work/err"; rc=$?
+ok "--shard a/b: refused" '[ $rc -eq 2 ] && grep -q "error: --shard: K/N" "$work/err"'
+"$HEVSIM" matrix run "$m" --out "$work/o6" --jobs -3 2>"$work/err"; rc=$?
+ok "--jobs -3: refused, the range named" '[ $rc -eq 2 ] && grep -q "error: --jobs: cases run at once, a whole number from 1 to 4096 (got -3)" "$work/err"'
 usage "matrix without a subcommand" "$HEVSIM" matrix
 usage "no command" "$HEVSIM"
 "$HEVSIM" valdate "$udds" 2>"$work/err"; rc=$?

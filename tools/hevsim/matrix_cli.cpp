@@ -11,6 +11,7 @@
 
 #include "cli.hpp"
 #include "kernel/logging.hpp"
+#include "kernel/options.hpp"
 #include "matrix/matrix.hpp"
 
 namespace hevsim::cli {
@@ -77,19 +78,6 @@ class Progress final : public matrix::Events {
   std::chrono::steady_clock::time_point t0_;
 };
 
-bool parse_shard(const std::string& s, int& k, int& n) {
-  const std::size_t slash = s.find('/');
-  if (slash == std::string::npos) return false;
-  try {
-    std::size_t p1 = 0, p2 = 0;
-    k = std::stoi(s.substr(0, slash), &p1);
-    n = std::stoi(s.substr(slash + 1), &p2);
-    return p1 == slash && p2 == s.size() - slash - 1 && n >= 1 && k >= 0 && k < n;
-  } catch (...) {
-    return false;
-  }
-}
-
 }  // namespace
 
 CLI::App* add_matrix_cli(CLI::App& app) {
@@ -102,7 +90,7 @@ CLI::App* add_matrix_cli(CLI::App& app) {
                                     "DIR/cases/<id>/, DIR/results.csv and DIR/results.json");
   run->add_option("matrix", a.run.matrix, "matrix file")->required();
   run->add_option("--out,-o", a.run.out, "output folder (new or empty; with --resume a previous hevsim matrix output)");
-  run->add_option("--jobs,-j", a.run.jobs, "cases run at once (threads)")->check(CLI::Range(1, 4096));
+  run->add_option("--jobs,-j", a.run.jobs, "cases run at once (threads, 1 to 4096)");
   run->add_flag("--resume", a.run.resume, "keep the case folders whose inputs and files are unchanged; run the rest");
   run->add_option("--shard", a.shard, "K/N: run every N-th case of the sorted ids starting at K (0 <= K < N)");
   run->add_flag("--allow-plugin-paths", a.allow_plugins,
@@ -140,11 +128,17 @@ void compare_line(const std::string& c, const std::string& mt, const std::string
 
 int cmd_run(MatrixArgs& a) {
   if (a.run.out.empty()) return usage_error("hevsim matrix", "run needs --out DIR", "hevsim matrix run");
-  if (!a.shard.empty()) {
-    if (!parse_shard(a.shard, a.run.shard_k, a.run.shard_n))
-      return usage_error("hevsim matrix", "--shard needs K/N with 0 <= K < N (got " + a.shard + ")",
-                         "hevsim matrix run");
-    a.run.sharded = true;
+  try {
+    // Why here: the same checks as hevsim.matrix.run's (kernel/options.hpp).
+    a.run.jobs = kernel::checked_jobs(a.run.jobs, "--jobs");
+    if (!a.shard.empty()) {
+      const kernel::Shard sh = kernel::parse_shard(a.shard, "--shard");
+      a.run.shard_k = sh.k;
+      a.run.shard_n = sh.n;
+      a.run.sharded = true;
+    }
+  } catch (const InputError& e) {
+    return usage_error("hevsim matrix", e.what(), "hevsim matrix run");
   }
   a.run.allow_scenario_code = a.allow_plugins;
   kernel::Session session;

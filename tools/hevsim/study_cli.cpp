@@ -9,6 +9,7 @@
 
 #include "cli.hpp"
 #include "kernel/logging.hpp"
+#include "kernel/options.hpp"
 #include "kernel/output.hpp"
 #include "kernel/paths.hpp"
 #include "study/gap.hpp"
@@ -157,7 +158,8 @@ StudyCommands add_study_cli(CLI::App& app) {
   c.tune->add_flag("--check", t.opt.check_only,
                    "validate the tuning file and every case, run the first baseline case (its metric names), "
                    "write nothing");
-  c.tune->add_option("--jobs,-j", t.opt.jobs, "cases run at once (default: every core)")->check(CLI::Range(1, 1024));
+  c.tune->add_option("--jobs,-j", t.opt.jobs, "cases run at once (default: every core)")
+      ->check(CLI::Range(1, static_cast<int>(kernel::kMaxJobs)));
   c.tune->add_flag("--resume", t.opt.resume, "replay the journal of a killed tune in --out, then go on");
   c.tune->add_flag("--no-plot", t.no_plot, "do not draw convergence.png");
   c.tune->add_flag("--allow-plugin-paths", t.allow_plugins,

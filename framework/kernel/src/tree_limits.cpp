@@ -40,6 +40,10 @@ void TreeBudget::node(const Mark& at, const std::string& path, std::size_t depth
   if (depth > limits::kValueDepth)
     fail(at, path,
          "maps and lists nested more than " + count(limits::kValueDepth) + " levels deep (" + source_.depth_hint + ")");
+  text(at, path, bytes);
+}
+
+void TreeBudget::text(const Mark& at, const std::string& path, std::size_t bytes) {
   bytes_ += bytes;
   if (bytes_ > limits::kValueBytes)
     fail(at, path,

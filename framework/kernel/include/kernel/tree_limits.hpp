@@ -35,6 +35,8 @@ class TreeBudget {
   /// A scalar (or key) of `bytes` is about to be copied; `at_least`: the size is a lower bound
   /// (a Python string's length in code points, checked before it is encoded).
   void string(const Mark& at, const std::string& path, std::size_t bytes, bool key, bool at_least = false);
+  /// `bytes` more text (a scalar whose size was not known when its node was counted) is held.
+  void text(const Mark& at, const std::string& path, std::size_t bytes);
   std::size_t nodes() const { return nodes_; }
   std::size_t bytes() const { return bytes_; }
 
