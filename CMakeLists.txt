@@ -47,10 +47,10 @@ include(HevsimPlugin)
 add_subdirectory(framework)
 add_subdirectory(plugins)
 if(HEVSIM_FUZZ)
-  # Why only the SDK and the kernel: they hold the readers under test. Plugins are dlopened uninstrumented
-  # (clang puts the ASan runtime in the executable, which --no-undefined plugins cannot see), and
-  # the CLI is not needed for fuzzing.
-  foreach(lib hevsim_sdk hevsim_kernel)
+  # Why only the SDK, the kernel and the matrix library: they hold the readers under test. Plugins
+  # are dlopened uninstrumented (clang puts the ASan runtime in the executable, which
+  # --no-undefined plugins cannot see), and the CLI is not needed for fuzzing.
+  foreach(lib hevsim_sdk hevsim_kernel hevsim_matrix)
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
       -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   endforeach()

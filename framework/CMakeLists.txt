@@ -9,8 +9,9 @@
 #  - study/:     gap attribution between runs and strategy tuning (on the same API).
 add_subdirectory(sdk)
 add_subdirectory(kernel)
+# Why the matrix library under HEVSIM_FUZZ too: it holds the results-file reader fuzz_results_json tests.
+add_subdirectory(matrix)
 if(NOT HEVSIM_FUZZ)
-  add_subdirectory(matrix)
   add_subdirectory(calibrate)
   add_subdirectory(study)
 endif()

@@ -80,7 +80,14 @@ inline std::string checked_text(py::handle o, const Mark& m, const std::string& 
   budget.string(m, path, static_cast<std::size_t>(PyUnicode_GET_LENGTH(o.ptr())), key, true);
   Py_ssize_t n = 0;
   const char* utf8 = PyUnicode_AsUTF8AndSize(o.ptr(), &n);
-  if (!utf8) throw py::error_already_set();
+  if (!utf8) {
+    // Why not Python's UnicodeEncodeError: the key path names where the bad text is.
+    PyErr_Clear();
+    throw ConfigError(m, path,
+                      std::string(key ? "a key" : "a string") +
+                          " that is not Unicode text: it holds a lone surrogate (as a file name decoded with "
+                          "surrogateescape does)");
+  }
   budget.string(m, path, static_cast<std::size_t>(n), key);
   // Why values only: a key's bytes are counted with the node it names (to_value's key_bytes).
   if (!key) budget.text(m, path, static_cast<std::size_t>(n));

@@ -61,6 +61,10 @@ CASES = [
      "ConfigError", "a list of 2000000 items, more than the limit of 10000"),
     ("a_set_value", "hevsim.validate({'hevsim': 1, 'description': {1, 2}})", "ConfigError", "Python set"),
     ("bytes_value", "hevsim.validate({'hevsim': 1, 'description': b'\\x00\\xff'})", "ConfigError", "Python bytes"),
+    ("lone_surrogate", "hevsim.validate({'hevsim': 1, 'description': 'ab\\udcff'})",
+     "ConfigError", "description: a string that is not Unicode text: it holds a lone surrogate"),
+    ("lone_surrogate_key", "hevsim.validate({'hevsim': 1, 'vehicle': {'\\udcff': 1}})",
+     "ConfigError", "a key that is not Unicode text"),
     ("non_string_key", "hevsim.validate({'hevsim': 1, 1: 2})", "ConfigError", "Python int"),
     # set=: the same limits and forms as --set.
     ("set_not_a_mapping", "hevsim.run(SCEN, set=42)", "InputError", "set: takes a dict {key.path: value} or a list"),

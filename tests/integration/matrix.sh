@@ -130,6 +130,18 @@ mkdir -p "$work/bare" && cp "$work/s0/results.json" "$work/bare/"
 ok "merge refuses a shard without its case folders" '[ $rc -eq 2 ] && grep -q "but its folder .* is missing" "$work/err" && [ ! -e "$work/m3" ]'
 "$HEVSIM" matrix merge "$work/m4" "$work/s0/results.json" "$work/s1" "$work/s2" 2>/dev/null; rc=$?
 ok "merge takes a shard's results.json for its folder" '[ $rc -eq 0 ] && same_cases "$work/m4" "$work/j1"'
+# Rows without "seconds" (optional in a results file, and absent from a baseline): merged, the
+# CSV's seconds cell left empty (results_csv once read past the missing field; found by fuzz_results_json).
+cp -r "$work/s0" "$work/s0_nosec"
+python3 - "$work/s0_nosec/results.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+for r in j["cases"]:
+    r.pop("seconds", None)
+json.dump(j, open(sys.argv[1], "w"))
+PY
+"$HEVSIM" matrix merge "$work/m5" "$work/s0_nosec" "$work/s1" "$work/s2" 2>/dev/null; rc=$?
+ok "merge of rows without seconds: exit 0, their seconds cells empty" '[ $rc -eq 0 ] && [ "$(grep -c ",$" "$work/m5/results.csv")" -eq "$(ls "$work/s0/cases" | wc -l)" ]'
 "$HEVSIM" matrix run "$work/slow.yaml" --out "$work/x" --shard 3/3 2>/dev/null; rc=$?
 ok "--shard 3/3 is a usage error" '[ $rc -eq 2 ]'
 

@@ -244,6 +244,10 @@ Json read_results(const std::string& path) {
   const std::string file = fs::is_directory(path, ec) ? (fs::path(path) / "results.json").string() : path;
   std::string text, err;
   if (!read_regular_file(file, limits::kResultsFileBytes, "results files", text, err)) throw InputError(err);
+  return parse_results(std::move(text), file);
+}
+
+Json parse_results(std::string text, const std::string& file) {
   try {
     Json j = parse_limited(text, true);
     text = std::string();  // Why: the text is no longer needed while the tree is checked and used

@@ -126,8 +126,10 @@ std::string results_csv(const std::vector<std::string>& metrics, const std::vect
       ov += (ov.empty() ? "" : ";") + kv.first + "=" + kv.second.string();
     const Json* w = r.find("warnings");
     const std::size_t nw = w ? w->elements().size() : 0;
+    // Why optional: a results file's rows need no seconds (validate_row), nor a baseline's.
+    const Json* sec = r.find("seconds");
     s += "," + csv_cell(ov) + "," + csv_cell(r.find("error")->string()) + "," + std::to_string(nw) + "," +
-         num_text(*r.find("seconds")) + "\n";
+         (sec ? num_text(*sec) : std::string()) + "\n";
   }
   return s;
 }

@@ -155,6 +155,9 @@ void write_results(const std::string& dir, const Json& results);
 /// limits::kJsonDepth and validated field by field; throws InputError naming the file
 /// and what is missing or wrong.
 Json read_results(const std::string& path);
+/// The text of a results file, parsed and validated as read_results does; throws InputError
+/// naming `file`.
+Json parse_results(std::string text, const std::string& file);
 /// JSON text (hevsim's one JSON reader, nlohmann-json), nested at most limits::kJsonDepth deep;
 /// throws InputError naming `origin`.
 Json parse_json(const std::string& text, const std::string& origin);
