@@ -6,7 +6,8 @@
 #                Python module; never by plugins, not exported;
 #  - matrix/:    scenario matrices (a batch library on the kernel's public run API);
 #  - calibrate/: fitting a model to test logs (a batch library on the same API);
-#  - study/:     gap attribution between runs and strategy tuning (on the same API).
+#  - study/:     gap attribution between runs and strategy tuning (on the same API);
+#  - sdp/:       training policies by stochastic dynamic programming (on the same API).
 add_subdirectory(sdk)
 add_subdirectory(kernel)
 # Why the matrix library under HEVSIM_FUZZ too: it holds the results-file reader fuzz_results_json tests.
@@ -14,4 +15,5 @@ add_subdirectory(matrix)
 if(NOT HEVSIM_FUZZ)
   add_subdirectory(calibrate)
   add_subdirectory(study)
+  add_subdirectory(sdp)
 endif()

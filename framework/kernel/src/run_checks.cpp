@@ -198,6 +198,7 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   if (plan.powertrain) plan.controls = plan.powertrain->control_space();
   plan.battery = p.battery();
   plan.obd = p.obd();
+  plan.digests = p.digests;
   plan.fuel_lhv_mj_per_kg = p.fuel_lhv_mj_per_kg;
   plan.fuel_density_kg_per_l = p.fuel_density_kg_per_l;
   if (plan.intervals > 0) check_plugins(p, resolved, plan, trip, errors, warnings);

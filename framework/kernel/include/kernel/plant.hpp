@@ -26,6 +26,9 @@ struct Plant {
   /// The run's fuel: `fuel:` where given, else the powertrain's engine (0: unknown).
   double fuel_lhv_mj_per_kg = 0, fuel_density_kg_per_l = 0;
   std::array<std::vector<Part>, kRoleCount> parts;
+  /// The digests of the sections the plant's behaviour depends on (kernel/digest.hpp), handed to
+  /// the plugins in Plan::digests.
+  std::vector<std::pair<std::string, std::string>> digests;
 
   const std::vector<Part>& of(RoleId id) const { return parts[static_cast<std::size_t>(id)]; }
   template <class R>
