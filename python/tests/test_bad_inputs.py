@@ -92,7 +92,7 @@ CASES = [
     ("matrix_jobs_bool", "hevsim.matrix.run(MATRIX, out, jobs=True)", "InputError", "jobs: a whole number (got True"),
     # The environment: arguments and call order named.
     ("env_step_before_reset",
-     "e = hevsim.env.EnergyManagementEnv(SCEN); e._episode_started = False; e.step([0.0])",
+     "e = hevsim.env.EnergyManagementEnv(SCEN); e.step([0.0])",
      "RunError", "step(): no episode has started; call reset() first"),
     ("env_step_after_end",
      "e = hevsim.env.EnergyManagementEnv(SCEN, decision_period_s=10, max_decisions=1); e.reset(); e.step([0.0]); "
