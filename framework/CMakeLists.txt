@@ -10,8 +10,9 @@
 #  - sdp/:       training policies by stochastic dynamic programming (on the same API).
 add_subdirectory(sdk)
 add_subdirectory(kernel)
+# Why the matrix library under HEVSIM_FUZZ too: it holds the results-file reader fuzz_results_json tests.
+add_subdirectory(matrix)
 if(NOT HEVSIM_FUZZ)
-  add_subdirectory(matrix)
   add_subdirectory(calibrate)
   add_subdirectory(study)
   add_subdirectory(sdp)

@@ -66,6 +66,7 @@ const Spec<OutputParams>& output_spec() {
         .def(10)
         .ge(1)
         .le(1000000000)
+        .only_with("timeseries", {"every_n"})
         .reason("Used only with timeseries: every_n; 10 thins a 1 s run to 10 s rows, the paper's DP stage length.");
     return s;
   }();
@@ -133,6 +134,7 @@ namespace {
 struct ExtendsState {
   std::vector<std::string> stack;  ///< the chain being read (absolute files)
   std::size_t files_read = 0;      ///< every file read, for the fan-out limit
+  TreeBudget* budget = nullptr;    ///< every file's nodes, counted together
 };
 
 // Why the recursion is safe: its depth is the extends chain, at most limits::kExtendsDepth.
@@ -154,7 +156,7 @@ Value load_recursive(const std::string& file, ExtendsState& st, const Mark& from
                           " files read through extends (a file counts each time it is extended)");
   Value root;
   try {
-    root = load_yaml_file(abs);
+    root = load_yaml_file(abs, st.budget);
   } catch (const ConfigError& e) {
     // A missing base file is reported where it is named.
     if (!stack.empty() && e.diagnostics().size() == 1 && e.diagnostics()[0].mark.line == 0)
@@ -201,8 +203,49 @@ std::vector<std::string> split_key_path(const std::string& path) {
   return parts;
 }
 
-void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
-  const Mark origin{"<--set " + assignment + ">", 1, 1};
+const Value& value_at_path(const Value& root, const std::string& path) {
+  const Value* at = &root;
+  if (path.empty()) return root;
+  for (const auto& part : split_key_path(path)) {
+    const std::size_t br = part.find('[');
+    const Value* next = at->is_map() ? at->find(part.substr(0, br)) : nullptr;
+    if (!next) break;
+    at = next;
+    for (std::size_t b = br; b != std::string::npos && at->is_sequence(); b = part.find('[', b + 1)) {
+      const std::size_t i = static_cast<std::size_t>(std::strtoull(part.c_str() + b + 1, nullptr, 10));
+      if (i >= at->items().size()) return *at;
+      at = &at->items()[i];
+    }
+  }
+  return *at;
+}
+
+namespace {
+
+/// Whether an override may set `parts`: within the depth limit, and not `extends`.
+bool settable(const std::vector<std::string>& parts, const std::string& path, const Mark& origin, Diagnostics& diags) {
+  if (parts.size() > limits::kValueDepth) {
+    diags.error(origin, excerpt(path, 60),
+                "a key path of " + std::to_string(parts.size()) + " parts, more than the nesting limit of " +
+                    std::to_string(limits::kValueDepth));
+    return false;
+  }
+  if (parts.front() == "extends") {
+    // Why refused, not ignored: the files extends names are read before any override applies.
+    diags.error(origin, "extends",
+                "cannot be set by an override (the files it names are read before overrides apply); name the "
+                "file in the scenario's extends:, or set the keys you want from it");
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void apply_set(Value& root, const std::string& assignment, Diagnostics& diags, TreeBudget* budget) {
+  // Why an excerpt: the assignment is the file name of every mark of its value.
+  const std::string name = "<--set " + excerpt(assignment, 200) + ">";
+  const Mark origin{name, 1, 1};
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     diags.error(origin, "", "expected key.path=value");
@@ -210,14 +253,15 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
   }
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  const std::vector<std::string> parts = split_key_path(path);
+  if (!settable(parts, path, origin, diags)) return;
   Value v;
   try {
-    v = parse_yaml_text(text, "<--set " + assignment + ">", 1, static_cast<int>(eq + 1));
+    v = parse_yaml_text(text, name, 1, static_cast<int>(eq + 1), budget);
   } catch (const ConfigError& e) {
     diags.merge(e);
     return;
   }
-  const std::vector<std::string> parts = split_key_path(path);
   Value* cur = &root;
   std::string walked;
   for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -268,11 +312,13 @@ void apply_set(Value& root, const std::string& assignment, Diagnostics& diags) {
   }
 }
 
-Value load_scenario(const std::string& file, const std::vector<std::string>& sets) {
+Value load_scenario(const std::string& file, const std::vector<std::string>& sets, TreeBudget* budget) {
+  TreeBudget own(TreeSource::scenario());
   ExtendsState st;
+  st.budget = budget ? budget : &own;
   Value root = load_recursive(file, st, Mark{file, 0, 0});
   Diagnostics diags;
-  for (const auto& s : sets) apply_set(root, s, diags);
+  for (const auto& s : sets) apply_set(root, s, diags, st.budget);
   diags.throw_if_any();
   return root;
 }
@@ -469,6 +515,24 @@ Value resolve_value(const ParamInfo& p, const Value& v, const std::string& path,
   }
 }
 
+/// The keys used only with another key's value (ParamInfo::only_with_key) while it holds another:
+/// an error where the scenario gives one (it would be ignored), and no default filled in.
+void drop_unused(const ParamSpec& spec, const Value& in, Value& out, const std::string& path, Diagnostics& diags) {
+  for (const auto& p : spec.params()) {
+    if (p.only_with_key.empty()) continue;
+    const Value* cond = out.find(p.only_with_key);
+    const auto& ok = p.only_with_values;
+    if (cond && cond->is_scalar() && std::find(ok.begin(), ok.end(), cond->text()) != ok.end()) continue;
+    const Value::Entry* e = in.is_map() ? in.find_entry(p.key) : nullptr;
+    if (e && !e->value.is_null())
+      diags.error(e->key_mark, join_path(path, p.key),
+                  "has no effect unless " + p.only_with_key + " is " + joined(ok) + " (got " + p.only_with_key + ": " +
+                      (cond && cond->is_scalar() ? excerpt(cond->text()) : std::string("none")) +
+                      "); remove it, or set " + p.only_with_key + ": " + ok.front());
+    out.erase(p.key);
+  }
+}
+
 }  // namespace
 
 Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& path, const Registry& reg,
@@ -500,9 +564,9 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     if (!e || (e->value.is_null() && p.kind != ParamKind::section)) {
       if (p.optional) continue;  // left out: absent from the resolved scenario too
       if (!p.has_default) {
-        diags.error(
-            e ? e->value.mark() : in.mark(), ppath,
-            "missing required key '" + p.key + "'" + (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
+        diags.error(e ? e->value.mark() : in.mark(), ppath,
+                    std::string(e ? "no value for required key '" : "missing required key '") + p.key + "'" +
+                        (p.unit.empty() ? "" : " [" + p.unit + "]") + ": " + p.help);
         continue;
       }
       Value d = p.default_value;
@@ -514,6 +578,7 @@ Value resolve_map(const ParamSpec& spec, const Value& in, const std::string& pat
     }
     out.set(p.key, resolve_value(p, e->value, ppath, reg, diags), e->key_mark);
   }
+  drop_unused(spec, in, out, path, diags);
   return out;
 }
 
@@ -587,7 +652,8 @@ Value resolve_scenario(const Value& root, const Registry& reg, Diagnostics& diag
   Diagnostics all;
   Value out = resolve_scenario_impl(root, reg, all, true);
   for (const auto& d : all.list())
-    if (d.message.rfind("missing required key", 0) != 0) diags.add(d);
+    if (d.message.rfind("missing required key", 0) != 0 && d.message.rfind("no value for required key", 0) != 0)
+      diags.add(d);
   return out;
 }
 
