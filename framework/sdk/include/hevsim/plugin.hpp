@@ -29,10 +29,10 @@ namespace hevsim {
 //    Powertrain::fuel_lhv_mj_per_kg() and charger_kw(), RunTotals' battery chemical energy, wheel
 //    propulsion, trace miss, fuel and charger, Plan's fuel, Genset::fuel_lhv_mj_per_kg();
 //    Powertrain::evaluate_at(OperatingPoint, ...) (evaluation away from a planned trip; the default
-//    throws) and Plan's section digests (Plan::digest).
-// 5: CycleTrace::sources (where samples came from), PlantReport::error_at, ParamInfo::only_with;
-//    plant checks get the trip; CsvTable::no_column replaces columns_text().
-constexpr std::uint32_t kAbiVersion = 5;
+//    throws) and Plan's section digests (Plan::digest); CycleTrace::sources (where samples came
+//    from), PlantReport::error_at, ParamInfo::only_with; plant checks get the trip;
+//    CsvTable::no_column replaces columns_text().
+constexpr std::uint32_t kAbiVersion = 4;
 constexpr std::uint32_t kManifestMagic = 0x4845564du;  // "HEVM"
 
 /// Deletes a plugin object, then releases the library that made it (held in `library`), so a
