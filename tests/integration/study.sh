@@ -116,4 +116,9 @@ for f in "$SRC"/scenarios/tuning/*.tune.yaml; do
   "$HEVSIM" tune "$f" --check >"$work/out" 2>"$work/err"
   ok "$(basename "$f") validates" '[ $? -eq 0 ] && grep -q ": ok (" "$work/out"'
 done
+# --jobs as hevsim.tune's jobs=: 0 is every core, 4097 is refused (at most 4096 cases at once).
+"$HEVSIM" tune "$SRC/scenarios/tuning/series_cs_thermostat.tune.yaml" --check --jobs 0 >/dev/null 2>&1
+ok "tune --jobs 0 (every core) is taken" '[ $? -eq 0 ]'
+"$HEVSIM" tune "$SRC/scenarios/tuning/series_cs_thermostat.tune.yaml" --check --jobs 4097 >/dev/null 2>"$work/err"
+ok "tune --jobs 4097 is a usage error" '[ $? -eq 2 ] && grep -q -- "--jobs" "$work/err"'
 finish

@@ -158,8 +158,9 @@ StudyCommands add_study_cli(CLI::App& app) {
   c.tune->add_flag("--check", t.opt.check_only,
                    "validate the tuning file and every case, run the first baseline case (its metric names), "
                    "write nothing");
-  c.tune->add_option("--jobs,-j", t.opt.jobs, "cases run at once (default: every core)")
-      ->check(CLI::Range(1, static_cast<int>(kernel::kMaxJobs)));
+  // Why 0 is taken: it is hevsim.tune's jobs=0, every core, as when the option is left out.
+  c.tune->add_option("--jobs,-j", t.opt.jobs, "cases run at once (0 or left out: every core)")
+      ->check(CLI::Range(0, static_cast<int>(kernel::kMaxJobs)));
   c.tune->add_flag("--resume", t.opt.resume, "replay the journal of a killed tune in --out, then go on");
   c.tune->add_flag("--no-plot", t.no_plot, "do not draw convergence.png");
   c.tune->add_flag("--allow-plugin-paths", t.allow_plugins,
