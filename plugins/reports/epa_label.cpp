@@ -195,9 +195,9 @@ EpaLabel::Cycle EpaLabel::cycle(const std::vector<hevsim::RunRecord>& all, std::
     r.ok = r.elec_kpm > 0;
   } else if (k != Kind::plug_in) {
     // A hybrid's test counts only charge balanced (J1711-2010); a conventional car has no battery.
-    const double nec = t.fuel_kwh > 0 ? -100.0 * t.battery_chemical_out_kwh / t.fuel_kwh : 0.0;
+    const double nec = t.fuel_kwh > 0 ? j1711::cs_nec_pct(t.battery_chemical_out_kwh, t.fuel_kwh) : 0.0;
     r.json["nec_pct"] = nec;
-    r.ok = t.fuel_kwh > 0 && std::fabs(nec) <= p_.cs_nec_tolerance_pct;
+    r.ok = j1711::cs_charge_balanced(t.battery_chemical_out_kwh, t.fuel_kwh, p_.cs_nec_tolerance_pct);
     if (!r.ok)
       warnings.push_back(prefix.substr(0, prefix.size() - 1) + " test: |NEC| " + hevsim::format_number(std::fabs(nec)) +
                          " % of the fuel energy is beyond the " + hevsim::format_number(p_.cs_nec_tolerance_pct) +

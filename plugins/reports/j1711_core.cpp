@@ -42,6 +42,16 @@ bool charge_sustaining(const Sums& x, double cd_end_nec_pct) {
   return charge_sustaining_cycle(x.chem_kwh, x.fuel_kwh, x.wheel_pos_kwh, cd_end_nec_pct);
 }
 
+}  // namespace
+
+double cs_nec_pct(double chem_out_kwh, double fuel_kwh) { return -100.0 * chem_out_kwh / fuel_kwh; }
+
+bool cs_charge_balanced(double chem_out_kwh, double fuel_kwh, double tolerance_pct) {
+  return fuel_kwh > 0 && std::fabs(cs_nec_pct(chem_out_kwh, fuel_kwh)) <= tolerance_pct;
+}
+
+namespace {
+
 struct Conversion {
   double eta;
   const char* source;
@@ -300,8 +310,8 @@ CsTest charge_sustaining_test(const TripSums& t, std::size_t first_cs, const Tri
   test["battery_chemical_kwh"] = cs.chem_kwh;
   test["nec_kwh"] = -cs.chem_kwh;
   const bool nec_defined = cs.fuel_kwh > 0;
-  test["nec_pct"] = nec_defined ? Json(-100.0 * cs.chem_kwh / cs.fuel_kwh) : Json();
-  const bool balanced = nec_defined && std::fabs(100.0 * cs.chem_kwh / cs.fuel_kwh) <= s.cs_nec_tolerance_pct;
+  test["nec_pct"] = nec_defined ? Json(cs_nec_pct(cs.chem_kwh, cs.fuel_kwh)) : Json();
+  const bool balanced = cs_charge_balanced(cs.chem_kwh, cs.fuel_kwh, s.cs_nec_tolerance_pct);
   test["nec_within_tolerance"] = balanced;
   r.status = !r.have ? "no_cs_test" : balanced ? "ok" : "cs_test_not_charge_balanced";
   if (r.have) {

@@ -136,6 +136,12 @@ TripSums summarize(const TripView& t, const Settings& s);
 /// tractive energy when it burns none). NEC = -chemical energy out; false with no basis.
 bool charge_sustaining_cycle(double chem_out_kwh, double fuel_kwh, double wheel_pos_kwh, double pct);
 
+/// A CS test's net energy change as a percentage of its fuel energy, -100 chem_out / fuel
+/// (SAE J1711-2010); `fuel_kwh` must be > 0.
+double cs_nec_pct(double chem_out_kwh, double fuel_kwh);
+/// A CS test counts only charge balanced: it burns fuel and |NEC| <= `tolerance_pct` % of it.
+bool cs_charge_balanced(double chem_out_kwh, double fuel_kwh, double tolerance_pct);
+
 /// A run of a vehicle without a charger: every interval charge sustaining (the strategy's CD
 /// intervals moved to CS), the whole trip the CS test, no CD cycle.
 void as_charge_sustaining(TripSums& t);

@@ -73,8 +73,8 @@ Json hev_cs_test(const TripSums& t, const Settings& s, double lhv_mj_per_kg, dou
   j["battery_chemical_kwh"] = x.chem_kwh;
   j["nec_kwh"] = -x.chem_kwh;
   const bool defined = x.fuel_kwh > 0;
-  j["nec_pct"] = defined ? Json(-100.0 * x.chem_kwh / x.fuel_kwh) : Json();
-  const bool balanced = defined && std::fabs(100.0 * x.chem_kwh / x.fuel_kwh) <= s.cs_nec_tolerance_pct;
+  j["nec_pct"] = defined ? Json(cs_nec_pct(x.chem_kwh, x.fuel_kwh)) : Json();
+  const bool balanced = cs_charge_balanced(x.chem_kwh, x.fuel_kwh, s.cs_nec_tolerance_pct);
   j["nec_tolerance_pct"] = s.cs_nec_tolerance_pct;
   j["nec_within_tolerance"] = balanced;
   // Why a refusal outside the tolerance: J1711-2010 takes a CS result only from a charge-balanced
