@@ -165,6 +165,20 @@ const std::string& Plant::type(RoleId id) const {
   return v.empty() ? none : v.front().type;
 }
 
+Plan Plant::plan() const {
+  Plan plan;
+  plan.dt_s = sim.time_step_s;
+  plan.powertrain = powertrain();
+  plan.powertrain_type = type(RoleId::powertrain);
+  if (plan.powertrain) plan.controls = plan.powertrain->control_space();
+  plan.battery = battery();
+  plan.obd = obd();
+  plan.digests = digests;
+  plan.fuel_lhv_mj_per_kg = fuel_lhv_mj_per_kg;
+  plan.fuel_density_kg_per_l = fuel_density_kg_per_l;
+  return plan;
+}
+
 Plant build_plant(const Value& resolved, const Registry& reg, unsigned threads) {
   Plant p;
   p.sim = simulation_spec().bind(*resolved.find("simulation"));

@@ -136,15 +136,7 @@ void run_all(Prepared& p, const RunOutputs& out, std::vector<std::unique_ptr<Run
   const Procedure& proc = *plant.procedure();
   const std::string& type = plant.type(RoleId::procedure);
   const std::size_t max_runs = std::min(proc.max_runs(), limits::kProcedureRuns);
-  Plan plan;  // the plant without a trip
-  plan.dt_s = plant.sim.time_step_s;
-  plan.powertrain = plant.powertrain();
-  plan.powertrain_type = plant.type(RoleId::powertrain);
-  if (plan.powertrain) plan.controls = plan.powertrain->control_space();
-  plan.battery = plant.battery();
-  plan.obd = plant.obd();
-  plan.fuel_lhv_mj_per_kg = plant.fuel_lhv_mj_per_kg;
-  plan.fuel_density_kg_per_l = plant.fuel_density_kg_per_l;
+  const Plan plan = plant.plan();  // the plant without a trip
   std::size_t intervals = 0;
   for (;;) {
     ProcedureRun next;

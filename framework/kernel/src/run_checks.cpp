@@ -185,22 +185,13 @@ std::vector<Diagnostic> check_plant(const Plant& p, const Value& resolved, bool 
   // The trip as the run will see it, so that plugins check the cycle's channels now.
   CycleTrace trace;
   Demand demand;
-  Plan plan;
-  plan.dt_s = dt;
+  Plan plan = p.plan();
   // Why one interval without a cycle: a procedure's own traces are not known before it runs.
   plan.intervals = !p.cycle() ? 1 : q >= 0 ? static_cast<std::size_t>(q) : 0;
   if (trip.raw && plan_trip(p, raw, trace, demand)) {
     plan.time_s.assign(trace.time_s.begin(), trace.time_s.end() - 1);
     plan.demand = &demand;
   }
-  plan.powertrain = p.powertrain();
-  plan.powertrain_type = p.type(RoleId::powertrain);
-  if (plan.powertrain) plan.controls = plan.powertrain->control_space();
-  plan.battery = p.battery();
-  plan.obd = p.obd();
-  plan.digests = p.digests;
-  plan.fuel_lhv_mj_per_kg = p.fuel_lhv_mj_per_kg;
-  plan.fuel_density_kg_per_l = p.fuel_density_kg_per_l;
   if (plan.intervals > 0) check_plugins(p, resolved, plan, trip, errors, warnings);
   errors.throw_if_any();
   const Value* cyc = resolved.find("cycle");

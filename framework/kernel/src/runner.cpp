@@ -296,17 +296,11 @@ struct PowertrainLoop {
     ledger = EnergyLedger(pt.loss_names());
     soc0 = batt ? batt->soc_pct() : 0.0;
     if (strat) {
-      Plan plan;
+      Plan plan = p.plan();
       plan.dt_s = dt;
       plan.intervals = n;
       plan.time_s.assign(r.trace.time_s.begin(), r.trace.time_s.end() - 1);
       plan.demand = &r.demand;
-      plan.powertrain = &pt;
-      plan.powertrain_type = pt_type;
-      plan.controls = pt.control_space();
-      plan.battery = batt;
-      plan.obd = obd;
-      plan.digests = p.digests;
       site.at(strat_type, "prepare()");
       strat->prepare(plan);
     }

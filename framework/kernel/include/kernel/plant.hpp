@@ -38,6 +38,9 @@ struct Plant {
   }
   /// The type name of the (first) plugin of a role, "" when absent.
   const std::string& type(RoleId id) const;
+  /// The plant's part of a Plan: the time step, the powertrain with its type and control space,
+  /// the battery, the OBD scheduler, the sections' digests and the fuel. The caller adds the trip.
+  Plan plan() const;
 
   Cycle* cycle() const { return one<Cycle>(RoleId::cycle); }
   Vehicle* vehicle() const { return one<Vehicle>(RoleId::vehicle); }
