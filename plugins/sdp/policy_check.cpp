@@ -35,8 +35,11 @@ std::map<std::string, std::size_t> expected(const Reader& r, const Policy& p, co
   if (p.fallback_control >= p.controls) r.fail(r.end_line(), 1, "fallback_control is not one of the controls");
   if (p.control_names.size() > limits::kPolicyVariables)
     r.fail(r.end_line(), 1, "more than " + std::to_string(limits::kPolicyVariables) + " control variables");
+  if ((p.memory_time_constant_s > 0) != !p.memory_edges_kw.empty())
+    r.fail(r.end_line(), 1, "memory_time_constant_s and memory_edges_kw must be given together");
   const std::size_t bins =
-      product(r, {p.speed_edges_mps.size() + 1, p.second_edges.size() + 1}, limits::kPolicyBins, "the bins");
+      product(r, {p.speed_edges_mps.size() + 1, p.second_edges.size() + 1, p.memory_edges_kw.size() + 1},
+              limits::kPolicyBins, "the bins");
   const std::size_t smu =
       product(r, {p.states, p.modes, p.controls}, limits::kPolicyTableEntries, "states x modes x controls");
   const std::size_t smn =

@@ -70,6 +70,10 @@ std::string describe(const Policy& p) {
   line("speed_edges_mps", detail::numbers(p.speed_edges_mps).substr(p.speed_edges_mps.empty() ? 0 : 1));
   line(p.acceleration ? "accel_edges_mps2" : "power_edges_kw",
        detail::numbers(p.second_edges).substr(p.second_edges.empty() ? 0 : 1));
+  if (p.memory_time_constant_s > 0) {
+    line("memory_time_constant_s", num(p.memory_time_constant_s));
+    line("memory_edges_kw", detail::numbers(p.memory_edges_kw).substr(1));
+  }
   for (const auto& t : p.training) line("training", std::to_string(t.second) + " " + escape(t.first));
   for (const auto& n : p.control_names) line("control_variable", escape(n));
   const std::size_t nv = p.control_names.size();

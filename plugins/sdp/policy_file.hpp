@@ -54,6 +54,8 @@ struct Policy {
   std::size_t soc_points = 2;
   bool acceleration = false;  ///< the chain's second variable: acceleration (m/s^2), else wheel power (kW)
   std::vector<double> speed_edges_mps, second_edges;
+  double memory_time_constant_s = 0;       ///< the driving state's memory (0: none; docs/sdp.md)
+  std::vector<double> memory_edges_kw;     ///< edges between its bins
   std::vector<std::string> control_names;  ///< the powertrain's control variables
   std::vector<double> control_values;      ///< controls x control_names.size()
   std::size_t controls = 0, modes = 1, states = 0, fallback_control = 0;
@@ -74,7 +76,9 @@ struct Policy {
   std::vector<double> decision_soc_pct;
   std::vector<std::uint16_t> decision_control;
 
-  std::size_t bins() const { return (speed_edges_mps.size() + 1) * (second_edges.size() + 1); }
+  std::size_t bins() const {
+    return (speed_edges_mps.size() + 1) * (second_edges.size() + 1) * (memory_edges_kw.size() + 1);
+  }
   /// The digest of section `key` the policy was trained on ("" when none).
   std::string digest(const std::string& key) const;
 };
@@ -86,12 +90,13 @@ std::string serialize(const Policy& p);
 /// file as a whole, such as its size, has no location: the caller's key names the file).
 Policy read_policy(const std::string& path);
 
-/// The driving state's bin of a speed and a wheel power (or acceleration).
-inline std::size_t bin_index(const Policy& p, double speed_mps, double second) {
-  std::size_t i = 0, j = 0;
+/// The driving state's bin of a speed, a wheel power (or acceleration) and the memory.
+inline std::size_t bin_index(const Policy& p, double speed_mps, double second, double memory_kw) {
+  std::size_t i = 0, j = 0, l = 0;
   while (i < p.speed_edges_mps.size() && !(speed_mps < p.speed_edges_mps[i])) ++i;
   while (j < p.second_edges.size() && !(second < p.second_edges[j])) ++j;
-  return i * (p.second_edges.size() + 1) + j;
+  while (l < p.memory_edges_kw.size() && !(memory_kw < p.memory_edges_kw[l])) ++l;
+  return (i * (p.second_edges.size() + 1) + j) * (p.memory_edges_kw.size() + 1) + l;
 }
 
 /// The control index the policy gives in decision row r at SOC x: the last entry whose SOC is at

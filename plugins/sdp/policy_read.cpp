@@ -79,6 +79,12 @@ bool describe_field(const Reader& r, const Line& l, const std::vector<std::strin
     p.speed_edges_mps = r.ascending(l);
   } else if (k == "power_edges_kw" || k == "accel_edges_mps2") {
     p.second_edges = r.ascending(l);
+  } else if (k == "memory_time_constant_s") {
+    p.memory_time_constant_s = r.number(l, l.rest);
+    if (!(p.memory_time_constant_s > 0)) r.fail(l, "expected a time constant above 0 (got '" + excerpt(l.rest) + "')");
+  } else if (k == "memory_edges_kw") {
+    p.memory_edges_kw = r.ascending(l);
+    if (p.memory_edges_kw.empty()) r.fail(l, "expected at least one edge");
   } else {
     return false;
   }

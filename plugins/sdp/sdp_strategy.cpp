@@ -9,6 +9,8 @@
 // (the lower envelope of the controls' lines in each grid cell), so a decision is a look-up.
 // A bin no training interval visited takes the nearest visited bin's decisions.
 // Causal: it uses nothing of the trip beyond what the interval's input gives.
+#include <algorithm>
+#include <cmath>
 #include <hevsim/plugin.hpp>
 #include <memory>
 
@@ -95,6 +97,7 @@ class SdpStrategy final : public hevsim::Strategy {
   void prepare(const hevsim::Plan& plan) override {
     have_prev_ = false;
     unvisited_ = 0;
+    memory_kw_ = 0;
     if (p_.decision == "lookahead") {
       pt_ = plan.powertrain;
       battery_ = plan.battery;
@@ -105,14 +108,21 @@ class SdpStrategy final : public hevsim::Strategy {
 
   hevsim::StrategyOutput decide(const hevsim::StrategyInput& in) override {
     double v = in.speed_mps, second = policy_.acceleration ? in.accel_mps2 : in.wheel_power_kw;
+    // The memory as the trainer computes it (docs/sdp.md): the moving average of the positive
+    // requested wheel power, from zero at the trip's start.
+    const double memory_before = memory_kw_;
+    if (policy_.memory_time_constant_s > 0)
+      memory_kw_ +=
+          (1.0 - std::exp(-in.dt_s / policy_.memory_time_constant_s)) * (std::max(0.0, in.wheel_power_kw) - memory_kw_);
+    double memory = memory_kw_;
     if (p_.driving_state == "previous") {
       const double pv = prev_speed_, ps = prev_second_;
       prev_speed_ = v;
       prev_second_ = second;
-      if (have_prev_) v = pv, second = ps;
+      if (have_prev_) v = pv, second = ps, memory = memory_before;
       have_prev_ = true;
     }
-    const std::size_t bin = hevsim_sdp::bin_index(policy_, v, second);
+    const std::size_t bin = hevsim_sdp::bin_index(policy_, v, second, memory);
     const std::uint32_t s = policy_.state_of_bin[bin];
     if (policy_.bin_of_state[s] != bin) ++unvisited_;
     const std::size_t m = in.powertrain_mode < policy_.modes ? in.powertrain_mode : policy_.modes - 1;
@@ -141,7 +151,7 @@ class SdpStrategy final : public hevsim::Strategy {
   Policy policy_;
   std::vector<hevsim::Control> controls_;
   bool have_prev_ = false;
-  double prev_speed_ = 0, prev_second_ = 0;
+  double prev_speed_ = 0, prev_second_ = 0, memory_kw_ = 0;
   std::size_t unvisited_ = 0;
   const hevsim::Powertrain* pt_ = nullptr;
   const hevsim::Battery* battery_ = nullptr;

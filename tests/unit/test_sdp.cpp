@@ -187,6 +187,43 @@ TEST_CASE("the solution does not depend on the threads, bit for bit", "[sdp][sol
   CHECK(checked == 37 * 3 * 200);
 }
 
+TEST_CASE("the driving state's memory is the moving average of the positive wheel power, by hand", "[sdp][chain]") {
+  // tau = 1 / ln 2 s at dt = 1 s: a = 1 - exp(-ln 2) = 1/2, so m_k = (m_(k-1) + max(0, P_k)) / 2 from m = 0:
+  //   P = 10, 10, -5, 0, 20  ->  m = 5, 7.5, 3.75, 1.875, 10.9375
+  // Speed bins {< 0.1, >= 0.1}, power bins {< 0, >= 0} (0 belongs above), memory bins on edges 2, 6, 10:
+  //   memory bins 1, 2, 1, 0, 3; power bins 1, 1, 0, 1, 1; speed bin 1 throughout;
+  //   bin = (speed * 2 + power) * 4 + memory = 13, 14, 9, 12, 15.
+  Bins bins;
+  bins.speed_edges_mps = {0.1};
+  bins.second_edges = {0};
+  bins.memory_time_constant_s = 1.0 / std::log(2.0);
+  bins.memory_edges_kw = {2, 6, 10};
+  REQUIRE(bins.count() == 16);
+  Demand d;
+  for (double p : {10.0, 10.0, -5.0, 0.0, 20.0}) {
+    d.speed_mps.push_back(5);
+    d.accel_mps2.push_back(0);
+    d.wheel_power_kw.push_back(p);
+  }
+  const std::vector<std::uint32_t> b = bins.bins_of(d, 1.0);
+  CHECK(b == std::vector<std::uint32_t>{13, 14, 9, 12, 15});
+  // No memory: the same intervals in (speed, power) alone, bin = speed * 2 + power.
+  Bins plain = bins;
+  plain.memory_time_constant_s = 0;
+  plain.memory_edges_kw.clear();
+  CHECK(plain.bins_of(d, 1.0) == std::vector<std::uint32_t>{3, 3, 2, 3, 3});
+  // Visited bins 9, 12, 13, 14, 15 are states 0 .. 4. Unvisited ones take the nearest in bin steps over
+  // (speed, power, memory): bin 8 = (1, 0, 0) is one step from 9 = (1, 0, 1) and from 12 = (1, 1, 0),
+  // the tie to the lower bin: state 0; bin 7 = (0, 1, 3) is one step from 15 = (1, 1, 3): state 4;
+  // bin 0 = (0, 0, 0) is two steps from 9 and 12: state 0.
+  const Chain c = estimate_chain(bins, {b});
+  REQUIRE(c.states() == 5);
+  CHECK(c.bin_of_state == std::vector<std::uint32_t>{9, 12, 13, 14, 15});
+  CHECK(c.state_of_bin[8] == 0);
+  CHECK(c.state_of_bin[7] == 4);
+  CHECK(c.state_of_bin[0] == 0);
+}
+
 TEST_CASE("transition probabilities are estimated from a synthetic trace of known statistics", "[sdp][chain]") {
   // A hidden chain over three driving states, each drawn into its own bin of (speed, power):
   //   0: standstill (v 0, P 0), 1: cruising (v 12 m/s, P 5 kW), 2: accelerating (v 8, P 30 kW)
@@ -213,8 +250,7 @@ TEST_CASE("transition probabilities are estimated from a synthetic trace of know
     const double x = rnd();
     s = x < T[s][0] ? 0 : x < T[s][0] + T[s][1] ? 1 : 2;
   }
-  std::vector<std::uint32_t> trip;
-  for (int k = 0; k < n; ++k) trip.push_back(static_cast<std::uint32_t>(bins.bin_of(d, k)));
+  const std::vector<std::uint32_t> trip = bins.bins_of(d, 1.0);
   const Chain c = estimate_chain(bins, {trip});
   // The bins of the three states: (speed bin, power bin) = (0, 0), (2, 1), (1, 2) of 3 x 3.
   REQUIRE(c.states() == 3);

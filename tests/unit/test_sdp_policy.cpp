@@ -104,11 +104,34 @@ TEST_CASE("a policy file reads back what was written", "[sdp][policy]") {
   CHECK(q.value_kwh == p.value_kwh);
   CHECK(q.decision_control == p.decision_control);
   // The decisions as strategy.sdp reads them: bins by their edges, rows by SOC.
-  CHECK(bin_index(q, 0.0, 0.0) == 0);
-  CHECK(bin_index(q, 5.0, 2.0) == 3);
+  CHECK(bin_index(q, 0.0, 0.0, 0.0) == 0);
+  CHECK(bin_index(q, 5.0, 2.0, 0.0) == 3);
   CHECK(decide(q, 0, 10.0) == 2);  // below the grid: the row's first entry
   CHECK(decide(q, 0, 13.5) == 0);  // on an entry's SOC: that entry
   CHECK(decide(q, 0, 13.49) == 2);
+}
+
+TEST_CASE("a policy with a memory declares it and bins by it", "[sdp][policy]") {
+  // The small policy's 4 bins of (speed, power) split by a memory on edges 5 and 15: 12 bins, the
+  // bin (speed * 2 + power) * 3 + memory.
+  Policy p = small();
+  p.memory_time_constant_s = 30;
+  p.memory_edges_kw = {5, 15};
+  p.state_of_bin = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1};
+  p.bin_of_state = {0, 11};
+  const std::string bytes = serialize(p);
+  CHECK(bytes.find("\nmemory_time_constant_s 30\nmemory_edges_kw 5 15\n") != std::string::npos);
+  const Policy q = read_policy(write("memory.policy", bytes));
+  CHECK(q.bins() == 12);
+  CHECK(q.memory_edges_kw == p.memory_edges_kw);
+  CHECK(bin_index(q, 0.0, 0.0, 4.9) == 0);
+  CHECK(bin_index(q, 0.0, 0.0, 5.0) == 1);  // on an edge: the bin above
+  CHECK(bin_index(q, 5.0, 2.0, 20.0) == 11);
+  // Without its edges the memory is refused where the header ends; the bin count must match.
+  std::string cut = bytes;
+  cut.erase(cut.find("memory_edges_kw 5 15\n"), std::string("memory_edges_kw 5 15\n").size());
+  const std::string msg = refusal(write("memory_cut.policy", cut));
+  CHECK(msg.find("memory_time_constant_s and memory_edges_kw must be given together") != std::string::npos);
 }
 
 TEST_CASE("a truncated, corrupted or oversized policy file is refused with a located error", "[sdp][policy]") {

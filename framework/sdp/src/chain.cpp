@@ -2,21 +2,30 @@
 #include "sdp/chain.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <stdexcept>
 
 namespace hevsim::sdp {
 
-std::size_t Bins::bin(double speed_mps, double second) const {
+std::size_t Bins::bin(double speed_mps, double second, double memory_kw) const {
   const auto up = [](const std::vector<double>& e, double x) {
     return static_cast<std::size_t>(std::upper_bound(e.begin(), e.end(), x) - e.begin());
   };
-  return up(speed_edges_mps, speed_mps) * second_bins() + up(second_edges, second);
+  return (up(speed_edges_mps, speed_mps) * second_bins() + up(second_edges, second)) * memory_bins() +
+         up(memory_edges_kw, memory_kw);
 }
 
-std::size_t Bins::bin_of(const Demand& d, std::size_t k) const {
-  return bin(d.speed_mps[k], acceleration ? d.accel_mps2[k] : d.wheel_power_kw[k]);
+std::vector<std::uint32_t> Bins::bins_of(const Demand& d, double dt_s) const {
+  const double a = memory_time_constant_s > 0 ? 1.0 - std::exp(-dt_s / memory_time_constant_s) : 0.0;
+  double m = 0;
+  std::vector<std::uint32_t> out(d.speed_mps.size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    m += a * (std::max(0.0, d.wheel_power_kw[k]) - m);
+    out[k] = static_cast<std::uint32_t>(bin(d.speed_mps[k], acceleration ? d.accel_mps2[k] : d.wheel_power_kw[k], m));
+  }
+  return out;
 }
 
 std::vector<double> Chain::probabilities() const {
@@ -29,16 +38,24 @@ std::vector<double> Chain::probabilities() const {
 
 namespace {
 
-/// For every unvisited bin the nearest visited one (bin steps, squared Euclidean; ties: lower bin).
+/// For every unvisited bin the nearest visited one (bin steps over the speed, the second variable
+/// and the memory, squared Euclidean; ties: lower bin).
 void nearest_visited(Chain& c) {
-  const std::size_t n2 = c.bins.second_bins();
+  const std::size_t n2 = c.bins.second_bins(), n3 = c.bins.memory_bins();
+  const auto coords = [&](std::size_t b, long& i, long& j, long& l) {
+    i = static_cast<long>(b / (n2 * n3));
+    j = static_cast<long>(b / n3 % n2);
+    l = static_cast<long>(b % n3);
+  };
   for (std::size_t b = 0; b < c.bins.count(); ++b) {
     if (c.visited[b]) continue;
-    const long bi = static_cast<long>(b / n2), bj = static_cast<long>(b % n2);
+    long bi, bj, bl;
+    coords(b, bi, bj, bl);
     long best = std::numeric_limits<long>::max();
     for (std::size_t s = 0; s < c.states(); ++s) {
-      const long vi = static_cast<long>(c.bin_of_state[s] / n2), vj = static_cast<long>(c.bin_of_state[s] % n2);
-      const long d = (vi - bi) * (vi - bi) + (vj - bj) * (vj - bj);
+      long vi, vj, vl;
+      coords(c.bin_of_state[s], vi, vj, vl);
+      const long d = (vi - bi) * (vi - bi) + (vj - bj) * (vj - bj) + (vl - bl) * (vl - bl);
       if (d < best) {
         best = d;
         c.state_of_bin[b] = static_cast<std::uint32_t>(s);

@@ -105,10 +105,16 @@ void declare_costs(Spec<SdpParams>& s) {
                                       " .. " + format_number(p.window_high_pct) + ")");
     for (const auto& e :
          {std::make_pair("speed_edges_mps", &p.speed_edges_mps), std::make_pair("power_edges_kw", &p.power_edges_kw),
-          std::make_pair("accel_edges_mps2", &p.accel_edges_mps2)})
+          std::make_pair("accel_edges_mps2", &p.accel_edges_mps2),
+          std::make_pair("memory_edges_kw", &p.memory_edges_kw)})
       if (!ascending(*e.second)) out.error(e.first, "the edges must be finite and strictly ascending");
+    if ((p.memory_time_constant_s > 0) != !p.memory_edges_kw.empty())
+      out.error("memory_edges_kw", p.memory_time_constant_s > 0
+                                       ? "a memory (memory_time_constant_s > 0) needs its edges (got none)"
+                                       : "edges without a memory: set memory_time_constant_s (got 0)");
     const std::size_t bins = (p.speed_edges_mps.size() + 1) *
-                             ((p.chain_variable == "acceleration" ? p.accel_edges_mps2 : p.power_edges_kw).size() + 1);
+                             ((p.chain_variable == "acceleration" ? p.accel_edges_mps2 : p.power_edges_kw).size() + 1) *
+                             (p.memory_edges_kw.size() + 1);
     if (bins > 65535) out.error("speed_edges_mps", "more than 65535 driving states (got " + std::to_string(bins) + ")");
   });
 }

@@ -46,6 +46,20 @@ const Spec<SdpParams>& sdp_spec() {
               "Edges between acceleration bins, ascending (chain_variable acceleration).")
         .def(std::vector<double>{-1.5, -0.8, -0.4, -0.1, 0.1, 0.4, 0.8, 1.5})
         .reason("Nine bins of the EPA cycles' acceleration range (about -3 .. 3.8 m/s^2), finer near cruising.");
+    s.number("memory_time_constant_s", &SdpParams::memory_time_constant_s, "s",
+             "Time constant of the driving state's memory: the exponential moving average of the positive requested "
+             "wheel power, from zero at the trip's start (0: no memory).")
+        .def(0.0)
+        .ge(0)
+        .le(100000)
+        .reason(
+            "A first-order chain of (speed, power) forgets at once how the driving has gone; a memory lets the "
+            "policy tell stop-and-go bursts and sustained high power from the same instant (off by default: "
+            "Lin et al. 2004 and Moura et al. 2011 have none).");
+    s.numbers("memory_edges_kw", &SdpParams::memory_edges_kw, "kW",
+              "Edges between bins of the memory, ascending (with memory_time_constant_s > 0).")
+        .def(std::vector<double>{})
+        .reason("No memory by default.");
     declare_costs(s);
     return s;
   }();
@@ -115,13 +129,19 @@ SdpSpec load_sdp(kernel::Session& session, const std::string& file, bool allow_s
   for (const Value& c : s.training) {
     const Value* n = c.find("name");
     const Value* f = c.find("file");
-    s.training_names.push_back(n && n->is_scalar()   ? n->text()
-                               : f && f->is_scalar() ? fs::path(f->text()).filename().string()
-                                                     : c.find("type")->text());
+    std::string label = n && n->is_scalar()   ? n->text()
+                        : f && f->is_scalar() ? fs::path(f->text()).filename().string()
+                                              : c.find("type")->text();
+    double scale = 1;
+    if (const Value* k = c.find("speed_scale"); k && k->is_scalar() && k->parse_double(scale) && scale != 1)
+      label += " x" + k->text();
+    s.training_names.push_back(label);
   }
   s.bins.speed_edges_mps = p.speed_edges_mps;
   s.bins.acceleration = p.chain_variable == "acceleration";
   s.bins.second_edges = s.bins.acceleration ? p.accel_edges_mps2 : p.power_edges_kw;
+  s.bins.memory_time_constant_s = p.memory_time_constant_s;
+  s.bins.memory_edges_kw = p.memory_edges_kw;
   apply_costs(p, s);
   s.plant = plant_scenario(session, s.scenario, allow_scenario_code, r.find("scenario")->mark());
   const Value* sim = s.plant.find("simulation");

@@ -16,6 +16,8 @@ struct SdpParams {
   std::vector<Value> training;
   std::string chain_variable;
   std::vector<double> speed_edges_mps, power_edges_kw, accel_edges_mps2;
+  double memory_time_constant_s = 0;
+  std::vector<double> memory_edges_kw;
   double soc_min_pct = 0, soc_max_pct = 100;
   int soc_points = 200;
   double window_low_pct = 0, window_high_pct = 100, window_penalty_kwh_per_pct = 1;

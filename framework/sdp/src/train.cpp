@@ -67,8 +67,7 @@ TrainReport train(kernel::Session& session, const SdpSpec& spec, const TrainOpti
   std::vector<std::vector<std::uint32_t>> bins(runs.size());
   for (std::size_t t = 0; t < runs.size(); ++t) {
     const Demand& d = runs[t].demand();
-    for (std::size_t k = 0; k < d.speed_mps.size(); ++k)
-      bins[t].push_back(static_cast<std::uint32_t>(spec.bins.bin_of(d, k)));
+    bins[t] = spec.bins.bins_of(d, spec.costs.dt_s);
     rep.training.push_back({spec.training_names[t], d.speed_mps.size()});
   }
   const Chain chain = estimate_chain(spec.bins, bins);

@@ -1,6 +1,7 @@
 #pragma once
 // The Markov chain of driving (docs/sdp.md#the-chain): the driving state of an interval is its bin
-// of (speed, wheel power) or (speed, acceleration); the transition probabilities per time step are
+// of (speed, wheel power) or (speed, acceleration), and optionally of a memory of the driving (the
+// moving average of the positive wheel power, Bins::memory); the transition probabilities per time step are
 // the maximum-likelihood estimates from counts of consecutive intervals in training trips,
 //   P(s -> s') = n(s, s') / n(s),   n(s) = sum_s' n(s, s'),
 // each trip read as a loop (its last interval followed by its first: every trip starts and ends at
@@ -17,16 +18,23 @@ namespace hevsim::sdp {
 
 /// The bins: speed bin i holds [e_(i-1), e_i) of `speed_edges_mps` (bin 0 everything below the
 /// first edge, the last bin everything from the last edge up); likewise the second variable.
+/// With a memory (memory_time_constant_s > 0) each bin of (speed, second) is split by the bins of
+/// `memory_edges_kw` of the memory m, the exponential moving average of the positive requested wheel
+/// power: m_k = m_(k-1) + a (max(0, P_k) - m_(k-1)), a = 1 - exp(-dt / tau), m_(-1) = 0 (the trip's
+/// start). Bin index (i * second_bins + j) * memory_bins + l.
 struct Bins {
   std::vector<double> speed_edges_mps;
-  std::vector<double> second_edges;  ///< kW (wheel power) or m/s^2 (acceleration)
-  bool acceleration = false;         ///< the second variable is the acceleration, not the wheel power
+  std::vector<double> second_edges;     ///< kW (wheel power) or m/s^2 (acceleration)
+  bool acceleration = false;            ///< the second variable is the acceleration, not the wheel power
+  double memory_time_constant_s = 0;    ///< tau of the memory (0: none)
+  std::vector<double> memory_edges_kw;  ///< edges between memory bins (empty without a memory)
   std::size_t second_bins() const { return second_edges.size() + 1; }
-  std::size_t count() const { return (speed_edges_mps.size() + 1) * second_bins(); }
-  /// The bin of an interval with this speed and wheel power (or acceleration).
-  std::size_t bin(double speed_mps, double second) const;
-  /// The bin of interval k of a demand.
-  std::size_t bin_of(const Demand& d, std::size_t k) const;
+  std::size_t memory_bins() const { return memory_edges_kw.size() + 1; }
+  std::size_t count() const { return (speed_edges_mps.size() + 1) * second_bins() * memory_bins(); }
+  /// The bin of an interval with this speed, wheel power (or acceleration) and memory.
+  std::size_t bin(double speed_mps, double second, double memory_kw = 0) const;
+  /// The bins of every interval of a demand (the memory from zero at its first interval).
+  std::vector<std::uint32_t> bins_of(const Demand& d, double dt_s) const;
 };
 
 /// The estimated chain over the visited bins.
