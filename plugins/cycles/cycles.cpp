@@ -228,15 +228,28 @@ class StandardCycle final : public hevsim::Cycle {
  public:
   struct Params {
     std::string name;
+    double speed_scale = 1;
   };
   static hevsim::Spec<Params> spec() {
     hevsim::Spec<Params> s;
     s.choice("name", &Params::name, standard_names(),
              "EPA trace shipped with hevsim; eec = 505 + HWFET + US06 City + US06 Highway (an approximation of the "
              "unpublished E&EC trace: 35.17 km, not 22.55 km); la92, nycc, sc03 are kept for held-out evaluation.");
+    s.number("speed_scale", &Params::speed_scale, "",
+             "Every speed of the trace times this factor, on the same time base (accelerations scale with it): a "
+             "more or less aggressive variant of the cycle, e.g. to cover a vehicle's speed and power range in "
+             "training (docs/sdp.md). The trace's name gains the factor.")
+        .def(1.0)
+        .gt(0)
+        .le(3)
+        .reason("1 drives the standard trace as published.");
     return s;
   }
-  StandardCycle(const Params& p, hevsim::Context& ctx) : trace_(standard_trace(p.name, ctx.data_dir())) {}
+  StandardCycle(const Params& p, hevsim::Context& ctx) : trace_(standard_trace(p.name, ctx.data_dir())) {
+    if (p.speed_scale == 1) return;
+    for (double& v : trace_.speed_mps) v *= p.speed_scale;
+    trace_.name += " x" + hevsim::format_number(p.speed_scale);
+  }
   CycleTrace trace() const override { return trace_; }
 
  private:

@@ -67,6 +67,31 @@ ok "paper (series) policy trains (exit 0)" '[ $rc -eq 0 ]'
 "$HEVSIM" run "$S/paper_cs_sdp.yaml" --set "strategy.policy=$work/paper.policy" --out "$work/paper" -q; rc=$?
 ok "strategy.sdp runs on the series paper vehicle (exit 0)" '[ $rc -eq 0 ] && grep -q "\"policy_name\": \"paper_cs\"" "$work/paper/summary.json"'
 
+# ---- a driving state with a memory: the strategy computes it as the trainer did ---------------
+# Trained on UDDS alone, run on UDDS: every interval's bin of (speed, power, memory) was visited in
+# training only if the strategy's moving average is the trainer's, step for step.
+sed -e "s#^scenario: #scenario: $S/#" -e "s#file: \.\./\.\./#file: $SRC/#" -e '/name: hwfet}/d' -e '/jn1015/d' \
+  "$S/parallel_cs.sdp.yaml" >"$work/mem.sdp.yaml"
+printf 'memory_time_constant_s: 20\nmemory_edges_kw: [1, 3, 6]\nsoc_points: 60\n' >>"$work/mem.sdp.yaml"
+sed -i '/^soc_points: 200/d' "$work/mem.sdp.yaml"
+"$HEVSIM" sdp train "$work/mem.sdp.yaml" --out "$work/mem.policy" -q; rc=$?
+ok "a policy with a memory trains (exit 0) and declares it" \
+  '[ $rc -eq 0 ] && grep -aq "^memory_time_constant_s 20$" "$work/mem.policy" && grep -aq "^memory_edges_kw 1 3 6$" "$work/mem.policy"'
+"$HEVSIM" run "$S/parallel_cs_sdp.yaml" --set "strategy.policy=$work/mem.policy" --out "$work/mem" -q; rc=$?
+ok "on its training cycle every interval of the memory policy lies in a visited bin" \
+  '[ $rc -eq 0 ] && grep -q "\"unvisited_bin_steps\": 0" "$work/mem/summary.json" && grep -q "\"bins\": 440" "$work/mem/summary.json"'
+sed '/^memory_time_constant_s/d' "$work/mem.sdp.yaml" >"$work/memx.sdp.yaml"
+"$HEVSIM" sdp train "$work/memx.sdp.yaml" --out "$work/memx.policy" 2>"$work/err"; rc=$?
+ok "memory edges without a time constant: exit 2 at the key" \
+  '[ $rc -eq 2 ] && grep -q "memx.sdp.yaml:[0-9]*:[0-9]*: error: memory_edges_kw: edges without a memory" "$work/err" && [ ! -e "$work/memx.policy" ]'
+
+# ---- the wider training file: faster variants of training cycles (cycle.standard speed_scale) ----
+sed -e "s#^scenario: \.\./#scenario: $SRC/scenarios/#" -e "s#file: \.\./\.\./#file: $SRC/#" \
+  -e 's/^soc_points: .*/soc_points: 60/' "$S/paper_cs_wide.sdp.yaml" >"$work/wide.sdp.yaml"
+"$HEVSIM" sdp train "$work/wide.sdp.yaml" --out "$work/wide.policy" -q; rc=$?
+ok "the wider paper training file trains and names its scaled cycles" \
+  '[ $rc -eq 0 ] && grep -aq "^training 765 hwfet x1.3$" "$work/wide.policy" && grep -aq "^training 1369 udds x1.2$" "$work/wide.policy"'
+
 # ---- decision: lookahead on both, and not with a one-step-late driving state ------------------
 "$HEVSIM" run "$S/parallel_cs_sdplookahead.yaml" --set "strategy.policy=$work/par.policy" --out "$work/parla" -q; rc=$?
 ok "lookahead runs on the parallel example" '[ $rc -eq 0 ] && grep -q "\"decision\": \"lookahead\"" "$work/parla/summary.json"'

@@ -96,6 +96,15 @@ TEST_CASE("standard cycle distances match the EPA data", "[cycle]") {
   CHECK(e.json().find_path("cycle.duration_s")->number() == 505 + 765 + 235 + 364);
 }
 
+TEST_CASE("cycle.standard speed_scale multiplies every speed on the same time base", "[cycle]") {
+  // HWFET: 16.507 km in 765 s, top speed 59.9 mph = 26.778 m/s (the EPA data). Scaled by 1.3 the
+  // distance and the top speed are 1.3 times those, the duration the same.
+  auto r = test::run_scenario("scenarios/cycles/hwfet.yaml", {"cycle.speed_scale=1.3"});
+  CHECK(r.json().find_path("cycle.distance_km")->number() == Approx(1.3 * 16.507).margin(0.002));
+  CHECK(r.json().find_path("cycle.duration_s")->number() == 765);
+  CHECK(r.json().find_path("cycle.max_speed_kmh")->number() == Approx(1.3 * 59.9 * 1.609344).margin(0.01));
+}
+
 TEST_CASE("cycle.csv: units, resampling and rejections point into the file", "[cycle]") {
   const fs::path dir = fs::path(HEVSIM_BINARY_DIR) / "tests" / "cycle_csv";
   fs::create_directories(dir);
