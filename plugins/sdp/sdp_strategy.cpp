@@ -98,6 +98,9 @@ class SdpStrategy final : public hevsim::Strategy {
     have_prev_ = false;
     unvisited_ = 0;
     memory_kw_ = 0;
+    // The memory's gain per step, a = 1 - exp(-dt / tau) (the time step is the policy's: check_plant).
+    memory_gain_ =
+        policy_.memory_time_constant_s > 0 ? 1.0 - std::exp(-plan.dt_s / policy_.memory_time_constant_s) : 0.0;
     if (p_.decision == "lookahead") {
       pt_ = plan.powertrain;
       battery_ = plan.battery;
@@ -111,9 +114,7 @@ class SdpStrategy final : public hevsim::Strategy {
     // The memory as the trainer computes it (docs/sdp.md): the moving average of the positive
     // requested wheel power, from zero at the trip's start.
     const double memory_before = memory_kw_;
-    if (policy_.memory_time_constant_s > 0)
-      memory_kw_ +=
-          (1.0 - std::exp(-in.dt_s / policy_.memory_time_constant_s)) * (std::max(0.0, in.wheel_power_kw) - memory_kw_);
+    memory_kw_ += memory_gain_ * (std::max(0.0, in.wheel_power_kw) - memory_kw_);
     double memory = memory_kw_;
     if (p_.driving_state == "previous") {
       const double pv = prev_speed_, ps = prev_second_;
@@ -151,7 +152,7 @@ class SdpStrategy final : public hevsim::Strategy {
   Policy policy_;
   std::vector<hevsim::Control> controls_;
   bool have_prev_ = false;
-  double prev_speed_ = 0, prev_second_ = 0, memory_kw_ = 0;
+  double prev_speed_ = 0, prev_second_ = 0, memory_kw_ = 0, memory_gain_ = 0;
   std::size_t unvisited_ = 0;
   const hevsim::Powertrain* pt_ = nullptr;
   const hevsim::Battery* battery_ = nullptr;
